@@ -1,0 +1,81 @@
+cmake_minimum_required(VERSION 3.22)
+project(hosmo VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Higher-order sliding-mode observers for actuator fault diagnosis of robot manipulators")
+
+option(HOSMO_BUILD_TESTS "Build the unit tests" ON)
+option(HOSMO_BUILD_BENCHMARKS "Build hosmo_bench (Google Benchmark)" ON)
+option(HOSMO_BUILD_APPS "Build the hosmo command-line program" ON)
+option(HOSMO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+
+# Common warning and sanitizer flags, attached per target (no global flags).
+add_library(hosmo_warnings INTERFACE)
+target_compile_options(hosmo_warnings INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+if(HOSMO_SANITIZE)
+  target_compile_options(hosmo_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(hosmo_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+# --- hosmo_core: the embeddable runtime, Eigen only -------------------------
+add_library(hosmo_core src/core/robot.cpp)
+add_library(hosmo::core ALIAS hosmo_core)
+target_compile_features(hosmo_core PUBLIC cxx_std_20)
+target_include_directories(hosmo_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(hosmo_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:hosmo_warnings>)
+set_target_properties(hosmo_core PROPERTIES EXPORT_NAME core POSITION_INDEPENDENT_CODE ON)
+
+# --- hosmo_sim: truth plant, controller, trajectories, faults, sensors ------
+add_library(hosmo_sim src/sim/simulator.cpp)
+add_library(hosmo::sim ALIAS hosmo_sim)
+target_link_libraries(hosmo_sim PUBLIC hosmo_core PRIVATE $<BUILD_INTERFACE:hosmo_warnings>)
+set_target_properties(hosmo_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
+
+# --- hosmo_io: CSV logs, YAML files, atomic writes ---------------------------
+add_library(hosmo_io src/io/csv.cpp src/io/yaml_reader.cpp src/io/robot.cpp
+                     src/io/scenario.cpp src/io/log.cpp)
+add_library(hosmo::io ALIAS hosmo_io)
+target_link_libraries(hosmo_io PUBLIC hosmo_core hosmo_sim PRIVATE yaml-cpp $<BUILD_INTERFACE:hosmo_warnings>)
+set_target_properties(hosmo_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
+
+# --- the command-line program ------------------------------------------------
+if(HOSMO_BUILD_APPS)
+  find_package(CLI11 REQUIRED)
+  add_executable(hosmo apps/hosmo/main.cpp apps/hosmo/cmd_simulate.cpp)
+  target_link_libraries(hosmo PRIVATE hosmo_io hosmo_sim hosmo_core CLI11::CLI11 hosmo_warnings)
+  target_compile_definitions(hosmo PRIVATE HOSMO_VERSION="${PROJECT_VERSION}")
+  install(TARGETS hosmo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+# --- install and package config -----------------------------------------------
+install(TARGETS hosmo_core hosmo_sim hosmo_io EXPORT hosmoTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/hosmo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/hosmoConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/hosmoConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hosmo)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hosmoConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(EXPORT hosmoTargets NAMESPACE hosmo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hosmo)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hosmoConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/hosmoConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hosmo)
+
+if(HOSMO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(HOSMO_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

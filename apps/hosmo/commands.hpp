@@ -1,0 +1,20 @@
+/// @file
+/// Verb registration for the hosmo command line.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+
+namespace hosmo::cli {
+
+/// A verb's action, run after parsing; returns the exit code.
+using Action = std::function<int()>;
+
+/// Each verb adds its subcommand to `app` and sets `action` when chosen.
+void add_simulate(CLI::App& app, Action& action);
+
+/// True when stderr is a terminal (progress is shown only then).
+bool stderr_is_terminal();
+
+}  // namespace hosmo::cli

@@ -1,0 +1,48 @@
+/// @file
+/// hosmo: command-line entry point.  Exit codes: 0 ok, 2 bad input or usage, 1 failure.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include "commands.hpp"
+#include "hosmo/io/error.hpp"
+
+namespace hosmo::cli {
+bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) != 0; }
+}  // namespace hosmo::cli
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "hosmo: actuator fault diagnosis of robot manipulators with higher-order sliding-mode "
+      "observers.\nStages: identify (model.yaml) -> tune/export (observer.yaml) -> observe.\n"
+      "Run 'hosmo VERB --help' for a verb's options and an example.",
+      "hosmo"};
+  app.set_version_flag("--version", std::string("hosmo ") + HOSMO_VERSION);
+  app.require_subcommand(1);
+  hosmo::cli::Action action;
+  hosmo::cli::add_simulate(app, action);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+  try {
+    return action ? action() : 2;
+  } catch (const hosmo::InputError& e) {
+    std::cerr << "hosmo: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "hosmo: failure: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,46 @@
+/// @file
+/// Run-time joint count → compile-time N (2..6) dispatch, and parameter names.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "hosmo/core/planar_arm.hpp"
+
+namespace hosmo {
+
+/// Largest joint count with a compiled instantiation.
+inline constexpr int kMaxJoints = 6;
+
+/// Calls f(std::integral_constant<int, N>{}) for N == n.  Precondition: 2 ≤ n ≤ kMaxJoints
+/// (std::invalid_argument otherwise; validate the input before the loop).
+template <typename F>
+decltype(auto) dispatch_joints(int n, F&& f) {
+  switch (n) {
+    case 2: return f(std::integral_constant<int, 2>{});
+    case 3: return f(std::integral_constant<int, 3>{});
+    case 4: return f(std::integral_constant<int, 4>{});
+    case 5: return f(std::integral_constant<int, 5>{});
+    case 6: return f(std::integral_constant<int, 6>{});
+    default: throw std::invalid_argument("joint count " + std::to_string(n) + " not in 2..6");
+  }
+}
+
+/// Names of θ's entries in order: gamma1..gamma{3n} (Table I generalised),
+/// then fc1..fcn (Coulomb), ia1..ian (armature), off1..offn (offset).
+inline std::vector<std::string> parameter_names(int n, const RegressorExtras& extras) {
+  std::vector<std::string> names;
+  for (int i = 1; i <= 3 * n; ++i) names.push_back("gamma" + std::to_string(i));
+  auto block = [&](bool on, const char* prefix) {
+    if (on)
+      for (int i = 1; i <= n; ++i) names.push_back(prefix + std::to_string(i));
+  };
+  block(extras.coulomb, "fc");
+  block(extras.armature, "ia");
+  block(extras.offset, "off");
+  return names;
+}
+
+}  // namespace hosmo

@@ -1,0 +1,109 @@
+/// @file
+/// Scenario description for the closed-loop simulator: robot, plant mismatch,
+/// reference trajectory, controller, sensors and actuator faults.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "hosmo/io/robot.hpp"
+
+namespace hosmo {
+
+/// One actuator fault Δτ on one joint (paper §II: τ̄ = τ + Δτ).
+struct FaultSpec {
+  enum class Kind {
+    abrupt,                 ///< Δτ = magnitude on [start, end)
+    sinusoidal,             ///< Δτ = magnitude · sin(2π·frequency·(t − start) + phase)
+    ramp,                   ///< incipient: Δτ = magnitude · min(1, (t − start)/ramp_time)
+    intermittent,           ///< Δτ = magnitude during the first duty·period of every period
+    loss_of_effectiveness,  ///< Δτ = −magnitude · τ (magnitude is a fraction in [0, 1])
+    stuck                   ///< τ̄ frozen at the commanded value at onset: Δτ = τ(start) − τ
+  };
+  Kind kind = Kind::abrupt;
+  int joint = 0;  ///< zero-based joint index
+  double start = 0.0;
+  double end = std::numeric_limits<double>::infinity();
+  double magnitude = 0.0;   ///< N·m (fraction for loss_of_effectiveness)
+  double frequency = 1.0;   ///< Hz (sinusoidal)
+  double phase = 0.0;       ///< rad (sinusoidal)
+  double ramp_time = 1.0;   ///< s (ramp)
+  double period = 1.0;      ///< s (intermittent)
+  double duty = 0.5;        ///< fraction on (intermittent)
+};
+
+/// Reference trajectory q_r(t) with q̇_r, q̈_r.
+struct TrajectorySpec {
+  enum class Kind { fourier, quintic, csv };
+  Kind kind = Kind::fourier;
+  // fourier (Swevers): q_i = q0_i + Σ_l a_il/(ω l) sin(ω l t) − b_il/(ω l) cos(ω l t)
+  double base_frequency = 0.1;  ///< ω_f / 2π (Hz)
+  Eigen::VectorXd q0;           ///< offsets (rad)
+  Eigen::MatrixXd a, b;         ///< n × harmonics (rad/s)
+  // quintic: rest-to-rest segments through waypoints at the given times
+  std::vector<double> times;              ///< strictly increasing, first 0
+  std::vector<Eigen::VectorXd> waypoints;  ///< one per time
+  // csv: columns t, q1..qn (dq, ddq by central differences when absent)
+  std::string file;
+};
+
+/// Computed-torque controller on the nominal model, PD outer loop, optional
+/// sub-optimal second-order sliding-mode term (paper §V-C).
+struct ControllerSpec {
+  Eigen::VectorXd kp;             ///< 1/s², per joint
+  Eigen::VectorXd kd;             ///< 1/s, per joint
+  bool sliding_mode = false;      ///< add the sub-optimal SOSM acceleration term
+  Eigen::VectorXd sm_gain;        ///< V_M (rad/s³), per joint
+  Eigen::VectorXd sm_surface;     ///< c in σ = ė + c e (1/s), per joint
+  double sm_alpha_star = 0.6;     ///< α* of Bartolini's law, in (0, 1]
+};
+
+/// Truth plant: the robot's nominal model plus optional mismatch.
+struct PlantSpec {
+  double relative_std = 0.0;       ///< θ_i ← θ_i (1 + relative_std · N(0,1))
+  bool sample_variance = false;    ///< θ_i ← θ_i + sqrt(Var θ_i) · N(0,1) (robot variances)
+  Eigen::VectorXd coulomb;         ///< unmodelled Coulomb friction F_c (N·m), per joint
+  double payload = 0.0;            ///< point mass at the tip of the last link (kg)
+  Eigen::VectorXd initial_offset;  ///< q(0) − q_r(0) (rad)
+};
+
+/// Sensors and actuators.
+struct SensorSpec {
+  bool quantize_position = true;   ///< robot resolver_bits on the motor, through the reducer
+  bool quantize_torque = true;     ///< robot dac_bits over ±torque_limit
+  bool saturate = true;            ///< clip the command to the torque limits
+  double torque_noise_variance = 1.0;  ///< variance of the torque noise w (N²m², paper §VI)
+  /// Where w enters.  `input` (default): on the applied torque, τ̄ = τ + Δτ + w,
+  /// the log carries the commanded τ (paper §VI, "added on the input signals");
+  /// the motion then responds to w, so a log's accelerations correlate with
+  /// the noise.  `measurement`: the plant gets τ + Δτ and the log carries
+  /// τ + w, eq. (27)'s Y = Φθ + V with V independent of the motion.
+  enum class NoiseSite { input, measurement } torque_noise_site = NoiseSite::input;
+};
+
+/// What the log carries besides t, q, τ, faults.
+struct LogSpec {
+  bool velocities = false;     ///< dq1..n: true joint velocity at each sample
+  bool accelerations = false;  ///< ddq1..n: true joint acceleration over each sample
+};
+
+/// A whole closed-loop run.
+struct Scenario {
+  std::string source;           ///< file loaded from
+  std::string name;
+  RobotDescription robot;
+  double duration = 10.0;       ///< s
+  int substeps = 4;             ///< RK4 sub-steps per control period
+  std::uint64_t seed = 1;
+  PlantSpec plant;
+  TrajectorySpec trajectory;
+  ControllerSpec controller;
+  SensorSpec sensors;
+  LogSpec log;
+  std::vector<FaultSpec> faults;
+};
+
+}  // namespace hosmo

@@ -1,0 +1,42 @@
+/// @file
+/// Positive-definiteness check of B(q) over the configuration space.
+#include "hosmo/core/robot.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "hosmo/core/dispatch.hpp"
+
+namespace hosmo {
+
+double min_inertia_eigenvalue(const RobotDescription& robot, const Eigen::VectorXd& theta) {
+  return dispatch_joints(robot.joints, [&](auto nc) {
+    constexpr int N = decltype(nc)::value;
+    const PlanarArm<double, N> arm(robot.geometry<N>(),
+                                   ArmParameters<double, N>::from_theta(theta, robot.extras));
+    // B depends on q2..qn only.  Deterministic sample: a coarse grid plus
+    // quasi-random points (additive recurrence with irrational steps).
+    double lo = std::numeric_limits<double>::infinity();
+    Eigen::Matrix<double, N, 1> q = Eigen::Matrix<double, N, 1>::Zero();
+    auto check = [&] {
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> es(arm.inertia(q),
+                                                                    Eigen::EigenvaluesOnly);
+      lo = std::min(lo, es.eigenvalues()(0));
+    };
+    for (int corner = 0; corner < (1 << (N - 1)); ++corner) {
+      for (int j = 1; j < N; ++j) q(j) = ((corner >> (j - 1)) & 1) ? M_PI : 0.0;
+      check();
+    }
+    for (int s = 1; s <= 512; ++s) {
+      for (int j = 1; j < N; ++j) {
+        const double frac = std::fmod(s * std::sqrt(2.0 + 3.0 * j), 1.0);
+        q(j) = -M_PI + 2.0 * M_PI * frac;
+      }
+      check();
+    }
+    return lo;
+  });
+}
+
+}  // namespace hosmo

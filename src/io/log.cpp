@@ -1,0 +1,115 @@
+/// @file
+/// Joint-space log extraction and simulation output tables.
+#include "hosmo/io/log.hpp"
+
+#include <cmath>
+
+#include "hosmo/io/error.hpp"
+
+namespace hosmo {
+
+namespace {
+
+long header_line(const CsvTable& t) { return static_cast<long>(t.comments.size()) + 1; }
+
+Eigen::MatrixXd columns(const CsvTable& table, const std::vector<std::string>& names,
+                        double scale) {
+  Eigen::MatrixXd m(static_cast<long>(names.size()), static_cast<long>(table.rows()));
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const auto& col = table.values[static_cast<std::size_t>(table.require(names[i]))];
+    for (std::size_t r = 0; r < col.size(); ++r) {
+      if (!std::isfinite(col[r]))
+        throw InputError::at(table.source, header_line(table) + 1 + static_cast<long>(r), names[i],
+                             "value is not finite (NaN or inf)");
+      m(static_cast<long>(i), static_cast<long>(r)) = col[r] * scale;
+    }
+  }
+  return m;
+}
+
+bool all_present(const CsvTable& t, const std::vector<std::string>& names) {
+  for (const auto& n : names)
+    if (t.find(n) < 0) return false;
+  return !names.empty();
+}
+
+std::vector<std::string> numbered(const std::string& prefix, int n) {
+  std::vector<std::string> v;
+  for (int i = 1; i <= n; ++i) v.push_back(prefix + std::to_string(i));
+  return v;
+}
+
+}  // namespace
+
+JointLog to_joint_log(const CsvTable& table, const RobotDescription& robot, long min_samples) {
+  const ColumnMap& cm = robot.columns;
+  const int n = robot.joints;
+  JointLog log;
+  log.source = table.source;
+  const long rows = static_cast<long>(table.rows());
+  // Check every required column first so the message lists the first one missing.
+  (void)table.require(cm.t);
+  for (const auto& c : cm.q) (void)table.require(c);
+  for (const auto& c : cm.tau) (void)table.require(c);
+  if (rows < min_samples)
+    throw InputError::at(table.source, 0, "",
+                         "has " + std::to_string(rows) + " samples, at least " +
+                             std::to_string(min_samples) + " are needed");
+  log.t = columns(table, {cm.t}, cm.time_scale).row(0).transpose();
+  for (long r = 1; r < rows; ++r)
+    if (!(log.t(r) > log.t(r - 1)))
+      throw InputError::at(table.source, header_line(table) + 1 + r, cm.t,
+                           "time is not strictly increasing (" + std::to_string(log.t(r)) +
+                               " after " + std::to_string(log.t(r - 1)) + ")");
+  log.q = columns(table, cm.q, cm.angle_scale);
+  for (int i = 0; i < n; ++i)
+    log.q.row(i) = (log.q.row(i).array() * robot.joint_sign(i) + robot.joint_offset(i)).matrix();
+  log.tau = columns(table, cm.tau, cm.torque_scale);
+  for (int i = 0; i < n; ++i) log.tau.row(i) *= robot.joint_sign(i);
+  if (all_present(table, cm.dq)) {
+    log.dq = columns(table, cm.dq, cm.angle_scale);
+    for (int i = 0; i < n; ++i) log.dq.row(i) *= robot.joint_sign(i);
+  }
+  if (const auto names = numbered("ddq", n); all_present(table, names)) {
+    log.ddq = columns(table, names, cm.angle_scale);
+    for (int i = 0; i < n; ++i) log.ddq.row(i) *= robot.joint_sign(i);
+  }
+  if (const auto names = numbered("fault", n); all_present(table, names)) {
+    log.fault = columns(table, names, cm.torque_scale);
+    for (int i = 0; i < n; ++i) log.fault.row(i) *= robot.joint_sign(i);
+  }
+  return log;
+}
+
+JointLog read_log(const std::string& path, const RobotDescription& robot, long min_samples) {
+  return to_joint_log(read_csv(path), robot, min_samples);
+}
+
+std::vector<std::string> simulation_comments(const Scenario& sc) {
+  return {"format: hosmo-log/1", "scenario: " + sc.name, "seed: " + std::to_string(sc.seed),
+          "sample_time: " + std::to_string(sc.robot.sample_time), "robot: " + sc.robot.name};
+}
+
+CsvTable simulation_table(const SimulationResult& r, const LogSpec& spec,
+                          const std::vector<std::string>& comments) {
+  CsvTable t;
+  t.comments = comments;
+  const long m = r.t.size();
+  auto row = [&](const Eigen::MatrixXd& M, long i) {
+    std::vector<double> v(static_cast<std::size_t>(m));
+    for (long k = 0; k < m; ++k) v[static_cast<std::size_t>(k)] = M(i, k);
+    return v;
+  };
+  t.add("t", std::vector<double>(r.t.data(), r.t.data() + m));
+  auto block = [&](const char* prefix, const Eigen::MatrixXd& M) {
+    for (int i = 0; i < r.joints; ++i) t.add(prefix + std::to_string(i + 1), row(M, i));
+  };
+  block("q", r.q);
+  block("tau", r.tau);
+  if (spec.velocities) block("dq", r.dq);
+  if (spec.accelerations) block("ddq", r.ddq);
+  block("fault", r.fault);
+  return t;
+}
+
+}  // namespace hosmo

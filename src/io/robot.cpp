@@ -1,0 +1,171 @@
+/// @file
+/// Robot description loader and validation.
+#include "hosmo/io/robot.hpp"
+
+#include <cmath>
+
+#include "hosmo/core/dispatch.hpp"
+#include "hosmo/io/error.hpp"
+#include "yaml_reader.hpp"
+
+namespace hosmo {
+
+RegressorExtras parse_extras(const std::vector<std::string>& names, const std::string& where) {
+  RegressorExtras e;
+  for (const auto& n : names) {
+    if (n == "coulomb") e.coulomb = true;
+    else if (n == "armature") e.armature = true;
+    else if (n == "offset") e.offset = true;
+    else if (!n.empty())
+      throw InputError(where + ": unknown extra '" + n + "' (valid: coulomb, armature, offset)");
+  }
+  return e;
+}
+
+void validate_robot(const RobotDescription& r) {
+  const std::string& f = r.source;
+  auto fail = [&](const std::string& field, const std::string& rule) {
+    throw InputError::at(f, 0, field, rule);
+  };
+  if (r.joints < 2 || r.joints > kMaxJoints) fail("joints", "must be between 2 and 6");
+  const long n = r.joints;
+  if (r.lengths.size() != n) fail("lengths", "needs one value per joint");
+  for (long i = 0; i < n; ++i)
+    if (!(r.lengths(i) > 0)) fail("lengths", "link lengths must be positive");
+  if (!(r.gravity >= 0)) fail("gravity", "must be non-negative");
+  if (!(r.sample_time > 0)) fail("sample_time", "must be positive");
+  if (!(r.coulomb_velocity > 0)) fail("coulomb_velocity", "must be positive");
+  if ((r.torque_limits.array() <= 0).any()) fail("torque_limits", "must be positive");
+  if ((r.reducer_ratios.array() <= 0).any()) fail("reducer_ratios", "must be positive");
+  if (r.resolver_bits < 0 || r.resolver_bits > 32) fail("sensors.resolver_bits", "must be 0..32");
+  if (r.dac_bits < 0 || r.dac_bits > 32) fail("sensors.dac_bits", "must be 0..32");
+  const long p = n * (3 + r.extras.blocks());
+  if (r.parameters.size() != p)
+    fail("parameters.values", "expected " + std::to_string(p) + " values");
+  if (r.variances.size() != p)
+    fail("parameters.variances", "expected " + std::to_string(p) + " values");
+  if ((r.variances.array() < 0).any()) fail("parameters.variances", "must be non-negative");
+  for (long i = 2 * n; i < 3 * n; ++i)
+    if (r.parameters(i) < 0) fail("parameters.values", "viscous friction must be non-negative");
+  const double lo = min_inertia_eigenvalue(r, r.parameters);
+  if (!(lo > 0))
+    fail("parameters.values",
+         "B(q) is not positive definite for these parameters (smallest eigenvalue " +
+             std::to_string(lo) + " kg·m²): check the inertia sums and first moments");
+}
+
+RobotDescription load_robot(const std::string& path) {
+  detail::YamlMap top = detail::load_yaml_file(path);
+  RobotDescription r;
+  r.source = path;
+  const std::string format = top.string("format");
+  if (format != "hosmo-robot/1")
+    throw top.error("format", "expected 'hosmo-robot/1', got '" + format + "'");
+  r.name = top.string("name", "");
+  const long n = top.integer("joints");
+  if (n < 2 || n > kMaxJoints) throw top.error("joints", "must be between 2 and 6");
+  r.joints = static_cast<int>(n);
+  r.lengths = detail::sized(top, "lengths", n);
+  for (long i = 0; i < n; ++i)
+    if (!(r.lengths(i) > 0)) throw top.error("lengths", "link lengths must be positive");
+  r.gravity = top.number("gravity", 9.81);
+  r.sample_time = top.number("sample_time", 0.001);
+  r.coulomb_velocity = top.number("coulomb_velocity", 0.01);
+  r.torque_limits =
+      detail::sized(top, "torque_limits", n, std::numeric_limits<double>::infinity());
+  r.reducer_ratios = detail::sized(top, "reducer_ratios", n, 1.0);
+  if (top.has("sensors")) {
+    auto s = top.map("sensors");
+    r.resolver_bits = static_cast<int>(s.integer("resolver_bits", 0));
+    r.dac_bits = static_cast<int>(s.integer("dac_bits", 0));
+    s.finish();
+  }
+  const bool has_params = top.has("parameters"), has_links = top.has("links");
+  if (has_params == has_links)
+    throw InputError::at(path, top.line(), "parameters",
+                         "give exactly one of 'parameters' (base parameters) or 'links' "
+                         "(masses, centres of mass, inertias)");
+  if (has_params) {
+    auto p = top.map("parameters");
+    r.extras = parse_extras(p.strings("extras", {}), path + ": parameters.extras");
+    r.parameter_names = parameter_names(r.joints, r.extras);
+    const long np = static_cast<long>(r.parameter_names.size());
+    if (p.has("names") && p.strings("names") != r.parameter_names) {
+      std::string expect;
+      for (const auto& s : r.parameter_names) expect += (expect.empty() ? "" : ", ") + s;
+      throw p.error("names", "must be [" + expect + "] for these joints and extras");
+    }
+    r.parameters = detail::sized(p, "values", np);
+    r.variances = detail::sized(p, "variances", np, 0.0);
+    if ((r.variances.array() < 0).any()) throw p.error("variances", "must be non-negative");
+    p.finish();
+  } else {
+    auto links = top.maps("links");
+    if (static_cast<long>(links.size()) != n)
+      throw top.error("links", "expected one entry per joint (" + std::to_string(n) + ")");
+    std::vector<LinkInertial> li;
+    for (auto& l : links) {
+      LinkInertial x{l.number("mass"), l.number("com"), l.number("inertia", 0.0)};
+      if (x.mass < 0) throw l.error("mass", "must be non-negative");
+      if (x.inertia < 0) throw l.error("inertia", "must be non-negative");
+      l.finish();
+      li.push_back(x);
+    }
+    const Eigen::VectorXd viscous = detail::sized(top, "viscous", n, 0.0);
+    const bool coulomb = top.has("coulomb"), armature = top.has("armature");
+    const Eigen::VectorXd fc = detail::sized(top, "coulomb", n, 0.0);
+    const Eigen::VectorXd ia = detail::sized(top, "armature", n, 0.0);
+    r.extras.coulomb = coulomb;
+    r.extras.armature = armature;
+    r.parameter_names = parameter_names(r.joints, r.extras);
+    r.parameters = dispatch_joints(r.joints, [&](auto nc) -> Eigen::VectorXd {
+      constexpr int N = decltype(nc)::value;
+      std::array<LinkInertial, N> arr{};
+      for (int i = 0; i < N; ++i) arr[static_cast<std::size_t>(i)] = li[static_cast<std::size_t>(i)];
+      auto bp = base_parameters<N>(r.geometry<N>(), arr);
+      bp.viscous = viscous;
+      bp.coulomb = fc;
+      bp.armature = ia;
+      return bp.to_theta(r.extras);
+    });
+    r.variances = Eigen::VectorXd::Zero(r.parameters.size());
+  }
+  r.joint_offset = Eigen::VectorXd::Zero(n);
+  r.joint_sign = Eigen::VectorXd::Ones(n);
+  if (top.has("joint_convention")) {
+    auto c = top.map("joint_convention");
+    r.joint_offset = detail::sized(c, "offset", n, 0.0);
+    r.joint_sign = detail::sized(c, "sign", n, 1.0);
+    for (long i = 0; i < n; ++i)
+      if (std::abs(r.joint_sign(i)) != 1.0) throw c.error("sign", "each sign must be 1 or -1");
+    c.finish();
+  }
+  for (long i = 1; i <= n; ++i) {
+    const std::string idx = std::to_string(i);
+    r.columns.q.push_back(std::string("q") + idx);
+    r.columns.dq.push_back(std::string("dq") + idx);
+    r.columns.tau.push_back(std::string("tau") + idx);
+  }
+  if (top.has("log_columns")) {
+    auto c = top.map("log_columns");
+    r.columns.t = c.string("t", "t");
+    auto names = [&](const char* key, std::vector<std::string>& out) {
+      if (!c.has(key)) return (void)c.strings(key, {});
+      out = c.strings(key);
+      if (static_cast<long>(out.size()) != n)
+        throw c.error(key, "expected one column name per joint (" + std::to_string(n) + ")");
+    };
+    names("q", r.columns.q);
+    names("dq", r.columns.dq);
+    names("tau", r.columns.tau);
+    r.columns.time_scale = c.number("time_scale", 1.0);
+    r.columns.angle_scale = c.number("angle_scale", 1.0);
+    r.columns.torque_scale = c.number("torque_scale", 1.0);
+    c.finish();
+  }
+  top.finish();
+  validate_robot(r);
+  return r;
+}
+
+}  // namespace hosmo

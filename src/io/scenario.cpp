@@ -1,0 +1,230 @@
+/// @file
+/// Scenario file loader (`hosmo-scenario/1`).
+#include "hosmo/io/scenario.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include "hosmo/io/csv.hpp"
+#include "hosmo/io/error.hpp"
+#include "hosmo/io/robot.hpp"
+#include "yaml_reader.hpp"
+
+namespace hosmo {
+
+namespace {
+
+std::string resolve(const std::string& base_file, const std::string& rel) {
+  namespace fs = std::filesystem;
+  const fs::path p(rel);
+  if (p.is_absolute()) return rel;
+  return (fs::path(base_file).parent_path() / p).lexically_normal().string();
+}
+
+Eigen::MatrixXd coefficients(detail::YamlMap& m, const std::string& key, long n, long harmonics) {
+  const auto rows = m.matrix(key);
+  if (static_cast<long>(rows.size()) != n)
+    throw m.error(key, "expected one row per joint (" + std::to_string(n) + ")");
+  Eigen::MatrixXd M(n, harmonics);
+  for (long i = 0; i < n; ++i) {
+    if (static_cast<long>(rows[static_cast<std::size_t>(i)].size()) != harmonics)
+      throw m.error(key, "every row needs " + std::to_string(harmonics) +
+                             " coefficients (one per harmonic)");
+    for (long l = 0; l < harmonics; ++l) M(i, l) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(l)];
+  }
+  return M;
+}
+
+TrajectorySpec load_trajectory(detail::YamlMap m, long n) {
+  TrajectorySpec tr;
+  const std::string kind = m.string("kind");
+  if (kind == "fourier") {
+    tr.kind = TrajectorySpec::Kind::fourier;
+    tr.base_frequency = m.number("base_frequency");
+    if (!(tr.base_frequency > 0)) throw m.error("base_frequency", "must be positive (Hz)");
+    tr.q0 = detail::sized(m, "q0", n, 0.0);
+    const auto rows = m.matrix("a");
+    const long H = rows.empty() ? 0 : static_cast<long>(rows[0].size());
+    if (H < 1) throw m.error("a", "needs at least one harmonic");
+    tr.a = coefficients(m, "a", n, H);
+    tr.b = m.has("b") ? coefficients(m, "b", n, H) : Eigen::MatrixXd::Zero(n, H);
+    if (!m.has("b")) (void)m.strings("b", {});
+  } else if (kind == "quintic") {
+    tr.kind = TrajectorySpec::Kind::quintic;
+    tr.times = m.numbers("times");
+    const auto pts = m.matrix("waypoints");
+    if (tr.times.size() < 2) throw m.error("times", "needs at least two waypoints");
+    if (pts.size() != tr.times.size())
+      throw m.error("waypoints", "needs one waypoint per entry of 'times'");
+    for (std::size_t i = 1; i < tr.times.size(); ++i)
+      if (!(tr.times[i] > tr.times[i - 1])) throw m.error("times", "must be strictly increasing");
+    for (const auto& p : pts) {
+      if (static_cast<long>(p.size()) != n)
+        throw m.error("waypoints", "each waypoint needs " + std::to_string(n) + " joint angles");
+      tr.waypoints.emplace_back(Eigen::Map<const Eigen::VectorXd>(p.data(), n));
+    }
+  } else if (kind == "csv") {
+    tr.kind = TrajectorySpec::Kind::csv;
+    tr.file = resolve(m.file(), m.string("file"));
+    const CsvTable t = read_csv(tr.file);
+    const auto& T = t.values[static_cast<std::size_t>(t.require("t"))];
+    if (T.size() < 2) throw InputError::at(tr.file, 0, "t", "needs at least two samples");
+    std::vector<const std::vector<double>*> qc;
+    for (long i = 1; i <= n; ++i)
+      qc.push_back(&t.values[static_cast<std::size_t>(t.require(std::string("q") + std::to_string(i)))]);
+    for (std::size_t r = 0; r < T.size(); ++r) {
+      if (r > 0 && !(T[r] > T[r - 1]))
+        throw InputError::at(tr.file, static_cast<long>(t.comments.size() + r + 2), "t",
+                             "time is not strictly increasing");
+      Eigen::VectorXd q(n);
+      for (long i = 0; i < n; ++i) {
+        q(i) = (*qc[static_cast<std::size_t>(i)])[r];
+        if (!std::isfinite(q(i)))
+          throw InputError::at(tr.file, static_cast<long>(t.comments.size() + r + 2),
+                               "q" + std::to_string(i + 1), "value is not finite");
+      }
+      tr.times.push_back(T[r]);
+      tr.waypoints.push_back(q);
+    }
+  } else {
+    throw m.error("kind", "unknown trajectory kind '" + kind + "' (valid: fourier, quintic, csv)");
+  }
+  m.finish();
+  return tr;
+}
+
+FaultSpec load_fault(detail::YamlMap m, long n) {
+  FaultSpec f;
+  const std::string kind = m.string("kind");
+  using K = FaultSpec::Kind;
+  if (kind == "abrupt") f.kind = K::abrupt;
+  else if (kind == "sinusoidal") f.kind = K::sinusoidal;
+  else if (kind == "ramp") f.kind = K::ramp;
+  else if (kind == "intermittent") f.kind = K::intermittent;
+  else if (kind == "loss_of_effectiveness") f.kind = K::loss_of_effectiveness;
+  else if (kind == "stuck") f.kind = K::stuck;
+  else
+    throw m.error("kind", "unknown fault kind '" + kind +
+                              "' (valid: abrupt, sinusoidal, ramp, intermittent, "
+                              "loss_of_effectiveness, stuck)");
+  const long j = m.integer("joint");
+  if (j < 1 || j > n)
+    throw m.error("joint", "joint " + std::to_string(j) + " does not exist (the robot has joints 1.." +
+                               std::to_string(n) + ")");
+  f.joint = static_cast<int>(j - 1);
+  f.start = m.number("start");
+  f.end = m.number("end", std::numeric_limits<double>::infinity());
+  if (!(f.end > f.start)) throw m.error("end", "must be after 'start'");
+  if (f.kind != K::stuck) f.magnitude = m.number("magnitude");
+  if (f.kind == K::sinusoidal) {
+    f.frequency = m.number("frequency");
+    if (!(f.frequency > 0)) throw m.error("frequency", "must be positive (Hz)");
+    f.phase = m.number("phase", 0.0);
+  }
+  if (f.kind == K::ramp) {
+    f.ramp_time = m.number("ramp_time");
+    if (!(f.ramp_time > 0)) throw m.error("ramp_time", "must be positive (s)");
+  }
+  if (f.kind == K::intermittent) {
+    f.period = m.number("period");
+    f.duty = m.number("duty", 0.5);
+    if (!(f.period > 0)) throw m.error("period", "must be positive (s)");
+    if (!(f.duty > 0 && f.duty <= 1)) throw m.error("duty", "must be in (0, 1]");
+  }
+  if (f.kind == K::loss_of_effectiveness && !(f.magnitude >= 0 && f.magnitude <= 1))
+    throw m.error("magnitude", "loss of effectiveness is a fraction in [0, 1]");
+  m.finish();
+  return f;
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path) {
+  detail::YamlMap top = detail::load_yaml_file(path);
+  Scenario s;
+  s.source = path;
+  const std::string format = top.string("format");
+  if (format != "hosmo-scenario/1")
+    throw top.error("format", "expected 'hosmo-scenario/1', got '" + format + "'");
+  s.name = top.string("name", std::filesystem::path(path).stem().string());
+  s.robot = load_robot(resolve(path, top.string("robot")));
+  const long n = s.robot.joints;
+  s.duration = top.number("duration");
+  if (!(s.duration > 0)) throw top.error("duration", "must be positive (s)");
+  s.substeps = static_cast<int>(top.integer("substeps", 4));
+  if (s.substeps < 1 || s.substeps > 1000) throw top.error("substeps", "must be 1..1000");
+  const long seed = top.integer("seed", 1);
+  if (seed < 0) throw top.error("seed", "must be non-negative");
+  s.seed = static_cast<std::uint64_t>(seed);
+  if (top.has("sample_time")) {
+    s.robot.sample_time = top.number("sample_time");
+    if (!(s.robot.sample_time > 0)) throw top.error("sample_time", "must be positive (s)");
+  }
+
+  s.plant.coulomb = Eigen::VectorXd::Zero(n);
+  s.plant.initial_offset = Eigen::VectorXd::Zero(n);
+  if (top.has("plant")) {
+    auto p = top.map("plant");
+    s.plant.relative_std = p.number("relative_std", 0.0);
+    if (s.plant.relative_std < 0) throw p.error("relative_std", "must be non-negative");
+    s.plant.sample_variance = p.boolean("sample_variance", false);
+    s.plant.coulomb = detail::sized(p, "coulomb", n, 0.0);
+    if ((s.plant.coulomb.array() < 0).any()) throw p.error("coulomb", "must be non-negative");
+    s.plant.payload = p.number("payload", 0.0);
+    if (s.plant.payload < 0) throw p.error("payload", "mass must be non-negative (kg)");
+    s.plant.initial_offset = detail::sized(p, "initial_offset", n, 0.0);
+    p.finish();
+  }
+  s.trajectory = load_trajectory(top.map("trajectory"), n);
+  {
+    auto c = top.map("controller");
+    s.controller.kp = detail::sized(c, "kp", n);
+    s.controller.kd = detail::sized(c, "kd", n);
+    if ((s.controller.kp.array() < 0).any()) throw c.error("kp", "gains must be non-negative");
+    if ((s.controller.kd.array() < 0).any()) throw c.error("kd", "gains must be non-negative");
+    if (c.has("sliding_mode")) {
+      auto sm = c.map("sliding_mode");
+      s.controller.sliding_mode = true;
+      s.controller.sm_gain = detail::sized(sm, "gain", n);
+      s.controller.sm_surface = detail::sized(sm, "surface", n);
+      s.controller.sm_alpha_star = sm.number("alpha_star", 0.6);
+      if ((s.controller.sm_gain.array() <= 0).any()) throw sm.error("gain", "must be positive");
+      if ((s.controller.sm_surface.array() <= 0).any()) throw sm.error("surface", "must be positive");
+      if (!(s.controller.sm_alpha_star > 0 && s.controller.sm_alpha_star <= 1))
+        throw sm.error("alpha_star", "must be in (0, 1]");
+      sm.finish();
+    }
+    c.finish();
+  }
+  if (top.has("sensors")) {
+    auto se = top.map("sensors");
+    s.sensors.quantize_position = se.boolean("quantize_position", true);
+    s.sensors.quantize_torque = se.boolean("quantize_torque", true);
+    s.sensors.saturate = se.boolean("saturate", true);
+    s.sensors.torque_noise_variance = se.number("torque_noise_variance", 1.0);
+    if (s.sensors.torque_noise_variance < 0)
+      throw se.error("torque_noise_variance", "must be non-negative (N²m²)");
+    const std::string site = se.string("torque_noise_site", "input");
+    if (site == "input") s.sensors.torque_noise_site = SensorSpec::NoiseSite::input;
+    else if (site == "measurement") s.sensors.torque_noise_site = SensorSpec::NoiseSite::measurement;
+    else throw se.error("torque_noise_site", "must be 'input' or 'measurement', got '" + site + "'");
+    se.finish();
+  }
+  if (top.has("log")) {
+    auto l = top.map("log");
+    s.log.velocities = l.boolean("velocities", false);
+    s.log.accelerations = l.boolean("accelerations", false);
+    l.finish();
+  }
+  if (top.has("faults")) {
+    const YAML::Node fn = top.node()["faults"];
+    if (!fn.IsNull())
+      for (auto& f : top.maps("faults")) s.faults.push_back(load_fault(std::move(f), n));
+    else
+      (void)top.raw("faults");
+  }
+  top.finish();
+  return s;
+}
+
+}  // namespace hosmo

@@ -1,0 +1,185 @@
+/// @file
+/// Strict YAML map reading (see yaml_reader.hpp).
+#include "yaml_reader.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace hosmo::detail {
+
+YamlMap::YamlMap(YAML::Node node, std::string file, std::string path)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {
+  if (!node_.IsMap())
+    throw InputError::at(file_, node_.Mark().line + 1, path_.empty() ? "<top>" : path_,
+                         "expected a mapping of keys to values");
+}
+
+bool YamlMap::has(const std::string& key) const { return bool(node_[key]); }
+
+long YamlMap::line_of(const std::string& key) const {
+  const YAML::Node n = node_[key];
+  return n ? n.Mark().line + 1 : line();
+}
+
+InputError YamlMap::error(const std::string& key, const std::string& rule) const {
+  return InputError::at(file_, line_of(key), field(key), rule);
+}
+
+YAML::Node YamlMap::get(const std::string& key) {
+  used_.insert(key);
+  return node_[key];
+}
+
+YAML::Node YamlMap::raw(const std::string& key) {
+  YAML::Node n = get(key);
+  if (!n) throw error(key, "required key is missing");
+  return n;
+}
+
+namespace {
+double to_number(const YamlMap& m, const std::string& key, const YAML::Node& n) {
+  if (!n.IsScalar()) throw m.error(key, "expected a number");
+  double v = 0.0;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    throw m.error(key, "'" + n.Scalar() + "' is not a number");
+  }
+  if (!std::isfinite(v)) throw m.error(key, "must be finite");
+  return v;
+}
+}  // namespace
+
+double YamlMap::number(const std::string& key) { return to_number(*this, key, raw(key)); }
+
+double YamlMap::number(const std::string& key, double fallback) {
+  const YAML::Node n = get(key);
+  return n ? to_number(*this, key, n) : fallback;
+}
+
+long YamlMap::integer(const std::string& key) {
+  const YAML::Node n = raw(key);
+  if (!n.IsScalar()) throw error(key, "expected an integer");
+  try {
+    return n.as<long>();
+  } catch (const YAML::Exception&) {
+    throw error(key, "'" + n.Scalar() + "' is not an integer");
+  }
+}
+
+long YamlMap::integer(const std::string& key, long fallback) {
+  return has(key) ? integer(key) : (used_.insert(key), fallback);
+}
+
+bool YamlMap::boolean(const std::string& key, bool fallback) {
+  const YAML::Node n = get(key);
+  if (!n) return fallback;
+  if (!n.IsScalar()) throw error(key, "expected true or false");
+  try {
+    return n.as<bool>();
+  } catch (const YAML::Exception&) {
+    throw error(key, "'" + n.Scalar() + "' is not true or false");
+  }
+}
+
+std::string YamlMap::string(const std::string& key) {
+  const YAML::Node n = raw(key);
+  if (!n.IsScalar()) throw error(key, "expected a string");
+  return n.Scalar();
+}
+
+std::string YamlMap::string(const std::string& key, const std::string& fallback) {
+  return has(key) ? string(key) : (used_.insert(key), fallback);
+}
+
+std::vector<double> YamlMap::numbers(const std::string& key) {
+  const YAML::Node n = raw(key);
+  if (!n.IsSequence()) throw error(key, "expected a list of numbers, like [1, 2, 3]");
+  std::vector<double> v;
+  for (const auto& e : n) v.push_back(to_number(*this, key, e));
+  return v;
+}
+
+std::vector<std::string> YamlMap::strings(const std::string& key) {
+  const YAML::Node n = raw(key);
+  if (!n.IsSequence()) throw error(key, "expected a list of strings");
+  std::vector<std::string> v;
+  for (const auto& e : n) {
+    if (!e.IsScalar()) throw error(key, "expected a list of strings");
+    v.push_back(e.Scalar());
+  }
+  return v;
+}
+
+std::vector<std::string> YamlMap::strings(const std::string& key,
+                                          std::vector<std::string> fallback) {
+  return has(key) ? strings(key) : (used_.insert(key), fallback);
+}
+
+std::vector<std::vector<double>> YamlMap::matrix(const std::string& key) {
+  const YAML::Node n = raw(key);
+  if (!n.IsSequence()) throw error(key, "expected a list of rows, like [[1, 2], [3, 4]]");
+  std::vector<std::vector<double>> rows;
+  for (const auto& r : n) {
+    if (!r.IsSequence()) throw error(key, "expected a list of rows, like [[1, 2], [3, 4]]");
+    std::vector<double> row;
+    for (const auto& e : r) row.push_back(to_number(*this, key, e));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+YamlMap YamlMap::map(const std::string& key) { return YamlMap(raw(key), file_, field(key)); }
+
+std::vector<YamlMap> YamlMap::maps(const std::string& key) {
+  const YAML::Node n = raw(key);
+  if (!n.IsSequence()) throw error(key, "expected a list of mappings");
+  std::vector<YamlMap> v;
+  std::size_t i = 0;
+  for (const auto& e : n) v.emplace_back(e, file_, field(key) + "[" + std::to_string(i++) + "]");
+  return v;
+}
+
+void YamlMap::finish() const {
+  for (const auto& kv : node_) {
+    const std::string k = kv.first.Scalar();
+    if (!used_.count(k))
+      throw InputError::at(file_, kv.first.Mark().line + 1, field(k),
+                           "unknown key (misspelled, or not valid here)");
+  }
+}
+
+YamlMap load_yaml_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError::at(path, 0, "", "cannot open the file for reading");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  YAML::Node root;
+  try {
+    root = YAML::Load(ss.str());
+  } catch (const YAML::Exception& e) {
+    throw InputError::at(path, e.mark.line + 1, "", "not valid YAML: " + e.msg);
+  }
+  if (!root || root.IsNull()) throw InputError::at(path, 0, "", "the file is empty");
+  return YamlMap(root, path, "");
+}
+
+Eigen::VectorXd sized(YamlMap& m, const std::string& key, long n) {
+  const auto v = m.numbers(key);
+  if (static_cast<long>(v.size()) != n)
+    throw m.error(key, "expected " + std::to_string(n) + " values (one per joint), got " +
+                           std::to_string(v.size()));
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), n);
+}
+
+Eigen::VectorXd sized(YamlMap& m, const std::string& key, long n, double fallback) {
+  if (!m.has(key)) {
+    (void)m.node();
+    m.number(key, 0.0);  // mark as read
+    return Eigen::VectorXd::Constant(n, fallback);
+  }
+  return sized(m, key, n);
+}
+
+}  // namespace hosmo::detail

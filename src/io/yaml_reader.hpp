@@ -1,0 +1,69 @@
+/// @file
+/// Strict YAML map reading: required and optional keys, type checks, and an
+/// error for every key that was not read (misspelled or unknown).
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Core>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "hosmo/io/error.hpp"
+
+namespace hosmo::detail {
+
+/// Reads one YAML mapping; every access records the key, finish() rejects the rest.
+class YamlMap {
+ public:
+  YamlMap(YAML::Node node, std::string file, std::string path);
+
+  [[nodiscard]] bool has(const std::string& key) const;
+  [[nodiscard]] YAML::Node node() const { return node_; }
+  [[nodiscard]] const std::string& file() const { return file_; }
+  [[nodiscard]] std::string field(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
+  [[nodiscard]] long line() const { return node_.Mark().line + 1; }
+  [[nodiscard]] long line_of(const std::string& key) const;
+
+  /// Error about `key` at its line.
+  [[nodiscard]] InputError error(const std::string& key, const std::string& rule) const;
+
+  double number(const std::string& key);
+  double number(const std::string& key, double fallback);
+  long integer(const std::string& key);
+  long integer(const std::string& key, long fallback);
+  bool boolean(const std::string& key, bool fallback);
+  std::string string(const std::string& key);
+  std::string string(const std::string& key, const std::string& fallback);
+  std::vector<double> numbers(const std::string& key);
+  std::vector<std::string> strings(const std::string& key);
+  std::vector<std::string> strings(const std::string& key, std::vector<std::string> fallback);
+  /// A list of lists of numbers (a matrix given row by row).
+  std::vector<std::vector<double>> matrix(const std::string& key);
+  YamlMap map(const std::string& key);
+  /// A list of mappings.
+  std::vector<YamlMap> maps(const std::string& key);
+  /// The raw node of `key` (marked as read).
+  YAML::Node raw(const std::string& key);
+
+  /// Throws for the first key that was never read.
+  void finish() const;
+
+ private:
+  YAML::Node get(const std::string& key);
+  YAML::Node node_;
+  std::string file_, path_;
+  std::set<std::string> used_;
+};
+
+/// Loads a YAML file whose top level is a mapping; parse errors name the line.
+YamlMap load_yaml_file(const std::string& path);
+
+/// Exactly `n` numbers, else an error naming the key.
+Eigen::VectorXd sized(YamlMap& m, const std::string& key, long n);
+Eigen::VectorXd sized(YamlMap& m, const std::string& key, long n, double fallback);
+
+}  // namespace hosmo::detail

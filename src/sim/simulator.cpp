@@ -1,0 +1,276 @@
+/// @file
+/// Closed-loop simulator (see simulator.hpp and docs/simulator.md).
+#include "hosmo/sim/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "hosmo/core/dispatch.hpp"
+#include "hosmo/sim/random.hpp"
+
+namespace hosmo {
+
+namespace {
+
+double quintic_s(double x, int d) {
+  x = std::clamp(x, 0.0, 1.0);
+  switch (d) {
+    case 0: return x * x * x * (10 + x * (-15 + 6 * x));
+    case 1: return x * x * (30 + x * (-60 + 30 * x));
+    default: return x * (60 + x * (-180 + 120 * x));
+  }
+}
+
+double quantize(double v, double step) { return step > 0 ? std::round(v / step) * step : v; }
+
+}  // namespace
+
+void evaluate_reference(const TrajectorySpec& tr, int n, double t, Eigen::VectorXd& q,
+                        Eigen::VectorXd& dq, Eigen::VectorXd& ddq) {
+  q.setZero(n);
+  dq.setZero(n);
+  ddq.setZero(n);
+  switch (tr.kind) {
+    case TrajectorySpec::Kind::fourier: {
+      const double w = 2.0 * M_PI * tr.base_frequency;
+      q = tr.q0;
+      for (int l = 1; l <= tr.a.cols(); ++l) {
+        const double wl = w * l, s = std::sin(wl * t), c = std::cos(wl * t);
+        for (int i = 0; i < n; ++i) {
+          const double a = tr.a(i, l - 1), b = tr.b(i, l - 1);
+          q(i) += a / wl * s - b / wl * c;
+          dq(i) += a * c + b * s;
+          ddq(i) += -a * wl * s + b * wl * c;
+        }
+      }
+      break;
+    }
+    case TrajectorySpec::Kind::quintic: {
+      const auto& T = tr.times;
+      if (t >= T.back()) {
+        q = tr.waypoints.back();
+        break;
+      }
+      std::size_t s = 0;
+      while (s + 2 < T.size() && t >= T[s + 1]) ++s;
+      const double d = T[s + 1] - T[s], x = (t - T[s]) / d;
+      const Eigen::VectorXd delta = tr.waypoints[s + 1] - tr.waypoints[s];
+      q = tr.waypoints[s] + delta * quintic_s(x, 0);
+      dq = delta * (quintic_s(x, 1) / d);
+      ddq = delta * (quintic_s(x, 2) / (d * d));
+      break;
+    }
+    case TrajectorySpec::Kind::csv: {
+      // Stored as samples: times in tr.times, positions in tr.waypoints;
+      // velocities/accelerations by central differences, linear interpolation.
+      const auto& T = tr.times;
+      const auto m = T.size();
+      auto at = [&](std::size_t k) -> const Eigen::VectorXd& { return tr.waypoints[k]; };
+      auto vel = [&](std::size_t k) -> Eigen::VectorXd {
+        const std::size_t a = k ? k - 1 : 0, b = std::min(k + 1, m - 1);
+        return (at(b) - at(a)) / (T[b] - T[a]);
+      };
+      auto acc = [&](std::size_t k) -> Eigen::VectorXd {
+        if (m < 3) return Eigen::VectorXd::Zero(n);
+        const std::size_t c = std::clamp<std::size_t>(k, 1, m - 2);
+        const double h1 = T[c] - T[c - 1], h2 = T[c + 1] - T[c];
+        return 2.0 * ((at(c + 1) - at(c)) / h2 - (at(c) - at(c - 1)) / h1) / (h1 + h2);
+      };
+      if (t <= T.front()) {
+        q = at(0);
+        break;
+      }
+      if (t >= T.back()) {
+        q = at(m - 1);
+        break;
+      }
+      const std::size_t k =
+          static_cast<std::size_t>(std::upper_bound(T.begin(), T.end(), t) - T.begin()) - 1;
+      const double x = (t - T[k]) / (T[k + 1] - T[k]);
+      q = (1 - x) * at(k) + x * at(k + 1);
+      dq = (1 - x) * vel(k) + x * vel(k + 1);
+      ddq = (1 - x) * acc(k) + x * acc(k + 1);
+      break;
+    }
+  }
+}
+
+Eigen::VectorXd evaluate_faults(const std::vector<FaultSpec>& faults, double t,
+                                const Eigen::VectorXd& tau, std::vector<double>& stuck) {
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(tau.size());
+  stuck.resize(faults.size(), std::nan(""));
+  for (std::size_t f = 0; f < faults.size(); ++f) {
+    const FaultSpec& s = faults[f];
+    if (t < s.start || t >= s.end) continue;
+    const int j = s.joint;
+    const double dt = t - s.start;
+    using K = FaultSpec::Kind;
+    switch (s.kind) {
+      case K::abrupt: d(j) += s.magnitude; break;
+      case K::sinusoidal: d(j) += s.magnitude * std::sin(2 * M_PI * s.frequency * dt + s.phase); break;
+      case K::ramp: d(j) += s.magnitude * std::min(1.0, dt / s.ramp_time); break;
+      case K::intermittent:
+        if (std::fmod(dt, s.period) < s.duty * s.period) d(j) += s.magnitude;
+        break;
+      case K::loss_of_effectiveness: d(j) -= s.magnitude * tau(j); break;
+      case K::stuck:
+        if (std::isnan(stuck[f])) stuck[f] = tau(j);
+        d(j) += stuck[f] - tau(j);
+        break;
+    }
+  }
+  return d;
+}
+
+namespace {
+
+template <int N>
+SimulationResult run(const Scenario& sc, const std::function<void(long, long)>& progress) {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using Arm = PlanarArm<double, N>;
+  const RobotDescription& robot = sc.robot;
+  const double h = robot.sample_time;
+  const long samples = static_cast<long>(std::floor(sc.duration / h + 1e-9)) + 1;
+  const ArmGeometry<N> geo = robot.geometry<N>();
+  const Arm nominal(geo, robot.arm_parameters<N>());
+
+  Rng rng(sc.seed);
+  Rng plant_rng = rng.split(), noise_rng = rng.split();
+
+  // Truth plant: nominal θ with mismatch, kept physically valid (B positive definite).
+  Eigen::VectorXd theta = robot.parameters;
+  if (sc.plant.relative_std > 0 || sc.plant.sample_variance) {
+    for (int attempt = 0;; ++attempt) {
+      Eigen::VectorXd cand = robot.parameters;
+      for (long i = 0; i < cand.size(); ++i) {
+        if (sc.plant.relative_std > 0) cand(i) *= 1.0 + sc.plant.relative_std * plant_rng.normal();
+        if (sc.plant.sample_variance) cand(i) += std::sqrt(robot.variances(i)) * plant_rng.normal();
+      }
+      if (min_inertia_eigenvalue(robot, cand) > 0) {
+        theta = cand;
+        break;
+      }
+      if (attempt > 100) throw std::runtime_error("could not draw a physically valid plant");
+    }
+  }
+  ArmParameters<double, N> pp = ArmParameters<double, N>::from_theta(theta, robot.extras);
+  if (sc.plant.coulomb.size() == N) pp.coulomb += sc.plant.coulomb;
+  if (sc.plant.payload > 0) {
+    // A point mass m at the tip of link n: μ_k += m l_k and I_k += m l_k² for all k.
+    double acc = 0.0;
+    for (int k = N - 1; k >= 0; --k) {
+      pp.first_moment(k) += sc.plant.payload * geo.length(k);
+      acc += sc.plant.payload * geo.length(k) * geo.length(k);
+      pp.inertia_sum(k) += acc;
+    }
+  }
+  const Arm plant(geo, pp);
+
+  SimulationResult out;
+  out.joints = N;
+  out.sample_time = h;
+  out.t.resize(samples);
+  for (auto* m : {&out.q, &out.q_true, &out.dq, &out.ddq, &out.tau, &out.fault, &out.tau_applied})
+    m->resize(N, samples);
+  out.plant_theta = theta;
+  out.plant_coulomb = pp.coulomb;
+
+  Vec qstep = Vec::Zero(), tstep = Vec::Zero(), limit;
+  for (int i = 0; i < N; ++i) {
+    limit(i) = robot.torque_limits(i);
+    if (sc.sensors.quantize_position && robot.resolver_bits > 0)
+      qstep(i) = 2 * M_PI / (std::ldexp(1.0, robot.resolver_bits) * robot.reducer_ratios(i));
+    if (sc.sensors.quantize_torque && robot.dac_bits > 0 && std::isfinite(limit(i)))
+      tstep(i) = 2 * limit(i) / std::ldexp(1.0, robot.dac_bits);
+  }
+  const double noise_std = std::sqrt(std::max(0.0, sc.sensors.torque_noise_variance));
+  const Vec kp = sc.controller.kp, kd = sc.controller.kd;
+
+  Eigen::VectorXd qr, dqr, ddqr;
+  evaluate_reference(sc.trajectory, N, 0.0, qr, dqr, ddqr);
+  Vec q = qr, dq = dqr;
+  if (sc.plant.initial_offset.size() == N) q += sc.plant.initial_offset;
+  Vec q_meas_prev = q;
+  bool first = true;
+  std::vector<double> stuck;
+
+  // Sub-optimal SOSM state per joint (Bartolini et al.): w integrates ±α V_M.
+  Vec w = Vec::Zero(), sig_prev = Vec::Zero(), dsig_prev = Vec::Zero(), sig_max = Vec::Zero();
+
+  const int sub = std::max(1, sc.substeps);
+  const double hs = h / sub;
+  for (long k = 0; k < samples; ++k) {
+    const double t = static_cast<double>(k) * h;
+    evaluate_reference(sc.trajectory, N, t, qr, dqr, ddqr);
+    Vec qm;
+    for (int i = 0; i < N; ++i) qm(i) = quantize(q(i), qstep(i));
+    const Vec dq_est = first ? Vec(dqr) : Vec((qm - q_meas_prev) / h);
+    const Vec e = Vec(qr) - qm, de = Vec(dqr) - dq_est;
+    Vec acc = Vec(ddqr) + kd.cwiseProduct(de) + kp.cwiseProduct(e);
+    if (sc.controller.sliding_mode) {
+      for (int i = 0; i < N; ++i) {
+        const double s = de(i) + sc.controller.sm_surface(i) * e(i);
+        if (!first) {
+          const double ds = s - sig_prev(i);
+          if (ds * dsig_prev(i) < 0) sig_max(i) = sig_prev(i);  // extremum at k−1
+          if (ds != 0) dsig_prev(i) = ds;
+        } else {
+          sig_max(i) = s;
+        }
+        const double arg = s - 0.5 * sig_max(i);
+        const double alpha = (arg * (sig_max(i) - s) > 0) ? sc.controller.sm_alpha_star : 1.0;
+        w(i) += h * alpha * sc.controller.sm_gain(i) * ((arg > 0) - (arg < 0));
+        sig_prev(i) = s;
+      }
+      acc += w;
+    }
+    Vec tau = nominal.inertia(qm) * acc + nominal.bias(qm, dq_est);
+    for (int i = 0; i < N; ++i) {
+      if (sc.sensors.saturate && std::isfinite(limit(i))) tau(i) = std::clamp(tau(i), -limit(i), limit(i));
+      tau(i) = quantize(tau(i), tstep(i));
+      if (sc.sensors.saturate && std::isfinite(limit(i))) tau(i) = std::clamp(tau(i), -limit(i), limit(i));
+    }
+    const Eigen::VectorXd tau_x = tau;
+    const Vec fault = evaluate_faults(sc.faults, t, tau_x, stuck);
+    Vec applied = tau + fault, logged = tau;
+    const bool on_input = sc.sensors.torque_noise_site == SensorSpec::NoiseSite::input;
+    if (noise_std > 0)
+      for (int i = 0; i < N; ++i) (on_input ? applied : logged)(i) += noise_std * noise_rng.normal();
+
+    out.t(k) = t;
+    out.q.col(k) = qm;
+    out.q_true.col(k) = q;
+    out.dq.col(k) = dq;
+    out.tau.col(k) = logged;
+    out.fault.col(k) = fault;
+    out.tau_applied.col(k) = applied;
+    out.ddq.col(k) = plant.forward_dynamics(q, dq, applied);
+
+    // RK4 over the control period, torque held (zero-order hold).
+    for (int s = 0; s < sub; ++s) {
+      const Vec k1q = dq, k1v = plant.forward_dynamics(q, dq, applied);
+      const Vec q2 = q + 0.5 * hs * k1q, v2 = dq + 0.5 * hs * k1v;
+      const Vec k2q = v2, k2v = plant.forward_dynamics(q2, v2, applied);
+      const Vec q3 = q + 0.5 * hs * k2q, v3 = dq + 0.5 * hs * k2v;
+      const Vec k3q = v3, k3v = plant.forward_dynamics(q3, v3, applied);
+      const Vec q4 = q + hs * k3q, v4 = dq + hs * k3v;
+      const Vec k4q = v4, k4v = plant.forward_dynamics(q4, v4, applied);
+      q += hs / 6.0 * (k1q + 2 * k2q + 2 * k3q + k4q);
+      dq += hs / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    }
+    q_meas_prev = qm;
+    first = false;
+    if (progress && (k % 1000 == 0 || k + 1 == samples)) progress(k + 1, samples);
+  }
+  return out;
+}
+
+}  // namespace
+
+SimulationResult simulate(const Scenario& scenario, const std::function<void(long, long)>& progress) {
+  return dispatch_joints(scenario.robot.joints,
+                         [&](auto nc) { return run<decltype(nc)::value>(scenario, progress); });
+}
+
+}  // namespace hosmo

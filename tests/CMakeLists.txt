@@ -1,0 +1,23 @@
+find_package(GTest REQUIRED)
+find_package(Ceres REQUIRED)
+
+add_library(hosmo_test_support INTERFACE)
+target_include_directories(hosmo_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(hosmo_test_support INTERFACE
+  HOSMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HOSMO_BINARY="$<TARGET_FILE:hosmo>")
+
+function(hosmo_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE hosmo_io hosmo_sim hosmo_core hosmo_test_support
+                        GTest::gtest_main hosmo_warnings ${HOSMO_TEST_EXTRA_LIBS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+include(GoogleTest)
+hosmo_test(test_planar_arm test_planar_arm.cpp)
+target_link_libraries(test_planar_arm PRIVATE Ceres::ceres)
+hosmo_test(test_simulator test_simulator.cpp)
+hosmo_test(test_io test_io.cpp)
+hosmo_test(test_cli test_cli.cpp)
+add_dependencies(test_cli hosmo)

@@ -1,0 +1,109 @@
+/// @file
+/// The hosmo program end to end: help, version, exit codes, and that bad
+/// input leaves no output file behind.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int code;
+  std::string output;  // stdout and stderr together
+};
+
+RunResult run(const std::string& args) {
+  const std::string cmd = std::string(HOSMO_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string config(const std::string& rel) { return std::string(HOSMO_SOURCE_DIR) + "/" + rel; }
+
+TEST(Cli, HelpAndVersion) {
+  const RunResult h = run("--help");
+  EXPECT_EQ(h.code, 0);
+  EXPECT_NE(h.output.find("simulate"), std::string::npos);
+  const RunResult v = run("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_NE(v.output.find("hosmo 0."), std::string::npos);
+  const RunResult s = run("simulate --help");
+  EXPECT_EQ(s.code, 0);
+  EXPECT_NE(s.output.find("Example:"), std::string::npos);
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+  EXPECT_EQ(run("").code, 2);
+  EXPECT_EQ(run("frobnicate").code, 2);
+  EXPECT_EQ(run("simulate").code, 2);
+}
+
+TEST(Cli, SimulateWritesALog) {
+  const fs::path out = fs::temp_directory_path() / "hosmo_cli_sim.csv";
+  fs::remove(out);
+  const fs::path sc = fs::temp_directory_path() / "hosmo_cli_short.yaml";
+  {
+    std::ifstream in(config("configs/scenarios/paper_exp.yaml"));
+    std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    s.replace(s.find("duration: 13"), 12, "duration: 0.5");
+    s.replace(s.find("../robots/"), 10, config("configs/robots/"));
+    std::ofstream(sc) << s;
+  }
+  const RunResult r = run("simulate " + sc.string() + " --out " + out.string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  std::ifstream in(out);
+  std::string first;
+  std::getline(in, first);
+  EXPECT_EQ(first, "# format: hosmo-log/1");
+  fs::remove(out);
+  fs::remove(sc);
+}
+
+TEST(Cli, BadScenarioExitsTwoAndWritesNothing) {
+  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_bad";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ifstream in(config("configs/scenarios/paper_exp.yaml"));
+  std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  s.replace(s.find("joint: 3"), 8, "joint: 4");
+  s.replace(s.find("../robots/"), 10, config("configs/robots/"));
+  std::ofstream(dir / "bad.yaml") << s;
+  const RunResult r = run("simulate " + (dir / "bad.yaml").string() + " --out " + (dir / "out.csv").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("bad.yaml:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("joint 4 does not exist"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out.csv"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, RefusesToOverwriteTheScenario) {
+  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_ow";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  fs::copy(config("configs/robots/comau_smart3.yaml"), dir / "comau_smart3.yaml");
+  std::ifstream in(config("configs/scenarios/paper_exp.yaml"));
+  std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  s.replace(s.find("../robots/"), 10, "");
+  s.replace(s.find("duration: 13"), 12, "duration: 0.1");
+  std::ofstream(dir / "sc.yaml") << s;
+  const std::string before = s;
+  const RunResult r = run("simulate " + (dir / "sc.yaml").string() + " --out " + (dir / "sc.yaml").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  std::ifstream again(dir / "sc.yaml");
+  std::string after((std::istreambuf_iterator<char>(again)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(after, before);
+  fs::remove_all(dir);
+}
+
+}  // namespace

@@ -1,0 +1,271 @@
+/// @file
+/// CSV reader/writer, robot and scenario loaders: round trips and the error
+/// message of every kind of bad input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "hosmo/io/csv.hpp"
+#include "hosmo/io/error.hpp"
+#include "hosmo/io/log.hpp"
+#include "hosmo/io/robot.hpp"
+#include "hosmo/io/scenario.hpp"
+
+namespace {
+
+using namespace hosmo;
+namespace fs = std::filesystem;
+
+std::string config(const std::string& rel) { return std::string(HOSMO_SOURCE_DIR) + "/" + rel; }
+
+/// A scratch folder per test, removed afterwards.
+class TempDir {
+ public:
+  TempDir() {
+    path_ = fs::temp_directory_path() /
+            ("hosmo_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  std::string write(const std::string& name, const std::string& text) const {
+    const auto p = path_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  [[nodiscard]] std::string file(const std::string& name) const { return (path_ / name).string(); }
+  [[nodiscard]] const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+/// Expects `f` to throw InputError whose message contains every fragment.
+template <typename F>
+void expect_input_error(F&& f, std::initializer_list<std::string> fragments) {
+  try {
+    f();
+    ADD_FAILURE() << "no InputError thrown";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    for (const auto& frag : fragments) EXPECT_NE(m.find(frag), std::string::npos) << "message: " << m << "\nmissing: " << frag;
+  }
+}
+
+TEST(Csv, ParsesCommentsHeaderAndNumbers) {
+  const CsvTable t = parse_csv("# format: hosmo-log/1\n#x\nt,q1\n0,1.5\n0.001,-2e-3\n\n", "a.csv");
+  ASSERT_EQ(t.comments.size(), 2u);
+  EXPECT_EQ(t.comments[0], "format: hosmo-log/1");
+  ASSERT_EQ(t.columns.size(), 2u);
+  EXPECT_EQ(t.rows(), 2u);
+  EXPECT_EQ(t.values[1][1], -2e-3);
+}
+
+TEST(Csv, FormatRoundTripsExactly) {
+  CsvTable t;
+  t.add("t", {0.0, 0.1, 1.0 / 3.0});
+  t.add("x", {-1e-300, 6.02214076e23, 0.1 + 0.2});
+  const CsvTable back = parse_csv(format_csv(t), "mem");
+  for (int c = 0; c < 2; ++c)
+    for (int r = 0; r < 3; ++r) EXPECT_EQ(back.values[c][r], t.values[c][r]);
+}
+
+TEST(Csv, TextInANumberFieldNamesLineAndColumn) {
+  expect_input_error([] { (void)parse_csv("t,q1\n0,1\n0.1,abc\n", "bad.csv"); },
+                     {"bad.csv:3", "field 'q1'", "'abc' is not a number"});
+}
+
+TEST(Csv, RaggedRowsAreRejected) {
+  expect_input_error([] { (void)parse_csv("t,q1,q2\n0,1\n", "r.csv"); }, {"r.csv:2", "2 fields", "header has 3"});
+  expect_input_error([] { (void)parse_csv("t,q1\n0,1,2\n", "r.csv"); }, {"r.csv:2", "more fields"});
+}
+
+TEST(Csv, EmptyOrBinaryFilesAreRejected) {
+  expect_input_error([] { (void)parse_csv("", "e.csv"); }, {"e.csv", "empty"});
+  TempDir d;
+  const std::string p = d.write("bin.csv", std::string("t,q\0\x01\x02", 7));
+  expect_input_error([&] { (void)read_csv(p); }, {"bin.csv", "not a CSV"});
+  expect_input_error([&] { (void)read_csv(d.file("missing.csv")); }, {"missing.csv", "cannot open"});
+}
+
+TEST(Log, MissingColumnNaNAndTimeOrderAreRejected) {
+  const RobotDescription robot = load_robot(config("configs/robots/comau_smart3.yaml"));
+  expect_input_error(
+      [&] { (void)to_joint_log(parse_csv("t,q1,q2,q3,tau1,tau2\n0,0,0,0,0,0\n", "m.csv"), robot); },
+      {"m.csv", "field 'tau3'", "missing"});
+  expect_input_error(
+      [&] {
+        (void)to_joint_log(
+            parse_csv("t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,0,0,0\n0.001,0,nan,0,0,0,0\n", "n.csv"), robot);
+      },
+      {"n.csv:3", "field 'q2'", "not finite"});
+  expect_input_error(
+      [&] {
+        (void)to_joint_log(
+            parse_csv("t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n", "o.csv"), robot);
+      },
+      {"o.csv:3", "field 't'", "not strictly increasing"});
+}
+
+TEST(Log, DoublePendulumColumnMapAndOffset) {
+  const RobotDescription robot = load_robot(config("configs/robots/double_pendulum.yaml"));
+  const JointLog log = to_joint_log(
+      parse_csv("time,pos_meas1,pos_meas2,vel_meas1,vel_meas2,tau_meas1,tau_meas2\n"
+                "0,0.1,0.2,1,2,0.5,0.25\n0.0033,0.1,0.2,1,2,0.5,0.25\n",
+                "dp.csv"),
+      robot);
+  EXPECT_NEAR(log.q(0, 0), 0.1 - M_PI / 2, 1e-15);  // hanging down is −π/2 here
+  EXPECT_NEAR(log.q(1, 0), 0.2, 1e-15);
+  EXPECT_EQ(log.dq(1, 1), 2.0);
+  EXPECT_EQ(log.tau(0, 0), 0.5);
+}
+
+TEST(Robot, ComauFileHoldsTableII) {
+  const RobotDescription r = load_robot(config("configs/robots/comau_smart3.yaml"));
+  ASSERT_EQ(r.joints, 3);
+  EXPECT_EQ(r.parameters.size(), 9);
+  EXPECT_EQ(r.parameters(2), 87.91);
+  EXPECT_EQ(r.variances(2), 0.2);
+  EXPECT_EQ(r.parameter_names[0], "gamma1");
+  EXPECT_EQ(r.torque_limits(0), 1825);
+  EXPECT_EQ(r.reducer_ratios(2), 37);
+  EXPECT_EQ(r.resolver_bits, 16);
+  EXPECT_EQ(r.dac_bits, 12);
+  EXPECT_EQ(r.sample_time, 0.001);
+}
+
+const char* kRobot = R"(format: hosmo-robot/1
+joints: 2
+lengths: [0.3, 0.2]
+parameters:
+  values: [0.02, 0.13, 0.35, 0.11, 0.001, 0.001]
+)";
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto p = s.find(from);
+  if (p == std::string::npos) throw std::logic_error("fixture text not found: " + from);
+  return s.replace(p, from.size(), to);
+}
+
+TEST(Robot, BadInputsNameFileLineFieldAndRule) {
+  TempDir d;
+  EXPECT_NO_THROW((void)load_robot(d.write("ok.yaml", kRobot)));
+  struct Case {
+    std::string from, to;
+    std::initializer_list<std::string> expect;
+  };
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+      {replace(kRobot, "joints: 2\n", ""), {"field 'joints'", "missing"}},
+      {replace(kRobot, "lengths:", "lenghts:"), {"field 'lengths'", "missing"}},
+      {replace(kRobot, "joints: 2\n", "joints: 2\ncolour: red\n"), {":3", "field 'colour'", "unknown key"}},
+      {replace(kRobot, "joints: 2", "joints: two"), {":2", "field 'joints'", "not an integer"}},
+      {replace(kRobot, "[0.3, 0.2]", "[0.3, -0.2]"), {":3", "field 'lengths'", "positive"}},
+      {replace(kRobot, "[0.3, 0.2]", "[0.3]"), {"field 'lengths'", "expected 2 values"}},
+      {replace(kRobot, "0.02, 0.13", "0.02, 0.01"), {"parameters.values", "not positive definite"}},
+      {replace(kRobot, "hosmo-robot/1", "hosmo-robot/9"), {"field 'format'", "hosmo-robot/1"}},
+      {replace(kRobot, "parameters:\n  values: [0.02, 0.13, 0.35, 0.11, 0.001, 0.001]\n",
+               "links:\n  - {mass: -1, com: 0.1}\n  - {mass: 1, com: 0.1}\n"),
+       {"links[0].mass", "non-negative"}},
+      {std::string("a: [1, 2"), {"not valid YAML"}},
+  };
+  int i = 0;
+  for (const auto& [text, frags] : cases) {
+    const std::string p = d.write("bad" + std::to_string(i++) + ".yaml", text);
+    try {
+      (void)load_robot(p);
+      ADD_FAILURE() << "accepted:\n" << text;
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(p), std::string::npos) << m;
+      for (const auto& f : frags) EXPECT_NE(m.find(f), std::string::npos) << m << "\nmissing: " << f;
+    }
+  }
+}
+
+TEST(Robot, PhysicalLinksGiveBaseParameters) {
+  TempDir d;
+  const std::string p = d.write("links.yaml", R"(format: hosmo-robot/1
+joints: 2
+lengths: [0.3, 0.2]
+links:
+  - {mass: 0.5, com: 0.3, inertia: 0.01}
+  - {mass: 0.6, com: 0.18, inertia: 0.004}
+viscous: [0.1, 0.2]
+)");
+  const RobotDescription r = load_robot(p);
+  const double I2 = 0.004 + 0.6 * 0.18 * 0.18, I1 = 0.01 + 0.5 * 0.09 + 0.6 * 0.09;
+  EXPECT_NEAR(r.parameters(0), I2, 1e-15);
+  EXPECT_NEAR(r.parameters(1), I1 + I2, 1e-15);
+  EXPECT_NEAR(r.parameters(2), 0.5 * 0.3 + 0.6 * 0.3, 1e-15);
+  EXPECT_NEAR(r.parameters(5), 0.2, 0);
+}
+
+const char* kScenario = R"(format: hosmo-scenario/1
+robot: robot.yaml
+duration: 1
+trajectory:
+  kind: quintic
+  times: [0, 1]
+  waypoints: [[0, 0], [0.5, -0.5]]
+controller:
+  kp: [100, 100]
+  kd: [20, 20]
+faults:
+  - {joint: 2, kind: abrupt, start: 0.5, magnitude: 1}
+)";
+
+TEST(Scenario, BadInputsNameFileLineFieldAndRule) {
+  TempDir d;
+  d.write("robot.yaml", kRobot);
+  EXPECT_NO_THROW((void)load_scenario(d.write("ok.yaml", kScenario)));
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+      {replace(kScenario, "joint: 2", "joint: 3"), {":12", "faults[0].joint", "does not exist"}},
+      {replace(kScenario, "kind: abrupt", "kind: sudden"), {"faults[0].kind", "unknown fault kind"}},
+      {replace(kScenario, "magnitude: 1", "magnitud: 1"), {"faults[0].magnitude", "missing"}},
+      {replace(kScenario, "[100, 100]", "[100]"), {"controller.kp", "expected 2 values"}},
+      {replace(kScenario, "duration: 1", "duration: soon"), {":3", "field 'duration'", "not a number"}},
+      {replace(kScenario, "kind: quintic", "kind: spline"), {"trajectory.kind", "unknown trajectory kind"}},
+      {replace(kScenario, "robot.yaml", "nothere.yaml"), {"nothere.yaml", "cannot open"}},
+      {replace(kScenario, "controller:", "controler:"), {"field 'controller'", "missing"}},
+  };
+  int i = 0;
+  for (const auto& [text, frags] : cases) {
+    const std::string p = d.write("bad" + std::to_string(i++) + ".yaml", text);
+    try {
+      (void)load_scenario(p);
+      ADD_FAILURE() << "accepted:\n" << text;
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      for (const auto& f : frags) EXPECT_NE(m.find(f), std::string::npos) << m << "\nmissing: " << f;
+    }
+  }
+}
+
+TEST(Scenario, BundledScenariosLoad) {
+  for (const char* s : {"excitation_exact", "excitation", "paper_sim", "paper_exp"}) {
+    const Scenario sc = load_scenario(config(std::string("configs/scenarios/") + s + ".yaml"));
+    EXPECT_EQ(sc.name, s);
+    EXPECT_EQ(sc.robot.joints, 3);
+  }
+  const Scenario sim = load_scenario(config("configs/scenarios/paper_sim.yaml"));
+  ASSERT_EQ(sim.faults.size(), 3u);
+  EXPECT_EQ(sim.faults[0].kind, FaultSpec::Kind::sinusoidal);
+  EXPECT_EQ(sim.faults[1].joint, 1);
+}
+
+TEST(AtomicWrite, ReplacesWholeFileAndRefusesToOverwriteAnInput) {
+  TempDir d;
+  const std::string p = d.write("out.csv", "old");
+  write_file_atomic(p, "new content");
+  std::ifstream in(p);
+  std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(s, "new content");
+  expect_input_error([&] { write_file_atomic(p, "x", {p}); }, {"overwrite the input"});
+  expect_input_error([&] { write_file_atomic(d.file("nofolder/x.csv"), "x"); }, {"does not exist"});
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(d.path())) files += e.is_regular_file();
+  EXPECT_EQ(files, 1);  // no temporary left behind
+}
+
+}  // namespace
