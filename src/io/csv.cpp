@@ -206,7 +206,9 @@ void write_file_atomic(const std::string& path, std::string_view content,
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   if (!fs::is_directory(dir, ec))
     throw InputError::at(path, 0, "", "output folder '" + dir.string() + "' does not exist");
-  const fs::path tmp = dir / (std::string(".") + target.filename().string() + ".tmp." + std::to_string(::getpid()));
+  std::string tmp_name(".");
+  tmp_name.append(target.filename().string()).append(".tmp.").append(std::to_string(::getpid()));
+  const fs::path tmp = dir / tmp_name;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw InputError::at(path, 0, "", "cannot create a temporary file in '" + dir.string() + "'");
