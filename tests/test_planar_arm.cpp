@@ -220,7 +220,8 @@ TEST(PlanarArm3, InertiaMatchesThePapersFormulas) {
   for (int trial = 0; trial < 100; ++trial) {
     const Eigen::Vector3d q(U(gen), U(gen), U(gen));
     const double c2 = std::cos(q(1)), c3 = std::cos(q(2)), c23 = std::cos(q(1) + q(2));
-    const double *y = g9.data() - 1;  // 1-based γ
+    double y[10];  // 1-based γ
+    for (int i = 1; i <= 9; ++i) y[i] = g9(i - 1);
     Eigen::Matrix3d B;
     B(0, 0) = y[3] + 2 * l1 * y[5] * c2 + 2 * l1 * y[6] * c23 + 2 * l2 * y[6] * c3;
     B(0, 1) = y[2] + l1 * y[5] * c2 + l1 * y[6] * c23 + 2 * l2 * y[6] * c3;

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Builds hosmo_bench (Release) and regenerates docs/benchmarks.md with the
+# figures and the machine they ran on.  Usage: scripts/bench.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+cmake --preset release >/dev/null
+cmake --build --preset release -j "$(nproc)" --target hosmo_bench hosmo >/dev/null
+bench=build/release/bench/hosmo_bench
+raw=$(mktemp)
+"$bench" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
+         --benchmark_min_time=0.2 2>/dev/null | grep -E '^BM_' > "$raw"
+# Simulating the 40 s excitation scenario end to end, written to CSV.
+tmp=$(mktemp -d)
+start=$(date +%s%N)
+build/release/hosmo simulate configs/scenarios/excitation_exact.yaml --out "$tmp/x.csv" --quiet
+end=$(date +%s%N)
+sim_ms=$(( (end - start) / 1000000 ))
+rm -rf "$tmp"
+{
+  echo "# Benchmarks"
+  echo
+  echo "Regenerate with \`scripts/bench.sh\` (Release build, Google Benchmark, 5"
+  echo "repetitions; the table shows mean, median and standard deviation)."
+  echo
+  echo "## Machine"
+  echo
+  echo "- CPU: $(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1), $(nproc) cores"
+  echo "- Memory: $(free -h | awk '/^Mem:/{print $2}')"
+  echo "- OS: $(. /etc/os-release && echo "$PRETTY_NAME"), compiler: $(c++ --version | head -1)"
+  echo "- Date: $(date -u +%Y-%m-%d)"
+  echo
+  echo "## Model and simulator (n = 3, COMAU parameters)"
+  echo
+  echo "| benchmark | time | CPU | iterations / rate |"
+  echo "|---|---|---|---|"
+  awk '{ rest=""; for (i=6; i<=NF; i++) rest = rest " " $i; printf "| %s | %s %s | %s %s | %s%s |\n", $1, $2, $3, $4, $5, $6 == "" ? "" : "", rest }' "$raw"
+  echo
+  echo "- \`BM_InertiaAndBiasShared\`: B(q) and n(q, q̇) together, as the observer needs"
+  echo "  them (target under 100 ns)."
+  echo "- \`BM_SimulatePaperSim\`: a 10 s closed-loop run (1 ms period, 4 RK4 sub-steps,"
+  echo "  controller, sensors, faults); \`x_real_time\` is simulated seconds per second"
+  echo "  (target at least 100)."
+  echo "- End to end, \`hosmo simulate configs/scenarios/excitation_exact.yaml\` (40 s,"
+  echo "  40 001 samples, CSV written): ${sim_ms} ms wall time."
+} > docs/benchmarks.md
+rm -f "$raw"
+echo "bench: wrote docs/benchmarks.md"
