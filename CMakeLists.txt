@@ -40,24 +40,33 @@ add_library(hosmo::sim ALIAS hosmo_sim)
 target_link_libraries(hosmo_sim PUBLIC hosmo_core PRIVATE $<BUILD_INTERFACE:hosmo_warnings>)
 set_target_properties(hosmo_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
 
+find_package(OpenSSL REQUIRED)
 # --- hosmo_io: CSV logs, YAML files, atomic writes ---------------------------
 add_library(hosmo_io src/io/csv.cpp src/io/yaml_reader.cpp src/io/robot.cpp
-                     src/io/scenario.cpp src/io/log.cpp)
+                     src/io/scenario.cpp src/io/log.cpp src/io/model.cpp)
 add_library(hosmo::io ALIAS hosmo_io)
-target_link_libraries(hosmo_io PUBLIC hosmo_core hosmo_sim PRIVATE yaml-cpp $<BUILD_INTERFACE:hosmo_warnings>)
+target_link_libraries(hosmo_io PUBLIC hosmo_core hosmo_sim PRIVATE yaml-cpp OpenSSL::Crypto $<BUILD_INTERFACE:hosmo_warnings>)
 set_target_properties(hosmo_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
+
+# --- hosmo_ident: preprocessing, estimators, covariance, excitation design ---
+find_package(Ceres REQUIRED)
+find_package(OpenSSL REQUIRED)
+add_library(hosmo_ident src/ident/filter.cpp src/ident/preprocess.cpp src/ident/estimate.cpp)
+add_library(hosmo::ident ALIAS hosmo_ident)
+target_link_libraries(hosmo_ident PUBLIC hosmo_core hosmo_io PRIVATE Ceres::ceres $<BUILD_INTERFACE:hosmo_warnings>)
+set_target_properties(hosmo_ident PROPERTIES EXPORT_NAME ident POSITION_INDEPENDENT_CODE ON)
 
 # --- the command-line program ------------------------------------------------
 if(HOSMO_BUILD_APPS)
   find_package(CLI11 REQUIRED)
-  add_executable(hosmo apps/hosmo/main.cpp apps/hosmo/cmd_simulate.cpp)
-  target_link_libraries(hosmo PRIVATE hosmo_io hosmo_sim hosmo_core CLI11::CLI11 hosmo_warnings)
+  add_executable(hosmo apps/hosmo/main.cpp apps/hosmo/cmd_simulate.cpp apps/hosmo/cmd_identify.cpp)
+  target_link_libraries(hosmo PRIVATE hosmo_ident hosmo_io hosmo_sim hosmo_core CLI11::CLI11 hosmo_warnings)
   target_compile_definitions(hosmo PRIVATE HOSMO_VERSION="${PROJECT_VERSION}")
   install(TARGETS hosmo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
 # --- install and package config -----------------------------------------------
-install(TARGETS hosmo_core hosmo_sim hosmo_io EXPORT hosmoTargets
+install(TARGETS hosmo_core hosmo_sim hosmo_io hosmo_ident EXPORT hosmoTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/hosmo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -13,6 +13,8 @@ using Action = std::function<int()>;
 
 /// Each verb adds its subcommand to `app` and sets `action` when chosen.
 void add_simulate(CLI::App& app, Action& action);
+void add_identify(CLI::App& app, Action& action);
+void add_predict(CLI::App& app, Action& action);
 
 /// True when stderr is a terminal (progress is shown only then).
 bool stderr_is_terminal();

@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   hosmo::cli::Action action;
   hosmo::cli::add_simulate(app, action);
+  hosmo::cli::add_identify(app, action);
+  hosmo::cli::add_predict(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -6,6 +6,7 @@
 
 #include "hosmo/core/dispatch.hpp"
 #include "hosmo/io/error.hpp"
+#include "hosmo/io/csv.hpp"
 #include "yaml_reader.hpp"
 
 namespace hosmo {
@@ -56,6 +57,11 @@ void validate_robot(const RobotDescription& r) {
 
 RobotDescription load_robot(const std::string& path) {
   detail::YamlMap top = detail::load_yaml_file(path);
+  return detail::parse_robot(top);
+}
+
+RobotDescription detail::parse_robot(detail::YamlMap& top) {
+  const std::string& path = top.file();
   RobotDescription r;
   r.source = path;
   const std::string format = top.string("format");
@@ -166,6 +172,70 @@ RobotDescription load_robot(const std::string& path) {
   top.finish();
   validate_robot(r);
   return r;
+}
+
+namespace {
+std::string num(double v) {
+  std::string s;
+  append_number(s, v);
+  return s;
+}
+void emit_vector(YAML::Emitter& e, const Eigen::VectorXd& v) {
+  e << YAML::Flow << YAML::BeginSeq;
+  for (long i = 0; i < v.size(); ++i) e << num(v(i));
+  e << YAML::EndSeq;
+}
+void emit_strings(YAML::Emitter& e, const std::vector<std::string>& v) {
+  e << YAML::Flow << YAML::BeginSeq;
+  for (const auto& s : v) e << s;
+  e << YAML::EndSeq;
+}
+}  // namespace
+
+void detail::emit_number(YAML::Emitter& e, double v) {
+  if (std::isfinite(v)) e << num(v);
+  else e << (std::isnan(v) ? ".nan" : (v > 0 ? ".inf" : "-.inf"));
+}
+void detail::emit_numbers(YAML::Emitter& e, const Eigen::VectorXd& v) { emit_vector(e, v); }
+void detail::emit_names(YAML::Emitter& e, const std::vector<std::string>& v) { emit_strings(e, v); }
+
+void detail::emit_robot(YAML::Emitter& e, const RobotDescription& r) {
+  e << YAML::BeginMap;
+  e << YAML::Key << "format" << YAML::Value << "hosmo-robot/1";
+  e << YAML::Key << "name" << YAML::Value << r.name;
+  e << YAML::Key << "joints" << YAML::Value << r.joints;
+  e << YAML::Key << "lengths" << YAML::Value, emit_vector(e, r.lengths);
+  e << YAML::Key << "gravity" << YAML::Value << num(r.gravity);
+  e << YAML::Key << "sample_time" << YAML::Value << num(r.sample_time);
+  e << YAML::Key << "coulomb_velocity" << YAML::Value << num(r.coulomb_velocity);
+  if (r.torque_limits.allFinite()) e << YAML::Key << "torque_limits" << YAML::Value, emit_vector(e, r.torque_limits);
+  e << YAML::Key << "reducer_ratios" << YAML::Value, emit_vector(e, r.reducer_ratios);
+  e << YAML::Key << "sensors" << YAML::Value << YAML::BeginMap << YAML::Key << "resolver_bits"
+    << YAML::Value << r.resolver_bits << YAML::Key << "dac_bits" << YAML::Value << r.dac_bits << YAML::EndMap;
+  e << YAML::Key << "parameters" << YAML::Value << YAML::BeginMap;
+  std::vector<std::string> ex;
+  if (r.extras.coulomb) ex.push_back("coulomb");
+  if (r.extras.armature) ex.push_back("armature");
+  if (r.extras.offset) ex.push_back("offset");
+  e << YAML::Key << "extras" << YAML::Value, emit_strings(e, ex);
+  e << YAML::Key << "names" << YAML::Value, emit_strings(e, r.parameter_names);
+  e << YAML::Key << "values" << YAML::Value, emit_vector(e, r.parameters);
+  e << YAML::Key << "variances" << YAML::Value, emit_vector(e, r.variances);
+  e << YAML::EndMap;
+  e << YAML::Key << "joint_convention" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "offset" << YAML::Value, emit_vector(e, r.joint_offset);
+  e << YAML::Key << "sign" << YAML::Value, emit_vector(e, r.joint_sign);
+  e << YAML::EndMap;
+  e << YAML::Key << "log_columns" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "t" << YAML::Value << r.columns.t;
+  e << YAML::Key << "q" << YAML::Value, emit_strings(e, r.columns.q);
+  e << YAML::Key << "dq" << YAML::Value, emit_strings(e, r.columns.dq);
+  e << YAML::Key << "tau" << YAML::Value, emit_strings(e, r.columns.tau);
+  e << YAML::Key << "time_scale" << YAML::Value << num(r.columns.time_scale);
+  e << YAML::Key << "angle_scale" << YAML::Value << num(r.columns.angle_scale);
+  e << YAML::Key << "torque_scale" << YAML::Value << num(r.columns.torque_scale);
+  e << YAML::EndMap;
+  e << YAML::EndMap;
 }
 
 }  // namespace hosmo

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "hosmo/core/robot.hpp"
 #include "hosmo/io/error.hpp"
 
 namespace hosmo::detail {
@@ -65,5 +66,16 @@ YamlMap load_yaml_file(const std::string& path);
 /// Exactly `n` numbers, else an error naming the key.
 Eigen::VectorXd sized(YamlMap& m, const std::string& key, long n);
 Eigen::VectorXd sized(YamlMap& m, const std::string& key, long n, double fallback);
+
+/// Robot description from a mapping (a robot file's top level, or the
+/// `robot:` entry of a model or observer file).
+RobotDescription parse_robot(YamlMap& map);
+
+/// Writes a robot description as a mapping that parse_robot reads back.
+void emit_robot(YAML::Emitter& e, const RobotDescription& robot);
+/// Numbers in shortest round-trip form; vectors in flow style.
+void emit_number(YAML::Emitter& e, double v);
+void emit_numbers(YAML::Emitter& e, const Eigen::VectorXd& v);
+void emit_names(YAML::Emitter& e, const std::vector<std::string>& v);
 
 }  // namespace hosmo::detail

@@ -1,0 +1,80 @@
+/// @file
+/// Estimators of θ in Y = Φθ + V (paper eq. (27)): ordinary least squares
+/// (QR), weighted least squares with per-joint noise variances (Gautier), and
+/// Maximum Likelihood with Ceres (Gaussian noise, per-joint variances
+/// estimated jointly with θ), with the parameter covariance from Ceres'
+/// Covariance and identifiability diagnostics.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "hosmo/core/robot.hpp"
+#include "hosmo/ident/preprocess.hpp"
+
+namespace hosmo {
+
+/// The stacked regression: rows are (sample k, joint i) → row k·n + i.
+struct Regression {
+  int joints = 0;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> A;  ///< Φ stacked
+  Eigen::VectorXd y;                 ///< τ stacked
+  std::vector<long> log_start;       ///< first sample of each log (for correlations)
+  [[nodiscard]] long samples() const { return joints ? y.size() / joints : 0; }
+};
+
+/// Builds Φ and τ for `robot` with `extras` from preprocessed logs.
+Regression build_regression(const RobotDescription& robot, const RegressorExtras& extras,
+                            const std::vector<PreprocessedLog>& logs);
+
+enum class Method { ols, wls, ml };
+const char* method_name(Method m);
+
+struct EstimateOptions {
+  Method method = Method::ml;
+  int max_iterations = 50;      ///< ML: alternations of θ and noise variance
+  double tolerance = 1e-8;      ///< ML: relative change of every σ_i to stop
+  int correlation_lag = -1;     ///< lags of residual correlation in the covariance; −1 = automatic
+  double rank_tolerance = 1e-9; ///< σ_min/σ_max of the column-scaled Φ below which it is rank deficient
+};
+
+/// Identifiability of θ from Φ.
+struct Identifiability {
+  int rank = 0;
+  double condition_number = 0.0;         ///< of Φ with unit-norm columns
+  std::vector<std::string> unidentified;  ///< parameters in the numerical null space
+  std::string advice;                     ///< what motion would excite them
+};
+
+struct Estimate {
+  Eigen::VectorXd theta;
+  Eigen::MatrixXd covariance;     ///< Cov θ̂ (sandwich with residual correlation, see docs)
+  Eigen::MatrixXd covariance_white;  ///< Ceres' (ΦᵀWΦ)⁻¹: valid for white residuals
+  Eigen::VectorXd noise_variance;  ///< per joint (N²m²), of the regression residual
+  Identifiability identifiability;
+  int iterations = 0;
+  int correlation_lag = 0;
+  Method method = Method::ml;
+};
+
+/// Estimates θ.  Throws InputError when Φ is rank deficient (naming the
+/// unidentifiable parameters and the motion that would excite them) or when
+/// there are fewer equations than parameters.
+Estimate estimate(const Regression& reg, const std::vector<std::string>& names,
+                  const EstimateOptions& options);
+
+/// Rank and conditioning of Φ (no throw).
+Identifiability analyse_identifiability(const Regression& reg, const std::vector<std::string>& names,
+                                        double rank_tolerance);
+
+/// Prediction quality of θ on a regression.
+struct Validation {
+  std::string source;
+  Eigen::VectorXd relative_error;  ///< ‖τ_i − Φ_iθ‖ / ‖τ_i‖ per joint
+  double relative_error_total = 0;  ///< ‖τ − Φθ‖ / ‖τ‖
+  Eigen::VectorXd nrmse;           ///< RMSE_i / (max τ_i − min τ_i)
+};
+Validation validate(const Regression& reg, const Eigen::VectorXd& theta);
+
+}  // namespace hosmo

@@ -1,0 +1,329 @@
+/// @file
+/// OLS, WLS and Maximum Likelihood (Ceres) estimators of the regressor
+/// parameters, with covariance and identifiability (see estimate.hpp).
+#include "hosmo/ident/estimate.hpp"
+
+#include <ceres/ceres.h>
+#include <ceres/covariance.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "hosmo/core/dispatch.hpp"
+#include "hosmo/io/error.hpp"
+
+namespace hosmo {
+
+const char* method_name(Method m) {
+  switch (m) {
+    case Method::ols: return "ols";
+    case Method::wls: return "wls";
+    case Method::ml: return "ml";
+  }
+  return "?";
+}
+
+Regression build_regression(const RobotDescription& robot, const RegressorExtras& extras,
+                            const std::vector<PreprocessedLog>& logs) {
+  Regression reg;
+  reg.joints = robot.joints;
+  long total = 0;
+  for (const auto& l : logs) {
+    if (l.q.rows() != robot.joints)
+      throw InputError::at(l.source, 0, "", "log has " + std::to_string(l.q.rows()) +
+                                                " joints, the robot " + std::to_string(robot.joints));
+    reg.log_start.push_back(total);
+    total += l.samples();
+  }
+  dispatch_joints(robot.joints, [&](auto nc) {
+    constexpr int N = decltype(nc)::value;
+    using Arm = PlanarArm<double, N>;
+    const auto geo = robot.geometry<N>();
+    const int p = ArmParameters<double, N>::size(extras);
+    reg.A.resize(total * N, p);
+    reg.y.resize(total * N);
+    typename Arm::Regressor Phi;
+    long row = 0;
+    for (const auto& l : logs)
+      for (long k = 0; k < l.samples(); ++k, row += N) {
+        Arm::regressor(geo, extras, l.q.col(k), l.dq.col(k), l.ddq.col(k), Phi);
+        reg.A.middleRows(row, N) = Phi;
+        reg.y.segment(row, N) = l.tau.col(k);
+      }
+  });
+  return reg;
+}
+
+namespace {
+
+std::string advice_for(const std::string& name, int n) {
+  auto num = [&](std::size_t prefix) { return std::stoi(name.substr(prefix)); };
+  if (name.rfind("gamma", 0) == 0) {
+    const int g = num(5);
+    if (g <= n) {
+      const int link = n + 1 - g;
+      return name + " (inertia sum from link " + std::to_string(link) +
+             "): accelerate joint " + std::to_string(link) + " harder and with varied sign";
+    }
+    if (g <= 2 * n)
+      return name + " (first moment of link " + std::to_string(g - n) +
+             "): move joints up to " + std::to_string(g - n) +
+             " across a wide range of angles (gravity) and at speed";
+    return name + " (viscous friction of joint " + std::to_string(g - 2 * n) +
+           "): move joint " + std::to_string(g - 2 * n) + " at varied speeds";
+  }
+  if (name.rfind("fc", 0) == 0)
+    return name + " (Coulomb friction): reverse joint " + name.substr(2) + " often, at varied speeds";
+  if (name.rfind("ia", 0) == 0)
+    return name + " (armature): accelerate joint " + name.substr(2) + " with varied sign";
+  if (name.rfind("off", 0) == 0)
+    return name + " (torque offset): collinear with Coulomb friction when joint " + name.substr(3) +
+           " never reverses; reverse it, or drop the offset extra";
+  return name;
+}
+
+/// Residual block over rows [begin, end) of the weighted linear model
+/// r = w ∘ (Φθ − τ); its Jacobian is w ∘ Φ (row-major, as Ceres wants).
+class LinearRows final : public ceres::CostFunction {
+ public:
+  LinearRows(const Regression& reg, const Eigen::VectorXd& w, long begin, long end)
+      : reg_(reg), w_(w), begin_(begin), end_(end) {
+    set_num_residuals(static_cast<int>(end - begin));
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(reg.A.cols()));
+  }
+  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
+    const long p = reg_.A.cols(), rows = end_ - begin_;
+    const Eigen::Map<const Eigen::VectorXd> th(params[0], p);
+    Eigen::Map<Eigen::VectorXd> r(residuals, rows);
+    const auto A = reg_.A.middleRows(begin_, rows);
+    const auto w = w_.segment(begin_, rows);
+    r = w.cwiseProduct(A * th - reg_.y.segment(begin_, rows));
+    if (jacobians && jacobians[0]) {
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(jacobians[0], rows, p);
+      J = w.asDiagonal() * A;
+    }
+    return true;
+  }
+
+ private:
+  const Regression& reg_;
+  const Eigen::VectorXd& w_;
+  long begin_, end_;
+};
+
+/// Per-row weights 1/σ_i from per-joint variances.
+Eigen::VectorXd row_weights(const Regression& reg, const Eigen::VectorXd& var) {
+  Eigen::VectorXd w(reg.y.size());
+  for (long r = 0; r < w.size(); ++r) w(r) = 1.0 / std::sqrt(var(r % reg.joints));
+  return w;
+}
+
+Eigen::VectorXd joint_variance(const Regression& reg, const Eigen::VectorXd& res, double dof) {
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(reg.joints);
+  for (long r = 0; r < res.size(); ++r) v(r % reg.joints) += res(r) * res(r);
+  const double m = static_cast<double>(reg.samples());
+  v /= std::max(1.0, m - dof);
+  for (long i = 0; i < v.size(); ++i) v(i) = std::max(v(i), 1e-300);
+  return v;
+}
+
+/// Weighted least squares by Householder QR; returns θ and (ΦᵀWΦ)⁻¹.
+void weighted_qr(const Regression& reg, const Eigen::VectorXd& w, Eigen::VectorXd& theta,
+                 Eigen::MatrixXd& bread) {
+  const Eigen::MatrixXd Aw = w.asDiagonal() * reg.A;
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Aw);
+  theta = qr.solve(Eigen::VectorXd(w.cwiseProduct(reg.y)));
+  const long p = reg.A.cols();
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(p).triangularView<Eigen::Upper>();
+  const Eigen::MatrixXd Rinv = R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(p, p));
+  bread = Rinv * Rinv.transpose();
+}
+
+/// Smallest lag beyond which every joint's residual autocorrelation stays
+/// below 0.05, doubled (Bartlett window), within [0, m/20].
+int automatic_lag(const Regression& reg, const Eigen::VectorXd& res) {
+  const int n = reg.joints;
+  const long m = reg.samples();
+  const long cap = std::max<long>(0, std::min<long>(400, m / 20));
+  Eigen::VectorXd c0 = Eigen::VectorXd::Zero(n);
+  for (long k = 0; k < m; ++k)
+    for (int i = 0; i < n; ++i) c0(i) += res(k * n + i) * res(k * n + i);
+  for (long L = 1; L <= cap; ++L) {
+    double worst = 0;
+    for (int i = 0; i < n; ++i) {
+      double c = 0;
+      for (long k = L; k < m; ++k) c += res(k * n + i) * res((k - L) * n + i);
+      worst = std::max(worst, std::abs(c / c0(i)));
+    }
+    if (worst < 0.05) return static_cast<int>(std::min<long>(cap, 2 * L));
+  }
+  return static_cast<int>(cap);
+}
+
+/// Sandwich covariance C Ω C with Bartlett-weighted score autocovariances
+/// (Newey–West); lags do not cross log boundaries.
+Eigen::MatrixXd sandwich(const Regression& reg, const Eigen::VectorXd& w, const Eigen::VectorXd& res,
+                         const Eigen::MatrixXd& bread, int lag) {
+  const int n = reg.joints;
+  const long m = reg.samples(), p = reg.A.cols();
+  Eigen::MatrixXd S(p, m);  // scores s_k = Σ_i w_i² Φ_kiᵀ r_ki
+  for (long k = 0; k < m; ++k) {
+    Eigen::VectorXd s = Eigen::VectorXd::Zero(p);
+    for (int i = 0; i < n; ++i) {
+      const long r = k * n + i;
+      s += reg.A.row(r).transpose() * (w(r) * w(r) * res(r));
+    }
+    S.col(k) = s;
+  }
+  std::vector<long> log_of(static_cast<std::size_t>(m));
+  for (std::size_t b = 0; b < reg.log_start.size(); ++b)
+    for (long k = reg.log_start[b]; k < (b + 1 < reg.log_start.size() ? reg.log_start[b + 1] : m); ++k)
+      log_of[static_cast<std::size_t>(k)] = static_cast<long>(b);
+  Eigen::MatrixXd Om = S * S.transpose();
+  for (int L = 1; L <= lag; ++L) {
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(p, p);
+    for (long k = L; k < m; ++k)
+      if (log_of[static_cast<std::size_t>(k)] == log_of[static_cast<std::size_t>(k - L)])
+        G.noalias() += S.col(k) * S.col(k - L).transpose();
+    Om += (1.0 - L / (lag + 1.0)) * (G + G.transpose());
+  }
+  return bread * Om * bread;
+}
+
+}  // namespace
+
+Identifiability analyse_identifiability(const Regression& reg, const std::vector<std::string>& names,
+                                        double tol) {
+  Identifiability id;
+  const long p = reg.A.cols();
+  Eigen::VectorXd norms = reg.A.colwise().norm().transpose();
+  std::set<std::string> bad;
+  for (long j = 0; j < p; ++j)
+    if (!(norms(j) > 0)) bad.insert(names[static_cast<std::size_t>(j)]), norms(j) = 1.0;
+  const Eigen::MatrixXd As = reg.A * norms.cwiseInverse().asDiagonal();
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(As);
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(p).triangularView<Eigen::Upper>();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  id.rank = 0;
+  for (long j = 0; j < p; ++j) id.rank += sv(j) > tol * sv(0);
+  id.condition_number = sv(p - 1) > 0 ? sv(0) / sv(p - 1) : std::numeric_limits<double>::infinity();
+  for (long j = id.rank; j < p; ++j) {
+    const Eigen::VectorXd v = svd.matrixV().col(j);
+    for (long i = 0; i < p; ++i)
+      if (std::abs(v(i)) > 0.3) bad.insert(names[static_cast<std::size_t>(i)]);
+  }
+  for (const auto& b : bad) {
+    id.unidentified.push_back(b);
+    id.advice += (id.advice.empty() ? "" : "; ") + advice_for(b, reg.joints);
+  }
+  return id;
+}
+
+Estimate estimate(const Regression& reg, const std::vector<std::string>& names, const EstimateOptions& o) {
+  const long p = reg.A.cols();
+  if (reg.y.size() < 2 * p)
+    throw InputError("too few samples: " + std::to_string(reg.samples()) + " samples give " +
+                     std::to_string(reg.y.size()) + " equations for " + std::to_string(p) +
+                     " parameters (need at least " + std::to_string(2 * p) + ")");
+  Estimate est;
+  est.method = o.method;
+  est.identifiability = analyse_identifiability(reg, names, o.rank_tolerance);
+  if (est.identifiability.rank < p || !est.identifiability.unidentified.empty()) {
+    std::string list;
+    for (const auto& u : est.identifiability.unidentified) list += (list.empty() ? "" : ", ") + u;
+    throw InputError("regressor is rank deficient (rank " + std::to_string(est.identifiability.rank) +
+                     " of " + std::to_string(p) + "): not identifiable from these logs: " + list +
+                     ". To excite them: " + est.identifiability.advice);
+  }
+  const int n = reg.joints;
+  Eigen::VectorXd w = Eigen::VectorXd::Ones(reg.y.size());
+  Eigen::MatrixXd bread;
+  weighted_qr(reg, w, est.theta, bread);  // OLS start for every method
+  Eigen::VectorXd res = reg.y - reg.A * est.theta;
+  est.noise_variance = joint_variance(reg, res, static_cast<double>(p) / n);
+  est.iterations = 1;
+  if (o.method == Method::wls) {
+    // Gautier: weights from the OLS residual variance per joint, then refit.
+    w = row_weights(reg, est.noise_variance);
+    weighted_qr(reg, w, est.theta, bread);
+    res = reg.y - reg.A * est.theta;
+    est.noise_variance = joint_variance(reg, res, static_cast<double>(p) / n);
+    est.iterations = 2;
+  } else if (o.method == Method::ml) {
+    // Gaussian likelihood with unknown per-joint variances: alternate the
+    // θ step (a Ceres least-squares solve with weights 1/σ_i) and the
+    // closed-form variance step σ_i² = RSS_i/m until σ settles.  Each step
+    // increases the likelihood; the fixed point is the joint ML estimate.
+    Eigen::VectorXd var = joint_variance(reg, res, 0.0);
+    ceres::Problem::Options po;
+    po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    const long rows = reg.y.size();
+    const long chunk = 3000 - 3000 % n;
+    for (long b = 0; b < rows; b += chunk)
+      problem.AddResidualBlock(new LinearRows(reg, w, b, std::min(rows, b + chunk)), nullptr, est.theta.data());
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.logging_type = ceres::SILENT;
+    so.minimizer_progress_to_stdout = false;
+    so.max_num_iterations = 10;
+    so.function_tolerance = 1e-15;
+    so.gradient_tolerance = 1e-15;
+    so.parameter_tolerance = 1e-15;
+    so.num_threads = 1;
+    for (est.iterations = 1; est.iterations <= o.max_iterations; ++est.iterations) {
+      w = row_weights(reg, var);  // LinearRows reads w by reference
+      ceres::Solver::Summary summary;
+      ceres::Solve(so, &problem, &summary);
+      if (!summary.IsSolutionUsable()) throw std::runtime_error("Ceres failed: " + summary.BriefReport());
+      res = reg.y - reg.A * est.theta;
+      const Eigen::VectorXd nv = joint_variance(reg, res, 0.0);
+      const double change = ((nv - var).array() / var.array()).abs().maxCoeff();
+      var = nv;
+      if (change < o.tolerance) break;
+    }
+    est.iterations = std::min(est.iterations, o.max_iterations);
+    w = row_weights(reg, var);
+    est.noise_variance = var;
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::SPARSE_QR;
+    co.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+    co.num_threads = 1;
+    ceres::Covariance cov(co);
+    std::vector<std::pair<const double*, const double*>> blocks = {{est.theta.data(), est.theta.data()}};
+    if (!cov.Compute(blocks, &problem)) throw std::runtime_error("Ceres could not compute the covariance");
+    bread.resize(p, p);
+    cov.GetCovarianceBlock(est.theta.data(), est.theta.data(), bread.data());
+  }
+  // White-noise covariance: (ΦᵀWΦ)⁻¹ (times the pooled variance for OLS).
+  est.covariance_white = bread;
+  if (o.method == Method::ols) est.covariance_white *= est.noise_variance.mean();
+  est.correlation_lag = o.correlation_lag >= 0 ? o.correlation_lag : automatic_lag(reg, res);
+  est.covariance = sandwich(reg, w, res, bread, est.correlation_lag);
+  return est;
+}
+
+Validation validate(const Regression& reg, const Eigen::VectorXd& theta) {
+  const int n = reg.joints;
+  const long m = reg.samples();
+  Validation v;
+  const Eigen::VectorXd pred = reg.A * theta;
+  Eigen::VectorXd num = Eigen::VectorXd::Zero(n), den = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd lo = Eigen::VectorXd::Constant(n, INFINITY), hi = Eigen::VectorXd::Constant(n, -INFINITY);
+  for (long r = 0; r < reg.y.size(); ++r) {
+    const int i = static_cast<int>(r % n);
+    num(i) += (reg.y(r) - pred(r)) * (reg.y(r) - pred(r));
+    den(i) += reg.y(r) * reg.y(r);
+    lo(i) = std::min(lo(i), reg.y(r));
+    hi(i) = std::max(hi(i), reg.y(r));
+  }
+  v.relative_error = (num.array() / den.array()).sqrt();
+  v.relative_error_total = std::sqrt(num.sum() / den.sum());
+  v.nrmse = (num.array() / static_cast<double>(m)).sqrt() / (hi - lo).array();
+  return v;
+}
+
+}  // namespace hosmo

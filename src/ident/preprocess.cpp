@@ -1,0 +1,121 @@
+/// @file
+/// Identification preprocessing (see preprocess.hpp, docs/identification.md).
+#include "hosmo/ident/preprocess.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "hosmo/ident/filter.hpp"
+#include "hosmo/io/error.hpp"
+
+namespace hosmo {
+
+namespace {
+
+double median_step(const Eigen::VectorXd& t) {
+  std::vector<double> d(static_cast<std::size_t>(t.size() - 1));
+  for (long k = 0; k + 1 < t.size(); ++k) d[static_cast<std::size_t>(k)] = t(k + 1) - t(k);
+  std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+/// Linear interpolation of the rows of X (sampled at t) onto the grid tg.
+Eigen::MatrixXd interpolate(const Eigen::VectorXd& t, const Eigen::MatrixXd& X, const Eigen::VectorXd& tg) {
+  Eigen::MatrixXd Y(X.rows(), tg.size());
+  long j = 0;
+  for (long k = 0; k < tg.size(); ++k) {
+    while (j + 2 < t.size() && t(j + 1) <= tg(k)) ++j;
+    const double x = std::clamp((tg(k) - t(j)) / (t(j + 1) - t(j)), 0.0, 1.0);
+    Y.col(k) = (1 - x) * X.col(j) + x * X.col(j + 1);
+  }
+  return Y;
+}
+
+Eigen::MatrixXd filter_rows(const std::vector<Biquad>& sos, const Eigen::MatrixXd& X) {
+  Eigen::MatrixXd Y(X.rows(), X.cols());
+  std::vector<double> row(static_cast<std::size_t>(X.cols()));
+  for (long i = 0; i < X.rows(); ++i) {
+    for (long k = 0; k < X.cols(); ++k) row[static_cast<std::size_t>(k)] = X(i, k);
+    const auto y = filtfilt(sos, row);
+    for (long k = 0; k < X.cols(); ++k) Y(i, k) = y[static_cast<std::size_t>(k)];
+  }
+  return Y;
+}
+
+}  // namespace
+
+PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& o) {
+  PreprocessedLog out;
+  out.source = log.source;
+  const long m = log.samples();
+  if (m < 8) throw InputError::at(log.source, 0, "", "too few samples to preprocess (" + std::to_string(m) + ")");
+  double h = median_step(log.t);
+  const double dev = (log.t.tail(m - 1) - log.t.head(m - 1)).array().operator-(h).abs().maxCoeff() / h;
+  Eigen::VectorXd t = log.t;
+  Eigen::MatrixXd q = log.q, tau = log.tau, dq = log.dq;
+  if (dev > o.irregular_tolerance) {
+    const long mg = static_cast<long>(std::floor((log.t(m - 1) - log.t(0)) / h)) + 1;
+    Eigen::VectorXd tg(mg);
+    for (long k = 0; k < mg; ++k) tg(k) = log.t(0) + static_cast<double>(k) * h;
+    q = interpolate(log.t, log.q, tg);
+    tau = interpolate(log.t, log.tau, tg);
+    if (dq.size()) dq = interpolate(log.t, log.dq, tg);
+    t = tg;
+    out.resampled = true;
+  }
+  if (o.torque_held) {
+    // Re-centre the held command on the sample instants (see the option's comment).
+    for (long k = tau.cols() - 1; k >= 1; --k) tau.col(k) = 0.5 * (tau.col(k) + tau.col(k - 1));
+  }
+  const double fs = 1.0 / h;
+  const double fc = o.cutoff_hz > 0 ? o.cutoff_hz : std::min(5.0, fs / 10.0);
+  if (!(fc < 0.5 * fs))
+    throw InputError::at(log.source, 0, "cutoff",
+                         "filter cut-off " + std::to_string(fc) + " Hz is not below Nyquist (" +
+                             std::to_string(0.5 * fs) + " Hz) of this log");
+  if (o.order < 1 || o.order > 12) throw InputError::at(log.source, 0, "order", "Butterworth order must be 1..12");
+  const auto sos = butterworth_lowpass(o.order, fc, fs);
+  const long mm = t.size();
+  if (mm <= filtfilt_padding(sos) + 4)
+    throw InputError::at(log.source, 0, "", "log too short for the filter (" + std::to_string(mm) + " samples)");
+  const Eigen::MatrixXd qf = filter_rows(sos, q);
+  const Eigen::MatrixXd tf = o.filter_torque ? filter_rows(sos, tau) : tau;
+  const long n = q.rows();
+  Eigen::MatrixXd v(n, mm), a(n, mm);
+  if (o.use_logged_velocity) {
+    if (!dq.size()) throw InputError::at(log.source, 0, "dq", "the log has no velocity columns");
+    v = filter_rows(sos, dq);
+    for (long k = 1; k + 1 < mm; ++k) a.col(k) = (v.col(k + 1) - v.col(k - 1)) / (2 * h);
+  } else {
+    for (long k = 1; k + 1 < mm; ++k) {
+      v.col(k) = (qf.col(k + 1) - qf.col(k - 1)) / (2 * h);
+      a.col(k) = (qf.col(k + 1) - 2 * qf.col(k) + qf.col(k - 1)) / (h * h);
+    }
+  }
+  const int dec = o.decimate > 0 ? o.decimate : std::max(1, static_cast<int>(std::floor(fs / (10.0 * fc))));
+  const double trim = o.trim_s >= 0 ? o.trim_s : 3.0 / fc;
+  const long skip = std::max<long>(1, static_cast<long>(std::ceil(trim / h)));
+  if (2 * skip + 2 >= mm)
+    throw InputError::at(log.source, 0, "",
+                         "log of " + std::to_string(mm * h) + " s is too short for trimming " +
+                             std::to_string(trim) + " s at each end");
+  std::vector<long> keep;
+  for (long k = skip; k < mm - skip; k += dec) keep.push_back(k);
+  const long mk = static_cast<long>(keep.size());
+  out.t.resize(mk);
+  out.q.resize(n, mk), out.dq.resize(n, mk), out.ddq.resize(n, mk), out.tau.resize(n, mk);
+  for (long i = 0; i < mk; ++i) {
+    const long k = keep[static_cast<std::size_t>(i)];
+    out.t(i) = t(k);
+    out.q.col(i) = qf.col(k);
+    out.dq.col(i) = v.col(k);
+    out.ddq.col(i) = a.col(k);
+    out.tau.col(i) = tf.col(k);
+  }
+  out.dt = h * dec;
+  out.cutoff_hz = fc;
+  out.decimate = dec;
+  return out;
+}
+
+}  // namespace hosmo

@@ -1,0 +1,222 @@
+/// @file
+/// `hosmo-model/1` reader and writer.
+#include "hosmo/io/model.hpp"
+
+#include <openssl/evp.h>
+
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "hosmo/core/dispatch.hpp"
+#include "hosmo/io/csv.hpp"
+#include "hosmo/io/error.hpp"
+#include "hosmo/io/robot.hpp"
+#include "yaml_reader.hpp"
+
+namespace hosmo {
+
+RobotDescription ModelFile::identified_robot() const {
+  RobotDescription r = robot;
+  r.extras = extras;
+  r.parameter_names = names;
+  r.parameters = values;
+  r.variances = covariance.diagonal();
+  return r;
+}
+
+std::string sha256_file(const std::string& path) {
+  if (path == "-") return "stdin";
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError::at(path, 0, "", "cannot open the file for reading");
+  EVP_MD_CTX* ctx = EVP_MD_CTX_new();
+  EVP_DigestInit_ex(ctx, EVP_sha256(), nullptr);
+  std::vector<char> buf(1 << 16);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    EVP_DigestUpdate(ctx, buf.data(), static_cast<std::size_t>(in.gcount()));
+  }
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  EVP_DigestFinal_ex(ctx, md, &len);
+  EVP_MD_CTX_free(ctx);
+  std::ostringstream os;
+  for (unsigned int i = 0; i < len; ++i) os << std::hex << std::setw(2) << std::setfill('0') << int(md[i]);
+  return os.str();
+}
+
+namespace {
+
+using detail::emit_names;
+using detail::emit_number;
+using detail::emit_numbers;
+
+void emit_digest(YAML::Emitter& e, const FileDigest& f) {
+  e << YAML::Key << "file" << YAML::Value << f.path;
+  e << YAML::Key << "sha256" << YAML::Value << f.sha256;
+  e << YAML::Key << "samples" << YAML::Value << f.samples;
+}
+
+void emit_records(YAML::Emitter& e, const std::vector<ValidationRecord>& v) {
+  e << YAML::BeginSeq;
+  for (const auto& r : v) {
+    e << YAML::BeginMap;
+    emit_digest(e, r.file);
+    e << YAML::Key << "relative_error" << YAML::Value, emit_numbers(e, r.relative_error);
+    e << YAML::Key << "relative_error_total" << YAML::Value, emit_number(e, r.relative_error_total);
+    e << YAML::Key << "nrmse" << YAML::Value, emit_numbers(e, r.nrmse);
+    e << YAML::EndMap;
+  }
+  e << YAML::EndSeq;
+}
+
+FileDigest read_digest(detail::YamlMap& m) {
+  FileDigest f;
+  f.path = m.string("file");
+  f.sha256 = m.string("sha256", "");
+  f.samples = m.integer("samples", 0);
+  return f;
+}
+
+std::vector<ValidationRecord> read_records(detail::YamlMap& m, const std::string& key, long n) {
+  std::vector<ValidationRecord> v;
+  if (!m.has(key)) return (void)m.strings(key, {}), v;
+  if (m.node()[key].IsNull() || (m.node()[key].IsSequence() && m.node()[key].size() == 0)) {
+    (void)m.raw(key);
+    return v;
+  }
+  for (auto& r : m.maps(key)) {
+    ValidationRecord rec;
+    rec.file = read_digest(r);
+    rec.relative_error = detail::sized(r, "relative_error", n);
+    rec.relative_error_total = r.number("relative_error_total");
+    rec.nrmse = detail::sized(r, "nrmse", n);
+    r.finish();
+    v.push_back(rec);
+  }
+  return v;
+}
+
+}  // namespace
+
+void save_model(const std::string& path, const ModelFile& m, const std::vector<std::string>& inputs) {
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  e << YAML::Key << "format" << YAML::Value << "hosmo-model/1";
+  e << YAML::Key << "robot" << YAML::Value;
+  detail::emit_robot(e, m.robot);
+  e << YAML::Key << "parameters" << YAML::Value << YAML::BeginMap;
+  std::vector<std::string> ex;
+  if (m.extras.coulomb) ex.push_back("coulomb");
+  if (m.extras.armature) ex.push_back("armature");
+  if (m.extras.offset) ex.push_back("offset");
+  e << YAML::Key << "extras" << YAML::Value, emit_names(e, ex);
+  e << YAML::Key << "names" << YAML::Value, emit_names(e, m.names);
+  e << YAML::Key << "values" << YAML::Value, emit_numbers(e, m.values);
+  e << YAML::Key << "variances" << YAML::Value, emit_numbers(e, m.covariance.diagonal());
+  e << YAML::Key << "std" << YAML::Value, emit_numbers(e, m.covariance.diagonal().cwiseSqrt());
+  e << YAML::Key << "covariance" << YAML::Value << YAML::BeginSeq;
+  for (long i = 0; i < m.covariance.rows(); ++i) emit_numbers(e, m.covariance.row(i).transpose());
+  e << YAML::EndSeq << YAML::EndMap;
+  e << YAML::Key << "noise" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "variance" << YAML::Value, emit_numbers(e, m.noise_variance);
+  e << YAML::Key << "std" << YAML::Value, emit_numbers(e, m.noise_variance.cwiseSqrt());
+  e << YAML::EndMap;
+  e << YAML::Key << "identification" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "tool_version" << YAML::Value << m.tool_version;
+  e << YAML::Key << "method" << YAML::Value << m.method;
+  e << YAML::Key << "samples" << YAML::Value << m.samples;
+  e << YAML::Key << "condition_number" << YAML::Value, emit_number(e, m.condition_number);
+  e << YAML::Key << "rank" << YAML::Value << m.rank;
+  e << YAML::Key << "correlation_lag" << YAML::Value << m.correlation_lag;
+  e << YAML::Key << "min_inertia_eigenvalue" << YAML::Value, emit_number(e, m.min_inertia_eigenvalue);
+  e << YAML::Key << "preprocessing" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "cutoff_hz" << YAML::Value, emit_number(e, m.cutoff_hz);
+  e << YAML::Key << "filter_order" << YAML::Value << m.filter_order;
+  e << YAML::Key << "decimate" << YAML::Value << m.decimate;
+  e << YAML::EndMap;
+  e << YAML::Key << "inputs" << YAML::Value << YAML::BeginSeq;
+  for (const auto& f : m.inputs) {
+    e << YAML::BeginMap;
+    emit_digest(e, f);
+    e << YAML::EndMap;
+  }
+  e << YAML::EndSeq;
+  e << YAML::Key << "fit" << YAML::Value, emit_records(e, m.fit);
+  e << YAML::Key << "validation" << YAML::Value, emit_records(e, m.validation);
+  e << YAML::Key << "warnings" << YAML::Value, emit_names(e, m.warnings);
+  e << YAML::EndMap << YAML::EndMap;
+  std::string text = std::string("# hosmo identified model\n") + e.c_str() + "\n";
+  write_file_atomic(path, text, inputs);
+}
+
+ModelFile load_model(const std::string& path) {
+  detail::YamlMap top = detail::load_yaml_file(path);
+  const std::string format = top.string("format");
+  if (format != "hosmo-model/1")
+    throw top.error("format", "expected 'hosmo-model/1', got '" + format + "'");
+  ModelFile m;
+  {
+    auto r = top.map("robot");
+    m.robot = detail::parse_robot(r);
+  }
+  const long n = m.robot.joints;
+  {
+    auto p = top.map("parameters");
+    m.extras = parse_extras(p.strings("extras", {}), path + ": parameters.extras");
+    m.names = parameter_names(static_cast<int>(n), m.extras);
+    const long np = static_cast<long>(m.names.size());
+    if (p.strings("names") != m.names) throw p.error("names", "do not match the joints and extras");
+    m.values = detail::sized(p, "values", np);
+    (void)detail::sized(p, "variances", np);
+    (void)p.numbers("std");
+    const auto rows = p.matrix("covariance");
+    if (static_cast<long>(rows.size()) != np) throw p.error("covariance", "must be " + std::to_string(np) + " × " + std::to_string(np));
+    m.covariance.resize(np, np);
+    for (long i = 0; i < np; ++i) {
+      if (static_cast<long>(rows[static_cast<std::size_t>(i)].size()) != np)
+        throw p.error("covariance", "must be " + std::to_string(np) + " × " + std::to_string(np));
+      for (long j = 0; j < np; ++j) m.covariance(i, j) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+    }
+    if ((m.covariance.diagonal().array() < 0).any()) throw p.error("covariance", "variances must be non-negative");
+    p.finish();
+  }
+  {
+    auto nz = top.map("noise");
+    m.noise_variance = detail::sized(nz, "variance", n);
+    (void)nz.numbers("std");
+    nz.finish();
+  }
+  if (top.has("identification")) {
+    auto id = top.map("identification");
+    m.tool_version = id.string("tool_version", "");
+    m.method = id.string("method", "");
+    m.samples = id.integer("samples", 0);
+    m.condition_number = id.number("condition_number", 0);
+    m.rank = static_cast<int>(id.integer("rank", 0));
+    m.correlation_lag = static_cast<int>(id.integer("correlation_lag", 0));
+    m.min_inertia_eigenvalue = id.number("min_inertia_eigenvalue", 0);
+    if (id.has("preprocessing")) {
+      auto pp = id.map("preprocessing");
+      m.cutoff_hz = pp.number("cutoff_hz", 0);
+      m.filter_order = static_cast<int>(pp.integer("filter_order", 0));
+      m.decimate = static_cast<int>(pp.integer("decimate", 1));
+      pp.finish();
+    }
+    if (id.has("inputs") && id.node()["inputs"].size() > 0)
+      for (auto& f : id.maps("inputs")) {
+        m.inputs.push_back(read_digest(f));
+        f.finish();
+      }
+    else
+      (void)id.strings("inputs", {});
+    m.fit = read_records(id, "fit", n);
+    m.validation = read_records(id, "validation", n);
+    m.warnings = id.strings("warnings", {});
+    id.finish();
+  }
+  top.finish();
+  return m;
+}
+
+}  // namespace hosmo

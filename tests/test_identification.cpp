@@ -1,0 +1,243 @@
+/// @file
+/// Identification: Butterworth and filtfilt against their defining
+/// properties, preprocessing derivatives on known signals, estimators on
+/// data with a known answer (covariance calibration by Monte Carlo), and the
+/// COMAU arm recovered from a fresh simulated excitation.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "eigen_matchers.hpp"
+#include "hosmo/core/dispatch.hpp"
+#include "hosmo/ident/estimate.hpp"
+#include "hosmo/ident/filter.hpp"
+#include "hosmo/ident/preprocess.hpp"
+#include "hosmo/io/error.hpp"
+#include "hosmo/io/log.hpp"
+#include "hosmo/io/robot.hpp"
+#include "hosmo/io/scenario.hpp"
+#include "hosmo/sim/simulator.hpp"
+
+namespace {
+
+using namespace hosmo;
+
+std::string config(const std::string& rel) { return std::string(HOSMO_SOURCE_DIR) + "/" + rel; }
+
+TEST(Butterworth, UnitDcGainAndHalfPowerAtCutoff) {
+  for (int order = 1; order <= 8; ++order) {
+    const auto sos = butterworth_lowpass(order, 12.5, 1000.0);
+    EXPECT_NEAR(std::abs(frequency_response(sos, 0.0, 1000.0)), 1.0, 1e-12) << order;
+    EXPECT_NEAR(std::abs(frequency_response(sos, 12.5, 1000.0)), 1.0 / std::sqrt(2.0), 1e-9) << order;
+    // Monotone roll-off: an octave above the cut-off the gain is 1/sqrt(1 + 2^(2N))
+    // up to the bilinear warping (small at fc ≪ fs).
+    const double g = std::abs(frequency_response(sos, 25.0, 1000.0));
+    EXPECT_NEAR(g, 1.0 / std::sqrt(1.0 + std::pow(2.0, 2 * order)), 0.02) << order;
+    for (const auto& s : sos) {  // poles inside the unit circle
+      const double disc = s.a[1] * s.a[1] - 4 * s.a[2];
+      if (disc < 0) EXPECT_LT(s.a[2], 1.0);
+      else EXPECT_LT(std::abs(s.a[1]) / 2 + std::sqrt(disc) / 2, 1.0);
+    }
+  }
+  EXPECT_THROW(butterworth_lowpass(4, 600.0, 1000.0), std::invalid_argument);
+  EXPECT_EQ(filtfilt_padding(butterworth_lowpass(4, 10, 1000)), 15);
+  EXPECT_EQ(filtfilt_padding(butterworth_lowpass(5, 10, 1000)), 18);
+}
+
+TEST(Filtfilt, IsZeroPhaseWithSquaredMagnitude) {
+  const double fs = 1000, fc = 20, f = 15;
+  const auto sos = butterworth_lowpass(4, fc, fs);
+  std::vector<double> x(5000);
+  for (std::size_t k = 0; k < x.size(); ++k) x[k] = std::sin(2 * M_PI * f * k / fs);
+  const auto y = filtfilt(sos, x);
+  const double gain = std::norm(frequency_response(sos, f, fs));  // |H|²
+  for (std::size_t k = 1000; k < 4000; ++k) EXPECT_NEAR(y[k], gain * x[k], 1e-6);
+  // A constant passes unchanged, edges included (steady-state initial conditions).
+  const auto c = filtfilt(sos, std::vector<double>(200, 3.25));
+  for (double v : c) EXPECT_NEAR(v, 3.25, 1e-9);
+  EXPECT_THROW(filtfilt(sos, std::vector<double>(15, 1.0)), std::invalid_argument);
+}
+
+TEST(Preprocess, DerivativesOfAKnownMotionAndResampling) {
+  RobotDescription robot = load_robot(config("configs/robots/comau_smart3.yaml"));
+  JointLog log;
+  log.source = "synthetic";
+  const long m = 6000;
+  std::mt19937 g(3);
+  std::uniform_real_distribution<double> jitter(-0.3e-3, 0.3e-3);
+  log.t.resize(m);
+  log.q.resize(3, m);
+  log.tau.resize(3, m);
+  for (long k = 0; k < m; ++k) {
+    log.t(k) = k * 1e-3 + (k > 0 && k < m - 1 ? jitter(g) : 0.0);  // irregular
+    for (int i = 0; i < 3; ++i) {
+      const double w = 2 * M_PI * (0.3 + 0.2 * i);
+      log.q(i, k) = std::sin(w * log.t(k));
+      log.tau(i, k) = std::cos(w * log.t(k));
+    }
+  }
+  PreprocessOptions o;
+  const PreprocessedLog p = preprocess(log, o);
+  EXPECT_TRUE(p.resampled);
+  EXPECT_EQ(p.cutoff_hz, 5.0);
+  EXPECT_NEAR(p.decimate, 20, 1);  // rate ≈ 10 × cut-off
+  for (long k = 0; k < p.samples(); ++k)
+    for (int i = 0; i < 3; ++i) {
+      const double w = 2 * M_PI * (0.3 + 0.2 * i), t = p.t(k);
+      EXPECT_NEAR(p.q(i, k), std::sin(w * t), 2e-3);
+      EXPECT_NEAR(p.dq(i, k), w * std::cos(w * t), 2e-2);
+      EXPECT_NEAR(p.ddq(i, k), -w * w * std::sin(w * t), 0.1);
+    }
+  o.cutoff_hz = 700;
+  try {
+    (void)preprocess(log, o);
+    ADD_FAILURE() << "cut-off above Nyquist accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not below Nyquist"), std::string::npos) << e.what();
+  }
+}
+
+/// A linear regression with a known θ and per-joint noise, laid out as the
+/// identification stacks it (3 joints, rows k·3 + i).
+Regression synthetic_regression(std::mt19937& g, const Eigen::VectorXd& theta, long m,
+                                const Eigen::Vector3d& sigma) {
+  Regression r;
+  r.joints = 3;
+  r.A.resize(3 * m, theta.size());
+  r.y.resize(3 * m);
+  r.log_start = {0};
+  std::normal_distribution<double> N01(0.0, 1.0);
+  for (long k = 0; k < 3 * m; ++k) {
+    for (long j = 0; j < theta.size(); ++j) r.A(k, j) = N01(g) * (1.0 + j);
+    r.y(k) = r.A.row(k).dot(theta) + sigma(k % 3) * N01(g);
+  }
+  return r;
+}
+
+TEST(Estimate, EveryMethodIsUnbiasedAndItsCovarianceCalibrated) {
+  const Eigen::VectorXd theta = (Eigen::VectorXd(5) << 1.0, -2.0, 0.5, 3.0, 0.01).finished();
+  const Eigen::Vector3d sigma(0.5, 2.0, 5.0);  // very different joints: WLS/ML should gain
+  const std::vector<std::string> names = {"a", "b", "c", "d", "e"};
+  for (Method method : {Method::ols, Method::wls, Method::ml}) {
+    std::mt19937 g(11);
+    EstimateOptions o;
+    o.method = method;
+    o.correlation_lag = 0;  // white residuals
+    const int runs = 200;
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(5), var = Eigen::VectorXd::Zero(5), reported = mean;
+    for (int r = 0; r < runs; ++r) {
+      const Estimate e = estimate(synthetic_regression(g, theta, 300, sigma), names, o);
+      mean += e.theta / runs;
+      var += (e.theta - theta).array().square().matrix() / runs;
+      reported += e.covariance.diagonal() / runs;
+      if (method != Method::ols) {
+        EXPECT_MAT_NEAR(e.noise_variance, Eigen::Vector3d(sigma.array().square()), 8.0);
+      }
+    }
+    // Mean within 4 standard errors; empirical variance within 25% of the reported.
+    for (int j = 0; j < 5; ++j) {
+      EXPECT_NEAR(mean(j), theta(j), 4 * std::sqrt(var(j) / runs)) << method_name(method) << " θ" << j;
+      EXPECT_NEAR(var(j) / reported(j), 1.0, 0.25) << method_name(method) << " θ" << j;
+    }
+  }
+}
+
+TEST(Estimate, WeightingBeatsOrdinaryLeastSquaresWhenJointsDifferInNoise) {
+  const Eigen::VectorXd theta = (Eigen::VectorXd(3) << 1.0, -2.0, 0.5).finished();
+  std::mt19937 g(5);
+  const Regression r = synthetic_regression(g, theta, 2000, Eigen::Vector3d(0.1, 1.0, 10.0));
+  EstimateOptions o;
+  o.method = Method::ols;
+  const double ols = estimate(r, {"a", "b", "c"}, o).covariance.trace();
+  o.method = Method::ml;
+  const double ml = estimate(r, {"a", "b", "c"}, o).covariance.trace();
+  EXPECT_LT(ml, 0.2 * ols);
+}
+
+TEST(Estimate, RankDeficiencyNamesTheParameters) {
+  Scenario sc = load_scenario(config("configs/scenarios/excitation_exact.yaml"));
+  sc.duration = 8;
+  const SimulationResult r = simulate(sc);
+  JointLog log;
+  log.source = "still.csv";
+  log.t = r.t, log.q = r.q, log.tau = r.tau;
+  log.q.row(2).setConstant(0.5);  // joint 3 locked: its friction cannot show
+  const Regression reg = build_regression(sc.robot, {true, false, false}, {preprocess(log, {})});
+  try {
+    (void)estimate(reg, parameter_names(3, {true, false, false}), {});
+    ADD_FAILURE() << "rank deficiency not detected";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("rank deficient"), std::string::npos) << m;
+    EXPECT_NE(m.find("fc3"), std::string::npos) << m;  // joint 3 never reverses: no Coulomb
+    EXPECT_NE(m.find("reverse joint 3"), std::string::npos) << m;
+  }
+}
+
+TEST(Estimate, TooFewSamplesIsAnError) {
+  std::mt19937 g(1);
+  const Regression r = synthetic_regression(g, Eigen::VectorXd::Ones(9), 5, Eigen::Vector3d::Ones());
+  EXPECT_THROW((void)estimate(r, std::vector<std::string>(9, "x"), {}), InputError);
+}
+
+/// A fresh excitation of the COMAU arm: another trajectory and seed than the
+/// bundled datasets, true parameters away from Table II, the paper's input noise.
+Scenario fresh_excitation(std::uint64_t seed, Eigen::VectorXd& truth, bool coulomb) {
+  Scenario sc = load_scenario(config("configs/scenarios/excitation.yaml"));
+  sc.seed = seed;
+  sc.duration = 60;
+  sc.plant = PlantSpec{};
+  sc.plant.coulomb = Eigen::Vector3d::Zero();
+  sc.plant.initial_offset = Eigen::Vector3d::Zero();
+  Eigen::VectorXd scale(9);
+  scale << 1.3, 0.85, 1.1, 0.9, 1.2, 1.25, 0.8, 1.15, 0.9;
+  sc.robot.parameters = sc.robot.parameters.cwiseProduct(scale);  // exact model class, new θ
+  truth = sc.robot.parameters;
+  if (coulomb) {
+    sc.plant.coulomb = Eigen::Vector3d(25.0, 8.0, 2.0);
+    truth.conservativeResize(12);
+    truth.tail(3) = sc.plant.coulomb;
+  }
+  sc.trajectory.base_frequency = 0.08;
+  sc.trajectory.q0 << -0.2, 0.4, -0.3;
+  sc.trajectory.a << 0.25, 0.20, -0.15, 0.12, 0.10, 0.35, -0.30, 0.20, 0.15, -0.12, -0.40, 0.45, 0.40,
+      -0.35, 0.30;
+  sc.trajectory.b << -0.20, 0.15, 0.10, -0.08, 0.06, 0.30, 0.20, -0.20, 0.12, 0.10, 0.50, -0.35, 0.30,
+      0.25, -0.25;
+  sc.sensors.torque_noise_variance = 1.0;
+  sc.sensors.torque_noise_site = SensorSpec::NoiseSite::input;
+  return sc;
+}
+
+Estimate identify_simulated(const Scenario& sc, const RegressorExtras& extras) {
+  const SimulationResult r = simulate(sc);
+  JointLog log;
+  log.source = "fresh.csv";
+  log.t = r.t, log.q = r.q, log.tau = r.tau;  // positions and torques only, as a robot logs
+  const Regression reg = build_regression(sc.robot, extras, {preprocess(log, {})});
+  return estimate(reg, parameter_names(3, extras), {});
+}
+
+TEST(Identification, RecoversAFreshComauExcitationWithCalibratedCovariance) {
+  Eigen::VectorXd truth;
+  const Scenario sc = fresh_excitation(777, truth, false);
+  const Estimate e = identify_simulated(sc, {});
+  int within3 = 0;
+  for (int i = 0; i < 9; ++i) {
+    const double rel = std::abs(e.theta(i) - truth(i)) / truth(i);
+    EXPECT_LT(rel, i == 0 ? 0.03 : 0.01) << "gamma" << i + 1 << ": " << e.theta(i) << " vs " << truth(i);
+    const double z = (e.theta(i) - truth(i)) / std::sqrt(e.covariance(i, i));
+    within3 += std::abs(z) < 3;
+  }
+  EXPECT_GE(within3, 8);
+}
+
+TEST(Identification, RecoversViscousAndCoulombFriction) {
+  Eigen::VectorXd truth;
+  const Scenario sc = fresh_excitation(778, truth, true);
+  const Estimate e = identify_simulated(sc, {true, false, false});
+  for (int i = 6; i < 12; ++i)
+    EXPECT_LT(std::abs(e.theta(i) - truth(i)) / truth(i), 0.03) << i << ": " << e.theta(i) << " vs " << truth(i);
+}
+
+}  // namespace
