@@ -14,6 +14,8 @@
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
 #include "hosmo/io/robot.hpp"
+#include "hosmo/io/scenario.hpp"
+#include "hosmo/sim/simulator.hpp"
 
 namespace hosmo::cli {
 
@@ -25,6 +27,9 @@ struct IdentifyOptions {
   PreprocessOptions pre;
   bool no_filter_torque = false;
   bool quiet = false, json = false;
+  int monte_carlo = 0;
+  std::string scenario;
+  long seed = 1;
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -85,6 +90,13 @@ void add_identify(CLI::App& app, Action& action) {
       ->check(CLI::ExistingFile);
   add_preprocess_options(sub, o->pre);
   sub->add_flag("--no-filter-torque", o->no_filter_torque, "do not low-pass the torques");
+  sub->add_option("--monte-carlo", o->monte_carlo,
+                  "repeat the fit N times and report E[θ], Var[θ] (Table II): new noise seeds of "
+                  "--scenario, or a block bootstrap of the logs without it")
+      ->check(CLI::Range(2, 100000));
+  sub->add_option("--scenario", o->scenario, "scenario to re-simulate for --monte-carlo")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--seed", o->seed, "seed of the Monte Carlo runs")->capture_default_str();
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->add_flag("--json", o->json, "print the result as JSON on stdout");
   sub->add_option("logs", o->logs, "fault-free logs (CSV)")->required()->check(CLI::ExistingFile);
@@ -139,6 +151,46 @@ void add_identify(CLI::App& app, Action& action) {
         pv.cutoff_hz = m.cutoff_hz;
         const PreprocessedLog l = load_and_preprocess(p, robot, pv);
         m.validation.push_back(record(p, l, validate(build_regression(robot, extras, {l}), est.theta)));
+      }
+      if (o->monte_carlo > 0) {
+        Eigen::MatrixXd runs(est.theta.size(), o->monte_carlo);
+        const bool tty = stderr_is_terminal() && !o->quiet;
+        if (!o->scenario.empty()) {
+          Scenario sc = load_scenario(o->scenario);
+          if (sc.robot.joints != robot.joints)
+            throw InputError(o->scenario + ": scenario robot has " + std::to_string(sc.robot.joints) +
+                             " joints, the robot file " + std::to_string(robot.joints));
+          for (int r = 0; r < o->monte_carlo; ++r) {
+            sc.seed = static_cast<std::uint64_t>(o->seed) + static_cast<std::uint64_t>(r);
+            const SimulationResult sim = simulate(sc);
+            JointLog jl;
+            jl.source = o->scenario;
+            jl.t = sim.t, jl.q = sim.q, jl.tau = sim.tau;
+            runs.col(r) = hosmo::estimate(build_regression(robot, extras, {preprocess(jl, o->pre)}), names, eo).theta;
+            if (tty) std::fprintf(stderr, "\rmonte carlo: %d/%d", r + 1, o->monte_carlo);
+          }
+          m.monte_carlo_kind = "simulation";
+        } else {
+          runs = bootstrap(reg, names, eo, o->monte_carlo, std::max<long>(50, 4L * est.correlation_lag),
+                           static_cast<std::uint64_t>(o->seed));
+          m.monte_carlo_kind = "bootstrap";
+        }
+        if (tty) std::fprintf(stderr, "\n");
+        m.monte_carlo_runs = o->monte_carlo;
+        m.monte_carlo_mean = runs.rowwise().mean();
+        m.monte_carlo_variance =
+            ((runs.colwise() - m.monte_carlo_mean).array().square().rowwise().sum() / (o->monte_carlo - 1)).matrix();
+        if (!o->quiet) {
+          std::printf("Monte Carlo (%s, %d runs): E and Var of the estimates\n", m.monte_carlo_kind.c_str(),
+                      o->monte_carlo);
+          std::printf("%-10s", "theta");
+          for (const auto& nm : names) std::printf(" %11s", nm.c_str());
+          std::printf("\n%-10s", "E[theta]");
+          for (long i = 0; i < runs.rows(); ++i) std::printf(" %11.5g", m.monte_carlo_mean(i));
+          std::printf("\n%-10s", "Var[theta]");
+          for (long i = 0; i < runs.rows(); ++i) std::printf(" %11.3g", m.monte_carlo_variance(i));
+          std::printf("\n");
+        }
       }
       std::vector<std::string> inputs = o->logs;
       inputs.insert(inputs.end(), o->validate.begin(), o->validate.end());

@@ -13,6 +13,7 @@
 
 #include "hosmo/core/dispatch.hpp"
 #include "hosmo/io/error.hpp"
+#include "hosmo/sim/random.hpp"
 
 namespace hosmo {
 
@@ -304,6 +305,30 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names, 
   est.correlation_lag = o.correlation_lag >= 0 ? o.correlation_lag : automatic_lag(reg, res);
   est.covariance = sandwich(reg, w, res, bread, est.correlation_lag);
   return est;
+}
+
+Eigen::MatrixXd bootstrap(const Regression& reg, const std::vector<std::string>& names,
+                          const EstimateOptions& options, int runs, long block, std::uint64_t seed) {
+  const int n = reg.joints;
+  const long m = reg.samples();
+  block = std::clamp<long>(block, 1, std::max<long>(1, m / 4));
+  Rng rng(seed);
+  Eigen::MatrixXd out(reg.A.cols(), runs);
+  for (int r = 0; r < runs; ++r) {
+    Regression b;
+    b.joints = n;
+    b.A.resize(m * n, reg.A.cols());
+    b.y.resize(m * n);
+    b.log_start = {0};
+    for (long k = 0; k < m; k += block) {
+      const long start = static_cast<long>(rng.uniform() * static_cast<double>(m - block + 1));
+      const long len = std::min(block, m - k);
+      b.A.middleRows(k * n, len * n) = reg.A.middleRows(start * n, len * n);
+      b.y.segment(k * n, len * n) = reg.y.segment(start * n, len * n);
+    }
+    out.col(r) = estimate(b, names, options).theta;
+  }
+  return out;
 }
 
 Validation validate(const Regression& reg, const Eigen::VectorXd& theta) {

@@ -145,6 +145,14 @@ void save_model(const std::string& path, const ModelFile& m, const std::vector<s
   e << YAML::Key << "fit" << YAML::Value, emit_records(e, m.fit);
   e << YAML::Key << "validation" << YAML::Value, emit_records(e, m.validation);
   e << YAML::Key << "warnings" << YAML::Value, emit_names(e, m.warnings);
+  if (m.monte_carlo_runs > 0) {
+    e << YAML::Key << "monte_carlo" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "runs" << YAML::Value << m.monte_carlo_runs;
+    e << YAML::Key << "kind" << YAML::Value << m.monte_carlo_kind;
+    e << YAML::Key << "mean" << YAML::Value, emit_numbers(e, m.monte_carlo_mean);
+    e << YAML::Key << "variance" << YAML::Value, emit_numbers(e, m.monte_carlo_variance);
+    e << YAML::EndMap;
+  }
   e << YAML::EndMap << YAML::EndMap;
   std::string text = std::string("# hosmo identified model\n") + e.c_str() + "\n";
   write_file_atomic(path, text, inputs);
@@ -213,6 +221,14 @@ ModelFile load_model(const std::string& path) {
     m.fit = read_records(id, "fit", n);
     m.validation = read_records(id, "validation", n);
     m.warnings = id.strings("warnings", {});
+    if (id.has("monte_carlo")) {
+      auto mc = id.map("monte_carlo");
+      m.monte_carlo_runs = static_cast<int>(mc.integer("runs"));
+      m.monte_carlo_kind = mc.string("kind");
+      m.monte_carlo_mean = detail::sized(mc, "mean", m.values.size());
+      m.monte_carlo_variance = detail::sized(mc, "variance", m.values.size());
+      mc.finish();
+    }
     id.finish();
   }
   top.finish();

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -67,6 +68,12 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names,
 /// Rank and conditioning of Φ (no throw).
 Identifiability analyse_identifiability(const Regression& reg, const std::vector<std::string>& names,
                                         double rank_tolerance);
+
+/// Moving-block bootstrap of the stacked regression: `runs` re-fits on
+/// samples resampled in blocks of `block` consecutive samples (so residual
+/// correlation survives), seeded.  Returns one θ per run (columns).
+Eigen::MatrixXd bootstrap(const Regression& reg, const std::vector<std::string>& names,
+                          const EstimateOptions& options, int runs, long block, std::uint64_t seed);
 
 /// Prediction quality of θ on a regression.
 struct Validation {

@@ -49,6 +49,10 @@ struct ModelFile {
   std::vector<ValidationRecord> validation;  ///< on held-out logs
   std::vector<std::string> warnings;
   std::string tool_version;
+  /// Monte Carlo (Table II shape): E[θ] and Var[θ] over repeated fits.
+  int monte_carlo_runs = 0;
+  std::string monte_carlo_kind;  ///< "simulation" (new noise seeds) or "bootstrap" (blocks)
+  Eigen::VectorXd monte_carlo_mean, monte_carlo_variance;
 
   /// The robot with θ̂ and Var θ̂ in place of its nominal parameters.
   [[nodiscard]] RobotDescription identified_robot() const;
