@@ -51,15 +51,18 @@ set_target_properties(hosmo_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CO
 # --- hosmo_ident: preprocessing, estimators, covariance, excitation design ---
 find_package(Ceres REQUIRED)
 find_package(OpenSSL REQUIRED)
-add_library(hosmo_ident src/ident/filter.cpp src/ident/preprocess.cpp src/ident/estimate.cpp)
+find_package(NLopt REQUIRED)
+add_library(hosmo_ident src/ident/filter.cpp src/ident/preprocess.cpp src/ident/estimate.cpp
+                        src/ident/excitation.cpp)
 add_library(hosmo::ident ALIAS hosmo_ident)
-target_link_libraries(hosmo_ident PUBLIC hosmo_core hosmo_io PRIVATE Ceres::ceres $<BUILD_INTERFACE:hosmo_warnings>)
+target_link_libraries(hosmo_ident PUBLIC hosmo_core hosmo_io PRIVATE Ceres::ceres NLopt::nlopt $<BUILD_INTERFACE:hosmo_warnings>)
 set_target_properties(hosmo_ident PROPERTIES EXPORT_NAME ident POSITION_INDEPENDENT_CODE ON)
 
 # --- the command-line program ------------------------------------------------
 if(HOSMO_BUILD_APPS)
   find_package(CLI11 REQUIRED)
-  add_executable(hosmo apps/hosmo/main.cpp apps/hosmo/cmd_simulate.cpp apps/hosmo/cmd_identify.cpp)
+  add_executable(hosmo apps/hosmo/main.cpp apps/hosmo/cmd_simulate.cpp apps/hosmo/cmd_identify.cpp
+                       apps/hosmo/cmd_excite.cpp)
   target_link_libraries(hosmo PRIVATE hosmo_ident hosmo_io hosmo_sim hosmo_core CLI11::CLI11 hosmo_warnings)
   target_compile_definitions(hosmo PRIVATE HOSMO_VERSION="${PROJECT_VERSION}")
   install(TARGETS hosmo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -5,11 +5,14 @@
 /// COMAU arm recovered from a fresh simulated excitation.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "eigen_matchers.hpp"
 #include "hosmo/core/dispatch.hpp"
 #include "hosmo/ident/estimate.hpp"
+#include "hosmo/ident/excitation.hpp"
 #include "hosmo/ident/filter.hpp"
 #include "hosmo/ident/preprocess.hpp"
 #include "hosmo/io/error.hpp"
@@ -238,6 +241,60 @@ TEST(Identification, RecoversViscousAndCoulombFriction) {
   const Estimate e = identify_simulated(sc, {true, false, false});
   for (int i = 6; i < 12; ++i)
     EXPECT_LT(std::abs(e.theta(i) - truth(i)) / truth(i), 0.03) << i << ": " << e.theta(i) << " vs " << truth(i);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Excitation, BeatsTheBundledTrajectoryWithinLimitsAndStartsAtRest) {
+  const RobotDescription robot = load_robot(config("configs/robots/comau_smart3.yaml"));
+  ExcitationOptions o;
+  o.position_range = Eigen::Vector3d(1.2, 1.0, 1.5);
+  o.velocity_limit = Eigen::Vector3d(1.0, 1.0, 2.0);
+  o.acceleration_limit = Eigen::Vector3d(3.0, 3.0, 6.0);
+  o.max_evaluations = 1500;
+  const ExcitationResult r = design_excitation(robot, o);
+  EXPECT_LT(r.max_violation, 1e-3);
+  const Scenario bundled = load_scenario(config("configs/scenarios/excitation_exact.yaml"));
+  const double bundled_cond = evaluate_excitation(robot, bundled.trajectory, o).condition_number;
+  EXPECT_LT(r.condition_number, bundled_cond);
+  Eigen::VectorXd q, dq, ddq;
+  for (double t : {0.0, 1.0 / o.base_frequency}) {
+    evaluate_reference(r.trajectory, 3, t, q, dq, ddq);
+    EXPECT_LT(dq.cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT(ddq.cwiseAbs().maxCoeff(), 1e-12);
+  }
+  // Limits hold on a finer grid than the optimiser used.
+  for (int k = 0; k < 2000; ++k) {
+    evaluate_reference(r.trajectory, 3, k * 0.005, q, dq, ddq);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_LE(std::abs(q(i)), o.position_range(i) * 1.01);
+      EXPECT_LE(std::abs(dq(i)), o.velocity_limit(i) * 1.01);
+      EXPECT_LE(std::abs(ddq(i)), o.acceleration_limit(i) * 1.01);
+    }
+  }
+  // Same seed, same design.
+  const ExcitationResult again = design_excitation(robot, o);
+  EXPECT_TRUE((again.trajectory.a.array() == r.trajectory.a.array()).all());
+}
+
+TEST(Excitation, TrajectoryFileDrivesAScenario) {
+  const RobotDescription robot = load_robot(config("configs/robots/comau_smart3.yaml"));
+  ExcitationOptions o;
+  o.max_evaluations = 300;
+  const ExcitationResult r = design_excitation(robot, o);
+  const auto dir = std::filesystem::temp_directory_path() / "hosmo_excite_test";
+  std::filesystem::create_directories(dir);
+  save_trajectory((dir / "traj.yaml").string(), r.trajectory, {{"criterion", "condition"}}, {});
+  std::ofstream(dir / "sc.yaml") << "format: hosmo-scenario/1\nrobot: " << config("configs/robots/comau_smart3.yaml")
+                                 << "\nduration: 2\ntrajectory: {kind: file, file: traj.yaml}\n"
+                                    "controller: {kp: [400, 400, 400], kd: [40, 40, 40]}\n";
+  const Scenario sc = load_scenario((dir / "sc.yaml").string());
+  EXPECT_MAT_NEAR(sc.trajectory.a, r.trajectory.a, 0.0);
+  const SimulationResult sim = simulate(sc);
+  EXPECT_EQ(sim.t.size(), 2001);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@ using Action = std::function<int()>;
 void add_simulate(CLI::App& app, Action& action);
 void add_identify(CLI::App& app, Action& action);
 void add_predict(CLI::App& app, Action& action);
+void add_excite(CLI::App& app, Action& action);
 
 /// True when stderr is a terminal (progress is shown only then).
 bool stderr_is_terminal();

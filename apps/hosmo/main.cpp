@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   hosmo::cli::add_simulate(app, action);
   hosmo::cli::add_identify(app, action);
   hosmo::cli::add_predict(app, action);
+  hosmo::cli::add_excite(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

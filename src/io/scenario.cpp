@@ -86,8 +86,18 @@ TrajectorySpec load_trajectory(detail::YamlMap m, long n) {
       tr.times.push_back(T[r]);
       tr.waypoints.push_back(q);
     }
+  } else if (kind == "file") {
+    const std::string file = resolve(m.file(), m.string("file"));
+    detail::YamlMap f = detail::load_yaml_file(file);
+    const std::string format = f.string("format");
+    if (format != "hosmo-trajectory/1")
+      throw f.error("format", "expected 'hosmo-trajectory/1', got '" + format + "'");
+    for (const auto& kv : f.node())
+      if (kv.first.Scalar() != "trajectory") (void)f.raw(kv.first.Scalar());  // metadata
+    tr = load_trajectory(f.map("trajectory"), n);
+    f.finish();
   } else {
-    throw m.error("kind", "unknown trajectory kind '" + kind + "' (valid: fourier, quintic, csv)");
+    throw m.error("kind", "unknown trajectory kind '" + kind + "' (valid: fourier, quintic, csv, file)");
   }
   m.finish();
   return tr;
@@ -138,6 +148,27 @@ FaultSpec load_fault(detail::YamlMap m, long n) {
 }
 
 }  // namespace
+
+void save_trajectory(const std::string& path, const TrajectorySpec& t,
+                     const std::vector<std::pair<std::string, std::string>>& info,
+                     const std::vector<std::string>& inputs) {
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  e << YAML::Key << "format" << YAML::Value << "hosmo-trajectory/1";
+  for (const auto& [k, v] : info) e << YAML::Key << k << YAML::Value << v;
+  e << YAML::Key << "trajectory" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "kind" << YAML::Value << "fourier";
+  e << YAML::Key << "base_frequency" << YAML::Value, detail::emit_number(e, t.base_frequency);
+  e << YAML::Key << "q0" << YAML::Value, detail::emit_numbers(e, t.q0);
+  for (const char* key : {"a", "b"}) {
+    const Eigen::MatrixXd& M = key[0] == 'a' ? t.a : t.b;
+    e << YAML::Key << key << YAML::Value << YAML::BeginSeq;
+    for (long i = 0; i < M.rows(); ++i) detail::emit_numbers(e, M.row(i).transpose());
+    e << YAML::EndSeq;
+  }
+  e << YAML::EndMap << YAML::EndMap;
+  write_file_atomic(path, std::string("# hosmo excitation trajectory\n") + e.c_str() + "\n", inputs);
+}
 
 Scenario load_scenario(const std::string& path) {
   detail::YamlMap top = detail::load_yaml_file(path);

@@ -1,0 +1,103 @@
+/// @file
+/// `hosmo excite`: designs an optimal excitation trajectory.
+#include <cstdio>
+#include <memory>
+
+#include "commands.hpp"
+#include "hosmo/ident/excitation.hpp"
+#include "hosmo/io/error.hpp"
+#include "hosmo/io/robot.hpp"
+#include "hosmo/io/scenario.hpp"
+
+namespace hosmo::cli {
+
+void add_excite(CLI::App& app, Action& action) {
+  struct Options {
+    std::string robot, out, criterion = "condition", extras;
+    ExcitationOptions ex;
+    std::vector<double> q0, range, vel, acc;
+    long seed = 1;
+    bool no_torque = false, quiet = false;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "excite",
+      "Designs an optimal excitation trajectory: a finite Fourier series per joint, at rest at its "
+      "start and end, minimising cond(Φ) (or maximising log det ΦᵀΦ) within position, velocity, "
+      "acceleration and torque limits (NLopt: ISRES, then COBYLA).\n"
+      "Example: hosmo excite --robot configs/robots/comau_smart3.yaml --out traj.yaml\n"
+      "Use it in a scenario with  trajectory: {kind: file, file: traj.yaml}");
+  sub->add_option("--robot", o->robot, "robot file")->required()->check(CLI::ExistingFile);
+  sub->add_option("--out,-o", o->out, "trajectory file to write (hosmo-trajectory/1)")->required();
+  sub->add_option("--harmonics", o->ex.harmonics, "harmonics per joint")->capture_default_str()->check(CLI::Range(2, 20));
+  sub->add_option("--base-frequency", o->ex.base_frequency, "base frequency (Hz); the period is its inverse")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--q0", o->q0, "centre of motion per joint (rad); default 0");
+  sub->add_option("--range", o->range, "max |q - q0| per joint (rad); default 1");
+  sub->add_option("--velocity-limit", o->vel, "max |dq| per joint (rad/s); default 1.5");
+  sub->add_option("--acceleration-limit", o->acc, "max |ddq| per joint (rad/s^2); default 5");
+  sub->add_flag("--no-torque-limits", o->no_torque, "ignore the robot's torque limits");
+  sub->add_option("--criterion", o->criterion, "condition | logdet")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"condition", "logdet"}));
+  sub->add_option("--extras", o->extras, "extra regressor columns to excite too: coulomb,armature,offset");
+  sub->add_option("--max-evals", o->ex.max_evaluations, "NLopt evaluations")->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--seed", o->seed, "seed of the global search")->capture_default_str();
+  sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
+  sub->callback([&action, o] {
+    action = [o]() -> int {
+      const RobotDescription robot = load_robot(o->robot);
+      const long n = robot.joints;
+      auto vec = [&](const std::vector<double>& v, const char* name) -> Eigen::VectorXd {
+        if (v.empty()) return {};
+        if (static_cast<long>(v.size()) != n)
+          throw InputError(std::string("--") + name + ": expected " + std::to_string(n) + " values (one per joint)");
+        Eigen::VectorXd e = Eigen::Map<const Eigen::VectorXd>(v.data(), n);
+        return e;
+      };
+      o->ex.q0 = vec(o->q0, "q0");
+      o->ex.position_range = vec(o->range, "range");
+      o->ex.velocity_limit = vec(o->vel, "velocity-limit");
+      o->ex.acceleration_limit = vec(o->acc, "acceleration-limit");
+      for (const auto* v : {&o->ex.position_range, &o->ex.velocity_limit, &o->ex.acceleration_limit})
+        if (v->size() && (v->array() <= 0).any()) throw InputError("excite: limits must be positive");
+      o->ex.torque_limits = !o->no_torque;
+      o->ex.criterion = o->criterion == "logdet" ? ExcitationOptions::Criterion::log_det
+                                                 : ExcitationOptions::Criterion::condition;
+      std::vector<std::string> ex;
+      for (std::size_t p = 0, q; p <= o->extras.size(); p = q + 1) {
+        q = o->extras.find(',', p);
+        if (q == std::string::npos) q = o->extras.size();
+        ex.push_back(o->extras.substr(p, q - p));
+      }
+      o->ex.extras = parse_extras(ex, "--extras");
+      o->ex.seed = static_cast<std::uint64_t>(o->seed);
+      const ExcitationResult r = design_excitation(robot, o->ex);
+      char cond[64], logdet[64], viol[64];
+      std::snprintf(cond, sizeof cond, "%.6g", r.condition_number);
+      std::snprintf(logdet, sizeof logdet, "%.6g", r.log_det);
+      std::snprintf(viol, sizeof viol, "%.3g", r.max_violation);
+      save_trajectory(o->out, r.trajectory,
+                      {{"robot", robot.name},
+                       {"criterion", o->criterion},
+                       {"condition_number", cond},
+                       {"log_det", logdet},
+                       {"max_violation", viol},
+                       {"evaluations", std::to_string(r.evaluations)},
+                       {"seed", std::to_string(o->seed)}},
+                      {o->robot});
+      if (!o->quiet)
+        std::fprintf(stderr, "excite: cond(Φ) = %.4g, log det = %.4g, worst limit use %+.1f%% after %d evaluations -> %s\n",
+                     r.condition_number, r.log_det, 100 * r.max_violation, r.evaluations, o->out.c_str());
+      if (r.max_violation > 1e-3) {
+        std::fprintf(stderr, "excite: the limits could not all be met (worst excess %.1f%%): widen them or "
+                             "lower --base-frequency\n", 100 * r.max_violation);
+        return 1;
+      }
+      return 0;
+    };
+  });
+}
+
+}  // namespace hosmo::cli

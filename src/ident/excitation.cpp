@@ -1,0 +1,176 @@
+/// @file
+/// Excitation design with NLopt (see excitation.hpp).
+#include "hosmo/ident/excitation.hpp"
+
+#include <nlopt.hpp>
+
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "hosmo/core/dispatch.hpp"
+#include "hosmo/sim/simulator.hpp"
+
+namespace hosmo {
+
+namespace {
+
+struct Context {
+  const RobotDescription* robot;
+  const ExcitationOptions* o;
+  int n, H;
+  int evaluations = 0;
+};
+
+/// Free coefficients → (a, b): a_i1 = −Σ_{l≥2} a_il makes q̇(0) = 0 and
+/// b_i1 = −Σ_{l≥2} l b_il makes q̈(0) = 0 (and so at every period's end).
+TrajectorySpec unpack(const Context& c, const double* x) {
+  TrajectorySpec t;
+  t.kind = TrajectorySpec::Kind::fourier;
+  t.base_frequency = c.o->base_frequency;
+  t.q0 = c.o->q0;
+  t.a = Eigen::MatrixXd::Zero(c.n, c.H);
+  t.b = Eigen::MatrixXd::Zero(c.n, c.H);
+  int at = 0;
+  for (int i = 0; i < c.n; ++i)
+    for (int l = 1; l < c.H; ++l) {
+      t.a(i, l) = x[at++];
+      t.b(i, l) = x[at++];
+      t.a(i, 0) -= t.a(i, l);
+      t.b(i, 0) -= (l + 1) * t.b(i, l);
+    }
+  return t;
+}
+
+/// Φ over one period and the worst relative violation of each limit kind per joint.
+void assess(const Context& c, const TrajectorySpec& t, ExcitationResult& r, double* violations) {
+  const RobotDescription& rb = *c.robot;
+  const int n = c.n, S = c.o->samples;
+  dispatch_joints(n, [&](auto nc) {
+    constexpr int N = decltype(nc)::value;
+    using Arm = PlanarArm<double, N>;
+    const auto geo = rb.geometry<N>();
+    const Arm arm(geo, rb.arm_parameters<N>());
+    const int p = ArmParameters<double, N>::size(c.o->extras);
+    Eigen::MatrixXd A(S * N, p);
+    typename Arm::Regressor Phi;
+    Eigen::VectorXd q, dq, ddq;
+    Eigen::Matrix<double, N, 4> worst = Eigen::Matrix<double, N, 4>::Constant(-1.0);
+    const double T = 1.0 / t.base_frequency;
+    for (int k = 0; k < S; ++k) {
+      evaluate_reference(t, N, T * k / S, q, dq, ddq);
+      Arm::regressor(geo, c.o->extras, q, dq, ddq, Phi);
+      A.middleRows(k * N, N) = Phi;
+      const auto tau = arm.inverse_dynamics(q, dq, ddq);
+      for (int i = 0; i < N; ++i) {
+        worst(i, 0) = std::max(worst(i, 0), std::abs(q(i) - t.q0(i)) / c.o->position_range(i) - 1);
+        worst(i, 1) = std::max(worst(i, 1), std::abs(dq(i)) / c.o->velocity_limit(i) - 1);
+        worst(i, 2) = std::max(worst(i, 2), std::abs(ddq(i)) / c.o->acceleration_limit(i) - 1);
+        if (c.o->torque_limits && std::isfinite(rb.torque_limits(i)))
+          worst(i, 3) = std::max(worst(i, 3), std::abs(tau(i)) / (0.9 * rb.torque_limits(i)) - 1);
+      }
+    }
+    const Eigen::VectorXd norms = A.colwise().norm().transpose().cwiseMax(1e-300);
+    const Eigen::MatrixXd As = A * norms.cwiseInverse().asDiagonal();
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(As);
+    const Eigen::VectorXd sv = svd.singularValues();
+    r.condition_number = sv(sv.size() - 1) > 0 ? sv(0) / sv(sv.size() - 1) : 1e300;
+    r.log_det = 2.0 * sv.array().max(1e-300).log().sum();
+    r.max_violation = worst.maxCoeff();
+    if (violations)
+      for (int i = 0; i < N; ++i)
+        for (int j = 0; j < 4; ++j) violations[4 * i + j] = worst(i, j);
+  });
+}
+
+double objective(const std::vector<double>& x, std::vector<double>& grad, void* data) {
+  (void)grad;  // derivative-free algorithms only
+  auto* c = static_cast<Context*>(data);
+  ++c->evaluations;
+  ExcitationResult r;
+  assess(*c, unpack(*c, x.data()), r, nullptr);
+  return c->o->criterion == ExcitationOptions::Criterion::condition ? std::log(r.condition_number) : -r.log_det;
+}
+
+void constraints(unsigned m, double* result, unsigned, const double* x, double* grad, void* data) {
+  (void)grad;
+  auto* c = static_cast<Context*>(data);
+  ExcitationResult r;
+  assess(*c, unpack(*c, x), r, result);
+  // Aim half a percent inside every limit so that COBYLA's tolerance and the
+  // grid between samples do not push the result over.
+  for (unsigned j = 0; j < m; ++j) result[j] += 0.005;
+}
+
+ExcitationOptions with_defaults(const RobotDescription& robot, ExcitationOptions o) {
+  const long n = robot.joints;
+  if (o.q0.size() != n) o.q0 = Eigen::VectorXd::Zero(n);
+  if (o.position_range.size() != n) o.position_range = Eigen::VectorXd::Constant(n, 1.0);
+  if (o.velocity_limit.size() != n) o.velocity_limit = Eigen::VectorXd::Constant(n, 1.5);
+  if (o.acceleration_limit.size() != n) o.acceleration_limit = Eigen::VectorXd::Constant(n, 5.0);
+  return o;
+}
+
+}  // namespace
+
+ExcitationResult evaluate_excitation(const RobotDescription& robot, const TrajectorySpec& traj,
+                                     const ExcitationOptions& options) {
+  const ExcitationOptions o = with_defaults(robot, options);
+  Context c{&robot, &o, robot.joints, static_cast<int>(traj.a.cols())};
+  ExcitationResult r;
+  r.trajectory = traj;
+  assess(c, traj, r, nullptr);
+  return r;
+}
+
+ExcitationResult design_excitation(const RobotDescription& robot, const ExcitationOptions& options) {
+  const ExcitationOptions o = with_defaults(robot, options);
+  if (o.harmonics < 2) throw std::invalid_argument("excitation needs at least 2 harmonics");
+  Context c{&robot, &o, robot.joints, o.harmonics};
+  const unsigned dim = static_cast<unsigned>(2 * c.n * (c.H - 1));
+  std::vector<double> lb(dim), ub(dim), x(dim);
+  for (int i = 0, at = 0; i < c.n; ++i)
+    for (int l = 1; l < c.H; ++l)
+      for (int ab = 0; ab < 2; ++ab, ++at) {
+        // |a_il| and |b_il| bounded by the velocity limit over the harmonic count.
+        ub[static_cast<std::size_t>(at)] = o.velocity_limit(i) / (l + 1);
+        lb[static_cast<std::size_t>(at)] = -ub[static_cast<std::size_t>(at)];
+      }
+  nlopt::srand(o.seed);
+  // A feasible, small start: every harmonic at a tenth of its bound, alternating signs.
+  for (unsigned j = 0; j < dim; ++j) x[j] = 0.1 * ub[j] * ((j % 3 == 0) ? 1.0 : -1.0);
+  const std::vector<double> tol(static_cast<std::size_t>(4 * c.n), 1e-6);
+  double best = 0;
+  {
+    nlopt::opt global(nlopt::GN_ISRES, dim);
+    global.set_lower_bounds(lb);
+    global.set_upper_bounds(ub);
+    global.set_min_objective(objective, &c);
+    global.add_inequality_mconstraint(constraints, &c, tol);
+    global.set_maxeval(std::max(1, o.max_evaluations * 2 / 3));
+    global.set_population(static_cast<unsigned>(std::max(20u, 2 * dim)));
+    try {
+      global.optimize(x, best);
+    } catch (const nlopt::roundoff_limited&) {
+    }
+  }
+  {
+    nlopt::opt local(nlopt::LN_COBYLA, dim);
+    local.set_lower_bounds(lb);
+    local.set_upper_bounds(ub);
+    local.set_min_objective(objective, &c);
+    local.add_inequality_mconstraint(constraints, &c, tol);
+    local.set_maxeval(std::max(1, o.max_evaluations / 3));
+    local.set_xtol_rel(1e-6);
+    try {
+      local.optimize(x, best);
+    } catch (const nlopt::roundoff_limited&) {
+    }
+  }
+  ExcitationResult r;
+  r.trajectory = unpack(c, x.data());
+  assess(c, r.trajectory, r, nullptr);
+  r.evaluations = c.evaluations;
+  return r;
+}
+
+}  // namespace hosmo
