@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Real-data check of identification on the double pendulum logs in
+# ../shared/data/double_pendulum (or $1): fit on one run, validate on the
+# other, both directions, next to the published parameters' prediction error
+# on the same preprocessing.  Prints a Markdown table.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+data=${1:-../shared/data/double_pendulum}
+hosmo=${HOSMO:-build/release/hosmo}
+robot=configs/robots/double_pendulum.yaml
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+err() { sed -n 's/.*relative torque error \([0-9.]*\) (per joint: \([0-9. ]*\)).*/\1 | \2/p'; }
+echo "| fit on | validate on | extras | identified: total | per joint | published: total | per joint |"
+echo "|---|---|---|---|---|---|---|"
+for pair in "00 01" "01 00"; do
+  set -- $pair
+  pub=$("$hosmo" predict --robot "$robot" --torque-sampled --cutoff 5 --out "$tmp/p.csv" "$data/trajectory_$2.csv" 2>&1 | err)
+  for extras in none coulomb coulomb,offset; do
+    args=()
+    [ "$extras" != none ] && args=(--extras "$extras")
+    "$hosmo" identify --robot "$robot" --torque-sampled "${args[@]}" --quiet --out "$tmp/m.yaml" \
+      "$data/trajectory_$1.csv"
+    ident=$("$hosmo" predict --model "$tmp/m.yaml" --torque-sampled --out "$tmp/p.csv" "$data/trajectory_$2.csv" 2>&1 | err)
+    echo "| trajectory_$1 | trajectory_$2 | $extras | ${ident% | *} | ${ident#* | } | ${pub% | *} | ${pub#* | } |"
+  done
+done
