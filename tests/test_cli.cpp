@@ -107,3 +107,69 @@ TEST(Cli, RefusesToOverwriteTheScenario) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, IdentifyWritesAModelThatPredictReads) {
+  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_ident";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string robot = config("configs/robots/comau_smart3.yaml");
+  const std::string log = config("datasets/comau/paper_exp.csv");
+  const auto r = run("identify --robot " + robot + " --out " + (dir / "m.yaml").string() + " --quiet " +
+                     config("datasets/comau/excitation.csv") + " --validate " + log);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto p = run("predict --model " + (dir / "m.yaml").string() + " --out " + (dir / "p.csv").string() + " " + log);
+  EXPECT_EQ(p.code, 0) << p.output;
+  EXPECT_NE(p.output.find("relative torque error"), std::string::npos);
+  std::ifstream in(dir / "p.csv");
+  std::string line;
+  std::getline(in, line);  // comment
+  std::getline(in, line);
+  std::getline(in, line);
+  std::getline(in, line);
+  EXPECT_EQ(line, "t,tau1,tau2,tau3,tau_pred1,tau_pred2,tau_pred3");
+  fs::remove_all(dir);
+}
+
+TEST(Cli, IdentifyBadInputsExitTwoAndWriteNothing) {
+  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_ident_bad";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string out = (dir / "m.yaml").string();
+  const std::string comau = config("configs/robots/comau_smart3.yaml");
+  struct Case {
+    std::string args, expect;
+  };
+  std::ofstream(dir / "short.csv") << "t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,0,0,0\n0.001,0,0,0,0,0,0\n";
+  const std::vector<Case> cases = {
+      // A 2-joint robot file for a 3-joint log: its columns do not match.
+      {"--robot " + config("configs/robots/double_pendulum.yaml") + " " + config("datasets/comau/paper_exp.csv"),
+       "field 'time': required column is missing"},
+      {"--robot " + comau + " --cutoff 600 " + config("datasets/comau/paper_exp.csv"), "not below Nyquist"},
+      {"--robot " + comau + " " + (dir / "short.csv").string(), "at least 16 are needed"},
+      {"--robot " + comau + " --extras friction " + config("datasets/comau/paper_exp.csv"), "unknown extra 'friction'"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run("identify --out " + out + " " + c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out));
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Cli, ExciteWritesATrajectory) {
+  const fs::path out = fs::temp_directory_path() / "hosmo_cli_traj.yaml";
+  fs::remove(out);
+  const auto r = run("excite --robot " + config("configs/robots/comau_smart3.yaml") + " --max-evals 300 --out " +
+                     out.string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  std::ifstream in(out);
+  std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(s.find("format: hosmo-trajectory/1"), std::string::npos);
+  EXPECT_NE(s.find("kind: fourier"), std::string::npos);
+  fs::remove(out);
+}
+
+}  // namespace

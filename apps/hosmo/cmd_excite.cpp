@@ -74,6 +74,13 @@ void add_excite(CLI::App& app, Action& action) {
       o->ex.extras = parse_extras(ex, "--extras");
       o->ex.seed = static_cast<std::uint64_t>(o->seed);
       const ExcitationResult r = design_excitation(robot, o->ex);
+      if (r.max_violation > 1e-3) {
+        std::fprintf(stderr,
+                     "excite: no design met every limit (worst excess %.1f%%) after %d evaluations: "
+                     "raise --max-evals, widen the limits or lower --base-frequency; nothing written\n",
+                     100 * r.max_violation, r.evaluations);
+        return 1;
+      }
       char cond[64], logdet[64], viol[64];
       std::snprintf(cond, sizeof cond, "%.6g", r.condition_number);
       std::snprintf(logdet, sizeof logdet, "%.6g", r.log_det);
@@ -90,11 +97,6 @@ void add_excite(CLI::App& app, Action& action) {
       if (!o->quiet)
         std::fprintf(stderr, "excite: cond(Φ) = %.4g, log det = %.4g, worst limit use %+.1f%% after %d evaluations -> %s\n",
                      r.condition_number, r.log_det, 100 * r.max_violation, r.evaluations, o->out.c_str());
-      if (r.max_violation > 1e-3) {
-        std::fprintf(stderr, "excite: the limits could not all be met (worst excess %.1f%%): widen them or "
-                             "lower --base-frequency\n", 100 * r.max_violation);
-        return 1;
-      }
       return 0;
     };
   });

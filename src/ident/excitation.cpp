@@ -19,6 +19,8 @@ struct Context {
   const ExcitationOptions* o;
   int n, H;
   int evaluations = 0;
+  std::vector<double> best_feasible;  ///< best point seen that meets every limit (with margin)
+  double best_value = INFINITY;
 };
 
 /// Free coefficients → (a, b): a_i1 = −Σ_{l≥2} a_il makes q̇(0) = 0 and
@@ -88,7 +90,10 @@ double objective(const std::vector<double>& x, std::vector<double>& grad, void* 
   ++c->evaluations;
   ExcitationResult r;
   assess(*c, unpack(*c, x.data()), r, nullptr);
-  return c->o->criterion == ExcitationOptions::Criterion::condition ? std::log(r.condition_number) : -r.log_det;
+  const double v =
+      c->o->criterion == ExcitationOptions::Criterion::condition ? std::log(r.condition_number) : -r.log_det;
+  if (r.max_violation <= -0.005 && v < c->best_value) c->best_value = v, c->best_feasible = x;
+  return v;
 }
 
 void constraints(unsigned m, double* result, unsigned, const double* x, double* grad, void* data) {
@@ -115,7 +120,7 @@ ExcitationOptions with_defaults(const RobotDescription& robot, ExcitationOptions
 ExcitationResult evaluate_excitation(const RobotDescription& robot, const TrajectorySpec& traj,
                                      const ExcitationOptions& options) {
   const ExcitationOptions o = with_defaults(robot, options);
-  Context c{&robot, &o, robot.joints, static_cast<int>(traj.a.cols())};
+  Context c{&robot, &o, robot.joints, static_cast<int>(traj.a.cols()), 0, {}, INFINITY};
   ExcitationResult r;
   r.trajectory = traj;
   assess(c, traj, r, nullptr);
@@ -125,7 +130,7 @@ ExcitationResult evaluate_excitation(const RobotDescription& robot, const Trajec
 ExcitationResult design_excitation(const RobotDescription& robot, const ExcitationOptions& options) {
   const ExcitationOptions o = with_defaults(robot, options);
   if (o.harmonics < 2) throw std::invalid_argument("excitation needs at least 2 harmonics");
-  Context c{&robot, &o, robot.joints, o.harmonics};
+  Context c{&robot, &o, robot.joints, o.harmonics, 0, {}, INFINITY};
   const unsigned dim = static_cast<unsigned>(2 * c.n * (c.H - 1));
   std::vector<double> lb(dim), ub(dim), x(dim);
   for (int i = 0, at = 0; i < c.n; ++i)
@@ -166,6 +171,9 @@ ExcitationResult design_excitation(const RobotDescription& robot, const Excitati
     } catch (const nlopt::roundoff_limited&) {
     }
   }
+  // The optimisers' last point may break a limit (ISRES with few evaluations);
+  // return the best point seen that meets every limit, if there is one.
+  if (!c.best_feasible.empty()) x = c.best_feasible;
   ExcitationResult r;
   r.trajectory = unpack(c, x.data());
   assess(c, r.trajectory, r, nullptr);
