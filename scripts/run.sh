@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The main job on the bundled data: builds hosmo (installing the Debian
-# packages it needs when missing), then runs the pipeline into out/.
-# Stages available so far: simulate the bundled scenarios into logs.
-# Later stages (identify -> tune -> export -> observe -> evaluate -> report)
-# join this script as they land.
+# packages it needs when missing), then runs the stages that exist so far
+# into out/ (or $1):
+#   simulate the bundled scenarios -> identify the COMAU model (ML, with a
+#   held-out validation and a Table II Monte Carlo) -> predict torques ->
+#   design an optimal excitation -> identify the real double pendulum.
+# Tuning, export, observe, evaluate and report join as their issues land.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -12,8 +14,30 @@ cmake --preset release -DHOSMO_BUILD_TESTS=OFF -DHOSMO_BUILD_BENCHMARKS=OFF >/de
 cmake --build --preset release -j "$jobs" --target hosmo >/dev/null
 hosmo=build/release/hosmo
 out=${1:-out}
-mkdir -p "$out/logs"
+mkdir -p "$out/logs" "$out/identification"
+
+echo "== simulate the bundled scenarios"
 for s in excitation_exact excitation paper_sim paper_exp; do
   "$hosmo" simulate "configs/scenarios/$s.yaml" --out "$out/logs/$s.csv"
 done
-echo "run: logs of the bundled scenarios are in $out/logs/"
+
+echo "== identify the COMAU model from the fault-free excitation (validated on the exact run)"
+"$hosmo" identify --robot configs/robots/comau_smart3.yaml --out "$out/identification/comau_model.yaml" \
+  datasets/comau/excitation.csv --validate datasets/comau/excitation_exact.csv
+echo "== Table II: Monte Carlo over 20 noise seeds of the exact excitation"
+"$hosmo" identify --robot configs/robots/comau_smart3.yaml --quiet \
+  --out "$out/identification/comau_model_exact.yaml" datasets/comau/excitation_exact.csv \
+  --monte-carlo 20 --scenario configs/scenarios/excitation_exact.yaml | tee "$out/identification/table2.txt"
+"$hosmo" predict --model "$out/identification/comau_model.yaml" \
+  --out "$out/identification/paper_exp_prediction.csv" datasets/comau/paper_exp.csv
+
+echo "== optimal excitation trajectory for the COMAU arm"
+"$hosmo" excite --robot configs/robots/comau_smart3.yaml --out "$out/identification/comau_excitation.yaml" \
+  --range 1.2 1.0 1.5 --velocity-limit 1 1 2 --acceleration-limit 3 3 6
+
+dp=../shared/data/double_pendulum
+if [ -f "$dp/trajectory_00.csv" ]; then
+  echo "== real data: double pendulum, fit on one run, validate on the other"
+  scripts/double-pendulum.sh "$dp" | tee "$out/identification/double_pendulum.md"
+fi
+echo "run: results are in $out/ (logs/, identification/)"

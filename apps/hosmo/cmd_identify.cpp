@@ -180,7 +180,7 @@ void add_identify(CLI::App& app, Action& action) {
         m.monte_carlo_mean = runs.rowwise().mean();
         m.monte_carlo_variance =
             ((runs.colwise() - m.monte_carlo_mean).array().square().rowwise().sum() / (o->monte_carlo - 1)).matrix();
-        if (!o->quiet) {
+        {  // the Table II report is data: stdout, also with --quiet
           std::printf("Monte Carlo (%s, %d runs): E and Var of the estimates\n", m.monte_carlo_kind.c_str(),
                       o->monte_carlo);
           std::printf("%-10s", "theta");
