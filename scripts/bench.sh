@@ -4,24 +4,32 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-cmake --preset release >/dev/null
+cmake --preset release -DHOSMO_BUILD_TESTS=ON -DHOSMO_BUILD_BENCHMARKS=ON >/dev/null
 cmake --build --preset release -j "$(nproc)" --target hosmo_bench hosmo >/dev/null
 bench=build/release/bench/hosmo_bench
 raw=$(mktemp)
 "$bench" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
-         --benchmark_min_time=0.2 2>/dev/null | grep -E '^BM_' > "$raw"
+         --benchmark_min_time=0.2 2>/dev/null | grep -E '^BM_.*_(mean|median) ' > "$raw"
 # Simulating the 40 s excitation scenario end to end, written to CSV.
 tmp=$(mktemp -d)
 start=$(date +%s%N)
 build/release/hosmo simulate configs/scenarios/excitation_exact.yaml --out "$tmp/x.csv" --quiet
 end=$(date +%s%N)
 sim_ms=$(( (end - start) / 1000000 ))
+# Identifying from a 300 s, 1 kHz log end to end (CSV read, preprocessing, ML, covariance, model.yaml).
+sed -e 's/^duration: 40/duration: 300/' -e 's|robot: ../robots/|robot: '"$PWD"'/configs/robots/|' \
+  configs/scenarios/excitation_exact.yaml > "$tmp/long.yaml"
+build/release/hosmo simulate "$tmp/long.yaml" --out "$tmp/long.csv" --quiet
+start=$(date +%s%N)
+build/release/hosmo identify --robot configs/robots/comau_smart3.yaml --quiet --out "$tmp/m.yaml" "$tmp/long.csv"
+end=$(date +%s%N)
+ident_ms=$(( (end - start) / 1000000 ))
 rm -rf "$tmp"
 {
   echo "# Benchmarks"
   echo
   echo "Regenerate with \`scripts/bench.sh\` (Release build, Google Benchmark, 5"
-  echo "repetitions; the table shows mean, median and standard deviation)."
+  echo "repetitions; the table shows their mean and median)."
   echo
   echo "## Machine"
   echo
@@ -43,6 +51,10 @@ rm -rf "$tmp"
   echo "  (target at least 100)."
   echo "- End to end, \`hosmo simulate configs/scenarios/excitation_exact.yaml\` (40 s,"
   echo "  40 001 samples, CSV written): ${sim_ms} ms wall time."
+  echo "- \`BM_IdentifyML/T\`: preprocessing, regressor and ML fit with covariance of T"
+  echo "  seconds of a 1 kHz log (target: 300 s under 2 s on one core; cost linear in T)."
+  echo "- End to end, \`hosmo identify\` on a 300 s, 1 kHz CSV log (read, preprocess, ML,"
+  echo "  covariance, model.yaml written): ${ident_ms} ms wall time."
 } > docs/benchmarks.md
 rm -f "$raw"
 echo "bench: wrote docs/benchmarks.md"

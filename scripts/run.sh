@@ -10,7 +10,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 jobs=$(nproc 2>/dev/null || echo 2)
-cmake --preset release -DHOSMO_BUILD_TESTS=OFF -DHOSMO_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --preset release >/dev/null
 cmake --build --preset release -j "$jobs" --target hosmo >/dev/null
 hosmo=build/release/hosmo
 out=${1:-out}
