@@ -65,13 +65,7 @@ void add_excite(CLI::App& app, Action& action) {
       o->ex.torque_limits = !o->no_torque;
       o->ex.criterion = o->criterion == "logdet" ? ExcitationOptions::Criterion::log_det
                                                  : ExcitationOptions::Criterion::condition;
-      std::vector<std::string> ex;
-      for (std::size_t p = 0, q; p <= o->extras.size(); p = q + 1) {
-        q = o->extras.find(',', p);
-        if (q == std::string::npos) q = o->extras.size();
-        ex.push_back(o->extras.substr(p, q - p));
-      }
-      o->ex.extras = parse_extras(ex, "--extras");
+      o->ex.extras = parse_extras(split_commas(o->extras), "--extras");
       o->ex.seed = static_cast<std::uint64_t>(o->seed);
       const ExcitationResult r = design_excitation(robot, o->ex);
       if (r.max_violation > 1e-3) {

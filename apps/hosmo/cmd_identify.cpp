@@ -32,14 +32,6 @@ struct IdentifyOptions {
   long seed = 1;
 };
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> v;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) v.push_back(item);
-  return v;
-}
-
 PreprocessedLog load_and_preprocess(const std::string& path, const RobotDescription& robot,
                                     const PreprocessOptions& pre) {
   return preprocess(read_log(path, robot, 16), pre);
@@ -103,7 +95,7 @@ void add_identify(CLI::App& app, Action& action) {
   sub->callback([&action, o] {
     action = [o]() -> int {
       const RobotDescription robot = load_robot(o->robot);
-      const RegressorExtras extras = parse_extras(split(o->extras), "--extras");
+      const RegressorExtras extras = parse_extras(split_commas(o->extras), "--extras");
       o->pre.filter_torque = !o->no_filter_torque;
       std::vector<PreprocessedLog> logs;
       for (const auto& p : o->logs) logs.push_back(load_and_preprocess(p, robot, o->pre));

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace hosmo::cli {
 
@@ -19,5 +20,8 @@ void add_excite(CLI::App& app, Action& action);
 
 /// True when stderr is a terminal (progress is shown only then).
 bool stderr_is_terminal();
+
+/// Splits "a,b,c" at commas (an empty string gives one empty item).
+std::vector<std::string> split_commas(const std::string& s);
 
 }  // namespace hosmo::cli

@@ -12,6 +12,16 @@
 
 namespace hosmo::cli {
 bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) != 0; }
+std::vector<std::string> split_commas(const std::string& s) {
+  std::vector<std::string> v;
+  std::size_t p = 0;
+  while (true) {
+    const std::size_t q = s.find(',', p);
+    v.push_back(s.substr(p, q == std::string::npos ? std::string::npos : q - p));
+    if (q == std::string::npos) return v;
+    p = q + 1;
+  }
+}
 }  // namespace hosmo::cli
 
 int main(int argc, char** argv) {

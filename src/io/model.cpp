@@ -106,11 +106,7 @@ void save_model(const std::string& path, const ModelFile& m, const std::vector<s
   e << YAML::Key << "robot" << YAML::Value;
   detail::emit_robot(e, m.robot);
   e << YAML::Key << "parameters" << YAML::Value << YAML::BeginMap;
-  std::vector<std::string> ex;
-  if (m.extras.coulomb) ex.push_back("coulomb");
-  if (m.extras.armature) ex.push_back("armature");
-  if (m.extras.offset) ex.push_back("offset");
-  e << YAML::Key << "extras" << YAML::Value, emit_names(e, ex);
+  e << YAML::Key << "extras" << YAML::Value, emit_names(e, extras_names(m.extras));
   e << YAML::Key << "names" << YAML::Value, emit_names(e, m.names);
   e << YAML::Key << "values" << YAML::Value, emit_numbers(e, m.values);
   e << YAML::Key << "variances" << YAML::Value, emit_numbers(e, m.covariance.diagonal());

@@ -213,11 +213,7 @@ void detail::emit_robot(YAML::Emitter& e, const RobotDescription& r) {
   e << YAML::Key << "sensors" << YAML::Value << YAML::BeginMap << YAML::Key << "resolver_bits"
     << YAML::Value << r.resolver_bits << YAML::Key << "dac_bits" << YAML::Value << r.dac_bits << YAML::EndMap;
   e << YAML::Key << "parameters" << YAML::Value << YAML::BeginMap;
-  std::vector<std::string> ex;
-  if (r.extras.coulomb) ex.push_back("coulomb");
-  if (r.extras.armature) ex.push_back("armature");
-  if (r.extras.offset) ex.push_back("offset");
-  e << YAML::Key << "extras" << YAML::Value, emit_strings(e, ex);
+  e << YAML::Key << "extras" << YAML::Value, emit_strings(e, extras_names(r.extras));
   e << YAML::Key << "names" << YAML::Value, emit_strings(e, r.parameter_names);
   e << YAML::Key << "values" << YAML::Value, emit_vector(e, r.parameters);
   e << YAML::Key << "variances" << YAML::Value, emit_vector(e, r.variances);

@@ -43,4 +43,13 @@ inline std::vector<std::string> parameter_names(int n, const RegressorExtras& ex
   return names;
 }
 
+/// Names of the enabled extras in their fixed order ("coulomb", "armature", "offset").
+inline std::vector<std::string> extras_names(const RegressorExtras& extras) {
+  std::vector<std::string> v;
+  if (extras.coulomb) v.push_back("coulomb");
+  if (extras.armature) v.push_back("armature");
+  if (extras.offset) v.push_back("offset");
+  return v;
+}
+
 }  // namespace hosmo
