@@ -15,8 +15,8 @@ namespace {
 
 const hosmo::JointLog& long_log() {
   static const hosmo::JointLog log = [] {
-    hosmo::Scenario sc =
-        hosmo::load_scenario(std::string(HOSMO_SOURCE_DIR) + "/configs/scenarios/excitation_exact.yaml");
+    hosmo::Scenario sc = hosmo::load_scenario(std::string(HOSMO_SOURCE_DIR) +
+                                              "/configs/scenarios/excitation_exact.yaml");
     sc.duration = 300;
     sc.sensors.torque_noise_site = hosmo::SensorSpec::NoiseSite::input;
     const auto r = hosmo::simulate(sc);
@@ -35,7 +35,9 @@ void BM_IdentifyML(benchmark::State& st) {
   log.source = "bench";
   log.t = full.t.head(m), log.q = full.q.leftCols(m), log.tau = full.tau.leftCols(m);
   const hosmo::RobotDescription robot =
-      hosmo::load_scenario(std::string(HOSMO_SOURCE_DIR) + "/configs/scenarios/excitation_exact.yaml").robot;
+      hosmo::load_scenario(std::string(HOSMO_SOURCE_DIR) +
+                           "/configs/scenarios/excitation_exact.yaml")
+          .robot;
   const auto names = hosmo::parameter_names(3, {});
   for (auto _ : st) {
     const auto p = hosmo::preprocess(log, {});
@@ -46,6 +48,12 @@ void BM_IdentifyML(benchmark::State& st) {
   st.counters["log_seconds"] = static_cast<double>(st.range(0));
   st.SetComplexityN(st.range(0));
 }
-BENCHMARK(BM_IdentifyML)->Arg(10)->Arg(30)->Arg(100)->Arg(300)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
+BENCHMARK(BM_IdentifyML)
+    ->Arg(10)
+    ->Arg(30)
+    ->Arg(100)
+    ->Arg(300)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
 
 }  // namespace

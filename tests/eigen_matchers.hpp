@@ -19,7 +19,11 @@ template <typename A, typename B>
   if (err <= tol) return ::testing::AssertionSuccess();
   std::ostringstream os;
   os << ea << " vs " << eb << ": max |diff| = " << err << " > " << tol << "\n"
-     << ea << " =\n" << a << "\n" << eb << " =\n" << b << "\ndiff =\n" << (a - b);
+     << ea << " =\n"
+     << a << "\n"
+     << eb << " =\n"
+     << b << "\ndiff =\n"
+     << (a - b);
   return ::testing::AssertionFailure() << os.str();
 }
 

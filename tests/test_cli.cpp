@@ -3,11 +3,11 @@
 /// input leaves no output file behind.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sys/wait.h>
 
 namespace {
 
@@ -78,7 +78,8 @@ TEST(Cli, BadScenarioExitsTwoAndWritesNothing) {
   s.replace(s.find("joint: 3"), 8, "joint: 4");
   s.replace(s.find("../robots/"), 10, config("configs/robots/"));
   std::ofstream(dir / "bad.yaml") << s;
-  const RunResult r = run("simulate " + (dir / "bad.yaml").string() + " --out " + (dir / "out.csv").string());
+  const RunResult r =
+      run("simulate " + (dir / "bad.yaml").string() + " --out " + (dir / "out.csv").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("bad.yaml:"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("joint 4 does not exist"), std::string::npos) << r.output;
@@ -98,7 +99,8 @@ TEST(Cli, RefusesToOverwriteTheScenario) {
   s.replace(s.find("duration: 13"), 12, "duration: 0.1");
   std::ofstream(dir / "sc.yaml") << s;
   const std::string before = s;
-  const RunResult r = run("simulate " + (dir / "sc.yaml").string() + " --out " + (dir / "sc.yaml").string());
+  const RunResult r =
+      run("simulate " + (dir / "sc.yaml").string() + " --out " + (dir / "sc.yaml").string());
   EXPECT_EQ(r.code, 2) << r.output;
   std::ifstream again(dir / "sc.yaml");
   std::string after((std::istreambuf_iterator<char>(again)), std::istreambuf_iterator<char>());
@@ -116,10 +118,11 @@ TEST(Cli, IdentifyWritesAModelThatPredictReads) {
   fs::create_directories(dir);
   const std::string robot = config("configs/robots/comau_smart3.yaml");
   const std::string log = config("datasets/comau/paper_exp.csv");
-  const auto r = run("identify --robot " + robot + " --out " + (dir / "m.yaml").string() + " --quiet " +
-                     config("datasets/comau/excitation.csv") + " --validate " + log);
+  const auto r = run("identify --robot " + robot + " --out " + (dir / "m.yaml").string() +
+                     " --quiet " + config("datasets/comau/excitation.csv") + " --validate " + log);
   ASSERT_EQ(r.code, 0) << r.output;
-  const auto p = run("predict --model " + (dir / "m.yaml").string() + " --out " + (dir / "p.csv").string() + " " + log);
+  const auto p = run("predict --model " + (dir / "m.yaml").string() + " --out " +
+                     (dir / "p.csv").string() + " " + log);
   EXPECT_EQ(p.code, 0) << p.output;
   EXPECT_NE(p.output.find("relative torque error"), std::string::npos);
   std::ifstream in(dir / "p.csv");
@@ -141,14 +144,18 @@ TEST(Cli, IdentifyBadInputsExitTwoAndWriteNothing) {
   struct Case {
     std::string args, expect;
   };
-  std::ofstream(dir / "short.csv") << "t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,0,0,0\n0.001,0,0,0,0,0,0\n";
+  std::ofstream(dir / "short.csv")
+      << "t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,0,0,0\n0.001,0,0,0,0,0,0\n";
   const std::vector<Case> cases = {
       // A 2-joint robot file for a 3-joint log: its columns do not match.
-      {"--robot " + config("configs/robots/double_pendulum.yaml") + " " + config("datasets/comau/paper_exp.csv"),
+      {"--robot " + config("configs/robots/double_pendulum.yaml") + " " +
+           config("datasets/comau/paper_exp.csv"),
        "field 'time': required column is missing"},
-      {"--robot " + comau + " --cutoff 600 " + config("datasets/comau/paper_exp.csv"), "not below Nyquist"},
+      {"--robot " + comau + " --cutoff 600 " + config("datasets/comau/paper_exp.csv"),
+       "not below Nyquist"},
       {"--robot " + comau + " " + (dir / "short.csv").string(), "at least 16 are needed"},
-      {"--robot " + comau + " --extras friction " + config("datasets/comau/paper_exp.csv"), "unknown extra 'friction'"},
+      {"--robot " + comau + " --extras friction " + config("datasets/comau/paper_exp.csv"),
+       "unknown extra 'friction'"},
   };
   for (const auto& c : cases) {
     const auto r = run("identify --out " + out + " " + c.args);
@@ -162,8 +169,8 @@ TEST(Cli, IdentifyBadInputsExitTwoAndWriteNothing) {
 TEST(Cli, ExciteWritesATrajectory) {
   const fs::path out = fs::temp_directory_path() / "hosmo_cli_traj.yaml";
   fs::remove(out);
-  const auto r = run("excite --robot " + config("configs/robots/comau_smart3.yaml") + " --max-evals 300 --out " +
-                     out.string());
+  const auto r = run("excite --robot " + config("configs/robots/comau_smart3.yaml") +
+                     " --max-evals 300 --out " + out.string());
   EXPECT_EQ(r.code, 0) << r.output;
   std::ifstream in(out);
   std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

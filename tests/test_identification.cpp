@@ -31,15 +31,18 @@ TEST(Butterworth, UnitDcGainAndHalfPowerAtCutoff) {
   for (int order = 1; order <= 8; ++order) {
     const auto sos = butterworth_lowpass(order, 12.5, 1000.0);
     EXPECT_NEAR(std::abs(frequency_response(sos, 0.0, 1000.0)), 1.0, 1e-12) << order;
-    EXPECT_NEAR(std::abs(frequency_response(sos, 12.5, 1000.0)), 1.0 / std::sqrt(2.0), 1e-9) << order;
+    EXPECT_NEAR(std::abs(frequency_response(sos, 12.5, 1000.0)), 1.0 / std::sqrt(2.0), 1e-9)
+        << order;
     // Monotone roll-off: an octave above the cut-off the gain is 1/sqrt(1 + 2^(2N))
     // up to the bilinear warping (small at fc ≪ fs).
     const double g = std::abs(frequency_response(sos, 25.0, 1000.0));
     EXPECT_NEAR(g, 1.0 / std::sqrt(1.0 + std::pow(2.0, 2 * order)), 0.02) << order;
     for (const auto& s : sos) {  // poles inside the unit circle
       const double disc = s.a[1] * s.a[1] - 4 * s.a[2];
-      if (disc < 0) EXPECT_LT(s.a[2], 1.0);
-      else EXPECT_LT(std::abs(s.a[1]) / 2 + std::sqrt(disc) / 2, 1.0);
+      if (disc < 0)
+        EXPECT_LT(s.a[2], 1.0);
+      else
+        EXPECT_LT(std::abs(s.a[1]) / 2 + std::sqrt(disc) / 2, 1.0);
     }
   }
   EXPECT_THROW(butterworth_lowpass(4, 600.0, 1000.0), std::invalid_argument);
@@ -127,7 +130,8 @@ TEST(Estimate, EveryMethodIsUnbiasedAndItsCovarianceCalibrated) {
     o.method = method;
     o.correlation_lag = 0;  // white residuals
     const int runs = 200;
-    Eigen::VectorXd mean = Eigen::VectorXd::Zero(5), var = Eigen::VectorXd::Zero(5), reported = mean;
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(5), var = Eigen::VectorXd::Zero(5),
+                    reported = mean;
     for (int r = 0; r < runs; ++r) {
       const Estimate e = estimate(synthetic_regression(g, theta, 300, sigma), names, o);
       mean += e.theta / runs;
@@ -139,7 +143,8 @@ TEST(Estimate, EveryMethodIsUnbiasedAndItsCovarianceCalibrated) {
     }
     // Mean within 4 standard errors; empirical variance within 25% of the reported.
     for (int j = 0; j < 5; ++j) {
-      EXPECT_NEAR(mean(j), theta(j), 4 * std::sqrt(var(j) / runs)) << method_name(method) << " θ" << j;
+      EXPECT_NEAR(mean(j), theta(j), 4 * std::sqrt(var(j) / runs))
+          << method_name(method) << " θ" << j;
       EXPECT_NEAR(var(j) / reported(j), 1.0, 0.25) << method_name(method) << " θ" << j;
     }
   }
@@ -179,7 +184,8 @@ TEST(Estimate, RankDeficiencyNamesTheParameters) {
 
 TEST(Estimate, TooFewSamplesIsAnError) {
   std::mt19937 g(1);
-  const Regression r = synthetic_regression(g, Eigen::VectorXd::Ones(9), 5, Eigen::Vector3d::Ones());
+  const Regression r =
+      synthetic_regression(g, Eigen::VectorXd::Ones(9), 5, Eigen::Vector3d::Ones());
   EXPECT_THROW((void)estimate(r, std::vector<std::string>(9, "x"), {}), InputError);
 }
 
@@ -203,10 +209,10 @@ Scenario fresh_excitation(std::uint64_t seed, Eigen::VectorXd& truth, bool coulo
   }
   sc.trajectory.base_frequency = 0.08;
   sc.trajectory.q0 << -0.2, 0.4, -0.3;
-  sc.trajectory.a << 0.25, 0.20, -0.15, 0.12, 0.10, 0.35, -0.30, 0.20, 0.15, -0.12, -0.40, 0.45, 0.40,
-      -0.35, 0.30;
-  sc.trajectory.b << -0.20, 0.15, 0.10, -0.08, 0.06, 0.30, 0.20, -0.20, 0.12, 0.10, 0.50, -0.35, 0.30,
-      0.25, -0.25;
+  sc.trajectory.a << 0.25, 0.20, -0.15, 0.12, 0.10, 0.35, -0.30, 0.20, 0.15, -0.12, -0.40, 0.45,
+      0.40, -0.35, 0.30;
+  sc.trajectory.b << -0.20, 0.15, 0.10, -0.08, 0.06, 0.30, 0.20, -0.20, 0.12, 0.10, 0.50, -0.35,
+      0.30, 0.25, -0.25;
   sc.sensors.torque_noise_variance = 1.0;
   sc.sensors.torque_noise_site = SensorSpec::NoiseSite::input;
   return sc;
@@ -228,7 +234,8 @@ TEST(Identification, RecoversAFreshComauExcitationWithCalibratedCovariance) {
   int within3 = 0;
   for (int i = 0; i < 9; ++i) {
     const double rel = std::abs(e.theta(i) - truth(i)) / truth(i);
-    EXPECT_LT(rel, i == 0 ? 0.03 : 0.01) << "gamma" << i + 1 << ": " << e.theta(i) << " vs " << truth(i);
+    EXPECT_LT(rel, i == 0 ? 0.03 : 0.01)
+        << "gamma" << i + 1 << ": " << e.theta(i) << " vs " << truth(i);
     const double z = (e.theta(i) - truth(i)) / std::sqrt(e.covariance(i, i));
     within3 += std::abs(z) < 3;
   }
@@ -240,7 +247,8 @@ TEST(Identification, RecoversViscousAndCoulombFriction) {
   const Scenario sc = fresh_excitation(778, truth, true);
   const Estimate e = identify_simulated(sc, {true, false, false});
   for (int i = 6; i < 12; ++i)
-    EXPECT_LT(std::abs(e.theta(i) - truth(i)) / truth(i), 0.03) << i << ": " << e.theta(i) << " vs " << truth(i);
+    EXPECT_LT(std::abs(e.theta(i) - truth(i)) / truth(i), 0.03)
+        << i << ": " << e.theta(i) << " vs " << truth(i);
 }
 
 }  // namespace
@@ -287,7 +295,8 @@ TEST(Excitation, TrajectoryFileDrivesAScenario) {
   const auto dir = std::filesystem::temp_directory_path() / "hosmo_excite_test";
   std::filesystem::create_directories(dir);
   save_trajectory((dir / "traj.yaml").string(), r.trajectory, {{"criterion", "condition"}}, {});
-  std::ofstream(dir / "sc.yaml") << "format: hosmo-scenario/1\nrobot: " << config("configs/robots/comau_smart3.yaml")
+  std::ofstream(dir / "sc.yaml") << "format: hosmo-scenario/1\nrobot: "
+                                 << config("configs/robots/comau_smart3.yaml")
                                  << "\nduration: 2\ntrajectory: {kind: file, file: traj.yaml}\n"
                                     "controller: {kp: [400, 400, 400], kd: [40, 40, 40]}\n";
   const Scenario sc = load_scenario((dir / "sc.yaml").string());

@@ -24,7 +24,8 @@ class TempDir {
  public:
   TempDir() {
     path_ = fs::temp_directory_path() /
-            ("hosmo_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+            ("hosmo_test_" +
+             std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
@@ -49,7 +50,8 @@ void expect_input_error(F&& f, std::initializer_list<std::string> fragments) {
     ADD_FAILURE() << "no InputError thrown";
   } catch (const InputError& e) {
     const std::string m = e.what();
-    for (const auto& frag : fragments) EXPECT_NE(m.find(frag), std::string::npos) << "message: " << m << "\nmissing: " << frag;
+    for (const auto& frag : fragments)
+      EXPECT_NE(m.find(frag), std::string::npos) << "message: " << m << "\nmissing: " << frag;
   }
 }
 
@@ -77,7 +79,8 @@ TEST(Csv, TextInANumberFieldNamesLineAndColumn) {
 }
 
 TEST(Csv, RaggedRowsAreRejected) {
-  expect_input_error([] { (void)parse_csv("t,q1,q2\n0,1\n", "r.csv"); }, {"r.csv:2", "2 fields", "header has 3"});
+  expect_input_error([] { (void)parse_csv("t,q1,q2\n0,1\n", "r.csv"); },
+                     {"r.csv:2", "2 fields", "header has 3"});
   expect_input_error([] { (void)parse_csv("t,q1\n0,1,2\n", "r.csv"); }, {"r.csv:2", "more fields"});
 }
 
@@ -86,7 +89,8 @@ TEST(Csv, EmptyOrBinaryFilesAreRejected) {
   TempDir d;
   const std::string p = d.write("bin.csv", std::string("t,q\0\x01\x02", 7));
   expect_input_error([&] { (void)read_csv(p); }, {"bin.csv", "not a CSV"});
-  expect_input_error([&] { (void)read_csv(d.file("missing.csv")); }, {"missing.csv", "cannot open"});
+  expect_input_error([&] { (void)read_csv(d.file("missing.csv")); },
+                     {"missing.csv", "cannot open"});
 }
 
 TEST(Log, MissingColumnNaNAndTimeOrderAreRejected) {
@@ -97,7 +101,8 @@ TEST(Log, MissingColumnNaNAndTimeOrderAreRejected) {
   expect_input_error(
       [&] {
         (void)to_joint_log(
-            parse_csv("t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,0,0,0\n0.001,0,nan,0,0,0,0\n", "n.csv"), robot);
+            parse_csv("t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,0,0,0\n0.001,0,nan,0,0,0,0\n", "n.csv"),
+            robot);
       },
       {"n.csv:3", "field 'q2'", "not finite"});
   expect_input_error(
@@ -110,11 +115,11 @@ TEST(Log, MissingColumnNaNAndTimeOrderAreRejected) {
 
 TEST(Log, DoublePendulumColumnMapAndOffset) {
   const RobotDescription robot = load_robot(config("configs/robots/double_pendulum.yaml"));
-  const JointLog log = to_joint_log(
-      parse_csv("time,pos_meas1,pos_meas2,vel_meas1,vel_meas2,tau_meas1,tau_meas2\n"
-                "0,0.1,0.2,1,2,0.5,0.25\n0.0033,0.1,0.2,1,2,0.5,0.25\n",
-                "dp.csv"),
-      robot);
+  const JointLog log =
+      to_joint_log(parse_csv("time,pos_meas1,pos_meas2,vel_meas1,vel_meas2,tau_meas1,tau_meas2\n"
+                             "0,0.1,0.2,1,2,0.5,0.25\n0.0033,0.1,0.2,1,2,0.5,0.25\n",
+                             "dp.csv"),
+                   robot);
   EXPECT_NEAR(log.q(0, 0), 0.1 - M_PI / 2, 1e-15);  // hanging down is −π/2 here
   EXPECT_NEAR(log.q(1, 0), 0.2, 1e-15);
   EXPECT_EQ(log.dq(1, 1), 2.0);
@@ -158,7 +163,8 @@ TEST(Robot, BadInputsNameFileLineFieldAndRule) {
   const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
       {replace(kRobot, "joints: 2\n", ""), {"field 'joints'", "missing"}},
       {replace(kRobot, "lengths:", "lenghts:"), {"field 'lengths'", "missing"}},
-      {replace(kRobot, "joints: 2\n", "joints: 2\ncolour: red\n"), {":3", "field 'colour'", "unknown key"}},
+      {replace(kRobot, "joints: 2\n", "joints: 2\ncolour: red\n"),
+       {":3", "field 'colour'", "unknown key"}},
       {replace(kRobot, "joints: 2", "joints: two"), {":2", "field 'joints'", "not an integer"}},
       {replace(kRobot, "[0.3, 0.2]", "[0.3, -0.2]"), {":3", "field 'lengths'", "positive"}},
       {replace(kRobot, "[0.3, 0.2]", "[0.3]"), {"field 'lengths'", "expected 2 values"}},
@@ -178,7 +184,8 @@ TEST(Robot, BadInputsNameFileLineFieldAndRule) {
     } catch (const InputError& e) {
       const std::string m = e.what();
       EXPECT_NE(m.find(p), std::string::npos) << m;
-      for (const auto& f : frags) EXPECT_NE(m.find(f), std::string::npos) << m << "\nmissing: " << f;
+      for (const auto& f : frags)
+        EXPECT_NE(m.find(f), std::string::npos) << m << "\nmissing: " << f;
     }
   }
 }
@@ -221,11 +228,14 @@ TEST(Scenario, BadInputsNameFileLineFieldAndRule) {
   EXPECT_NO_THROW((void)load_scenario(d.write("ok.yaml", kScenario)));
   const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
       {replace(kScenario, "joint: 2", "joint: 3"), {":12", "faults[0].joint", "does not exist"}},
-      {replace(kScenario, "kind: abrupt", "kind: sudden"), {"faults[0].kind", "unknown fault kind"}},
+      {replace(kScenario, "kind: abrupt", "kind: sudden"),
+       {"faults[0].kind", "unknown fault kind"}},
       {replace(kScenario, "magnitude: 1", "magnitud: 1"), {"faults[0].magnitude", "missing"}},
       {replace(kScenario, "[100, 100]", "[100]"), {"controller.kp", "expected 2 values"}},
-      {replace(kScenario, "duration: 1", "duration: soon"), {":3", "field 'duration'", "not a number"}},
-      {replace(kScenario, "kind: quintic", "kind: spline"), {"trajectory.kind", "unknown trajectory kind"}},
+      {replace(kScenario, "duration: 1", "duration: soon"),
+       {":3", "field 'duration'", "not a number"}},
+      {replace(kScenario, "kind: quintic", "kind: spline"),
+       {"trajectory.kind", "unknown trajectory kind"}},
       {replace(kScenario, "robot.yaml", "nothere.yaml"), {"nothere.yaml", "cannot open"}},
       {replace(kScenario, "controller:", "controler:"), {"field 'controller'", "missing"}},
   };
@@ -237,7 +247,8 @@ TEST(Scenario, BadInputsNameFileLineFieldAndRule) {
       ADD_FAILURE() << "accepted:\n" << text;
     } catch (const InputError& e) {
       const std::string m = e.what();
-      for (const auto& f : frags) EXPECT_NE(m.find(f), std::string::npos) << m << "\nmissing: " << f;
+      for (const auto& f : frags)
+        EXPECT_NE(m.find(f), std::string::npos) << m << "\nmissing: " << f;
     }
   }
 }

@@ -85,8 +85,9 @@ PlanarArm<double, N> model_of(const RandomArm<N>& r) {
 
 template <typename T>
 class PlanarArmN : public ::testing::Test {};
-using JointCounts = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>,
-                                     std::integral_constant<int, 4>, std::integral_constant<int, 6>>;
+using JointCounts =
+    ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>,
+                     std::integral_constant<int, 4>, std::integral_constant<int, 6>>;
 TYPED_TEST_SUITE(PlanarArmN, JointCounts);
 
 TYPED_TEST(PlanarArmN, InverseDynamicsMatchesRecursiveNewtonEuler) {
@@ -249,9 +250,10 @@ TEST(PlanarArm3, BaseParametersFollowTableI) {
   const double m1 = 30, b1 = 0.3, J1 = 2, m2 = 15, b2 = 0.25, J2 = 0.8, m3 = 3, b3 = 0.1, J3 = 0.05;
   EXPECT_NEAR(th(0), m3 * b3 * b3 + J3, 1e-12);
   EXPECT_NEAR(th(1), J3 + m3 * (l2 * l2 + b3 * b3) + J2 + m2 * b2 * b2, 1e-12);
-  EXPECT_NEAR(th(2), J3 + m3 * (l1 * l1 + l2 * l2 + b3 * b3) + J2 + m2 * (l1 * l1 + b2 * b2) + J1 +
-                         m1 * b1 * b1,
-              1e-12);
+  EXPECT_NEAR(
+      th(2),
+      J3 + m3 * (l1 * l1 + l2 * l2 + b3 * b3) + J2 + m2 * (l1 * l1 + b2 * b2) + J1 + m1 * b1 * b1,
+      1e-12);
   EXPECT_NEAR(th(3), m1 * b1 + m2 * l1 + m3 * l1, 1e-12);
   EXPECT_NEAR(th(4), m2 * b2 + m3 * l2, 1e-12);
   EXPECT_NEAR(th(5), m3 * b3, 1e-12);

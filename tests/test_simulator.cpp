@@ -29,7 +29,8 @@ Scenario ideal_scenario(double duration, bool friction) {
   return sc;
 }
 
-double energy(const PlanarArm<double, 3>& arm, const Eigen::Vector3d& q, const Eigen::Vector3d& dq) {
+double energy(const PlanarArm<double, 3>& arm, const Eigen::Vector3d& q,
+              const Eigen::Vector3d& dq) {
   return arm.kinetic_energy(q, dq) + arm.potential_energy(q);
 }
 
@@ -45,7 +46,8 @@ TEST(Simulator, PowerBalanceWithoutFriction) {
     scale += std::abs(dw);
   }
   const long K = r.t.size() - 1;
-  const double dE = energy(plant, r.q_true.col(K), r.dq.col(K)) - energy(plant, r.q_true.col(0), r.dq.col(0));
+  const double dE =
+      energy(plant, r.q_true.col(K), r.dq.col(K)) - energy(plant, r.q_true.col(0), r.dq.col(0));
   EXPECT_NEAR(dE, work, 1e-6 * scale) << "ΔE = " << dE << ", work = " << work;
   EXPECT_GT(scale, 100.0);  // the motion does real work
 }
@@ -64,7 +66,8 @@ TEST(Simulator, PowerBalanceWithViscousFriction) {
     loss += 0.5 * h * (p0 + p1);  // trapezoid, O(h²)
   }
   const long K = r.t.size() - 1;
-  const double dE = energy(plant, r.q_true.col(K), r.dq.col(K)) - energy(plant, r.q_true.col(0), r.dq.col(0));
+  const double dE =
+      energy(plant, r.q_true.col(K), r.dq.col(K)) - energy(plant, r.q_true.col(0), r.dq.col(0));
   EXPECT_GT(loss, 10.0);
   EXPECT_NEAR(dE, work - loss, 1e-4 * loss);
 }
@@ -138,7 +141,8 @@ TEST(Simulator, LeastSquaresOnExcitationLogRecoversTableII) {
   table2 << 0.297, 10.07, 87.91, 57.03, 9.21, 0.316, 66.3, 14.71, 8.29;
   for (int i = 0; i < 9; ++i) {
     const double rel = std::abs(est(i) - table2(i)) / table2(i);
-    EXPECT_LT(rel, i == 0 ? 0.10 : 0.02) << "gamma" << (i + 1) << ": " << est(i) << " vs " << table2(i);
+    EXPECT_LT(rel, i == 0 ? 0.10 : 0.02)
+        << "gamma" << (i + 1) << ": " << est(i) << " vs " << table2(i);
   }
 }
 
@@ -146,7 +150,8 @@ TEST(Simulator, TracksTheReferenceWithinTorqueLimits) {
   const Scenario sc = load_scenario(config("configs/scenarios/excitation_exact.yaml"));
   const SimulationResult r = simulate(sc);
   double worst = 0;
-  Eigen::VectorXd qr, dqr, ddqr, range_lo = r.q.rowwise().minCoeff(), range_hi = r.q.rowwise().maxCoeff();
+  Eigen::VectorXd qr, dqr, ddqr, range_lo = r.q.rowwise().minCoeff(),
+                                 range_hi = r.q.rowwise().maxCoeff();
   for (long k = 0; k < r.t.size(); k += 10) {
     evaluate_reference(sc.trajectory, 3, r.t(k), qr, dqr, ddqr);
     worst = std::max(worst, (qr - r.q_true.col(k)).cwiseAbs().maxCoeff());

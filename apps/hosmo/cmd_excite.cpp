@@ -29,8 +29,11 @@ void add_excite(CLI::App& app, Action& action) {
       "Use it in a scenario with  trajectory: {kind: file, file: traj.yaml}");
   sub->add_option("--robot", o->robot, "robot file")->required()->check(CLI::ExistingFile);
   sub->add_option("--out,-o", o->out, "trajectory file to write (hosmo-trajectory/1)")->required();
-  sub->add_option("--harmonics", o->ex.harmonics, "harmonics per joint")->capture_default_str()->check(CLI::Range(2, 20));
-  sub->add_option("--base-frequency", o->ex.base_frequency, "base frequency (Hz); the period is its inverse")
+  sub->add_option("--harmonics", o->ex.harmonics, "harmonics per joint")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 20));
+  sub->add_option("--base-frequency", o->ex.base_frequency,
+                  "base frequency (Hz); the period is its inverse")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   sub->add_option("--q0", o->q0, "centre of motion per joint (rad); default 0");
@@ -41,8 +44,11 @@ void add_excite(CLI::App& app, Action& action) {
   sub->add_option("--criterion", o->criterion, "condition | logdet")
       ->capture_default_str()
       ->check(CLI::IsMember({"condition", "logdet"}));
-  sub->add_option("--extras", o->extras, "extra regressor columns to excite too: coulomb,armature,offset");
-  sub->add_option("--max-evals", o->ex.max_evaluations, "NLopt evaluations")->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--extras", o->extras,
+                  "extra regressor columns to excite too: coulomb,armature,offset");
+  sub->add_option("--max-evals", o->ex.max_evaluations, "NLopt evaluations")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   sub->add_option("--seed", o->seed, "seed of the global search")->capture_default_str();
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->callback([&action, o] {
@@ -52,7 +58,8 @@ void add_excite(CLI::App& app, Action& action) {
       auto vec = [&](const std::vector<double>& v, const char* name) -> Eigen::VectorXd {
         if (v.empty()) return {};
         if (static_cast<long>(v.size()) != n)
-          throw InputError(std::string("--") + name + ": expected " + std::to_string(n) + " values (one per joint)");
+          throw InputError(std::string("--") + name + ": expected " + std::to_string(n) +
+                           " values (one per joint)");
         Eigen::VectorXd e = Eigen::Map<const Eigen::VectorXd>(v.data(), n);
         return e;
       };
@@ -60,8 +67,10 @@ void add_excite(CLI::App& app, Action& action) {
       o->ex.position_range = vec(o->range, "range");
       o->ex.velocity_limit = vec(o->vel, "velocity-limit");
       o->ex.acceleration_limit = vec(o->acc, "acceleration-limit");
-      for (const auto* v : {&o->ex.position_range, &o->ex.velocity_limit, &o->ex.acceleration_limit})
-        if (v->size() && (v->array() <= 0).any()) throw InputError("excite: limits must be positive");
+      for (const auto* v :
+           {&o->ex.position_range, &o->ex.velocity_limit, &o->ex.acceleration_limit})
+        if (v->size() && (v->array() <= 0).any())
+          throw InputError("excite: limits must be positive");
       o->ex.torque_limits = !o->no_torque;
       o->ex.criterion = o->criterion == "logdet" ? ExcitationOptions::Criterion::log_det
                                                  : ExcitationOptions::Criterion::condition;
@@ -69,10 +78,11 @@ void add_excite(CLI::App& app, Action& action) {
       o->ex.seed = static_cast<std::uint64_t>(o->seed);
       const ExcitationResult r = design_excitation(robot, o->ex);
       if (r.max_violation > 1e-3) {
-        std::fprintf(stderr,
-                     "excite: no design met every limit (worst excess %.1f%%) after %d evaluations: "
-                     "raise --max-evals, widen the limits or lower --base-frequency; nothing written\n",
-                     100 * r.max_violation, r.evaluations);
+        std::fprintf(
+            stderr,
+            "excite: no design met every limit (worst excess %.1f%%) after %d evaluations: "
+            "raise --max-evals, widen the limits or lower --base-frequency; nothing written\n",
+            100 * r.max_violation, r.evaluations);
         return 1;
       }
       char cond[64], logdet[64], viol[64];
@@ -89,8 +99,11 @@ void add_excite(CLI::App& app, Action& action) {
                        {"seed", std::to_string(o->seed)}},
                       {o->robot});
       if (!o->quiet)
-        std::fprintf(stderr, "excite: cond(Φ) = %.4g, log det = %.4g, worst limit use %+.1f%% after %d evaluations -> %s\n",
-                     r.condition_number, r.log_det, 100 * r.max_violation, r.evaluations, o->out.c_str());
+        std::fprintf(stderr,
+                     "excite: cond(Φ) = %.4g, log det = %.4g, worst limit use %+.1f%% after %d "
+                     "evaluations -> %s\n",
+                     r.condition_number, r.log_det, 100 * r.max_violation, r.evaluations,
+                     o->out.c_str());
       return 0;
     };
   });

@@ -52,7 +52,8 @@ void add_preprocess_options(CLI::App* sub, PreprocessOptions& pre) {
   sub->add_option("--order", pre.order, "Butterworth order, applied forward and backward")
       ->capture_default_str()
       ->check(CLI::Range(1, 12));
-  sub->add_option("--decimate", pre.decimate, "keep every k-th sample; default: rate about 10x cut-off")
+  sub->add_option("--decimate", pre.decimate,
+                  "keep every k-th sample; default: rate about 10x cut-off")
       ->check(CLI::PositiveNumber);
   sub->add_option("--trim", pre.trim_s, "seconds dropped at each end; default 3/cut-off")
       ->check(CLI::NonNegativeNumber);
@@ -72,7 +73,9 @@ void add_identify(CLI::App& app, Action& action) {
       "Fits θ of τ = Φ(q, q̇, q̈)θ and its covariance from fault-free logs (paper §V-B).\n"
       "Example: hosmo identify --robot configs/robots/comau_smart3.yaml --out model.yaml "
       "datasets/comau/excitation.csv");
-  sub->add_option("--robot", o->robot, "robot file (hosmo-robot/1)")->required()->check(CLI::ExistingFile);
+  sub->add_option("--robot", o->robot, "robot file (hosmo-robot/1)")
+      ->required()
+      ->check(CLI::ExistingFile);
   sub->add_option("--out,-o", o->out, "model file to write (hosmo-model/1)")->required();
   sub->add_option("--method", o->method, "ols | wls | ml")
       ->capture_default_str()
@@ -124,14 +127,16 @@ void add_identify(CLI::App& app, Action& action) {
       RobotDescription ident = m.identified_robot();
       m.min_inertia_eigenvalue = min_inertia_eigenvalue(ident, est.theta);
       if (!(m.min_inertia_eigenvalue > 0))
-        m.warnings.push_back("identified B(q) is not positive definite somewhere (smallest eigenvalue " +
-                             std::to_string(m.min_inertia_eigenvalue) + "): excite the inertias better");
+        m.warnings.push_back(
+            "identified B(q) is not positive definite somewhere (smallest eigenvalue " +
+            std::to_string(m.min_inertia_eigenvalue) + "): excite the inertias better");
       for (int i = 0; i < robot.joints; ++i)
         if (est.theta(2 * robot.joints + i) < 0)
           m.warnings.push_back(names[static_cast<std::size_t>(2 * robot.joints + i)] +
                                " (viscous friction) is negative");
       if (est.identifiability.condition_number > 1e4)
-        m.warnings.push_back("condition number " + std::to_string(est.identifiability.condition_number) +
+        m.warnings.push_back("condition number " +
+                             std::to_string(est.identifiability.condition_number) +
                              " is high: the excitation is poor");
       for (std::size_t i = 0; i < logs.size(); ++i) {
         const Regression r1 = build_regression(robot, extras, {logs[i]});
@@ -142,7 +147,8 @@ void add_identify(CLI::App& app, Action& action) {
         PreprocessOptions pv = o->pre;
         pv.cutoff_hz = m.cutoff_hz;
         const PreprocessedLog l = load_and_preprocess(p, robot, pv);
-        m.validation.push_back(record(p, l, validate(build_regression(robot, extras, {l}), est.theta)));
+        m.validation.push_back(
+            record(p, l, validate(build_regression(robot, extras, {l}), est.theta)));
       }
       if (o->monte_carlo > 0) {
         Eigen::MatrixXd runs(est.theta.size(), o->monte_carlo);
@@ -150,20 +156,24 @@ void add_identify(CLI::App& app, Action& action) {
         if (!o->scenario.empty()) {
           Scenario sc = load_scenario(o->scenario);
           if (sc.robot.joints != robot.joints)
-            throw InputError(o->scenario + ": scenario robot has " + std::to_string(sc.robot.joints) +
-                             " joints, the robot file " + std::to_string(robot.joints));
+            throw InputError(o->scenario + ": scenario robot has " +
+                             std::to_string(sc.robot.joints) + " joints, the robot file " +
+                             std::to_string(robot.joints));
           for (int r = 0; r < o->monte_carlo; ++r) {
             sc.seed = static_cast<std::uint64_t>(o->seed) + static_cast<std::uint64_t>(r);
             const SimulationResult sim = simulate(sc);
             JointLog jl;
             jl.source = o->scenario;
             jl.t = sim.t, jl.q = sim.q, jl.tau = sim.tau;
-            runs.col(r) = hosmo::estimate(build_regression(robot, extras, {preprocess(jl, o->pre)}), names, eo).theta;
+            runs.col(r) = hosmo::estimate(build_regression(robot, extras, {preprocess(jl, o->pre)}),
+                                          names, eo)
+                              .theta;
             if (tty) std::fprintf(stderr, "\rmonte carlo: %d/%d", r + 1, o->monte_carlo);
           }
           m.monte_carlo_kind = "simulation";
         } else {
-          runs = bootstrap(reg, names, eo, o->monte_carlo, std::max<long>(50, 4L * est.correlation_lag),
+          runs = bootstrap(reg, names, eo, o->monte_carlo,
+                           std::max<long>(50, 4L * est.correlation_lag),
                            static_cast<std::uint64_t>(o->seed));
           m.monte_carlo_kind = "bootstrap";
         }
@@ -171,10 +181,12 @@ void add_identify(CLI::App& app, Action& action) {
         m.monte_carlo_runs = o->monte_carlo;
         m.monte_carlo_mean = runs.rowwise().mean();
         m.monte_carlo_variance =
-            ((runs.colwise() - m.monte_carlo_mean).array().square().rowwise().sum() / (o->monte_carlo - 1)).matrix();
+            ((runs.colwise() - m.monte_carlo_mean).array().square().rowwise().sum() /
+             (o->monte_carlo - 1))
+                .matrix();
         {  // the Table II report is data: stdout, also with --quiet
-          std::printf("Monte Carlo (%s, %d runs): E and Var of the estimates\n", m.monte_carlo_kind.c_str(),
-                      o->monte_carlo);
+          std::printf("Monte Carlo (%s, %d runs): E and Var of the estimates\n",
+                      m.monte_carlo_kind.c_str(), o->monte_carlo);
           std::printf("%-10s", "theta");
           for (const auto& nm : names) std::printf(" %11s", nm.c_str());
           std::printf("\n%-10s", "E[theta]");
@@ -190,13 +202,16 @@ void add_identify(CLI::App& app, Action& action) {
       save_model(o->out, m, inputs);
 
       if (o->json) {
-        std::printf("{\"method\": \"%s\", \"samples\": %ld, \"condition_number\": %.6g, \"parameters\": {",
-                    m.method.c_str(), m.samples, m.condition_number);
+        std::printf(
+            "{\"method\": \"%s\", \"samples\": %ld, \"condition_number\": %.6g, \"parameters\": {",
+            m.method.c_str(), m.samples, m.condition_number);
         for (std::size_t i = 0; i < names.size(); ++i)
-          std::printf("%s\"%s\": {\"value\": %.17g, \"std\": %.6g}", i ? ", " : "", names[i].c_str(),
-                      m.values(static_cast<long>(i)), std::sqrt(m.covariance(static_cast<long>(i), static_cast<long>(i))));
+          std::printf("%s\"%s\": {\"value\": %.17g, \"std\": %.6g}", i ? ", " : "",
+                      names[i].c_str(), m.values(static_cast<long>(i)),
+                      std::sqrt(m.covariance(static_cast<long>(i), static_cast<long>(i))));
         std::printf("}, \"noise_variance\": [");
-        for (long i = 0; i < m.noise_variance.size(); ++i) std::printf("%s%.6g", i ? ", " : "", m.noise_variance(i));
+        for (long i = 0; i < m.noise_variance.size(); ++i)
+          std::printf("%s%.6g", i ? ", " : "", m.noise_variance(i));
         std::printf("], \"validation\": [");
         for (std::size_t i = 0; i < m.validation.size(); ++i)
           std::printf("%s{\"file\": \"%s\", \"relative_error_total\": %.6g}", i ? ", " : "",
@@ -204,11 +219,13 @@ void add_identify(CLI::App& app, Action& action) {
         std::printf("]}\n");
       }
       if (!o->quiet) {
-        std::fprintf(stderr, "identify: %s, %ld samples from %zu log(s), cond(Φ) = %.3g, cut-off %.3g Hz\n",
+        std::fprintf(stderr,
+                     "identify: %s, %ld samples from %zu log(s), cond(Φ) = %.3g, cut-off %.3g Hz\n",
                      m.method.c_str(), m.samples, logs.size(), m.condition_number, m.cutoff_hz);
         std::fprintf(stderr, "  %-8s %14s %12s\n", "param", "value", "std");
         for (std::size_t i = 0; i < names.size(); ++i)
-          std::fprintf(stderr, "  %-8s %14.6g %12.3g\n", names[i].c_str(), m.values(static_cast<long>(i)),
+          std::fprintf(stderr, "  %-8s %14.6g %12.3g\n", names[i].c_str(),
+                       m.values(static_cast<long>(i)),
                        std::sqrt(m.covariance(static_cast<long>(i), static_cast<long>(i))));
         for (const auto& v : m.validation)
           std::fprintf(stderr, "  validation %s: relative torque error %.4f\n", v.file.path.c_str(),
@@ -229,21 +246,25 @@ void add_predict(CLI::App& app, Action& action) {
   auto o = std::make_shared<PredictOptions>();
   CLI::App* sub = app.add_subcommand(
       "predict",
-      "Inverse dynamics of a model along a log's motion: writes t, tau1..n (the log's torques after "
+      "Inverse dynamics of a model along a log's motion: writes t, tau1..n (the log's torques "
+      "after "
       "the same preprocessing) and tau_pred1..n.\n"
       "Example: hosmo predict --model model.yaml --out pred.csv datasets/comau/paper_exp.csv");
-  auto* model = sub->add_option("--model", o->model, "model file (hosmo-model/1)")->check(CLI::ExistingFile);
-  auto* robot = sub->add_option("--robot", o->robot,
-                                "use a robot file's nominal parameters instead of a model (to compare "
-                                "with published parameters)")
-                    ->check(CLI::ExistingFile);
+  auto* model =
+      sub->add_option("--model", o->model, "model file (hosmo-model/1)")->check(CLI::ExistingFile);
+  auto* robot =
+      sub->add_option("--robot", o->robot,
+                      "use a robot file's nominal parameters instead of a model (to compare "
+                      "with published parameters)")
+          ->check(CLI::ExistingFile);
   model->excludes(robot);
   sub->add_option("--out,-o", o->out, "output CSV; '-' for standard output")->required();
   sub->add_option("log", o->log, "log (CSV)")->required()->check(CLI::ExistingFile);
   add_preprocess_options(sub, o->pre);
   sub->callback([&action, o] {
     action = [o]() -> int {
-      if (o->model.empty() == o->robot.empty()) throw InputError("predict: give exactly one of --model or --robot");
+      if (o->model.empty() == o->robot.empty())
+        throw InputError("predict: give exactly one of --model or --robot");
       ModelFile m;
       if (!o->model.empty()) {
         m = load_model(o->model);
@@ -277,9 +298,11 @@ void add_predict(CLI::App& app, Action& action) {
       }
       write_file_atomic(o->out, format_csv(t), {o->model.empty() ? o->robot : o->model, o->log});
       const Validation v = validate(reg, m.values);
-      std::fprintf(stderr, "predict: %ld samples, relative torque error %.4f (per joint:", l.samples(),
+      std::fprintf(stderr,
+                   "predict: %ld samples, relative torque error %.4f (per joint:", l.samples(),
                    v.relative_error_total);
-      for (long i = 0; i < v.relative_error.size(); ++i) std::fprintf(stderr, " %.4f", v.relative_error(i));
+      for (long i = 0; i < v.relative_error.size(); ++i)
+        std::fprintf(stderr, " %.4f", v.relative_error(i));
       std::fprintf(stderr, ") -> %s\n", o->out.c_str());
       return 0;
     };

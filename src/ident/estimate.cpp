@@ -19,9 +19,12 @@ namespace hosmo {
 
 const char* method_name(Method m) {
   switch (m) {
-    case Method::ols: return "ols";
-    case Method::wls: return "wls";
-    case Method::ml: return "ml";
+    case Method::ols:
+      return "ols";
+    case Method::wls:
+      return "wls";
+    case Method::ml:
+      return "ml";
   }
   return "?";
 }
@@ -33,8 +36,9 @@ Regression build_regression(const RobotDescription& robot, const RegressorExtras
   long total = 0;
   for (const auto& l : logs) {
     if (l.q.rows() != robot.joints)
-      throw InputError::at(l.source, 0, "", "log has " + std::to_string(l.q.rows()) +
-                                                " joints, the robot " + std::to_string(robot.joints));
+      throw InputError::at(l.source, 0, "",
+                           "log has " + std::to_string(l.q.rows()) + " joints, the robot " +
+                               std::to_string(robot.joints));
     reg.log_start.push_back(total);
     total += l.samples();
   }
@@ -65,18 +69,18 @@ std::string advice_for(const std::string& name, int n) {
     const int g = num(5);
     if (g <= n) {
       const int link = n + 1 - g;
-      return name + " (inertia sum from link " + std::to_string(link) +
-             "): accelerate joint " + std::to_string(link) + " harder and with varied sign";
+      return name + " (inertia sum from link " + std::to_string(link) + "): accelerate joint " +
+             std::to_string(link) + " harder and with varied sign";
     }
     if (g <= 2 * n)
-      return name + " (first moment of link " + std::to_string(g - n) +
-             "): move joints up to " + std::to_string(g - n) +
-             " across a wide range of angles (gravity) and at speed";
-    return name + " (viscous friction of joint " + std::to_string(g - 2 * n) +
-           "): move joint " + std::to_string(g - 2 * n) + " at varied speeds";
+      return name + " (first moment of link " + std::to_string(g - n) + "): move joints up to " +
+             std::to_string(g - n) + " across a wide range of angles (gravity) and at speed";
+    return name + " (viscous friction of joint " + std::to_string(g - 2 * n) + "): move joint " +
+           std::to_string(g - 2 * n) + " at varied speeds";
   }
   if (name.rfind("fc", 0) == 0)
-    return name + " (Coulomb friction): reverse joint " + name.substr(2) + " often, at varied speeds";
+    return name + " (Coulomb friction): reverse joint " + name.substr(2) +
+           " often, at varied speeds";
   if (name.rfind("ia", 0) == 0)
     return name + " (armature): accelerate joint " + name.substr(2) + " with varied sign";
   if (name.rfind("off", 0) == 0)
@@ -102,7 +106,8 @@ class LinearRows final : public ceres::CostFunction {
     const auto w = w_.segment(begin_, rows);
     r = w.cwiseProduct(A * th - reg_.y.segment(begin_, rows));
     if (jacobians && jacobians[0]) {
-      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(jacobians[0], rows, p);
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(
+          jacobians[0], rows, p);
       J = w.asDiagonal() * A;
     }
     return true;
@@ -138,7 +143,8 @@ void weighted_qr(const Regression& reg, const Eigen::VectorXd& w, Eigen::VectorX
   theta = qr.solve(Eigen::VectorXd(w.cwiseProduct(reg.y)));
   const long p = reg.A.cols();
   const Eigen::MatrixXd R = qr.matrixQR().topRows(p).triangularView<Eigen::Upper>();
-  const Eigen::MatrixXd Rinv = R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(p, p));
+  const Eigen::MatrixXd Rinv =
+      R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(p, p));
   bread = Rinv * Rinv.transpose();
 }
 
@@ -165,8 +171,8 @@ int automatic_lag(const Regression& reg, const Eigen::VectorXd& res) {
 
 /// Sandwich covariance C Ω C with Bartlett-weighted score autocovariances
 /// (Newey–West); lags do not cross log boundaries.
-Eigen::MatrixXd sandwich(const Regression& reg, const Eigen::VectorXd& w, const Eigen::VectorXd& res,
-                         const Eigen::MatrixXd& bread, int lag) {
+Eigen::MatrixXd sandwich(const Regression& reg, const Eigen::VectorXd& w,
+                         const Eigen::VectorXd& res, const Eigen::MatrixXd& bread, int lag) {
   const int n = reg.joints;
   const long m = reg.samples(), p = reg.A.cols();
   Eigen::MatrixXd S(p, m);  // scores s_k = Σ_i w_i² Φ_kiᵀ r_ki
@@ -180,7 +186,8 @@ Eigen::MatrixXd sandwich(const Regression& reg, const Eigen::VectorXd& w, const 
   }
   std::vector<long> log_of(static_cast<std::size_t>(m));
   for (std::size_t b = 0; b < reg.log_start.size(); ++b)
-    for (long k = reg.log_start[b]; k < (b + 1 < reg.log_start.size() ? reg.log_start[b + 1] : m); ++k)
+    for (long k = reg.log_start[b]; k < (b + 1 < reg.log_start.size() ? reg.log_start[b + 1] : m);
+         ++k)
       log_of[static_cast<std::size_t>(k)] = static_cast<long>(b);
   Eigen::MatrixXd Om = S * S.transpose();
   for (int L = 1; L <= lag; ++L) {
@@ -195,8 +202,8 @@ Eigen::MatrixXd sandwich(const Regression& reg, const Eigen::VectorXd& w, const 
 
 }  // namespace
 
-Identifiability analyse_identifiability(const Regression& reg, const std::vector<std::string>& names,
-                                        double tol) {
+Identifiability analyse_identifiability(const Regression& reg,
+                                        const std::vector<std::string>& names, double tol) {
   Identifiability id;
   const long p = reg.A.cols();
   Eigen::VectorXd norms = reg.A.colwise().norm().transpose();
@@ -223,7 +230,8 @@ Identifiability analyse_identifiability(const Regression& reg, const std::vector
   return id;
 }
 
-Estimate estimate(const Regression& reg, const std::vector<std::string>& names, const EstimateOptions& o) {
+Estimate estimate(const Regression& reg, const std::vector<std::string>& names,
+                  const EstimateOptions& o) {
   const long p = reg.A.cols();
   if (reg.y.size() < 2 * p)
     throw InputError("too few samples: " + std::to_string(reg.samples()) + " samples give " +
@@ -235,8 +243,9 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names, 
   if (est.identifiability.rank < p || !est.identifiability.unidentified.empty()) {
     std::string list;
     for (const auto& u : est.identifiability.unidentified) list += (list.empty() ? "" : ", ") + u;
-    throw InputError("regressor is rank deficient (rank " + std::to_string(est.identifiability.rank) +
-                     " of " + std::to_string(p) + "): not identifiable from these logs: " + list +
+    throw InputError("regressor is rank deficient (rank " +
+                     std::to_string(est.identifiability.rank) + " of " + std::to_string(p) +
+                     "): not identifiable from these logs: " + list +
                      ". To excite them: " + est.identifiability.advice);
   }
   const int n = reg.joints;
@@ -265,7 +274,8 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names, 
     const long rows = reg.y.size();
     const long chunk = 3000 - 3000 % n;
     for (long b = 0; b < rows; b += chunk)
-      problem.AddResidualBlock(new LinearRows(reg, w, b, std::min(rows, b + chunk)), nullptr, est.theta.data());
+      problem.AddResidualBlock(new LinearRows(reg, w, b, std::min(rows, b + chunk)), nullptr,
+                               est.theta.data());
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_QR;
     so.logging_type = ceres::SILENT;
@@ -279,7 +289,8 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names, 
       w = row_weights(reg, var);  // LinearRows reads w by reference
       ceres::Solver::Summary summary;
       ceres::Solve(so, &problem, &summary);
-      if (!summary.IsSolutionUsable()) throw std::runtime_error("Ceres failed: " + summary.BriefReport());
+      if (!summary.IsSolutionUsable())
+        throw std::runtime_error("Ceres failed: " + summary.BriefReport());
       res = reg.y - reg.A * est.theta;
       const Eigen::VectorXd nv = joint_variance(reg, res, 0.0);
       const double change = ((nv - var).array() / var.array()).abs().maxCoeff();
@@ -294,8 +305,10 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names, 
     co.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
     co.num_threads = 1;
     ceres::Covariance cov(co);
-    std::vector<std::pair<const double*, const double*>> blocks = {{est.theta.data(), est.theta.data()}};
-    if (!cov.Compute(blocks, &problem)) throw std::runtime_error("Ceres could not compute the covariance");
+    std::vector<std::pair<const double*, const double*>> blocks = {
+        {est.theta.data(), est.theta.data()}};
+    if (!cov.Compute(blocks, &problem))
+      throw std::runtime_error("Ceres could not compute the covariance");
     bread.resize(p, p);
     cov.GetCovarianceBlock(est.theta.data(), est.theta.data(), bread.data());
   }
@@ -308,7 +321,8 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names, 
 }
 
 Eigen::MatrixXd bootstrap(const Regression& reg, const std::vector<std::string>& names,
-                          const EstimateOptions& options, int runs, long block, std::uint64_t seed) {
+                          const EstimateOptions& options, int runs, long block,
+                          std::uint64_t seed) {
   const int n = reg.joints;
   const long m = reg.samples();
   block = std::clamp<long>(block, 1, std::max<long>(1, m / 4));
@@ -337,7 +351,8 @@ Validation validate(const Regression& reg, const Eigen::VectorXd& theta) {
   Validation v;
   const Eigen::VectorXd pred = reg.A * theta;
   Eigen::VectorXd num = Eigen::VectorXd::Zero(n), den = Eigen::VectorXd::Zero(n);
-  Eigen::VectorXd lo = Eigen::VectorXd::Constant(n, INFINITY), hi = Eigen::VectorXd::Constant(n, -INFINITY);
+  Eigen::VectorXd lo = Eigen::VectorXd::Constant(n, INFINITY),
+                  hi = Eigen::VectorXd::Constant(n, -INFINITY);
   for (long r = 0; r < reg.y.size(); ++r) {
     const int i = static_cast<int>(r % n);
     num(i) += (reg.y(r) - pred(r)) * (reg.y(r) - pred(r));

@@ -90,8 +90,9 @@ double objective(const std::vector<double>& x, std::vector<double>& grad, void* 
   ++c->evaluations;
   ExcitationResult r;
   assess(*c, unpack(*c, x.data()), r, nullptr);
-  const double v =
-      c->o->criterion == ExcitationOptions::Criterion::condition ? std::log(r.condition_number) : -r.log_det;
+  const double v = c->o->criterion == ExcitationOptions::Criterion::condition
+                       ? std::log(r.condition_number)
+                       : -r.log_det;
   if (r.max_violation <= -0.005 && v < c->best_value) c->best_value = v, c->best_feasible = x;
   return v;
 }
@@ -127,7 +128,8 @@ ExcitationResult evaluate_excitation(const RobotDescription& robot, const Trajec
   return r;
 }
 
-ExcitationResult design_excitation(const RobotDescription& robot, const ExcitationOptions& options) {
+ExcitationResult design_excitation(const RobotDescription& robot,
+                                   const ExcitationOptions& options) {
   const ExcitationOptions o = with_defaults(robot, options);
   if (o.harmonics < 2) throw std::invalid_argument("excitation needs at least 2 harmonics");
   Context c{&robot, &o, robot.joints, o.harmonics, 0, {}, INFINITY};

@@ -38,7 +38,8 @@ std::vector<Biquad> butterworth_lowpass(int order, double cutoff_hz, double fs_h
 std::complex<double> frequency_response(const std::vector<Biquad>& sos, double f_hz, double fs_hz) {
   const std::complex<double> z1 = std::polar(1.0, -2.0 * M_PI * f_hz / fs_hz), z2 = z1 * z1;
   std::complex<double> h = 1.0;
-  for (const auto& s : sos) h *= (s.b[0] + s.b[1] * z1 + s.b[2] * z2) / (1.0 + s.a[1] * z1 + s.a[2] * z2);
+  for (const auto& s : sos)
+    h *= (s.b[0] + s.b[1] * z1 + s.b[2] * z2) / (1.0 + s.a[1] * z1 + s.a[2] * z2);
   return h;
 }
 
@@ -92,13 +93,14 @@ std::vector<double> filtfilt(const std::vector<Biquad>& sos, const std::vector<d
   const int edge = filtfilt_padding(sos);
   const auto n = static_cast<long>(x.size());
   if (n <= edge)
-    throw std::invalid_argument("signal has " + std::to_string(n) + " samples; filtfilt needs more than " +
-                                std::to_string(edge));
+    throw std::invalid_argument("signal has " + std::to_string(n) +
+                                " samples; filtfilt needs more than " + std::to_string(edge));
   std::vector<double> ext;
   ext.reserve(static_cast<std::size_t>(n + 2 * edge));
   for (long i = edge; i >= 1; --i) ext.push_back(2 * x[0] - x[static_cast<std::size_t>(i)]);
   ext.insert(ext.end(), x.begin(), x.end());
-  for (long i = 1; i <= edge; ++i) ext.push_back(2 * x[static_cast<std::size_t>(n - 1)] - x[static_cast<std::size_t>(n - 1 - i)]);
+  for (long i = 1; i <= edge; ++i)
+    ext.push_back(2 * x[static_cast<std::size_t>(n - 1)] - x[static_cast<std::size_t>(n - 1 - i)]);
   const auto zi = steady_state(sos);
   auto scaled = [&](double v) {
     auto z = zi;

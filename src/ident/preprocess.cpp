@@ -20,7 +20,8 @@ double median_step(const Eigen::VectorXd& t) {
 }
 
 /// Linear interpolation of the rows of X (sampled at t) onto the grid tg.
-Eigen::MatrixXd interpolate(const Eigen::VectorXd& t, const Eigen::MatrixXd& X, const Eigen::VectorXd& tg) {
+Eigen::MatrixXd interpolate(const Eigen::VectorXd& t, const Eigen::MatrixXd& X,
+                            const Eigen::VectorXd& tg) {
   Eigen::MatrixXd Y(X.rows(), tg.size());
   long j = 0;
   for (long k = 0; k < tg.size(); ++k) {
@@ -48,9 +49,12 @@ PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& o) {
   PreprocessedLog out;
   out.source = log.source;
   const long m = log.samples();
-  if (m < 8) throw InputError::at(log.source, 0, "", "too few samples to preprocess (" + std::to_string(m) + ")");
+  if (m < 8)
+    throw InputError::at(log.source, 0, "",
+                         "too few samples to preprocess (" + std::to_string(m) + ")");
   double h = median_step(log.t);
-  const double dev = (log.t.tail(m - 1) - log.t.head(m - 1)).array().operator-(h).abs().maxCoeff() / h;
+  const double dev =
+      (log.t.tail(m - 1) - log.t.head(m - 1)).array().operator-(h).abs().maxCoeff() / h;
   Eigen::VectorXd t = log.t;
   Eigen::MatrixXd q = log.q, tau = log.tau, dq = log.dq;
   if (dev > o.irregular_tolerance) {
@@ -73,11 +77,13 @@ PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& o) {
     throw InputError::at(log.source, 0, "cutoff",
                          "filter cut-off " + std::to_string(fc) + " Hz is not below Nyquist (" +
                              std::to_string(0.5 * fs) + " Hz) of this log");
-  if (o.order < 1 || o.order > 12) throw InputError::at(log.source, 0, "order", "Butterworth order must be 1..12");
+  if (o.order < 1 || o.order > 12)
+    throw InputError::at(log.source, 0, "order", "Butterworth order must be 1..12");
   const auto sos = butterworth_lowpass(o.order, fc, fs);
   const long mm = t.size();
   if (mm <= filtfilt_padding(sos) + 4)
-    throw InputError::at(log.source, 0, "", "log too short for the filter (" + std::to_string(mm) + " samples)");
+    throw InputError::at(log.source, 0, "",
+                         "log too short for the filter (" + std::to_string(mm) + " samples)");
   const Eigen::MatrixXd qf = filter_rows(sos, q);
   const Eigen::MatrixXd tf = o.filter_torque ? filter_rows(sos, tau) : tau;
   const long n = q.rows();
@@ -92,7 +98,8 @@ PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& o) {
       a.col(k) = (qf.col(k + 1) - 2 * qf.col(k) + qf.col(k - 1)) / (h * h);
     }
   }
-  const int dec = o.decimate > 0 ? o.decimate : std::max(1, static_cast<int>(std::floor(fs / (10.0 * fc))));
+  const int dec =
+      o.decimate > 0 ? o.decimate : std::max(1, static_cast<int>(std::floor(fs / (10.0 * fc))));
   const double trim = o.trim_s >= 0 ? o.trim_s : 3.0 / fc;
   const long skip = std::max<long>(1, static_cast<long>(std::ceil(trim / h)));
   if (2 * skip + 2 >= mm)

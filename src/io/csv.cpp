@@ -2,6 +2,7 @@
 /// CSV reader and writer with std::from_chars / std::to_chars.
 #include "hosmo/io/csv.hpp"
 
+#include <unistd.h>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -10,7 +11,6 @@
 #include <iostream>
 #include <iterator>
 #include <sstream>
-#include <unistd.h>
 
 #include "hosmo/io/error.hpp"
 
@@ -25,14 +25,12 @@ int CsvTable::find(std::string_view name) const {
 int CsvTable::require(std::string_view name) const {
   const int c = find(name);
   if (c < 0)
-    throw InputError::at(source, 0, std::string(name),
-                         "required column is missing (header has: " +
-                             [&] {
-                               std::string s;
-                               for (const auto& n : columns) s += (s.empty() ? "" : ",") + n;
-                               return s;
-                             }() +
-                             ")");
+    throw InputError::at(
+        source, 0, std::string(name), "required column is missing (header has: " + [&] {
+          std::string s;
+          for (const auto& n : columns) s += (s.empty() ? "" : ",") + n;
+          return s;
+        }() + ")");
   return c;
 }
 
@@ -45,7 +43,8 @@ namespace {
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -100,7 +99,8 @@ CsvTable parse_csv(std::string_view text, const std::string& source) {
       for (std::size_t i = 0; i < t.columns.size(); ++i)
         for (std::size_t j = 0; j < i; ++j)
           if (t.columns[i] == t.columns[j])
-            throw InputError::at(source, line_no, t.columns[i], "column appears twice in the header");
+            throw InputError::at(source, line_no, t.columns[i],
+                                 "column appears twice in the header");
       ncol = t.columns.size();
       t.values.assign(ncol, {});
       for (auto& col : t.values) col.reserve(text.size() / (ncol * 12 + 1) + 1);
@@ -123,9 +123,9 @@ CsvTable parse_csv(std::string_view text, const std::string& source) {
       const std::size_t comma = line.find(',', p);
       const bool last = (c + 1 == ncol);
       if (!last && comma == std::string_view::npos)
-        throw InputError::at(source, line_no, t.columns[c],
-                             "row has " + std::to_string(c + 1) + " fields, header has " +
-                                 std::to_string(ncol));
+        throw InputError::at(
+            source, line_no, t.columns[c],
+            "row has " + std::to_string(c + 1) + " fields, header has " + std::to_string(ncol));
       if (last && comma != std::string_view::npos)
         throw InputError::at(source, line_no, "",
                              "row has more fields than the header's " + std::to_string(ncol));
@@ -211,7 +211,8 @@ void write_file_atomic(const std::string& path, std::string_view content,
   const fs::path tmp = dir / tmp_name;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError::at(path, 0, "", "cannot create a temporary file in '" + dir.string() + "'");
+    if (!out)
+      throw InputError::at(path, 0, "", "cannot create a temporary file in '" + dir.string() + "'");
     out.write(content.data(), static_cast<std::streamsize>(content.size()));
     out.flush();
     if (!out) {

@@ -41,7 +41,8 @@ std::string sha256_file(const std::string& path) {
   EVP_DigestFinal_ex(ctx, md, &len);
   EVP_MD_CTX_free(ctx);
   std::ostringstream os;
-  for (unsigned int i = 0; i < len; ++i) os << std::hex << std::setw(2) << std::setfill('0') << int(md[i]);
+  for (unsigned int i = 0; i < len; ++i)
+    os << std::hex << std::setw(2) << std::setfill('0') << int(md[i]);
   return os.str();
 }
 
@@ -99,7 +100,8 @@ std::vector<ValidationRecord> read_records(detail::YamlMap& m, const std::string
 
 }  // namespace
 
-void save_model(const std::string& path, const ModelFile& m, const std::vector<std::string>& inputs) {
+void save_model(const std::string& path, const ModelFile& m,
+                const std::vector<std::string>& inputs) {
   YAML::Emitter e;
   e << YAML::BeginMap;
   e << YAML::Key << "format" << YAML::Value << "hosmo-model/1";
@@ -125,7 +127,8 @@ void save_model(const std::string& path, const ModelFile& m, const std::vector<s
   e << YAML::Key << "condition_number" << YAML::Value, emit_number(e, m.condition_number);
   e << YAML::Key << "rank" << YAML::Value << m.rank;
   e << YAML::Key << "correlation_lag" << YAML::Value << m.correlation_lag;
-  e << YAML::Key << "min_inertia_eigenvalue" << YAML::Value, emit_number(e, m.min_inertia_eigenvalue);
+  e << YAML::Key << "min_inertia_eigenvalue" << YAML::Value,
+      emit_number(e, m.min_inertia_eigenvalue);
   e << YAML::Key << "preprocessing" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "cutoff_hz" << YAML::Value, emit_number(e, m.cutoff_hz);
   e << YAML::Key << "filter_order" << YAML::Value << m.filter_order;
@@ -175,14 +178,17 @@ ModelFile load_model(const std::string& path) {
     (void)detail::sized(p, "variances", np);
     (void)p.numbers("std");
     const auto rows = p.matrix("covariance");
-    if (static_cast<long>(rows.size()) != np) throw p.error("covariance", "must be " + std::to_string(np) + " × " + std::to_string(np));
+    if (static_cast<long>(rows.size()) != np)
+      throw p.error("covariance", "must be " + std::to_string(np) + " × " + std::to_string(np));
     m.covariance.resize(np, np);
     for (long i = 0; i < np; ++i) {
       if (static_cast<long>(rows[static_cast<std::size_t>(i)].size()) != np)
         throw p.error("covariance", "must be " + std::to_string(np) + " × " + std::to_string(np));
-      for (long j = 0; j < np; ++j) m.covariance(i, j) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+      for (long j = 0; j < np; ++j)
+        m.covariance(i, j) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
     }
-    if ((m.covariance.diagonal().array() < 0).any()) throw p.error("covariance", "variances must be non-negative");
+    if ((m.covariance.diagonal().array() < 0).any())
+      throw p.error("covariance", "variances must be non-negative");
     p.finish();
   }
   {

@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "hosmo/core/dispatch.hpp"
-#include "hosmo/io/error.hpp"
 #include "hosmo/io/csv.hpp"
+#include "hosmo/io/error.hpp"
 #include "yaml_reader.hpp"
 
 namespace hosmo {
@@ -14,9 +14,12 @@ namespace hosmo {
 RegressorExtras parse_extras(const std::vector<std::string>& names, const std::string& where) {
   RegressorExtras e;
   for (const auto& n : names) {
-    if (n == "coulomb") e.coulomb = true;
-    else if (n == "armature") e.armature = true;
-    else if (n == "offset") e.offset = true;
+    if (n == "coulomb")
+      e.coulomb = true;
+    else if (n == "armature")
+      e.armature = true;
+    else if (n == "offset")
+      e.offset = true;
     else if (!n.empty())
       throw InputError(where + ": unknown extra '" + n + "' (valid: coulomb, armature, offset)");
   }
@@ -77,8 +80,7 @@ RobotDescription detail::parse_robot(detail::YamlMap& top) {
   r.gravity = top.number("gravity", 9.81);
   r.sample_time = top.number("sample_time", 0.001);
   r.coulomb_velocity = top.number("coulomb_velocity", 0.01);
-  r.torque_limits =
-      detail::sized(top, "torque_limits", n, std::numeric_limits<double>::infinity());
+  r.torque_limits = detail::sized(top, "torque_limits", n, std::numeric_limits<double>::infinity());
   r.reducer_ratios = detail::sized(top, "reducer_ratios", n, 1.0);
   if (top.has("sensors")) {
     auto s = top.map("sensors");
@@ -127,7 +129,8 @@ RobotDescription detail::parse_robot(detail::YamlMap& top) {
     r.parameters = dispatch_joints(r.joints, [&](auto nc) -> Eigen::VectorXd {
       constexpr int N = decltype(nc)::value;
       std::array<LinkInertial, N> arr{};
-      for (int i = 0; i < N; ++i) arr[static_cast<std::size_t>(i)] = li[static_cast<std::size_t>(i)];
+      for (int i = 0; i < N; ++i)
+        arr[static_cast<std::size_t>(i)] = li[static_cast<std::size_t>(i)];
       auto bp = base_parameters<N>(r.geometry<N>(), arr);
       bp.viscous = viscous;
       bp.coulomb = fc;
@@ -193,8 +196,10 @@ void emit_strings(YAML::Emitter& e, const std::vector<std::string>& v) {
 }  // namespace
 
 void detail::emit_number(YAML::Emitter& e, double v) {
-  if (std::isfinite(v)) e << num(v);
-  else e << (std::isnan(v) ? ".nan" : (v > 0 ? ".inf" : "-.inf"));
+  if (std::isfinite(v))
+    e << num(v);
+  else
+    e << (std::isnan(v) ? ".nan" : (v > 0 ? ".inf" : "-.inf"));
 }
 void detail::emit_numbers(YAML::Emitter& e, const Eigen::VectorXd& v) { emit_vector(e, v); }
 void detail::emit_names(YAML::Emitter& e, const std::vector<std::string>& v) { emit_strings(e, v); }
@@ -208,10 +213,12 @@ void detail::emit_robot(YAML::Emitter& e, const RobotDescription& r) {
   e << YAML::Key << "gravity" << YAML::Value << num(r.gravity);
   e << YAML::Key << "sample_time" << YAML::Value << num(r.sample_time);
   e << YAML::Key << "coulomb_velocity" << YAML::Value << num(r.coulomb_velocity);
-  if (r.torque_limits.allFinite()) e << YAML::Key << "torque_limits" << YAML::Value, emit_vector(e, r.torque_limits);
+  if (r.torque_limits.allFinite())
+    e << YAML::Key << "torque_limits" << YAML::Value, emit_vector(e, r.torque_limits);
   e << YAML::Key << "reducer_ratios" << YAML::Value, emit_vector(e, r.reducer_ratios);
   e << YAML::Key << "sensors" << YAML::Value << YAML::BeginMap << YAML::Key << "resolver_bits"
-    << YAML::Value << r.resolver_bits << YAML::Key << "dac_bits" << YAML::Value << r.dac_bits << YAML::EndMap;
+    << YAML::Value << r.resolver_bits << YAML::Key << "dac_bits" << YAML::Value << r.dac_bits
+    << YAML::EndMap;
   e << YAML::Key << "parameters" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "extras" << YAML::Value, emit_strings(e, extras_names(r.extras));
   e << YAML::Key << "names" << YAML::Value, emit_strings(e, r.parameter_names);

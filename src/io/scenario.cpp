@@ -28,9 +28,10 @@ Eigen::MatrixXd coefficients(detail::YamlMap& m, const std::string& key, long n,
   Eigen::MatrixXd M(n, harmonics);
   for (long i = 0; i < n; ++i) {
     if (static_cast<long>(rows[static_cast<std::size_t>(i)].size()) != harmonics)
-      throw m.error(key, "every row needs " + std::to_string(harmonics) +
-                             " coefficients (one per harmonic)");
-    for (long l = 0; l < harmonics; ++l) M(i, l) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(l)];
+      throw m.error(
+          key, "every row needs " + std::to_string(harmonics) + " coefficients (one per harmonic)");
+    for (long l = 0; l < harmonics; ++l)
+      M(i, l) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(l)];
   }
   return M;
 }
@@ -71,7 +72,8 @@ TrajectorySpec load_trajectory(detail::YamlMap m, long n) {
     if (T.size() < 2) throw InputError::at(tr.file, 0, "t", "needs at least two samples");
     std::vector<const std::vector<double>*> qc;
     for (long i = 1; i <= n; ++i)
-      qc.push_back(&t.values[static_cast<std::size_t>(t.require(std::string("q") + std::to_string(i)))]);
+      qc.push_back(
+          &t.values[static_cast<std::size_t>(t.require(std::string("q") + std::to_string(i)))]);
     for (std::size_t r = 0; r < T.size(); ++r) {
       if (r > 0 && !(T[r] > T[r - 1]))
         throw InputError::at(tr.file, static_cast<long>(t.comments.size() + r + 2), "t",
@@ -97,7 +99,8 @@ TrajectorySpec load_trajectory(detail::YamlMap m, long n) {
     tr = load_trajectory(f.map("trajectory"), n);
     f.finish();
   } else {
-    throw m.error("kind", "unknown trajectory kind '" + kind + "' (valid: fourier, quintic, csv, file)");
+    throw m.error("kind",
+                  "unknown trajectory kind '" + kind + "' (valid: fourier, quintic, csv, file)");
   }
   m.finish();
   return tr;
@@ -107,20 +110,27 @@ FaultSpec load_fault(detail::YamlMap m, long n) {
   FaultSpec f;
   const std::string kind = m.string("kind");
   using K = FaultSpec::Kind;
-  if (kind == "abrupt") f.kind = K::abrupt;
-  else if (kind == "sinusoidal") f.kind = K::sinusoidal;
-  else if (kind == "ramp") f.kind = K::ramp;
-  else if (kind == "intermittent") f.kind = K::intermittent;
-  else if (kind == "loss_of_effectiveness") f.kind = K::loss_of_effectiveness;
-  else if (kind == "stuck") f.kind = K::stuck;
+  if (kind == "abrupt")
+    f.kind = K::abrupt;
+  else if (kind == "sinusoidal")
+    f.kind = K::sinusoidal;
+  else if (kind == "ramp")
+    f.kind = K::ramp;
+  else if (kind == "intermittent")
+    f.kind = K::intermittent;
+  else if (kind == "loss_of_effectiveness")
+    f.kind = K::loss_of_effectiveness;
+  else if (kind == "stuck")
+    f.kind = K::stuck;
   else
     throw m.error("kind", "unknown fault kind '" + kind +
                               "' (valid: abrupt, sinusoidal, ramp, intermittent, "
                               "loss_of_effectiveness, stuck)");
   const long j = m.integer("joint");
   if (j < 1 || j > n)
-    throw m.error("joint", "joint " + std::to_string(j) + " does not exist (the robot has joints 1.." +
-                               std::to_string(n) + ")");
+    throw m.error("joint", "joint " + std::to_string(j) +
+                               " does not exist (the robot has joints 1.." + std::to_string(n) +
+                               ")");
   f.joint = static_cast<int>(j - 1);
   f.start = m.number("start");
   f.end = m.number("end", std::numeric_limits<double>::infinity());
@@ -167,7 +177,8 @@ void save_trajectory(const std::string& path, const TrajectorySpec& t,
     e << YAML::EndSeq;
   }
   e << YAML::EndMap << YAML::EndMap;
-  write_file_atomic(path, std::string("# hosmo excitation trajectory\n") + e.c_str() + "\n", inputs);
+  write_file_atomic(path, std::string("# hosmo excitation trajectory\n") + e.c_str() + "\n",
+                    inputs);
 }
 
 Scenario load_scenario(const std::string& path) {
@@ -220,7 +231,8 @@ Scenario load_scenario(const std::string& path) {
       s.controller.sm_surface = detail::sized(sm, "surface", n);
       s.controller.sm_alpha_star = sm.number("alpha_star", 0.6);
       if ((s.controller.sm_gain.array() <= 0).any()) throw sm.error("gain", "must be positive");
-      if ((s.controller.sm_surface.array() <= 0).any()) throw sm.error("surface", "must be positive");
+      if ((s.controller.sm_surface.array() <= 0).any())
+        throw sm.error("surface", "must be positive");
       if (!(s.controller.sm_alpha_star > 0 && s.controller.sm_alpha_star <= 1))
         throw sm.error("alpha_star", "must be in (0, 1]");
       sm.finish();
@@ -236,9 +248,12 @@ Scenario load_scenario(const std::string& path) {
     if (s.sensors.torque_noise_variance < 0)
       throw se.error("torque_noise_variance", "must be non-negative (N²m²)");
     const std::string site = se.string("torque_noise_site", "input");
-    if (site == "input") s.sensors.torque_noise_site = SensorSpec::NoiseSite::input;
-    else if (site == "measurement") s.sensors.torque_noise_site = SensorSpec::NoiseSite::measurement;
-    else throw se.error("torque_noise_site", "must be 'input' or 'measurement', got '" + site + "'");
+    if (site == "input")
+      s.sensors.torque_noise_site = SensorSpec::NoiseSite::input;
+    else if (site == "measurement")
+      s.sensors.torque_noise_site = SensorSpec::NoiseSite::measurement;
+    else
+      throw se.error("torque_noise_site", "must be 'input' or 'measurement', got '" + site + "'");
     se.finish();
   }
   if (top.has("log")) {

@@ -16,9 +16,12 @@ namespace {
 double quintic_s(double x, int d) {
   x = std::clamp(x, 0.0, 1.0);
   switch (d) {
-    case 0: return x * x * x * (10 + x * (-15 + 6 * x));
-    case 1: return x * x * (30 + x * (-60 + 30 * x));
-    default: return x * (60 + x * (-180 + 120 * x));
+    case 0:
+      return x * x * x * (10 + x * (-15 + 6 * x));
+    case 1:
+      return x * x * (30 + x * (-60 + 30 * x));
+    default:
+      return x * (60 + x * (-180 + 120 * x));
   }
 }
 
@@ -107,13 +110,21 @@ Eigen::VectorXd evaluate_faults(const std::vector<FaultSpec>& faults, double t,
     const double dt = t - s.start;
     using K = FaultSpec::Kind;
     switch (s.kind) {
-      case K::abrupt: d(j) += s.magnitude; break;
-      case K::sinusoidal: d(j) += s.magnitude * std::sin(2 * M_PI * s.frequency * dt + s.phase); break;
-      case K::ramp: d(j) += s.magnitude * std::min(1.0, dt / s.ramp_time); break;
+      case K::abrupt:
+        d(j) += s.magnitude;
+        break;
+      case K::sinusoidal:
+        d(j) += s.magnitude * std::sin(2 * M_PI * s.frequency * dt + s.phase);
+        break;
+      case K::ramp:
+        d(j) += s.magnitude * std::min(1.0, dt / s.ramp_time);
+        break;
       case K::intermittent:
         if (std::fmod(dt, s.period) < s.duty * s.period) d(j) += s.magnitude;
         break;
-      case K::loss_of_effectiveness: d(j) -= s.magnitude * tau(j); break;
+      case K::loss_of_effectiveness:
+        d(j) -= s.magnitude * tau(j);
+        break;
       case K::stuck:
         if (std::isnan(stuck[f])) stuck[f] = tau(j);
         d(j) += stuck[f] - tau(j);
@@ -227,16 +238,19 @@ SimulationResult run(const Scenario& sc, const std::function<void(long, long)>& 
     }
     Vec tau = nominal.inertia(qm) * acc + nominal.bias(qm, dq_est);
     for (int i = 0; i < N; ++i) {
-      if (sc.sensors.saturate && std::isfinite(limit(i))) tau(i) = std::clamp(tau(i), -limit(i), limit(i));
+      if (sc.sensors.saturate && std::isfinite(limit(i)))
+        tau(i) = std::clamp(tau(i), -limit(i), limit(i));
       tau(i) = quantize(tau(i), tstep(i));
-      if (sc.sensors.saturate && std::isfinite(limit(i))) tau(i) = std::clamp(tau(i), -limit(i), limit(i));
+      if (sc.sensors.saturate && std::isfinite(limit(i)))
+        tau(i) = std::clamp(tau(i), -limit(i), limit(i));
     }
     const Eigen::VectorXd tau_x = tau;
     const Vec fault = evaluate_faults(sc.faults, t, tau_x, stuck);
     Vec applied = tau + fault, logged = tau;
     const bool on_input = sc.sensors.torque_noise_site == SensorSpec::NoiseSite::input;
     if (noise_std > 0)
-      for (int i = 0; i < N; ++i) (on_input ? applied : logged)(i) += noise_std * noise_rng.normal();
+      for (int i = 0; i < N; ++i)
+        (on_input ? applied : logged)(i) += noise_std * noise_rng.normal();
 
     out.t(k) = t;
     out.q.col(k) = qm;
@@ -268,7 +282,8 @@ SimulationResult run(const Scenario& sc, const std::function<void(long, long)>& 
 
 }  // namespace
 
-SimulationResult simulate(const Scenario& scenario, const std::function<void(long, long)>& progress) {
+SimulationResult simulate(const Scenario& scenario,
+                          const std::function<void(long, long)>& progress) {
   return dispatch_joints(scenario.robot.joints,
                          [&](auto nc) { return run<decltype(nc)::value>(scenario, progress); });
 }

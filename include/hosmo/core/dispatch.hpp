@@ -19,12 +19,18 @@ inline constexpr int kMaxJoints = 6;
 template <typename F>
 decltype(auto) dispatch_joints(int n, F&& f) {
   switch (n) {
-    case 2: return f(std::integral_constant<int, 2>{});
-    case 3: return f(std::integral_constant<int, 3>{});
-    case 4: return f(std::integral_constant<int, 4>{});
-    case 5: return f(std::integral_constant<int, 5>{});
-    case 6: return f(std::integral_constant<int, 6>{});
-    default: throw std::invalid_argument("joint count " + std::to_string(n) + " not in 2..6");
+    case 2:
+      return f(std::integral_constant<int, 2>{});
+    case 3:
+      return f(std::integral_constant<int, 3>{});
+    case 4:
+      return f(std::integral_constant<int, 4>{});
+    case 5:
+      return f(std::integral_constant<int, 5>{});
+    case 6:
+      return f(std::integral_constant<int, 6>{});
+    default:
+      throw std::invalid_argument("joint count " + std::to_string(n) + " not in 2..6");
   }
 }
 

@@ -18,8 +18,8 @@
 /// Table I: γ1 = Γ_3, γ2 = Γ_2, γ3 = Γ_1, γ4..γ6 = μ_1..μ_3, γ7..γ9 = F_v.
 #pragma once
 
-#include <Eigen/Core>
 #include <Eigen/Cholesky>
+#include <Eigen/Core>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -45,8 +45,8 @@ template <int N>
 struct ArmGeometry {
   static_assert(N >= 2, "a planar arm has at least two links");
   Eigen::Matrix<double, N, 1> length = Eigen::Matrix<double, N, 1>::Ones();  ///< l_k (m), > 0
-  double gravity = 9.81;            ///< g0 (m/s²), acts along −y
-  double coulomb_velocity = 0.01;   ///< v_c (rad/s) of the smooth sign tanh(q̇/v_c), > 0
+  double gravity = 9.81;           ///< g0 (m/s²), acts along −y
+  double coulomb_velocity = 0.01;  ///< v_c (rad/s) of the smooth sign tanh(q̇/v_c), > 0
 };
 
 /// Physical description of one link (used for simulation and tests).
@@ -158,8 +158,7 @@ class PlanarArm {
   using Regressor = Eigen::Matrix<Scalar, N, Eigen::Dynamic, Eigen::ColMajor, N, 6 * N>;
 
   PlanarArm() = default;
-  PlanarArm(const ArmGeometry<N>& geometry, const Params& params)
-      : geo_(geometry), p_(params) {}
+  PlanarArm(const ArmGeometry<N>& geometry, const Params& params) : geo_(geometry), p_(params) {}
 
   [[nodiscard]] const ArmGeometry<N>& geometry() const noexcept { return geo_; }
   [[nodiscard]] const Params& parameters() const noexcept { return p_; }
@@ -248,10 +247,11 @@ class PlanarArm {
     for (int i = 0; i < N; ++i)
       for (int j = 0; j < N; ++j)
         for (int k = 0; k < N; ++k)
-          C(i, j) += Scalar(0.5) *
-                     (dB[static_cast<std::size_t>(k)](i, j) + dB[static_cast<std::size_t>(j)](i, k) -
-                      dB[static_cast<std::size_t>(i)](j, k)) *
-                     dq(k);
+          C(i, j) +=
+              Scalar(0.5) *
+              (dB[static_cast<std::size_t>(k)](i, j) + dB[static_cast<std::size_t>(j)](i, k) -
+               dB[static_cast<std::size_t>(i)](j, k)) *
+              dq(k);
     return C;
   }
 

@@ -15,35 +15,35 @@ namespace hosmo {
 
 /// How the columns of a foreign log map onto q, q̇, τ (ARCHITECTURE.md, Log).
 struct ColumnMap {
-  std::string t = "t";              ///< time column
-  std::vector<std::string> q;       ///< position columns (default q1..qn)
-  std::vector<std::string> dq;      ///< velocity columns (default dq1..dqn, optional)
-  std::vector<std::string> tau;     ///< torque columns (default tau1..taun)
-  double time_scale = 1.0;          ///< multiplies t to get seconds
-  double angle_scale = 1.0;         ///< multiplies q (and dq) to get rad (rad/s)
-  double torque_scale = 1.0;        ///< multiplies τ to get N·m
+  std::string t = "t";           ///< time column
+  std::vector<std::string> q;    ///< position columns (default q1..qn)
+  std::vector<std::string> dq;   ///< velocity columns (default dq1..dqn, optional)
+  std::vector<std::string> tau;  ///< torque columns (default tau1..taun)
+  double time_scale = 1.0;       ///< multiplies t to get seconds
+  double angle_scale = 1.0;      ///< multiplies q (and dq) to get rad (rad/s)
+  double torque_scale = 1.0;     ///< multiplies τ to get N·m
 };
 
 /// Everything hosmo knows about a robot before identification.
 struct RobotDescription {
-  std::string source;            ///< file it was loaded from
-  std::string name;              ///< free text
-  int joints = 0;                ///< n, 2..6
-  Eigen::VectorXd lengths;       ///< l_k (m), > 0
-  double gravity = 9.81;         ///< g0 (m/s²), ≥ 0, along −y
-  double coulomb_velocity = 0.01;  ///< v_c of the smooth sign (rad/s), > 0
-  double sample_time = 0.001;    ///< controller period (s), > 0
-  Eigen::VectorXd torque_limits;   ///< |τ_i| ≤ limit (N·m), > 0 (inf when not given)
-  Eigen::VectorXd reducer_ratios;  ///< motor turns per joint turn, > 0 (1 when not given)
-  int resolver_bits = 0;         ///< motor-side position resolution (0: ideal)
-  int dac_bits = 0;              ///< torque command resolution over ±limit (0: ideal)
-  RegressorExtras extras;        ///< which extra columns `parameters` include
+  std::string source;                        ///< file it was loaded from
+  std::string name;                          ///< free text
+  int joints = 0;                            ///< n, 2..6
+  Eigen::VectorXd lengths;                   ///< l_k (m), > 0
+  double gravity = 9.81;                     ///< g0 (m/s²), ≥ 0, along −y
+  double coulomb_velocity = 0.01;            ///< v_c of the smooth sign (rad/s), > 0
+  double sample_time = 0.001;                ///< controller period (s), > 0
+  Eigen::VectorXd torque_limits;             ///< |τ_i| ≤ limit (N·m), > 0 (inf when not given)
+  Eigen::VectorXd reducer_ratios;            ///< motor turns per joint turn, > 0 (1 when not given)
+  int resolver_bits = 0;                     ///< motor-side position resolution (0: ideal)
+  int dac_bits = 0;                          ///< torque command resolution over ±limit (0: ideal)
+  RegressorExtras extras;                    ///< which extra columns `parameters` include
   std::vector<std::string> parameter_names;  ///< parameter_names(n, extras)
-  Eigen::VectorXd parameters;    ///< nominal θ in that order
-  Eigen::VectorXd variances;     ///< Var θ (0 when unknown)
-  Eigen::VectorXd joint_offset;  ///< q = sign · q_log · angle_scale + offset (rad)
-  Eigen::VectorXd joint_sign;    ///< ±1 per joint
-  ColumnMap columns;             ///< how logs of this robot are laid out
+  Eigen::VectorXd parameters;                ///< nominal θ in that order
+  Eigen::VectorXd variances;                 ///< Var θ (0 when unknown)
+  Eigen::VectorXd joint_offset;              ///< q = sign · q_log · angle_scale + offset (rad)
+  Eigen::VectorXd joint_sign;                ///< ±1 per joint
+  ColumnMap columns;                         ///< how logs of this robot are laid out
 
   template <int N>
   [[nodiscard]] ArmGeometry<N> geometry() const {

@@ -20,8 +20,8 @@ namespace hosmo {
 struct Regression {
   int joints = 0;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> A;  ///< Φ stacked
-  Eigen::VectorXd y;                 ///< τ stacked
-  std::vector<long> log_start;       ///< first sample of each log (for correlations)
+  Eigen::VectorXd y;                                                         ///< τ stacked
+  std::vector<long> log_start;  ///< first sample of each log (for correlations)
   [[nodiscard]] long samples() const { return joints ? y.size() / joints : 0; }
 };
 
@@ -34,25 +34,26 @@ const char* method_name(Method m);
 
 struct EstimateOptions {
   Method method = Method::ml;
-  int max_iterations = 50;      ///< ML: alternations of θ and noise variance
-  double tolerance = 1e-8;      ///< ML: relative change of every σ_i to stop
-  int correlation_lag = -1;     ///< lags of residual correlation in the covariance; −1 = automatic
-  double rank_tolerance = 1e-9; ///< σ_min/σ_max of the column-scaled Φ below which it is rank deficient
+  int max_iterations = 50;   ///< ML: alternations of θ and noise variance
+  double tolerance = 1e-8;   ///< ML: relative change of every σ_i to stop
+  int correlation_lag = -1;  ///< lags of residual correlation in the covariance; −1 = automatic
+  double rank_tolerance =
+      1e-9;  ///< σ_min/σ_max of the column-scaled Φ below which it is rank deficient
 };
 
 /// Identifiability of θ from Φ.
 struct Identifiability {
   int rank = 0;
-  double condition_number = 0.0;         ///< of Φ with unit-norm columns
+  double condition_number = 0.0;          ///< of Φ with unit-norm columns
   std::vector<std::string> unidentified;  ///< parameters in the numerical null space
   std::string advice;                     ///< what motion would excite them
 };
 
 struct Estimate {
   Eigen::VectorXd theta;
-  Eigen::MatrixXd covariance;     ///< Cov θ̂ (sandwich with residual correlation, see docs)
+  Eigen::MatrixXd covariance;        ///< Cov θ̂ (sandwich with residual correlation, see docs)
   Eigen::MatrixXd covariance_white;  ///< Ceres' (ΦᵀWΦ)⁻¹: valid for white residuals
-  Eigen::VectorXd noise_variance;  ///< per joint (N²m²), of the regression residual
+  Eigen::VectorXd noise_variance;    ///< per joint (N²m²), of the regression residual
   Identifiability identifiability;
   int iterations = 0;
   int correlation_lag = 0;
@@ -66,7 +67,8 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names,
                   const EstimateOptions& options);
 
 /// Rank and conditioning of Φ (no throw).
-Identifiability analyse_identifiability(const Regression& reg, const std::vector<std::string>& names,
+Identifiability analyse_identifiability(const Regression& reg,
+                                        const std::vector<std::string>& names,
                                         double rank_tolerance);
 
 /// Moving-block bootstrap of the stacked regression: `runs` re-fits on
@@ -78,9 +80,9 @@ Eigen::MatrixXd bootstrap(const Regression& reg, const std::vector<std::string>&
 /// Prediction quality of θ on a regression.
 struct Validation {
   std::string source;
-  Eigen::VectorXd relative_error;  ///< ‖τ_i − Φ_iθ‖ / ‖τ_i‖ per joint
+  Eigen::VectorXd relative_error;   ///< ‖τ_i − Φ_iθ‖ / ‖τ_i‖ per joint
   double relative_error_total = 0;  ///< ‖τ − Φθ‖ / ‖τ‖
-  Eigen::VectorXd nrmse;           ///< RMSE_i / (max τ_i − min τ_i)
+  Eigen::VectorXd nrmse;            ///< RMSE_i / (max τ_i − min τ_i)
 };
 Validation validate(const Regression& reg, const Eigen::VectorXd& theta);
 

@@ -13,27 +13,27 @@ namespace hosmo {
 
 /// How a log is turned into (q, q̇, q̈, τ) samples for the regressor.
 struct PreprocessOptions {
-  double cutoff_hz = 0.0;       ///< Butterworth cut-off; 0 = automatic (min(5 Hz, fs/10))
-  int order = 4;                ///< Butterworth order (applied forward and backward)
-  int decimate = 0;             ///< keep every k-th sample; 0 = automatic (rate ≈ 10·cut-off)
-  double trim_s = -1.0;         ///< seconds dropped at each end; < 0 = automatic (3/cut-off)
-  bool filter_torque = true;    ///< filter τ with the same filter as q (parallel filtering)
+  double cutoff_hz = 0.0;     ///< Butterworth cut-off; 0 = automatic (min(5 Hz, fs/10))
+  int order = 4;              ///< Butterworth order (applied forward and backward)
+  int decimate = 0;           ///< keep every k-th sample; 0 = automatic (rate ≈ 10·cut-off)
+  double trim_s = -1.0;       ///< seconds dropped at each end; < 0 = automatic (3/cut-off)
+  bool filter_torque = true;  ///< filter τ with the same filter as q (parallel filtering)
   /// The logged τ_k is a command held over [t_k, t_k+1) (zero-order hold), so
   /// it stands for the torque at t_k + h/2: use (τ_{k−1} + τ_k)/2 at t_k.
   /// Without this a half-sample delay biases θ (by ω·h/2, about 0.3% here).
   /// Turn off for torques that are sampled measurements.
   bool torque_held = true;
-  bool use_logged_velocity = false;  ///< use dq columns (filtered) instead of differentiating q
+  bool use_logged_velocity = false;   ///< use dq columns (filtered) instead of differentiating q
   double irregular_tolerance = 0.02;  ///< max |Δt − median Δt|/median before resampling
 };
 
 /// A preprocessed log: uniform samples of q, q̇, q̈, τ (n × m).
 struct PreprocessedLog {
   std::string source;
-  double dt = 0.0;          ///< sample step after decimation (s)
-  double cutoff_hz = 0.0;   ///< the filter used
+  double dt = 0.0;         ///< sample step after decimation (s)
+  double cutoff_hz = 0.0;  ///< the filter used
   int decimate = 1;
-  bool resampled = false;   ///< the input was irregular and was resampled
+  bool resampled = false;  ///< the input was irregular and was resampled
   Eigen::VectorXd t;
   Eigen::MatrixXd q, dq, ddq, tau;
   [[nodiscard]] long samples() const { return t.size(); }

@@ -29,8 +29,7 @@ struct JointLog {
 /// column map, applying scale, sign and offset.  Errors name the file, line
 /// (row 1 is the header's line) and column: a missing column, a non-finite
 /// value, time not strictly increasing, fewer than `min_samples` rows.
-JointLog to_joint_log(const CsvTable& table, const RobotDescription& robot,
-                      long min_samples = 2);
+JointLog to_joint_log(const CsvTable& table, const RobotDescription& robot, long min_samples = 2);
 
 /// Reads a CSV log for `robot` (read_csv + to_joint_log).
 JointLog read_log(const std::string& path, const RobotDescription& robot, long min_samples = 2);

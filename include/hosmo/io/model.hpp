@@ -28,12 +28,12 @@ struct ValidationRecord {
 
 /// Everything a `model.yaml` holds.
 struct ModelFile {
-  RobotDescription robot;             ///< as given (nominal parameters)
-  RegressorExtras extras;             ///< columns of θ
-  std::vector<std::string> names;     ///< θ's names
-  Eigen::VectorXd values;             ///< θ̂
-  Eigen::MatrixXd covariance;         ///< Cov θ̂
-  Eigen::VectorXd noise_variance;     ///< per joint (N²m²)
+  RobotDescription robot;          ///< as given (nominal parameters)
+  RegressorExtras extras;          ///< columns of θ
+  std::vector<std::string> names;  ///< θ's names
+  Eigen::VectorXd values;          ///< θ̂
+  Eigen::MatrixXd covariance;      ///< Cov θ̂
+  Eigen::VectorXd noise_variance;  ///< per joint (N²m²)
   // identification metadata
   std::string method;
   long samples = 0;
@@ -59,7 +59,8 @@ struct ModelFile {
 };
 
 /// Writes atomically; refuses to overwrite any of `inputs`.
-void save_model(const std::string& path, const ModelFile& model, const std::vector<std::string>& inputs);
+void save_model(const std::string& path, const ModelFile& model,
+                const std::vector<std::string>& inputs);
 
 /// Loads and validates a model file (format, sizes, covariance shape).
 ModelFile load_model(const std::string& path);

@@ -21,18 +21,18 @@ struct FaultSpec {
     ramp,                   ///< incipient: Δτ = magnitude · min(1, (t − start)/ramp_time)
     intermittent,           ///< Δτ = magnitude during the first duty·period of every period
     loss_of_effectiveness,  ///< Δτ = −magnitude · τ (magnitude is a fraction in [0, 1])
-    stuck                   ///< τ̄ frozen at the commanded value at onset: Δτ = τ(start) − τ
+    stuck  ///< τ̄ frozen at the commanded value at onset: Δτ = τ(start) − τ
   };
   Kind kind = Kind::abrupt;
   int joint = 0;  ///< zero-based joint index
   double start = 0.0;
   double end = std::numeric_limits<double>::infinity();
-  double magnitude = 0.0;   ///< N·m (fraction for loss_of_effectiveness)
-  double frequency = 1.0;   ///< Hz (sinusoidal)
-  double phase = 0.0;       ///< rad (sinusoidal)
-  double ramp_time = 1.0;   ///< s (ramp)
-  double period = 1.0;      ///< s (intermittent)
-  double duty = 0.5;        ///< fraction on (intermittent)
+  double magnitude = 0.0;  ///< N·m (fraction for loss_of_effectiveness)
+  double frequency = 1.0;  ///< Hz (sinusoidal)
+  double phase = 0.0;      ///< rad (sinusoidal)
+  double ramp_time = 1.0;  ///< s (ramp)
+  double period = 1.0;     ///< s (intermittent)
+  double duty = 0.5;       ///< fraction on (intermittent)
 };
 
 /// Reference trajectory q_r(t) with q̇_r, q̈_r.
@@ -44,7 +44,7 @@ struct TrajectorySpec {
   Eigen::VectorXd q0;           ///< offsets (rad)
   Eigen::MatrixXd a, b;         ///< n × harmonics (rad/s)
   // quintic: rest-to-rest segments through waypoints at the given times
-  std::vector<double> times;              ///< strictly increasing, first 0
+  std::vector<double> times;               ///< strictly increasing, first 0
   std::vector<Eigen::VectorXd> waypoints;  ///< one per time
   // csv: columns t, q1..qn (dq, ddq by central differences when absent)
   std::string file;
@@ -53,12 +53,12 @@ struct TrajectorySpec {
 /// Computed-torque controller on the nominal model, PD outer loop, optional
 /// sub-optimal second-order sliding-mode term (paper §V-C).
 struct ControllerSpec {
-  Eigen::VectorXd kp;             ///< 1/s², per joint
-  Eigen::VectorXd kd;             ///< 1/s, per joint
-  bool sliding_mode = false;      ///< add the sub-optimal SOSM acceleration term
-  Eigen::VectorXd sm_gain;        ///< V_M (rad/s³), per joint
-  Eigen::VectorXd sm_surface;     ///< c in σ = ė + c e (1/s), per joint
-  double sm_alpha_star = 0.6;     ///< α* of Bartolini's law, in (0, 1]
+  Eigen::VectorXd kp;          ///< 1/s², per joint
+  Eigen::VectorXd kd;          ///< 1/s, per joint
+  bool sliding_mode = false;   ///< add the sub-optimal SOSM acceleration term
+  Eigen::VectorXd sm_gain;     ///< V_M (rad/s³), per joint
+  Eigen::VectorXd sm_surface;  ///< c in σ = ė + c e (1/s), per joint
+  double sm_alpha_star = 0.6;  ///< α* of Bartolini's law, in (0, 1]
 };
 
 /// Truth plant: the robot's nominal model plus optional mismatch.
@@ -72,9 +72,9 @@ struct PlantSpec {
 
 /// Sensors and actuators.
 struct SensorSpec {
-  bool quantize_position = true;   ///< robot resolver_bits on the motor, through the reducer
-  bool quantize_torque = true;     ///< robot dac_bits over ±torque_limit
-  bool saturate = true;            ///< clip the command to the torque limits
+  bool quantize_position = true;       ///< robot resolver_bits on the motor, through the reducer
+  bool quantize_torque = true;         ///< robot dac_bits over ±torque_limit
+  bool saturate = true;                ///< clip the command to the torque limits
   double torque_noise_variance = 1.0;  ///< variance of the torque noise w (N²m², paper §VI)
   /// Where w enters.  `input` (default): on the applied torque, τ̄ = τ + Δτ + w,
   /// the log carries the commanded τ (paper §VI, "added on the input signals");
@@ -92,11 +92,11 @@ struct LogSpec {
 
 /// A whole closed-loop run.
 struct Scenario {
-  std::string source;           ///< file loaded from
+  std::string source;  ///< file loaded from
   std::string name;
   RobotDescription robot;
-  double duration = 10.0;       ///< s
-  int substeps = 4;             ///< RK4 sub-steps per control period
+  double duration = 10.0;  ///< s
+  int substeps = 4;        ///< RK4 sub-steps per control period
   std::uint64_t seed = 1;
   PlantSpec plant;
   TrajectorySpec trajectory;
