@@ -16,7 +16,7 @@ echo "|---|---|---|---|---|---|---|"
 for pair in "00 01" "01 00"; do
   set -- $pair
   pub=$("$hosmo" predict --robot "$robot" --torque-sampled --cutoff 5 --out "$tmp/p.csv" "$data/trajectory_$2.csv" 2>&1 | err)
-  for extras in none coulomb coulomb,offset; do
+  for extras in none coulomb coulomb,armature; do
     args=()
     [ "$extras" != none ] && args=(--extras "$extras")
     "$hosmo" identify --robot "$robot" --torque-sampled "${args[@]}" --quiet --out "$tmp/m.yaml" \
@@ -24,4 +24,12 @@ for pair in "00 01" "01 00"; do
     ident=$("$hosmo" predict --model "$tmp/m.yaml" --torque-sampled --out "$tmp/p.csv" "$data/trajectory_$2.csv" 2>&1 | err)
     echo "| trajectory_$1 | trajectory_$2 | $extras | ${ident% | *} | ${ident#* | } | ${pub% | *} | ${pub#* | } |"
   done
+done
+# Both runs fitted together, each run's own error (is one model enough for both?).
+"$hosmo" identify --robot "$robot" --torque-sampled --extras coulomb,armature --quiet --out "$tmp/both.yaml" \
+  "$data/trajectory_00.csv" "$data/trajectory_01.csv"
+for r in 00 01; do
+  ident=$("$hosmo" predict --model "$tmp/both.yaml" --torque-sampled --out "$tmp/p.csv" "$data/trajectory_$r.csv" 2>&1 | err)
+  pub=$("$hosmo" predict --robot "$robot" --torque-sampled --cutoff 5 --out "$tmp/p.csv" "$data/trajectory_$r.csv" 2>&1 | err)
+  echo "| both | trajectory_$r (fitted) | coulomb,armature | ${ident% | *} | ${ident#* | } | ${pub% | *} | ${pub#* | } |"
 done

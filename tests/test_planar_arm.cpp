@@ -280,7 +280,7 @@ TEST(PlanarArm3, JetAutodiffMatchesNumericDerivative) {
   // The regressor passes Jets through too.
   PlanarArm<J, 3>::Regressor Phi;
   PlanarArm<J, 3>::regressor(arm.geo, {true, true, true}, qj, dq.cast<J>(), ddq.cast<J>(), Phi);
-  EXPECT_EQ(Phi.cols(), 18);
+  EXPECT_EQ(Phi.cols(), 17);  // 9 + 3 Coulomb + 2 armature (joints 2, 3) + 3 offsets
 }
 
 }  // namespace

@@ -4,13 +4,15 @@
 #
 # Nominal parameters: the lab's published ones (published_model_parameters.yml)
 # mapped onto this project's base parameters (docs/model.md):
-#   gamma1 = Γ2 = I2                 gamma2 = Γ1 = I1 + I2 + m2 l1²
+# Their B: M11 = I1 + I2 + m2 l1² + 2 m2 l1 r2 c2 + gr²·Ir + Ir,
+#          M12 = I2 + m2 l1 r2 c2 − gr·Ir,   M22 = I2 + gr²·Ir, which is exactly
+#   gamma1 = Γ2 = I2 − gr·Ir                   (from M12)
+#   gamma2 = Γ1 = I1 + I2 + m2 l1² + gr²·Ir + Ir  (M11; joint 1's armature is part of Γ1)
+#   ia2 = gr²·Ir + gr·Ir                        (M22 − Γ2)
 #   gamma3 = μ1 = m1 r1 + m2 l1      gamma4 = μ2 = m2 r2
 #   gamma5, gamma6 = b1, b2 (viscous)
 #   fc1, fc2 = cf·π/2: their cf·atan(100 q̇) ≈ (cf·π/2)·tanh(q̇/v_c) with the
 #                      same slope at zero, v_c = π/200 = 0.0157 rad/s
-#   ia1 = (gr² + 1)·Ir, ia2 = gr²·Ir  (their rotor inertia; their −gr·Ir on the
-#                      coupling entry of B has no column in this model)
 format: hosmo-robot/1
 name: double pendulum (DFKI design A.0)
 joints: 2
@@ -22,10 +24,9 @@ torque_limits: [10, 10]
 reducer_ratios: [6, 6]
 parameters:
   extras: [coulomb, armature]
-  names: [gamma1, gamma2, gamma3, gamma4, gamma5, gamma6, fc1, fc2, ia1, ia2]
-  values: [0.02392374528789766, 0.13178569077479596, 0.3491179686183581, 0.11106480098399991,
-           0.001, 0.001, 0.14608405839192537, 0.12252211349000193,
-           0.002833940242551238, 0.002757347263022826]
+  names: [gamma1, gamma2, gamma3, gamma4, gamma5, gamma6, fc1, fc2, ia2]
+  values: [0.02346418741072719, 0.1346196310173472, 0.3491179686183581, 0.11106480098399991,
+           0.001, 0.001, 0.14608405839192537, 0.12252211349000193, 0.003216905140193297]
 joint_convention:
   # Their zero: both links hanging down.  Here q = 0 is along +x, so joint 1
   # is offset by -π/2; joint 2 is relative and keeps its zero.

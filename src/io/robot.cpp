@@ -43,7 +43,7 @@ void validate_robot(const RobotDescription& r) {
   if ((r.reducer_ratios.array() <= 0).any()) fail("reducer_ratios", "must be positive");
   if (r.resolver_bits < 0 || r.resolver_bits > 32) fail("sensors.resolver_bits", "must be 0..32");
   if (r.dac_bits < 0 || r.dac_bits > 32) fail("sensors.dac_bits", "must be 0..32");
-  const long p = n * (3 + r.extras.blocks());
+  const long p = static_cast<long>(parameter_names(r.joints, r.extras).size());
   if (r.parameters.size() != p)
     fail("parameters.values", "expected " + std::to_string(p) + " values");
   if (r.variances.size() != p)

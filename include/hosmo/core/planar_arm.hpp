@@ -27,10 +27,12 @@
 
 namespace hosmo {
 
-/// Optional regressor columns, each n wide, appended in this fixed order.
+/// Optional regressor columns, appended in this fixed order: Coulomb and
+/// offset are n wide; armature is n − 1 wide (joints 2..n), because joint 1's
+/// armature adds to B11 exactly as Γ1 does and is folded into Γ1.
 struct RegressorExtras {
   bool coulomb = false;   ///< F_c,k · tanh(q̇_k / v_c): smooth Coulomb friction
-  bool armature = false;  ///< I_a,k · q̈_k: rotor inertia reflected on joint k
+  bool armature = false;  ///< I_a,k · q̈_k, k ≥ 2: rotor inertia reflected on joint k
   bool offset = false;    ///< o_k: constant torque offset on joint k
 
   /// Number of enabled extra blocks (0..3).
@@ -67,9 +69,10 @@ struct ArmParameters {
   Vec armature = Vec::Zero();      ///< I_a,k (kg·m²)
   Vec offset = Vec::Zero();        ///< o_k (N·m)
 
-  /// Number of entries of θ for these extras: 3n + n·(extra blocks).
+  /// Number of entries of θ for these extras: 3n + n·(extra blocks), less one
+  /// with armature (joint 1's is part of Γ1).
   static constexpr int size(const RegressorExtras& extras) noexcept {
-    return N * (3 + extras.blocks());
+    return N * (3 + extras.blocks()) - (extras.armature ? 1 : 0);
   }
 
   /// θ in Table I order (see the file comment).  Disabled extras are omitted.
@@ -77,11 +80,12 @@ struct ArmParameters {
       const RegressorExtras& extras) const {
     Eigen::Matrix<Scalar, Eigen::Dynamic, 1> theta(size(extras));
     for (int k = 0; k < N; ++k) theta(k) = inertia_sum(N - 1 - k);
+    theta(N - 1) += armature(0);  // I_a,1 acts exactly like Γ1
     theta.segment(N, N) = first_moment;
     theta.segment(2 * N, N) = viscous;
     int at = 3 * N;
     if (extras.coulomb) theta.segment(at, N) = coulomb, at += N;
-    if (extras.armature) theta.segment(at, N) = armature, at += N;
+    if (extras.armature) theta.segment(at, N - 1) = armature.tail(N - 1), at += N - 1;
     if (extras.offset) theta.segment(at, N) = offset, at += N;
     return theta;
   }
@@ -96,7 +100,7 @@ struct ArmParameters {
     p.viscous = theta.segment(2 * N, N);
     int at = 3 * N;
     if (extras.coulomb) p.coulomb = theta.segment(at, N), at += N;
-    if (extras.armature) p.armature = theta.segment(at, N), at += N;
+    if (extras.armature) p.armature.tail(N - 1) = theta.segment(at, N - 1), at += N - 1;
     if (extras.offset) p.offset = theta.segment(at, N), at += N;
     return p;
   }
@@ -307,8 +311,8 @@ class PlanarArm {
       at += N;
     }
     if (extras.armature) {
-      for (int i = 0; i < N; ++i) Phi(i, at + i) = ddq(i);
-      at += N;
+      for (int i = 1; i < N; ++i) Phi(i, at + i - 1) = ddq(i);
+      at += N - 1;
     }
     if (extras.offset) {
       for (int i = 0; i < N; ++i) Phi(i, at + i) = Scalar(1);
