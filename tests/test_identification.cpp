@@ -307,3 +307,35 @@ TEST(Excitation, TrajectoryFileDrivesAScenario) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Preprocess, PeriodAveragingEstimatesTheNoiseFromTheSpreadBetweenPeriods) {
+  Scenario sc = load_scenario(config("configs/scenarios/excitation_exact.yaml"));
+  sc.duration = 60;  // 6 periods of 10 s; noise on the logged torque, variance 1
+  sc.seed = 4242;
+  const SimulationResult r = simulate(sc);
+  JointLog log;
+  log.source = "periodic.csv";
+  log.t = r.t, log.q = r.q, log.tau = r.tau;
+  PreprocessOptions o;
+  o.period_s = 10.0;
+  const PreprocessedLog p = preprocess(log, o);
+  EXPECT_EQ(p.periods, 6);
+  EXPECT_EQ(p.samples(), 500);  // one period at 50 Hz
+  // Joint 3's command barely varies between periods, so its spread is the noise.
+  EXPECT_NEAR(p.noise_variance(2), 1.0, 0.05);
+  EXPECT_GT(p.noise_variance(0), 1.0);  // joint 1 adds D/A and resolver-driven command jitter
+  // The averaged period, weighted by the period noise, still recovers Table II.
+  EstimateOptions eo;
+  eo.known_noise_variance = p.noise_variance / p.periods;
+  const Estimate e = estimate(build_regression(sc.robot, {}, {p}), parameter_names(3, {}), eo);
+  for (int i = 0; i < 9; ++i)
+    EXPECT_LT(std::abs(e.theta(i) / sc.robot.parameters(i) - 1), i == 0 ? 0.03 : 0.01) << i;
+  o.period_s = 10.0005;  // not a whole number of samples
+  EXPECT_THROW((void)preprocess(log, o), InputError);
+  o.period_s = 40.0;  // fewer than 2 periods
+  EXPECT_THROW((void)preprocess(log, o), InputError);
+}
+
+}  // namespace

@@ -59,6 +59,13 @@ void add_preprocess_options(CLI::App* sub, PreprocessOptions& pre) {
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("--use-logged-velocity", pre.use_logged_velocity,
                 "differentiate the log's dq columns instead of q");
+  sub->add_option(
+         "--period", pre.period_s,
+         "periodic excitation: average whole periods of this length (s) and weight the fit "
+         "with the noise estimated from their spread (Swevers)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--skip-periods", pre.skip_periods, "with --period: periods dropped at the start")
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("--torque-sampled{false}", pre.torque_held,
                 "the torques are sampled measurements, not commands held over each period "
                 "(default: held, re-centred by half a sample)");
@@ -106,6 +113,12 @@ void add_identify(CLI::App& app, Action& action) {
       const Regression reg = build_regression(robot, extras, logs);
       EstimateOptions eo;
       eo.method = o->method == "ols" ? Method::ols : o->method == "wls" ? Method::wls : Method::ml;
+      if (o->pre.period_s > 0) {
+        // Noise of the averaged torques from the spread between periods: σ²/M per log, pooled.
+        Eigen::VectorXd inv = Eigen::VectorXd::Zero(robot.joints);
+        for (const auto& l : logs) inv += (l.noise_variance / l.periods).cwiseInverse();
+        eo.known_noise_variance = inv.cwiseInverse() * static_cast<double>(logs.size());
+      }
       const Estimate est = estimate(reg, names, eo);
 
       ModelFile m;
@@ -115,6 +128,12 @@ void add_identify(CLI::App& app, Action& action) {
       m.values = est.theta;
       m.covariance = est.covariance;
       m.noise_variance = est.noise_variance;
+      if (o->pre.period_s > 0) {
+        Eigen::VectorXd v = Eigen::VectorXd::Zero(robot.joints);
+        for (const auto& l : logs) v += l.noise_variance / static_cast<double>(logs.size());
+        m.noise_variance = v;  // per-sample torque noise from the periods, not the fit residual
+        m.warnings.clear();
+      }
       m.method = method_name(est.method);
       m.samples = reg.samples();
       m.condition_number = est.identifiability.condition_number;

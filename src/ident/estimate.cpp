@@ -255,9 +255,13 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names,
   Eigen::VectorXd res = reg.y - reg.A * est.theta;
   est.noise_variance = joint_variance(reg, res, static_cast<double>(p) / n);
   est.iterations = 1;
+  const bool known = o.known_noise_variance.size() == n;
+  if (known && (o.known_noise_variance.array() <= 0).any())
+    throw InputError("known noise variances must be positive");
   if (o.method == Method::wls) {
-    // Gautier: weights from the OLS residual variance per joint, then refit.
-    w = row_weights(reg, est.noise_variance);
+    // Gautier: weights from the OLS residual variance per joint (or the known
+    // variances), then refit.
+    w = row_weights(reg, known ? o.known_noise_variance : est.noise_variance);
     weighted_qr(reg, w, est.theta, bread);
     res = reg.y - reg.A * est.theta;
     est.noise_variance = joint_variance(reg, res, static_cast<double>(p) / n);
@@ -267,7 +271,7 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names,
     // θ step (a Ceres least-squares solve with weights 1/σ_i) and the
     // closed-form variance step σ_i² = RSS_i/m until σ settles.  Each step
     // increases the likelihood; the fixed point is the joint ML estimate.
-    Eigen::VectorXd var = joint_variance(reg, res, 0.0);
+    Eigen::VectorXd var = known ? o.known_noise_variance : joint_variance(reg, res, 0.0);
     ceres::Problem::Options po;
     po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
     ceres::Problem problem(po);
@@ -292,6 +296,7 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names,
       if (!summary.IsSolutionUsable())
         throw std::runtime_error("Ceres failed: " + summary.BriefReport());
       res = reg.y - reg.A * est.theta;
+      if (known) break;  // fixed weights: one θ step is the ML estimate
       const Eigen::VectorXd nv = joint_variance(reg, res, 0.0);
       const double change = ((nv - var).array() / var.array()).abs().maxCoeff();
       var = nv;
@@ -299,7 +304,7 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names,
     }
     est.iterations = std::min(est.iterations, o.max_iterations);
     w = row_weights(reg, var);
-    est.noise_variance = var;
+    est.noise_variance = known ? joint_variance(reg, res, 0.0) : var;
     ceres::Covariance::Options co;
     co.algorithm_type = ceres::SPARSE_QR;
     co.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;

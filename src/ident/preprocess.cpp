@@ -43,6 +43,73 @@ Eigen::MatrixXd filter_rows(const std::vector<Biquad>& sos, const Eigen::MatrixX
   return Y;
 }
 
+/// Swevers' periodic preprocessing: average whole periods, noise from their
+/// spread, periodic (wrap-around) filtering and central differences.
+PreprocessedLog preprocess_periodic(PreprocessedLog out, const Eigen::VectorXd& t,
+                                    const Eigen::MatrixXd& q, const Eigen::MatrixXd& tau,
+                                    const Eigen::MatrixXd& tau_raw, double h, double fc,
+                                    const PreprocessOptions& o) {
+  const double ratio = o.period_s / h;
+  const long P = std::lround(ratio);
+  if (P < 8 || std::abs(ratio - static_cast<double>(P)) > 1e-3)
+    throw InputError::at(out.source, 0, "period",
+                         "period " + std::to_string(o.period_s) + " s is not a whole number of " +
+                             std::to_string(h) + " s samples");
+  const long start = static_cast<long>(o.skip_periods) * P;
+  const long M = (t.size() - start) / P;
+  if (M < 2)
+    throw InputError::at(out.source, 0, "period",
+                         "needs at least 2 whole periods of " + std::to_string(o.period_s) +
+                             " s after skipping " + std::to_string(o.skip_periods) +
+                             "; the log has " +
+                             std::to_string(static_cast<double>(t.size() - start) * h) + " s");
+  const long n = q.rows();
+  Eigen::MatrixXd qa = Eigen::MatrixXd::Zero(n, P), ta = Eigen::MatrixXd::Zero(n, P);
+  for (long r = 0; r < M; ++r) {
+    qa += q.middleCols(start + r * P, P);
+    ta += tau.middleCols(start + r * P, P);
+  }
+  qa /= static_cast<double>(M);
+  ta /= static_cast<double>(M);
+  // Noise from the spread of the torques as logged (before the half-sample re-centring,
+  // which would average neighbouring noise samples).
+  Eigen::MatrixXd raw_mean = Eigen::MatrixXd::Zero(n, P);
+  for (long r = 0; r < M; ++r) raw_mean += tau_raw.middleCols(start + r * P, P);
+  raw_mean /= static_cast<double>(M);
+  out.noise_variance = Eigen::VectorXd::Zero(n);
+  for (long r = 0; r < M; ++r)
+    out.noise_variance += (tau_raw.middleCols(start + r * P, P) - raw_mean).rowwise().squaredNorm();
+  out.noise_variance /= static_cast<double>(P * (M - 1));  // per-sample variance of τ
+  out.periods = static_cast<int>(M);
+  if (o.order < 1 || o.order > 12)
+    throw InputError::at(out.source, 0, "order", "Butterworth order must be 1..12");
+  const auto sos = butterworth_lowpass(o.order, fc, 1.0 / h);
+  auto periodic_filter = [&](const Eigen::MatrixXd& X) {
+    Eigen::MatrixXd three(n, 3 * P);
+    three << X, X, X;
+    return Eigen::MatrixXd(filter_rows(sos, three).middleCols(P, P));
+  };
+  const Eigen::MatrixXd qf = periodic_filter(qa);
+  const Eigen::MatrixXd tf = o.filter_torque ? periodic_filter(ta) : ta;
+  const int dec = o.decimate > 0 ? o.decimate
+                                 : std::max(1, static_cast<int>(std::floor(1.0 / h / (10.0 * fc))));
+  const long mk = (P + dec - 1) / dec;
+  out.t.resize(mk);
+  out.q.resize(n, mk), out.dq.resize(n, mk), out.ddq.resize(n, mk), out.tau.resize(n, mk);
+  for (long i = 0; i < mk; ++i) {
+    const long k = i * dec, km = (k + P - 1) % P, kp = (k + 1) % P;
+    out.t(i) = t(start + k);
+    out.q.col(i) = qf.col(k);
+    out.dq.col(i) = (qf.col(kp) - qf.col(km)) / (2 * h);
+    out.ddq.col(i) = (qf.col(kp) - 2 * qf.col(k) + qf.col(km)) / (h * h);
+    out.tau.col(i) = tf.col(k);
+  }
+  out.dt = h * dec;
+  out.cutoff_hz = fc;
+  out.decimate = dec;
+  return out;
+}
+
 }  // namespace
 
 PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& o) {
@@ -67,12 +134,14 @@ PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& o) {
     t = tg;
     out.resampled = true;
   }
+  const Eigen::MatrixXd tau_raw = tau;
   if (o.torque_held) {
     // Re-centre the held command on the sample instants (see the option's comment).
     for (long k = tau.cols() - 1; k >= 1; --k) tau.col(k) = 0.5 * (tau.col(k) + tau.col(k - 1));
   }
   const double fs = 1.0 / h;
   const double fc = o.cutoff_hz > 0 ? o.cutoff_hz : std::min(5.0, fs / 10.0);
+  if (o.period_s > 0) return preprocess_periodic(out, t, q, tau, tau_raw, h, fc, o);
   if (!(fc < 0.5 * fs))
     throw InputError::at(log.source, 0, "cutoff",
                          "filter cut-off " + std::to_string(fc) + " Hz is not below Nyquist (" +

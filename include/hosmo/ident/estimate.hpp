@@ -39,6 +39,10 @@ struct EstimateOptions {
   int correlation_lag = -1;  ///< lags of residual correlation in the covariance; −1 = automatic
   double rank_tolerance =
       1e-9;  ///< σ_min/σ_max of the column-scaled Φ below which it is rank deficient
+  /// Per-joint torque noise variances known beforehand (for example from the
+  /// spread between periods): WLS and ML then weight with them instead of
+  /// estimating the variances.  Empty: estimate.
+  Eigen::VectorXd known_noise_variance;
 };
 
 /// Identifiability of θ from Φ.

@@ -25,6 +25,11 @@ struct PreprocessOptions {
   bool torque_held = true;
   bool use_logged_velocity = false;   ///< use dq columns (filtered) instead of differentiating q
   double irregular_tolerance = 0.02;  ///< max |Δt − median Δt|/median before resampling
+  /// Periodic excitation (Swevers): > 0 averages the log over whole periods of
+  /// this length (s) and estimates the torque noise from the spread between
+  /// them; filtering and differentiation then wrap around the period.
+  double period_s = 0.0;
+  int skip_periods = 0;  ///< periods dropped at the start (transient)
 };
 
 /// A preprocessed log: uniform samples of q, q̇, q̈, τ (n × m).
@@ -36,6 +41,9 @@ struct PreprocessedLog {
   bool resampled = false;  ///< the input was irregular and was resampled
   Eigen::VectorXd t;
   Eigen::MatrixXd q, dq, ddq, tau;
+  int periods = 0;  ///< periods averaged (0: not periodic)
+  Eigen::VectorXd
+      noise_variance;  ///< per joint, from the spread between periods (N²m²), if averaged
   [[nodiscard]] long samples() const { return t.size(); }
 };
 
