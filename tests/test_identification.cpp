@@ -19,6 +19,7 @@
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
+#include "hosmo/sim/random.hpp"
 #include "hosmo/sim/simulator.hpp"
 
 namespace {
@@ -336,6 +337,68 @@ TEST(Preprocess, PeriodAveragingEstimatesTheNoiseFromTheSpreadBetweenPeriods) {
   EXPECT_THROW((void)preprocess(log, o), InputError);
   o.period_s = 40.0;  // fewer than 2 periods
   EXPECT_THROW((void)preprocess(log, o), InputError);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Preprocess, DerivativeNoiseGainMatchesASimulatedNoiseRecord) {
+  const double h = 1e-3;
+  const Eigen::Matrix3d G = derivative_noise_gain(4, 5.0, h);
+  // Push white noise through the same chain and compare variances.
+  RobotDescription robot = load_robot(config("configs/robots/comau_smart3.yaml"));
+  JointLog log;
+  log.source = "noise";
+  const long m = 200000;
+  log.t = Eigen::VectorXd::LinSpaced(m, 0.0, (m - 1) * h);
+  log.q = Eigen::MatrixXd::Zero(3, m);
+  log.tau = Eigen::MatrixXd::Zero(3, m);
+  Rng rng(9);
+  for (long k = 0; k < m; ++k) log.q(0, k) = rng.normal();
+  PreprocessOptions o;
+  o.decimate = 1;
+  const PreprocessedLog p = preprocess(log, o);
+  const double vq = p.q.row(0).squaredNorm() / p.samples(),
+               vd = p.dq.row(0).squaredNorm() / p.samples(),
+               va = p.ddq.row(0).squaredNorm() / p.samples();
+  EXPECT_NEAR(vq / G(0, 0), 1.0, 0.05);
+  EXPECT_NEAR(vd / G(1, 1), 1.0, 0.05);
+  EXPECT_NEAR(va / G(2, 2), 1.0, 0.05);
+  EXPECT_MAT_NEAR(p.derivative_noise_gain, G, 1e-6 * G.norm());
+}
+
+TEST(Identification, ErrorsInVariablesRemovesTheBiasOfNoisyPositions) {
+  Scenario sc = load_scenario(config("configs/scenarios/excitation_exact.yaml"));
+  sc.duration = 60;
+  sc.seed = 99;
+  const SimulationResult r = simulate(sc);
+  JointLog log;
+  log.source = "noisy_q.csv";
+  log.t = r.t, log.q = r.q, log.tau = r.tau;
+  // A poor position logger (2 mrad white noise) that the controller never saw.
+  Rng rng(17);
+  for (long k = 0; k < log.q.cols(); ++k)
+    for (int i = 0; i < 3; ++i) log.q(i, k) += 2e-3 * rng.normal();
+  PreprocessOptions o;
+  o.period_s = 10;
+  const PreprocessedLog p = preprocess(log, o);
+  // The position noise is estimated from the periods too.
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(p.position_noise_variance(i) / 4e-6, 1.0, 0.1) << i;
+  EstimateOptions eo;
+  eo.known_noise_variance = p.noise_variance / p.periods;
+  const auto names = parameter_names(3, {});
+  const Estimate ml = estimate(build_regression(sc.robot, {}, {p}), names, eo);
+  const Estimate eiv =
+      estimate_errors_in_variables(sc.robot, {}, {p}, names, eo, p.position_noise_variance);
+  double ml_err = 0, eiv_err = 0;
+  for (int i = 0; i < 9; ++i) {
+    ml_err = std::max(ml_err, std::abs(ml.theta(i) / sc.robot.parameters(i) - 1));
+    eiv_err = std::max(eiv_err, std::abs(eiv.theta(i) / sc.robot.parameters(i) - 1));
+  }
+  std::cout << "worst relative error: ml " << ml_err << ", eiv " << eiv_err << "\n";
+  EXPECT_LT(eiv_err, 0.5 * ml_err);
+  EXPECT_EQ(eiv.method, Method::eiv);
 }
 
 }  // namespace

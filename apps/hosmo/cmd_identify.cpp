@@ -28,6 +28,7 @@ struct IdentifyOptions {
   bool no_filter_torque = false;
   bool quiet = false, json = false;
   int monte_carlo = 0;
+  std::vector<double> position_noise;
   std::string scenario;
   long seed = 1;
 };
@@ -84,9 +85,13 @@ void add_identify(CLI::App& app, Action& action) {
       ->required()
       ->check(CLI::ExistingFile);
   sub->add_option("--out,-o", o->out, "model file to write (hosmo-model/1)")->required();
-  sub->add_option("--method", o->method, "ols | wls | ml")
+  sub->add_option("--method", o->method,
+                  "ols | wls | ml | eiv (errors-in-variables ML: noise on the positions too)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"ols", "wls", "ml"}));
+      ->check(CLI::IsMember({"ols", "wls", "ml", "eiv"}));
+  sub->add_option("--position-noise", o->position_noise,
+                  "eiv: variance of the noise on each logged position (rad^2); default: from the "
+                  "spread between periods (--period)");
   sub->add_option("--extras", o->extras, "extra regressor columns: any of coulomb,armature,offset");
   sub->add_option("--validate", o->validate, "held-out logs to report prediction errors on")
       ->check(CLI::ExistingFile);
@@ -112,14 +117,37 @@ void add_identify(CLI::App& app, Action& action) {
       const auto names = parameter_names(robot.joints, extras);
       const Regression reg = build_regression(robot, extras, logs);
       EstimateOptions eo;
-      eo.method = o->method == "ols" ? Method::ols : o->method == "wls" ? Method::wls : Method::ml;
+      eo.method = o->method == "ols"   ? Method::ols
+                  : o->method == "wls" ? Method::wls
+                  : o->method == "eiv" ? Method::eiv
+                                       : Method::ml;
       if (o->pre.period_s > 0) {
         // Noise of the averaged torques from the spread between periods: σ²/M per log, pooled.
         Eigen::VectorXd inv = Eigen::VectorXd::Zero(robot.joints);
         for (const auto& l : logs) inv += (l.noise_variance / l.periods).cwiseInverse();
         eo.known_noise_variance = inv.cwiseInverse() * static_cast<double>(logs.size());
       }
-      const Estimate est = estimate(reg, names, eo);
+      Eigen::VectorXd position_noise;
+      if (eo.method == Method::eiv) {
+        if (!o->position_noise.empty()) {
+          if (static_cast<int>(o->position_noise.size()) != robot.joints)
+            throw InputError("--position-noise: expected " + std::to_string(robot.joints) +
+                             " variances (one per joint)");
+          position_noise =
+              Eigen::Map<const Eigen::VectorXd>(o->position_noise.data(), robot.joints);
+        } else if (o->pre.period_s > 0) {
+          position_noise = Eigen::VectorXd::Zero(robot.joints);
+          for (const auto& l : logs)
+            position_noise += l.position_noise_variance / static_cast<double>(logs.size());
+        } else {
+          throw InputError(
+              "--method eiv needs the position noise: give --position-noise or --period");
+        }
+      }
+      const Estimate est =
+          eo.method == Method::eiv
+              ? estimate_errors_in_variables(robot, extras, logs, names, eo, position_noise)
+              : estimate(reg, names, eo);
 
       ModelFile m;
       m.robot = robot;
@@ -184,13 +212,19 @@ void add_identify(CLI::App& app, Action& action) {
             JointLog jl;
             jl.source = o->scenario;
             jl.t = sim.t, jl.q = sim.q, jl.tau = sim.tau;
-            runs.col(r) = hosmo::estimate(build_regression(robot, extras, {preprocess(jl, o->pre)}),
-                                          names, eo)
-                              .theta;
+            const PreprocessedLog pl = preprocess(jl, o->pre);
+            runs.col(r) =
+                eo.method == Method::eiv
+                    ? estimate_errors_in_variables(robot, extras, {pl}, names, eo, position_noise)
+                          .theta
+                    : hosmo::estimate(build_regression(robot, extras, {pl}), names, eo).theta;
             if (tty) std::fprintf(stderr, "\rmonte carlo: %d/%d", r + 1, o->monte_carlo);
           }
           m.monte_carlo_kind = "simulation";
         } else {
+          if (eo.method == Method::eiv)
+            throw InputError(
+                "--monte-carlo with --method eiv needs --scenario (no bootstrap for eiv)");
           runs = bootstrap(reg, names, eo, o->monte_carlo,
                            std::max<long>(50, 4L * est.correlation_lag),
                            static_cast<std::uint64_t>(o->seed));

@@ -25,6 +25,8 @@ const char* method_name(Method m) {
       return "wls";
     case Method::ml:
       return "ml";
+    case Method::eiv:
+      return "ml-eiv";
   }
   return "?";
 }
@@ -322,6 +324,84 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names,
   if (o.method == Method::ols) est.covariance_white *= est.noise_variance.mean();
   est.correlation_lag = o.correlation_lag >= 0 ? o.correlation_lag : automatic_lag(reg, res);
   est.covariance = sandwich(reg, w, res, bread, est.correlation_lag);
+  return est;
+}
+
+Estimate estimate_errors_in_variables(const RobotDescription& robot, const RegressorExtras& extras,
+                                      const std::vector<PreprocessedLog>& logs,
+                                      const std::vector<std::string>& names,
+                                      const EstimateOptions& options, const Eigen::VectorXd& sq) {
+  const int n = robot.joints;
+  if (sq.size() != n || (sq.array() < 0).any())
+    throw InputError(
+        "errors-in-variables needs one non-negative position noise variance per joint");
+  const Regression reg = build_regression(robot, extras, logs);
+  EstimateOptions mo = options;
+  mo.method = Method::ml;
+  Estimate est = estimate(reg, names, mo);  // start, and identifiability checks
+  const bool known = options.known_noise_variance.size() == n;
+  Eigen::VectorXd ctau = known ? options.known_noise_variance : est.noise_variance;
+  Regression white = reg;
+  dispatch_joints(n, [&](auto nc) {
+    constexpr int N = decltype(nc)::value;
+    using J = ceres::Jet<double, 3 * N>;
+    using VJ = Eigen::Matrix<J, N, 1>;
+    const auto geo = robot.geometry<N>();
+    for (int it = 0; it < 20; ++it) {
+      const PlanarArm<J, N> arm(
+          geo, ArmParameters<double, N>::from_theta(est.theta, extras).template cast<J>());
+      Eigen::VectorXd extra_var = Eigen::VectorXd::Zero(N);  // mean of diag(J C_x Jᵀ)
+      long row = 0;
+      for (const auto& l : logs) {
+        const Eigen::Matrix3d& G = l.derivative_noise_gain;
+        for (long k = 0; k < l.samples(); ++k, row += N) {
+          VJ q, dq, ddq;
+          for (int i = 0; i < N; ++i) {
+            q(i) = J(l.q(i, k), i);
+            dq(i) = J(l.dq(i, k), N + i);
+            ddq(i) = J(l.ddq(i, k), 2 * N + i);
+          }
+          const VJ tau = arm.inverse_dynamics(q, dq, ddq);
+          Eigen::Matrix<double, N, N> C = Eigen::Matrix<double, N, N>::Zero();
+          for (int j = 0; j < N; ++j) {
+            Eigen::Matrix<double, N, 3> Jj;  // ∂τ/∂(q_j, q̇_j, q̈_j)
+            for (int i = 0; i < N; ++i)
+              Jj.row(i) << tau(i).v(j), tau(i).v(N + j), tau(i).v(2 * N + j);
+            C += sq(j) * Jj * G * Jj.transpose();
+          }
+          extra_var += C.diagonal();
+          C.diagonal() += ctau;
+          const Eigen::LLT<Eigen::Matrix<double, N, N>> llt(C);
+          white.A.middleRows(row, N) = llt.matrixL().solve(reg.A.middleRows(row, N));
+          white.y.segment(row, N) = llt.matrixL().solve(reg.y.segment(row, N));
+        }
+      }
+      extra_var /= static_cast<double>(reg.samples());
+      const Eigen::HouseholderQR<Eigen::MatrixXd> qr(white.A);
+      const Eigen::VectorXd next = qr.solve(white.y);
+      const double change =
+          ((next - est.theta).array().abs() / (est.theta.array().abs() + 1e-12)).maxCoeff();
+      est.theta = next;
+      est.iterations = it + 1;
+      if (!known) {
+        // C_τ from what the residual holds beyond the propagated position noise.
+        const Eigen::VectorXd resid = joint_variance(reg, reg.y - reg.A * est.theta, 0.0);
+        ctau = (resid - extra_var).cwiseMax(1e-3 * resid);
+      }
+      if (change < 1e-10) break;
+    }
+  });
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(white.y.size());
+  Eigen::MatrixXd bread;
+  Eigen::VectorXd theta;
+  weighted_qr(white, ones, theta, bread);
+  const Eigen::VectorXd res = white.y - white.A * theta;
+  est.method = Method::eiv;
+  est.noise_variance = ctau;
+  est.covariance_white = bread;
+  est.correlation_lag =
+      options.correlation_lag >= 0 ? options.correlation_lag : automatic_lag(white, res);
+  est.covariance = sandwich(white, ones, res, bread, est.correlation_lag);
   return est;
 }
 

@@ -81,6 +81,16 @@ PreprocessedLog preprocess_periodic(PreprocessedLog out, const Eigen::VectorXd& 
     out.noise_variance += (tau_raw.middleCols(start + r * P, P) - raw_mean).rowwise().squaredNorm();
   out.noise_variance /= static_cast<double>(P * (M - 1));  // per-sample variance of τ
   out.periods = static_cast<int>(M);
+  {
+    Eigen::MatrixXd q_mean = Eigen::MatrixXd::Zero(n, P);
+    for (long r = 0; r < M; ++r) q_mean += q.middleCols(start + r * P, P);
+    q_mean /= static_cast<double>(M);
+    out.position_noise_variance = Eigen::VectorXd::Zero(n);
+    for (long r = 0; r < M; ++r)
+      out.position_noise_variance +=
+          (q.middleCols(start + r * P, P) - q_mean).rowwise().squaredNorm();
+    out.position_noise_variance /= static_cast<double>(P * (M - 1));
+  }
   if (o.order < 1 || o.order > 12)
     throw InputError::at(out.source, 0, "order", "Butterworth order must be 1..12");
   const auto sos = butterworth_lowpass(o.order, fc, 1.0 / h);
@@ -107,10 +117,28 @@ PreprocessedLog preprocess_periodic(PreprocessedLog out, const Eigen::VectorXd& 
   out.dt = h * dec;
   out.cutoff_hz = fc;
   out.decimate = dec;
+  out.derivative_noise_gain = derivative_noise_gain(o.order, fc, h) / static_cast<double>(M);
   return out;
 }
 
 }  // namespace
+
+Eigen::Matrix3d derivative_noise_gain(int order, double cutoff_hz, double h) {
+  const auto sos = butterworth_lowpass(order, cutoff_hz, 1.0 / h);
+  // The impulse response of filtfilt, centred in a long enough zero signal.
+  const long len = std::max<long>(4001, static_cast<long>(40.0 / (cutoff_hz * h)) | 1);
+  std::vector<double> x(static_cast<std::size_t>(len), 0.0);
+  x[static_cast<std::size_t>(len / 2)] = 1.0;
+  const std::vector<double> f = filtfilt(sos, x);
+  Eigen::Matrix3d G = Eigen::Matrix3d::Zero();
+  for (long k = 1; k + 1 < len; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const Eigen::Vector3d v(f[i], (f[i + 1] - f[i - 1]) / (2 * h),
+                            (f[i + 1] - 2 * f[i] + f[i - 1]) / (h * h));
+    G += v * v.transpose();
+  }
+  return G;
+}
 
 PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& o) {
   PreprocessedLog out;
@@ -191,6 +219,7 @@ PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& o) {
   out.dt = h * dec;
   out.cutoff_hz = fc;
   out.decimate = dec;
+  out.derivative_noise_gain = derivative_noise_gain(o.order, fc, h);
   return out;
 }
 

@@ -245,6 +245,9 @@ Scenario load_scenario(const std::string& path) {
     s.sensors.quantize_torque = se.boolean("quantize_torque", true);
     s.sensors.saturate = se.boolean("saturate", true);
     s.sensors.torque_noise_variance = se.number("torque_noise_variance", 1.0);
+    s.sensors.position_noise_std = se.number("position_noise_std", 0.0);
+    if (s.sensors.position_noise_std < 0)
+      throw se.error("position_noise_std", "must be non-negative (rad)");
     if (s.sensors.torque_noise_variance < 0)
       throw se.error("torque_noise_variance", "must be non-negative (N²m²)");
     const std::string site = se.string("torque_noise_site", "input");

@@ -148,6 +148,7 @@ SimulationResult run(const Scenario& sc, const std::function<void(long, long)>& 
 
   Rng rng(sc.seed);
   Rng plant_rng = rng.split(), noise_rng = rng.split();
+  Rng position_rng = rng.split();  // drawn from only when position noise is on
 
   // Truth plant: nominal θ with mismatch, kept physically valid (B positive definite).
   Eigen::VectorXd theta = robot.parameters;
@@ -215,7 +216,12 @@ SimulationResult run(const Scenario& sc, const std::function<void(long, long)>& 
     const double t = static_cast<double>(k) * h;
     evaluate_reference(sc.trajectory, N, t, qr, dqr, ddqr);
     Vec qm;
-    for (int i = 0; i < N; ++i) qm(i) = quantize(q(i), qstep(i));
+    for (int i = 0; i < N; ++i) {
+      const double noisy = sc.sensors.position_noise_std > 0
+                               ? q(i) + sc.sensors.position_noise_std * position_rng.normal()
+                               : q(i);
+      qm(i) = quantize(noisy, qstep(i));
+    }
     const Vec dq_est = first ? Vec(dqr) : Vec((qm - q_meas_prev) / h);
     const Vec e = Vec(qr) - qm, de = Vec(dqr) - dq_est;
     Vec acc = Vec(ddqr) + kd.cwiseProduct(de) + kp.cwiseProduct(e);

@@ -29,7 +29,7 @@ struct Regression {
 Regression build_regression(const RobotDescription& robot, const RegressorExtras& extras,
                             const std::vector<PreprocessedLog>& logs);
 
-enum class Method { ols, wls, ml };
+enum class Method { ols, wls, ml, eiv };
 const char* method_name(Method m);
 
 struct EstimateOptions {
@@ -74,6 +74,19 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names,
 Identifiability analyse_identifiability(const Regression& reg,
                                         const std::vector<std::string>& names,
                                         double rank_tolerance);
+
+/// Errors-in-variables Maximum Likelihood (after Olsen, Swevers and Verdonck):
+/// white noise of variance `position_noise_variance` (rad², per joint) on the
+/// logged positions reaches q, q̇, q̈ through the preprocessing (each log's
+/// `derivative_noise_gain`), so sample k's torque error has covariance
+/// C_k = C_τ + J_k C_x,k J_kᵀ with J_k = ∂(Φθ)/∂(q, q̇, q̈) (autodiff).
+/// Iterates θ (whitened least squares) and C_k from the ML start until θ
+/// settles.  C_τ is `options.known_noise_variance` or estimated.
+Estimate estimate_errors_in_variables(const RobotDescription& robot, const RegressorExtras& extras,
+                                      const std::vector<PreprocessedLog>& logs,
+                                      const std::vector<std::string>& names,
+                                      const EstimateOptions& options,
+                                      const Eigen::VectorXd& position_noise_variance);
 
 /// Moving-block bootstrap of the stacked regression: `runs` re-fits on
 /// samples resampled in blocks of `block` consecutive samples (so residual

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "hosmo/io/log.hpp"
 
@@ -42,10 +43,19 @@ struct PreprocessedLog {
   Eigen::VectorXd t;
   Eigen::MatrixXd q, dq, ddq, tau;
   int periods = 0;  ///< periods averaged (0: not periodic)
+  /// Covariance of (q, q̇, q̈) after this preprocessing per unit variance of
+  /// white noise on the logged q (from the chain's impulse response; divided
+  /// by the period count when averaged).  Used by errors-in-variables ML.
+  Eigen::Matrix3d derivative_noise_gain = Eigen::Matrix3d::Zero();
+  Eigen::VectorXd position_noise_variance;  ///< per joint, from the spread between periods (rad²)
   Eigen::VectorXd
       noise_variance;  ///< per joint, from the spread between periods (N²m²), if averaged
   [[nodiscard]] long samples() const { return t.size(); }
 };
+
+/// Covariance of (filtered q, central-difference q̇, q̈) per unit-variance
+/// white noise through a zero-phase Butterworth and central differences at step h.
+Eigen::Matrix3d derivative_noise_gain(int order, double cutoff_hz, double h);
 
 /// Preprocesses one log.  Throws InputError (naming the log) when the cut-off
 /// is not below Nyquist or the log is too short for the filter and the trim.

@@ -75,6 +75,7 @@ struct SensorSpec {
   bool quantize_position = true;       ///< robot resolver_bits on the motor, through the reducer
   bool quantize_torque = true;         ///< robot dac_bits over ±torque_limit
   bool saturate = true;                ///< clip the command to the torque limits
+  double position_noise_std = 0.0;     ///< white noise on the measured joint positions (rad)
   double torque_noise_variance = 1.0;  ///< variance of the torque noise w (N²m², paper §VI)
   /// Where w enters.  `input` (default): on the applied torque, τ̄ = τ + Δτ + w,
   /// the log carries the commanded τ (paper §VI, "added on the input signals");
