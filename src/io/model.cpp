@@ -115,6 +115,14 @@ void save_model(const std::string& path, const ModelFile& m,
   e << YAML::Key << "std" << YAML::Value, emit_numbers(e, m.covariance.diagonal().cwiseSqrt());
   e << YAML::Key << "covariance" << YAML::Value << YAML::BeginSeq;
   for (long i = 0; i < m.covariance.rows(); ++i) emit_numbers(e, m.covariance.row(i).transpose());
+  e << YAML::EndSeq;
+  e << YAML::Key << "correlation" << YAML::Value << YAML::BeginSeq;
+  {
+    const Eigen::VectorXd sd = m.covariance.diagonal().cwiseSqrt().cwiseMax(1e-300);
+    const Eigen::MatrixXd corr =
+        sd.cwiseInverse().asDiagonal() * m.covariance * sd.cwiseInverse().asDiagonal();
+    for (long i = 0; i < corr.rows(); ++i) emit_numbers(e, corr.row(i).transpose());
+  }
   e << YAML::EndSeq << YAML::EndMap;
   e << YAML::Key << "noise" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "variance" << YAML::Value, emit_numbers(e, m.noise_variance);
@@ -187,6 +195,7 @@ ModelFile load_model(const std::string& path) {
       for (long j = 0; j < np; ++j)
         m.covariance(i, j) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
     }
+    (void)p.matrix("correlation");  // derived from the covariance; written for readers
     if ((m.covariance.diagonal().array() < 0).any())
       throw p.error("covariance", "variances must be non-negative");
     p.finish();
