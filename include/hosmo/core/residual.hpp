@@ -1,0 +1,73 @@
+/// @file
+/// Fault estimation and residual evaluation: Δτ̂ = ℓ * (B(q) z̄2) (eq. 20)
+/// with the optional eq. (16) pre-filter on z2 and the eq. (18) low-pass ℓ,
+/// and alarms r_i = |Δτ̂_i| > T_i (eq. 19) with debounce and hold.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "hosmo/core/filters.hpp"
+
+namespace hosmo {
+
+template <int N>
+struct ResidualSettings {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  Vec p = Vec::Zero();          ///< eq. (16) time constant per joint (s); 0 = off
+  Vec a = Vec::Constant(0.15);  ///< eq. (18) coefficient per joint, 0 ≤ a < 0.2; 0 = off
+  Vec threshold = Vec::Ones();  ///< T_i (N·m), > 0
+  int debounce = 1;             ///< consecutive samples above T_i before the alarm rises
+  int hold = 0;                 ///< samples the alarm stays up after the residual falls
+};
+
+template <int N>
+class FaultEstimator {
+ public:
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using Mat = Eigen::Matrix<double, N, N>;
+  using Alarms = Eigen::Matrix<bool, N, 1>;
+
+  FaultEstimator() = default;
+  FaultEstimator(const ResidualSettings<N>& s, double h) noexcept
+      : s_(s), pre_(s.p, h), ell_(s.a) {}
+
+  void reset() noexcept {
+    pre_.reset();
+    ell_.reset();
+    above_.setZero();
+    held_.setZero();
+    alarm_.setConstant(false);
+  }
+
+  /// One sample from the observer's injection z2 and B(q).
+  void step(const Mat& B, const Vec& z2) noexcept {
+    const Vec& zbar = pre_.step(z2);
+    est_ = ell_.step(B * zbar);  // eq. (20)
+    for (int i = 0; i < N; ++i) {
+      const bool over = std::abs(est_(i)) > s_.threshold(i);  // eq. (19)
+      above_(i) = over ? above_(i) + 1 : 0;
+      if (above_(i) >= s_.debounce) {
+        alarm_(i) = true;
+        held_(i) = s_.hold;
+      } else if (held_(i) > 0) {
+        --held_(i);
+      } else {
+        alarm_(i) = false;
+      }
+    }
+  }
+
+  [[nodiscard]] const Vec& fault_estimate() const noexcept { return est_; }  ///< Δτ̂ (N·m)
+  [[nodiscard]] const Alarms& alarms() const noexcept { return alarm_; }     ///< r_i
+
+ private:
+  ResidualSettings<N> s_{};
+  FirstOrderLowPass<N> pre_{};
+  FifthOrderLowPass<N> ell_{};
+  Vec est_ = Vec::Zero();
+  Eigen::Matrix<int, N, 1> above_ = Eigen::Matrix<int, N, 1>::Zero(),
+                           held_ = Eigen::Matrix<int, N, 1>::Zero();
+  Alarms alarm_ = Alarms::Constant(false);
+};
+
+}  // namespace hosmo

@@ -1,0 +1,202 @@
+/// @file
+/// Runtime observers: filters of eqs. (16) and (18), the Super-Twisting UIO
+/// (finite-time convergence, equivalent injection, explicit vs implicit),
+/// fault estimation and alarms on the paper's §VII scenario, and an
+/// allocation-free step.
+#define EIGEN_RUNTIME_NO_MALLOC
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+
+#include "eigen_matchers.hpp"
+#include "hosmo/core/filters.hpp"
+#include "hosmo/core/residual.hpp"
+#include "hosmo/core/super_twisting.hpp"
+#include "hosmo/io/scenario.hpp"
+#include "hosmo/sim/simulator.hpp"
+
+namespace {
+
+using namespace hosmo;
+using Vec3 = Eigen::Vector3d;
+
+std::string config(const std::string& rel) { return std::string(HOSMO_SOURCE_DIR) + "/" + rel; }
+
+TEST(FirstOrderLowPass, UnitDcGainAndTimeConstant) {
+  const double h = 1e-3, p = 0.05;
+  FirstOrderLowPass<3> f(Vec3(p, p, 0.0), h);
+  Vec3 y;
+  for (int k = 0; k < 50; ++k) y = f.step(Vec3::Ones());  // t = p
+  EXPECT_NEAR(y(0), 1.0 - std::exp(-1.0), 1e-12);         // exact ZOH discretisation
+  EXPECT_EQ(y(2), 1.0);                                   // p = 0 passes through
+  for (int k = 0; k < 2000; ++k) y = f.step(Vec3::Ones());
+  EXPECT_NEAR(y(0), 1.0, 1e-12);
+}
+
+TEST(FifthOrderLowPass, UnitDcGainStableAndMonotoneStep) {
+  for (double a : {0.0, 0.05, 0.15, 0.19}) {
+    FifthOrderLowPass<3> f(Vec3::Constant(a));
+    double prev = 0.0;
+    for (int k = 0; k < 3000; ++k) {
+      const double y = f.step(Vec3::Ones())(0);
+      EXPECT_GE(y, prev - 1e-15) << "a = " << a
+                                 << ", k = " << k;  // positive coefficients: monotone
+      EXPECT_LE(y, 1.0 + 1e-12);
+      prev = y;
+    }
+    EXPECT_NEAR(prev, 1.0, 1e-9) << "a = " << a;
+  }
+  // Settling slows as a → 0.2 (the dominant pole → 1): 1 − 5a is the input gain.
+  FifthOrderLowPass<3> f(Vec3::Constant(0.15));
+  EXPECT_NEAR(f.step(Vec3::Ones())(0), 0.25, 1e-15);
+}
+
+/// Levant's rule λ = 1.5 √L, α = 1.1 L for a bound L on the unknown acceleration.
+SuperTwistingObserver<3> observer_for(const RobotDescription& robot, const Vec3& L,
+                                      Discretization d) {
+  const PlanarArm<double, 3> model(robot.geometry<3>(), robot.arm_parameters<3>());
+  return SuperTwistingObserver<3>(model, 1.5 * L.cwiseSqrt(), 1.1 * L, robot.sample_time, d);
+}
+
+struct Trace {
+  Eigen::MatrixXd est, e1, dq_err, z2;
+  Eigen::Matrix<bool, 3, Eigen::Dynamic> alarm;
+};
+
+Trace run(SuperTwistingObserver<3> obs, const SimulationResult& r, const ResidualSettings<3>& rs,
+          const Vec3& dq0_offset = Vec3::Zero()) {
+  FaultEstimator<3> fe(rs, r.sample_time);
+  obs.reset(r.q.col(0), Vec3(r.dq.col(0)) + dq0_offset);
+  fe.reset();
+  const long m = r.t.size();
+  Trace t{Eigen::MatrixXd(3, m), Eigen::MatrixXd(3, m), Eigen::MatrixXd(3, m),
+          Eigen::MatrixXd(3, m), Eigen::Matrix<bool, 3, Eigen::Dynamic>(3, m)};
+  for (long k = 0; k < m; ++k) {
+    const Vec3 q = r.q.col(k), tau = r.tau.col(k);
+    EXPECT_EQ(obs.step(q, tau), ObserverStatus::ok) << "k = " << k;
+    fe.step(obs.inertia(), obs.injection());
+    t.est.col(k) = fe.fault_estimate();
+    t.e1.col(k) = obs.position_error();
+    t.dq_err.col(k) = Vec3(r.dq.col(k)) - obs.velocity_estimate();
+    t.z2.col(k) = obs.injection();
+    t.alarm.col(k) = fe.alarms();
+  }
+  return t;
+}
+
+Scenario quiet_paper_exp() {
+  Scenario sc = load_scenario(config("configs/scenarios/paper_exp.yaml"));
+  sc.sensors.torque_noise_variance = 0.0;
+  sc.plant.sample_variance = false;  // exact model: only the fault is unknown
+  sc.log.velocities = true;
+  return sc;
+}
+
+TEST(SuperTwistingObserver, ConvergesInFiniteTimeFromAVelocityError) {
+  Scenario sc = quiet_paper_exp();
+  sc.duration = 2.0;
+  sc.faults.clear();
+  const SimulationResult r = simulate(sc);
+  for (Discretization d : {Discretization::explicit_euler, Discretization::implicit}) {
+    const Trace t = run(observer_for(sc.robot, Vec3(5, 10, 60), d), r, {}, Vec3(0.3, -0.3, 0.5));
+    // Within 0.5 s the velocity error collapses to the discretisation floor:
+    // explicit Euler chatters by about α·h, the implicit step by far less.
+    double late = 0;
+    for (long k = 500; k < r.t.size(); ++k)
+      late = std::max(late, t.dq_err.col(k).cwiseAbs().maxCoeff());
+    EXPECT_LT(late, d == Discretization::implicit ? 0.01 : 2 * 1.1 * 60 * 1e-3)
+        << (d == Discretization::implicit ? "implicit" : "explicit");
+    EXPECT_GT(t.dq_err.col(0).cwiseAbs().maxCoeff(), 0.29);
+  }
+}
+
+TEST(SuperTwistingObserver, EquivalentInjectionRecoversAbruptFaults) {
+  const Scenario sc = quiet_paper_exp();
+  const SimulationResult r = simulate(sc);
+  ResidualSettings<3> rs;
+  rs.p = Vec3::Constant(0.02);  // eq. (16): the injection is a second difference of quantised q
+  rs.threshold = Vec3(5, 2, 1);
+  const Trace t = run(observer_for(sc.robot, Vec3(5, 10, 60), Discretization::implicit), r, rs);
+  // In each fault window after 0.2 s of settling the estimate tracks the fault.
+  for (const auto& f : sc.faults) {
+    double se = 0, n = 0;
+    for (long k = 0; k < r.t.size(); ++k)
+      if (r.t(k) >= f.start + 0.2 && r.t(k) < f.end) {
+        se += std::pow(t.est(f.joint, k) - r.fault(f.joint, k), 2);
+        n += 1;
+      }
+    const double nrmse = std::sqrt(se / n) / std::abs(f.magnitude);
+    EXPECT_LT(nrmse, 0.05) << "joint " << f.joint + 1;
+    // Detected on its own joint within 40 ms.
+    long first = -1;
+    for (long k = 0; k < r.t.size(); ++k)
+      if (r.t(k) >= f.start && t.alarm(f.joint, k)) {
+        first = k;
+        break;
+      }
+    ASSERT_GE(first, 0) << "joint " << f.joint + 1 << " never alarmed";
+    EXPECT_LT(r.t(first) - f.start, 0.040) << "joint " << f.joint + 1;
+  }
+}
+
+TEST(SuperTwistingObserver, ImplicitDiscretisationRemovesChattering) {
+  Scenario sc = quiet_paper_exp();
+  sc.duration = 2.0;
+  sc.faults.clear();
+  sc.sensors.quantize_position = false;  // discretisation alone, no sensor noise
+  const SimulationResult r = simulate(sc);
+  auto spread = [&](Discretization d) {
+    const Trace t = run(observer_for(sc.robot, Vec3(5, 10, 60), d), r, {});
+    return (t.z2.rightCols(1000).array().colwise() - t.z2.rightCols(1000).rowwise().mean().array())
+        .abs()
+        .maxCoeff();
+  };
+  const double expl = spread(Discretization::explicit_euler),
+               impl = spread(Discretization::implicit);
+  EXPECT_GT(expl, 1.0);          // the explicit sign term toggles at ±α
+  EXPECT_LT(impl, 0.05 * expl);  // the implicit one sits at the equivalent control
+}
+
+TEST(SuperTwistingObserver, StepIsAllocationFreeAndRejectsNonFiniteInput) {
+  const RobotDescription robot = load_scenario(config("configs/scenarios/paper_exp.yaml")).robot;
+  for (Discretization d : {Discretization::explicit_euler, Discretization::implicit}) {
+    SuperTwistingObserver<3> obs = observer_for(robot, Vec3(5, 10, 60), d);
+    FaultEstimator<3> fe(ResidualSettings<3>{}, 1e-3);
+    obs.reset(Vec3(0.1, 0.2, 0.3));
+    const Vec3 q(0.1, 0.2, 0.3), tau(600, 50, 3);
+    Eigen::internal::set_is_malloc_allowed(false);
+    for (int k = 0; k < 1000; ++k) {
+      const auto st = obs.step(q, tau);
+      fe.step(obs.inertia(), obs.injection());
+      ASSERT_NE(st, ObserverStatus::non_finite_input);
+    }
+    Eigen::internal::set_is_malloc_allowed(true);
+    const Vec3 before = obs.position_estimate();
+    EXPECT_EQ(obs.step(Vec3(0.1, NAN, 0.3), tau), ObserverStatus::non_finite_input);
+    EXPECT_MAT_NEAR(obs.position_estimate(), before, 0.0);  // state untouched
+  }
+  static_assert(noexcept(std::declval<SuperTwistingObserver<3>&>().step(
+      std::declval<const Vec3&>(), std::declval<const Vec3&>())));
+  static_assert(noexcept(std::declval<FaultEstimator<3>&>().step(
+      std::declval<const Eigen::Matrix3d&>(), std::declval<const Vec3&>())));
+}
+
+TEST(FaultEstimator, DebounceAndHold) {
+  ResidualSettings<3> rs;
+  rs.a.setZero();
+  rs.threshold = Vec3::Ones();
+  rs.debounce = 3;
+  rs.hold = 2;
+  FaultEstimator<3> fe(rs, 1e-3);
+  fe.reset();
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const std::vector<double> in = {2, 2, 2, 2, 0, 0, 0, 0};
+  const std::vector<bool> expect = {false, false, true, true, true, true, false, false};
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    fe.step(I, Vec3(in[k], 0, 0));
+    EXPECT_EQ(fe.alarms()(0), expect[k]) << k;
+    EXPECT_FALSE(fe.alarms()(1));
+  }
+}
+
+}  // namespace
