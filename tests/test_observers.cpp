@@ -200,3 +200,65 @@ TEST(FaultEstimator, DebounceAndHold) {
 }
 
 }  // namespace
+
+#include "hosmo/core/momentum.hpp"
+#include "hosmo/core/sub_optimal.hpp"
+
+namespace {
+
+TEST(MomentumObserver, FirstOrderResponseToAStepFault) {
+  Scenario sc = quiet_paper_exp();
+  sc.sensors.quantize_position = false;
+  const SimulationResult r = simulate(sc);
+  const PlanarArm<double, 3> model(sc.robot.geometry<3>(), sc.robot.arm_parameters<3>());
+  const double K = 50.0;
+  MomentumObserver<3> mo(model, Vec3::Constant(K), r.sample_time);
+  mo.reset(r.q.col(0), r.dq.col(0));
+  Eigen::MatrixXd res(3, r.t.size());
+  for (long k = 0; k < r.t.size(); ++k) {
+    ASSERT_EQ(mo.step(r.q.col(k), r.tau.col(k)), ObserverStatus::ok);
+    res.col(k) = mo.residual();
+  }
+  // Joint 1's −50 N·m step at 3 s: r follows −50 (1 − e^{−K t}), isolated on joint 1.
+  for (double dt : {0.01, 0.02, 0.05, 0.2}) {
+    const long k = static_cast<long>(std::lround((3.0 + dt) / r.sample_time));
+    EXPECT_NEAR(res(0, k), -50.0 * (1.0 - std::exp(-K * dt)), 2.0) << "t − onset = " << dt;
+    EXPECT_LT(std::abs(res(1, k)), 2.0);
+    EXPECT_LT(std::abs(res(2, k)), 1.0);
+  }
+  // Fault-free stretch: residual near zero.
+  for (long k = 500; k < 2900; ++k) EXPECT_LT(res.col(k).cwiseAbs().maxCoeff(), 1.0) << k;
+}
+
+TEST(SubOptimalObserver, ConvergesAndItsInjectionRecoversTheFault) {
+  const Scenario sc = quiet_paper_exp();
+  const SimulationResult r = simulate(sc);
+  const PlanarArm<double, 3> model(sc.robot.geometry<3>(), sc.robot.arm_parameters<3>());
+  // Bartolini with g = 1: α* = 0.6 and W_MAX > 5F/3, F the bound on the unknown acceleration's
+  // rate.
+  const Vec3 F(50, 200, 3000);
+  SubOptimalObserver<3> so(model, 2.0 * F, Vec3::Constant(0.6), Vec3::Constant(30.0),
+                           Vec3(20, 50, 400), r.sample_time);
+  so.reset(r.q.col(0), r.dq.col(0));
+  ResidualSettings<3> rs;
+  rs.p = Vec3::Constant(0.02);
+  FaultEstimator<3> fe(rs, r.sample_time);
+  fe.reset();
+  Eigen::MatrixXd est(3, r.t.size());
+  for (long k = 0; k < r.t.size(); ++k) {
+    ASSERT_NE(so.step(r.q.col(k), r.tau.col(k)), ObserverStatus::diverged) << k;
+    fe.step(so.inertia(), so.injection());
+    est.col(k) = fe.fault_estimate();
+  }
+  for (const auto& f : sc.faults) {
+    double se = 0, n = 0;
+    for (long k = 0; k < r.t.size(); ++k)
+      if (r.t(k) >= f.start + 0.2 && r.t(k) < f.end) {
+        se += std::pow(est(f.joint, k) - r.fault(f.joint, k), 2);
+        n += 1;
+      }
+    EXPECT_LT(std::sqrt(se / n) / std::abs(f.magnitude), 0.15) << "joint " << f.joint + 1;
+  }
+}
+
+}  // namespace

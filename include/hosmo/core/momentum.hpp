@@ -1,0 +1,70 @@
+/// @file
+/// Generalised-momentum residual (De Luca and Mattone), the industrial
+/// baseline: r = K [p − ∫(τ + Cᵀq̇ − g − F q̇ + r) ds − p(0)], p = B(q) q̇,
+/// so ṙ = K(Δτ − r): each joint sees its own fault through k_i/(s + k_i).
+/// Discretised with the r feedback implicit, r_k = (I + KΔt)⁻¹ K (p_k − I_k − p_0),
+/// stable for every K > 0.  Velocities come from a backward difference of
+/// the measured positions.  Its residual is already a torque: Δτ̂ = r.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "hosmo/core/planar_arm.hpp"
+#include "hosmo/core/super_twisting.hpp"
+
+namespace hosmo {
+
+template <int N>
+class MomentumObserver {
+ public:
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using Mat = Eigen::Matrix<double, N, N>;
+  using Model = PlanarArm<double, N>;
+
+  MomentumObserver() = default;
+  /// Preconditions: K > 0 (1/s), h > 0.
+  MomentumObserver(const Model& model, const Vec& gain, double h) noexcept
+      : model_(model), k_(gain), h_(h) {}
+
+  void reset(const Vec& q, const Vec& dq = Vec::Zero()) noexcept {
+    q_prev_ = q;
+    dq_ = dq;
+    B_ = model_.inertia(q);
+    p0_ = B_ * dq;
+    integral_.setZero();
+    r_.setZero();
+  }
+
+  ObserverStatus step(const Vec& q, const Vec& tau) noexcept {
+    if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
+    dq_ = (q - q_prev_) / h_;
+    q_prev_ = q;
+    Vec n;
+    model_.inertia_and_bias(q, dq_, B_, n);
+    // ṗ = τ + Δτ + Cᵀq̇ − g − friction, and n = C q̇ + g + friction, so the
+    // known part of ṗ is τ − n + (C + Cᵀ) q̇ = τ − n + Ḃ q̇.
+    Vec bdot_dq = Vec::Zero();
+    for (int m = 0; m < N; ++m) bdot_dq += dq_(m) * (model_.inertia_derivative(q, m) * dq_);
+    const Vec beta = tau - n + bdot_dq;
+    // I_k = I_{k−1} + h(β_k + r_k), r_k = K(p_k − I_k − p_0), solved for r_k.
+    const Vec pre = integral_ + h_ * beta;
+    const Vec p = B_ * dq_;
+    for (int i = 0; i < N; ++i) r_(i) = k_(i) * (p(i) - pre(i) - p0_(i)) / (1.0 + k_(i) * h_);
+    integral_ = pre + h_ * r_;
+    return r_.allFinite() ? ObserverStatus::ok : ObserverStatus::diverged;
+  }
+
+  [[nodiscard]] const Vec& residual() const noexcept { return r_; }  ///< r ≈ Δτ (N·m)
+  [[nodiscard]] const Vec& velocity_estimate() const noexcept { return dq_; }
+  [[nodiscard]] const Mat& inertia() const noexcept { return B_; }
+
+ private:
+  Model model_{};
+  Vec k_ = Vec::Ones();
+  double h_ = 1e-3;
+  Vec q_prev_ = Vec::Zero(), dq_ = Vec::Zero(), p0_ = Vec::Zero(), integral_ = Vec::Zero(),
+      r_ = Vec::Zero();
+  Mat B_ = Mat::Identity();
+};
+
+}  // namespace hosmo
