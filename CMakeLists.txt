@@ -25,7 +25,7 @@ if(HOSMO_SANITIZE)
 endif()
 
 # --- hosmo_core: the embeddable runtime, Eigen only -------------------------
-add_library(hosmo_core src/core/robot.cpp)
+add_library(hosmo_core src/core/robot.cpp src/core/diagnoser.cpp)
 add_library(hosmo::core ALIAS hosmo_core)
 target_compile_features(hosmo_core PUBLIC cxx_std_20)
 target_include_directories(hosmo_core PUBLIC
@@ -43,7 +43,7 @@ set_target_properties(hosmo_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_
 find_package(OpenSSL REQUIRED)
 # --- hosmo_io: CSV logs, YAML files, atomic writes ---------------------------
 add_library(hosmo_io src/io/csv.cpp src/io/yaml_reader.cpp src/io/robot.cpp
-                     src/io/scenario.cpp src/io/log.cpp src/io/model.cpp)
+                     src/io/scenario.cpp src/io/log.cpp src/io/model.cpp src/io/observer.cpp src/io/replay.cpp)
 add_library(hosmo::io ALIAS hosmo_io)
 target_link_libraries(hosmo_io PUBLIC hosmo_core hosmo_sim PRIVATE yaml-cpp OpenSSL::Crypto $<BUILD_INTERFACE:hosmo_warnings>)
 set_target_properties(hosmo_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
@@ -62,7 +62,7 @@ set_target_properties(hosmo_ident PROPERTIES EXPORT_NAME ident POSITION_INDEPEND
 if(HOSMO_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   add_executable(hosmo apps/hosmo/main.cpp apps/hosmo/cmd_simulate.cpp apps/hosmo/cmd_identify.cpp
-                       apps/hosmo/cmd_excite.cpp)
+                       apps/hosmo/cmd_excite.cpp apps/hosmo/cmd_observe.cpp)
   target_link_libraries(hosmo PRIVATE hosmo_ident hosmo_io hosmo_sim hosmo_core CLI11::CLI11 hosmo_warnings)
   target_compile_definitions(hosmo PRIVATE HOSMO_VERSION="${PROJECT_VERSION}")
   install(TARGETS hosmo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

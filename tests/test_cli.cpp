@@ -180,3 +180,50 @@ TEST(Cli, ExciteWritesATrajectory) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, ExportObserveEvaluateAndStream) {
+  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_obs";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string m = (dir / "m.yaml").string(), obs = (dir / "obs.yaml").string(),
+                    diag = (dir / "diag.csv").string();
+  const std::string exc = config("datasets/comau/excitation.csv"),
+                    run_log = config("datasets/comau/paper_exp.csv");
+  ASSERT_EQ(run("identify -q --robot " + config("configs/robots/comau_smart3.yaml") + " --out " +
+                m + " " + exc)
+                .code,
+            0);
+  auto r = run("export --model " + m + " --out " + obs + " --calibrate " + exc);
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run("observe --config " + obs + " --out " + diag + " " + run_log);
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run("evaluate --json --diag " + diag + " --truth " + run_log);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"missed\": 0"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"false_alarms\": [0, 0, 0]"), std::string::npos) << r.output;
+  // Stream: the same rows through stdin give the same estimates as the file run.
+  r = run("observe --config " + obs + " --out - - < " + run_log);
+  ASSERT_EQ(r.code, 0) << r.output.substr(0, 400);
+  std::ifstream in(diag);
+  std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string body = file.substr(file.find("t,alarm1"));
+  EXPECT_EQ(r.output.substr(r.output.find("t,alarm1")), body);
+  // A non-finite sample in a stream is reported with its line and stops it.
+  std::ofstream(dir / "bad.csv")
+      << "t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,600,50,3\n0.001,0,nan,0,600,50,3\n";
+  r = run("observe --config " + obs + " --out - - < " + (dir / "bad.csv").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("<stdin>:3: non-finite sample"), std::string::npos) << r.output;
+  // A config of another format version is refused.
+  std::ofstream(dir / "v2.yaml") << "format: hosmo-observer/2\n";
+  r = run("observe --config " + (dir / "v2.yaml").string() + " --out " + (dir / "x.csv").string() +
+          " " + run_log);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("expected 'hosmo-observer/1'"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "x.csv"));
+  fs::remove_all(dir);
+}
+
+}  // namespace

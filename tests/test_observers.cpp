@@ -87,7 +87,9 @@ Trace run(SuperTwistingObserver<3> obs, const SimulationResult& r, const Residua
 Scenario quiet_paper_exp() {
   Scenario sc = load_scenario(config("configs/scenarios/paper_exp.yaml"));
   sc.sensors.torque_noise_variance = 0.0;
-  sc.plant.sample_variance = false;  // exact model: only the fault is unknown
+  sc.plant = PlantSpec{};  // exact model: only the fault is unknown
+  sc.plant.coulomb = Vec3::Zero();
+  sc.plant.initial_offset = Vec3::Zero();
   sc.log.velocities = true;
   return sc;
 }

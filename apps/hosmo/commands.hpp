@@ -7,6 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "hosmo/core/diagnoser.hpp"
+#include "hosmo/io/log.hpp"
+#include "hosmo/io/model.hpp"
+
 namespace hosmo::cli {
 
 /// A verb's action, run after parsing; returns the exit code.
@@ -17,6 +21,12 @@ void add_simulate(CLI::App& app, Action& action);
 void add_identify(CLI::App& app, Action& action);
 void add_predict(CLI::App& app, Action& action);
 void add_excite(CLI::App& app, Action& action);
+void add_export(CLI::App& app, Action& action);
+void add_observe(CLI::App& app, Action& action);
+void add_evaluate(CLI::App& app, Action& action);
+
+/// `observe` on standard input: one row in, one row out, flushed.
+int stream_observe(const ObserverConfig& c, const std::string& out, bool stop_on_bad);
 
 /// True when stderr is a terminal (progress is shown only then).
 bool stderr_is_terminal();

@@ -37,6 +37,9 @@ int main(int argc, char** argv) {
   hosmo::cli::add_identify(app, action);
   hosmo::cli::add_predict(app, action);
   hosmo::cli::add_excite(app, action);
+  hosmo::cli::add_export(app, action);
+  hosmo::cli::add_observe(app, action);
+  hosmo::cli::add_evaluate(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -7,8 +7,9 @@ robot: ../robots/comau_smart3.yaml
 duration: 40
 seed: 12
 substeps: 4
-plant:
+plant:                        # the "physical robot" shared with paper_exp.yaml
   sample_variance: true
+  seed: 7                     # same parameter draw in every scenario of this robot
   coulomb: [12.0, 4.0, 1.0]   # N·m, not in the paper's model
   payload: 2.0                # kg at the tip of link 3
 trajectory:

@@ -1,6 +1,9 @@
 # The paper's experiments (§VII) in simulation: abrupt faults of -50, -20 and
 # -10 N·m (about 20% of each actuator's limit) on joints 1, 2 and 3, one after
-# the other, on a plant whose parameters are drawn from Table II's variances.
+# the other, on the same mismatched "physical robot" as excitation.yaml
+# (parameters drawn from Table II's variances with plant seed 7, unmodelled
+# Coulomb friction, 2 kg payload), so a model identified from excitation.csv
+# is that robot's model.
 format: hosmo-scenario/1
 name: paper_exp
 robot: ../robots/comau_smart3.yaml
@@ -8,6 +11,9 @@ duration: 13
 seed: 31
 plant:
   sample_variance: true
+  seed: 7
+  coulomb: [12.0, 4.0, 1.0]
+  payload: 2.0
 trajectory:
   kind: fourier
   base_frequency: 0.1

@@ -215,6 +215,9 @@ Scenario load_scenario(const std::string& path) {
     s.plant.payload = p.number("payload", 0.0);
     if (s.plant.payload < 0) throw p.error("payload", "mass must be non-negative (kg)");
     s.plant.initial_offset = detail::sized(p, "initial_offset", n, 0.0);
+    const long ps = p.integer("seed", 0);
+    if (ps < 0) throw p.error("seed", "must be non-negative");
+    s.plant.seed = static_cast<std::uint64_t>(ps);
     p.finish();
   }
   s.trajectory = load_trajectory(top.map("trajectory"), n);

@@ -148,6 +148,8 @@ SimulationResult run(const Scenario& sc, const std::function<void(long, long)>& 
 
   Rng rng(sc.seed);
   Rng plant_rng = rng.split(), noise_rng = rng.split();
+  // A plant seed of its own lets several scenarios share one "physical robot".
+  if (sc.plant.seed != 0) plant_rng = Rng(sc.plant.seed);
   Rng position_rng = rng.split();  // drawn from only when position noise is on
 
   // Truth plant: nominal θ with mismatch, kept physically valid (B positive definite).

@@ -68,6 +68,9 @@ struct PlantSpec {
   Eigen::VectorXd coulomb;         ///< unmodelled Coulomb friction F_c (N·m), per joint
   double payload = 0.0;            ///< point mass at the tip of the last link (kg)
   Eigen::VectorXd initial_offset;  ///< q(0) − q_r(0) (rad)
+  /// Seed of the parameter draw; 0 = from the scenario seed.  Scenarios that
+  /// share it (and the rest of `plant`) simulate the same physical robot.
+  std::uint64_t seed = 0;
 };
 
 /// Sensors and actuators.

@@ -1,0 +1,364 @@
+/// @file
+/// `hosmo export`, `hosmo observe` and `hosmo evaluate`: the runtime stage.
+#include <Eigen/LU>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "commands.hpp"
+#include "hosmo/core/dispatch.hpp"
+#include "hosmo/io/csv.hpp"
+#include "hosmo/io/error.hpp"
+#include "hosmo/io/log.hpp"
+#include "hosmo/io/model.hpp"
+#include "hosmo/io/observer.hpp"
+#include "hosmo/io/replay.hpp"
+
+namespace hosmo::cli {
+
+namespace {
+
+CsvTable diagnosis_table(const Diagnosis& d, const std::vector<std::string>& comments) {
+  CsvTable t;
+  t.comments = comments;
+  const long m = d.t.size();
+  t.add("t", std::vector<double>(d.t.data(), d.t.data() + m));
+  for (long i = 0; i < d.alarm.rows(); ++i) {
+    std::vector<double> c(static_cast<std::size_t>(m));
+    for (long k = 0; k < m; ++k) c[static_cast<std::size_t>(k)] = d.alarm(i, k);
+    t.add("alarm" + std::to_string(i + 1), c);
+  }
+  for (long i = 0; i < d.fault_estimate.rows(); ++i) {
+    std::vector<double> c(static_cast<std::size_t>(m));
+    for (long k = 0; k < m; ++k) c[static_cast<std::size_t>(k)] = d.fault_estimate(i, k);
+    t.add("fault_est" + std::to_string(i + 1), c);
+  }
+  return t;
+}
+
+}  // namespace
+
+void add_export(CLI::App& app, Action& action) {
+  struct Options {
+    std::string model, out, observer = "super_twisting", discretization = "implicit";
+    std::vector<std::string> calibrate;
+    double margin = 1.2, warmup = 1.0, fault_fraction = 0.25;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "export",
+      "Writes a deployable observer config with rule-based gains (Levant: λ = 1.5√L, α = 1.1L, "
+      "L from the model and the torque limits) and thresholds calibrated as the paper does: "
+      "margin × peak |Δτ̂| on fault-free logs.\n"
+      "Example: hosmo export --model model.yaml --out observer.yaml --calibrate "
+      "datasets/comau/excitation.csv");
+  sub->add_option("--model", o->model, "model file (hosmo-model/1)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--out,-o", o->out, "observer config to write (hosmo-observer/1)")->required();
+  sub->add_option("--observer", o->observer, "super_twisting | sub_optimal | momentum")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"super_twisting", "sub_optimal", "momentum"}));
+  sub->add_option("--discretization", o->discretization, "super_twisting: implicit | explicit")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"implicit", "explicit"}));
+  sub->add_option("--calibrate", o->calibrate, "fault-free logs for the thresholds")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--margin", o->margin, "thresholds = margin × peak fault-free |Δτ̂|")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 100.0));
+  sub->add_option("--warmup", o->warmup, "seconds of each calibration log not used")
+      ->capture_default_str();
+  sub->add_option("--fault-fraction", o->fault_fraction,
+                  "largest fault to track, as a fraction of the torque limit (sets L)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 2.0));
+  sub->callback([&action, o] {
+    action = [o]() -> int {
+      const ModelFile m = load_model(o->model);
+      const ObserverKind kind = o->observer == "sub_optimal" ? ObserverKind::sub_optimal
+                                : o->observer == "momentum"  ? ObserverKind::momentum
+                                                             : ObserverKind::super_twisting;
+      ObserverConfig c =
+          rule_based_config(m, kind,
+                            o->discretization == "explicit" ? Discretization::explicit_euler
+                                                            : Discretization::implicit,
+                            o->fault_fraction);
+      ObserverProvenance p;
+      p.tool_version = HOSMO_VERSION;
+      p.model_file = o->model;
+      p.model_sha256 = sha256_file(o->model);
+      p.rule =
+          "Levant gains from L = max(B^-1)_ii (fault_fraction*tau_max + 3 sigma_noise), "
+          "fault_fraction " +
+          std::to_string(o->fault_fraction);
+      if (!o->calibrate.empty()) {
+        std::vector<JointLog> logs;
+        for (const auto& f : o->calibrate) {
+          logs.push_back(read_log(f, c.robot, 16));
+          p.calibration.push_back({f, sha256_file(f), logs.back().samples()});
+        }
+        calibrate_thresholds(c, logs, o->margin, o->warmup);
+        p.threshold_margin = o->margin;
+        p.rule += "; thresholds = margin x peak fault-free |estimate| after the warm-up";
+      } else {
+        p.rule += "; thresholds = 6 sigma_noise + 2% of tau_max (no calibration logs)";
+      }
+      std::vector<std::string> inputs = o->calibrate;
+      inputs.push_back(o->model);
+      save_observer(o->out, c, p, inputs);
+      std::fprintf(stderr, "export: %s observer, thresholds [", observer_kind_name(c.kind));
+      for (long i = 0; i < c.threshold.size(); ++i)
+        std::fprintf(stderr, "%s%.4g", i ? ", " : "", c.threshold(i));
+      std::fprintf(stderr, "] N·m -> %s\n", o->out.c_str());
+      return 0;
+    };
+  });
+}
+
+void add_observe(CLI::App& app, Action& action) {
+  struct Options {
+    std::string config, out, log, on_nonfinite = "stop";
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "observe",
+      "Runs the observer over a log, or over standard input as a stream ('-': one line in, one "
+      "line out, flushed). Writes t, alarm1..n (eq. 19), fault_est1..n (eq. 20).\n"
+      "Example: hosmo observe --config observer.yaml --out diag.csv datasets/comau/paper_exp.csv\n"
+      "Stream:  controller | hosmo observe --config observer.yaml --out - -");
+  sub->add_option("--config", o->config, "observer config (hosmo-observer/1)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--out,-o", o->out, "diagnosis CSV; '-' for standard output")->required();
+  sub->add_option("--on-nonfinite", o->on_nonfinite,
+                  "stream: a sample with NaN/inf is reported on stderr with its line; 'stop' ends "
+                  "the stream (exit 2), 'skip' leaves the observer untouched and writes no row")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"stop", "skip"}));
+  sub->add_option("log", o->log, "log (CSV), or '-' for a stream on standard input")->required();
+  sub->callback([&action, o] {
+    action = [o]() -> int {
+      const ObserverConfig c = load_observer(o->config);
+      if (o->log != "-") {
+        const JointLog log = read_log(o->log, c.robot, 2);
+        const Diagnosis d = replay(c, log);
+        write_file_atomic(
+            o->out,
+            format_csv(diagnosis_table(
+                d, {"format: hosmo-diagnosis/1", "config: " + o->config, "log: " + o->log})),
+            {o->config, o->log});
+        long alarms = 0;
+        for (long i = 0; i < d.alarm.rows(); ++i)
+          for (long k = 1; k < d.alarm.cols(); ++k) alarms += d.alarm(i, k) && !d.alarm(i, k - 1);
+        std::fprintf(stderr, "observe: %ld samples, %ld alarm onsets -> %s\n",
+                     static_cast<long>(d.t.size()), alarms, o->out.c_str());
+        if (d.diverged_at >= 0)
+          std::fprintf(stderr,
+                       "observe: warning: the observer diverged at t = %g s and was reset\n",
+                       d.t(d.diverged_at));
+        return 0;
+      }
+      return stream_observe(c, o->out, o->on_nonfinite == "stop");
+    };
+  });
+}
+
+int stream_observe(const ObserverConfig& c, const std::string& out_path, bool stop_on_bad) {
+  FILE* out = out_path == "-" ? stdout : std::fopen(out_path.c_str(), "w");
+  if (!out) throw InputError(out_path + ": cannot open for writing");
+  const int n = c.robot.joints;
+  std::string line;
+  long line_no = 0;
+  std::vector<std::string> header;
+  while (std::getline(std::cin, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream ss(line);
+    std::string f;
+    while (std::getline(ss, f, ',')) header.push_back(f);
+    break;
+  }
+  auto col = [&](const std::string& name) {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<long>(i);
+    throw InputError::at("<stdin>", line_no, name,
+                         "required column is missing from the stream header");
+  };
+  const auto& cm = c.robot.columns;
+  const long ct = col(cm.t);
+  std::vector<long> cq, ctau;
+  for (int i = 0; i < n; ++i) cq.push_back(col(cm.q[static_cast<std::size_t>(i)]));
+  for (int i = 0; i < n; ++i) ctau.push_back(col(cm.tau[static_cast<std::size_t>(i)]));
+  std::fprintf(out, "t");
+  for (int i = 1; i <= n; ++i) std::fprintf(out, ",alarm%d", i);
+  for (int i = 1; i <= n; ++i) std::fprintf(out, ",fault_est%d", i);
+  std::fprintf(out, "\n");
+  std::fflush(out);
+  return dispatch_joints(n, [&](auto nc) -> int {
+    constexpr int N = decltype(nc)::value;
+    using Vec = Eigen::Matrix<double, N, 1>;
+    Diagnoser<N> dg(c);
+    bool started = false;
+    std::vector<double> v;
+    std::string buf;
+    while (std::getline(std::cin, line)) {
+      ++line_no;
+      if (line.empty()) continue;
+      v.clear();
+      std::size_t p = 0;
+      bool bad_text = false;
+      while (p <= line.size()) {
+        std::size_t q = line.find(',', p);
+        if (q == std::string::npos) q = line.size();
+        double x = 0;
+        const auto r = std::from_chars(line.data() + p, line.data() + q, x);
+        if (r.ec != std::errc() || r.ptr != line.data() + q) bad_text = true;
+        v.push_back(x);
+        p = q + 1;
+      }
+      if (bad_text || v.size() != header.size())
+        throw InputError::at("<stdin>", line_no, "",
+                             "not a row of " + std::to_string(header.size()) + " numbers");
+      Vec q, tau;
+      for (int i = 0; i < N; ++i) {
+        q(i) = v[static_cast<std::size_t>(cq[static_cast<std::size_t>(i)])] * cm.angle_scale *
+                   c.robot.joint_sign(i) +
+               c.robot.joint_offset(i);
+        tau(i) = v[static_cast<std::size_t>(ctau[static_cast<std::size_t>(i)])] * cm.torque_scale *
+                 c.robot.joint_sign(i);
+      }
+      if (!q.allFinite() || !tau.allFinite()) {
+        std::fprintf(stderr, "observe: <stdin>:%ld: non-finite sample %s\n", line_no,
+                     stop_on_bad ? "(stopping)" : "(skipped, observer unchanged)");
+        if (stop_on_bad) return 2;
+        continue;
+      }
+      if (!started) {
+        dg.reset(q);
+        started = true;
+      }
+      if (dg.step(q, tau) == ObserverStatus::diverged) {
+        std::fprintf(stderr, "observe: <stdin>:%ld: observer diverged, reset\n", line_no);
+        dg.reset(q);
+      }
+      buf.clear();
+      append_number(buf, v[static_cast<std::size_t>(ct)] * cm.time_scale);
+      for (int i = 0; i < N; ++i) buf += dg.alarms()(i) ? ",1" : ",0";
+      for (int i = 0; i < N; ++i) {
+        buf += ',';
+        append_number(buf, dg.fault_estimate()(i));
+      }
+      buf += '\n';
+      std::fwrite(buf.data(), 1, buf.size(), out);
+      std::fflush(out);
+    }
+    if (out != stdout) std::fclose(out);
+    return 0;
+  });
+}
+
+void add_evaluate(CLI::App& app, Action& action) {
+  struct Options {
+    std::string diag, truth, robot;
+    EvaluationOptions eo;
+    bool json = false;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "evaluate",
+      "Scores a diagnosis against a log's true faults: per fault event the detection delay, "
+      "isolation and estimation NRMSE after settling; false alarms and cross-alarm time.\n"
+      "Example: hosmo evaluate --diag diag.csv --truth datasets/comau/paper_exp.csv --json");
+  sub->add_option("--diag", o->diag, "diagnosis CSV from observe")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--truth", o->truth, "log with fault1..n columns")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--warmup", o->eo.warmup, "seconds not scored at the start")
+      ->capture_default_str();
+  sub->add_option("--settle", o->eo.settle, "seconds after onset before the estimate is scored")
+      ->capture_default_str();
+  sub->add_option("--recovery", o->eo.recovery, "seconds after a fault's end its joint may alarm")
+      ->capture_default_str();
+  sub->add_option("--cross-window", o->eo.cross_window,
+                  "seconds after another joint's onset/end counted as cross-alarm")
+      ->capture_default_str();
+  sub->add_flag("--json", o->json, "JSON on stdout instead of the table");
+  sub->callback([&action, o] {
+    action = [o]() -> int {
+      const CsvTable dt = read_csv(o->diag);
+      int n = 0;
+      while (dt.find("alarm" + std::to_string(n + 1)) >= 0) ++n;
+      if (n < 1)
+        throw InputError::at(o->diag, 0, "alarm1", "not a diagnosis file (no alarm columns)");
+      Diagnosis d;
+      const long m = static_cast<long>(dt.rows());
+      d.t = Eigen::Map<const Eigen::VectorXd>(
+          dt.values[static_cast<std::size_t>(dt.require("t"))].data(), m);
+      d.alarm.resize(n, m);
+      d.fault_estimate.resize(n, m);
+      for (int i = 0; i < n; ++i) {
+        const auto& a =
+            dt.values[static_cast<std::size_t>(dt.require("alarm" + std::to_string(i + 1)))];
+        const auto& f =
+            dt.values[static_cast<std::size_t>(dt.require("fault_est" + std::to_string(i + 1)))];
+        for (long k = 0; k < m; ++k) {
+          d.alarm(i, k) = a[static_cast<std::size_t>(k)] != 0;
+          d.fault_estimate(i, k) = f[static_cast<std::size_t>(k)];
+        }
+      }
+      // The truth log is a hosmo-log/1 file: default column names.
+      RobotDescription generic;
+      generic.joints = n;
+      generic.joint_offset = Eigen::VectorXd::Zero(n);
+      generic.joint_sign = Eigen::VectorXd::Ones(n);
+      for (int i = 1; i <= n; ++i) {
+        generic.columns.q.push_back("q" + std::to_string(i));
+        generic.columns.tau.push_back("tau" + std::to_string(i));
+        generic.columns.dq.push_back("dq" + std::to_string(i));
+      }
+      const JointLog truth = read_log(o->truth, generic, 2);
+      const Evaluation ev = evaluate(d, truth, o->eo);
+      if (o->json) {
+        std::printf("{\"events\": [");
+        for (std::size_t i = 0; i < ev.events.size(); ++i) {
+          const auto& e = ev.events[i];
+          std::printf(
+              "%s{\"joint\": %d, \"onset\": %.6g, \"end\": %.6g, \"peak\": %.6g, \"detected\": %s, "
+              "\"detection_delay\": %.6g, \"isolated\": %s, \"nrmse\": %.6g}",
+              i ? ", " : "", e.joint + 1, e.onset, e.end, e.peak,
+              e.detection_delay >= 0 ? "true" : "false", e.detection_delay,
+              e.isolated ? "true" : "false", e.nrmse);
+        }
+        std::printf("], \"false_alarms\": [");
+        for (int i = 0; i < n; ++i) std::printf("%s%d", i ? ", " : "", ev.false_alarms(i));
+        std::printf("], \"false_alarm_time\": [");
+        for (int i = 0; i < n; ++i) std::printf("%s%.6g", i ? ", " : "", ev.false_alarm_time(i));
+        std::printf("], \"cross_alarm_time\": [");
+        for (int i = 0; i < n; ++i) std::printf("%s%.6g", i ? ", " : "", ev.cross_alarm_time(i));
+        std::printf("], \"missed\": %d}\n", ev.missed());
+      } else {
+        std::printf("%-6s %9s %9s %9s %12s %9s %8s\n", "joint", "onset_s", "end_s", "peak_Nm",
+                    "delay_ms", "isolated", "nrmse");
+        for (const auto& e : ev.events)
+          std::printf(
+              "%-6d %9.3f %9.3f %9.3g %12s %9s %8.3f\n", e.joint + 1, e.onset, e.end, e.peak,
+              e.detection_delay >= 0 ? std::to_string(1000 * e.detection_delay).substr(0, 7).c_str()
+                                     : "missed",
+              e.isolated ? "yes" : "no", e.nrmse);
+        for (int i = 0; i < n; ++i)
+          std::printf(
+              "joint %d: %d false alarm(s), %.3f s false-alarm time, %.3f s cross-alarm time\n",
+              i + 1, ev.false_alarms(i), ev.false_alarm_time(i), ev.cross_alarm_time(i));
+      }
+      return 0;
+    };
+  });
+}
+
+}  // namespace hosmo::cli

@@ -1,0 +1,123 @@
+/// @file
+/// The deployable runtime: an observer (Super-Twisting, Sub-Optimal or
+/// momentum) with fault estimation (eq. 20) and alarms (eq. 19), built once
+/// from a validated plain config and stepped at the control rate.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "hosmo/core/momentum.hpp"
+#include "hosmo/core/residual.hpp"
+#include "hosmo/core/robot.hpp"
+#include "hosmo/core/sub_optimal.hpp"
+#include "hosmo/core/super_twisting.hpp"
+
+namespace hosmo {
+
+enum class ObserverKind { super_twisting, sub_optimal, momentum };
+const char* observer_kind_name(ObserverKind k) noexcept;
+
+/// Everything the runtime needs (an `observer.yaml` in memory).  Run-time
+/// sized; `Diagnoser<N>` copies it into fixed-size state.
+struct ObserverConfig {
+  RobotDescription robot;  ///< with the identified θ as `parameters`
+  ObserverKind kind = ObserverKind::super_twisting;
+  double sample_time = 0.001;  ///< s
+  Discretization discretization = Discretization::implicit;
+  // super_twisting, eq. (13)
+  Eigen::VectorXd lambda;  ///< √-term gain per joint
+  Eigen::VectorXd alpha;   ///< sign-term gain per joint (rad/s²)
+  // sub_optimal, eq. (17)
+  Eigen::VectorXd gain;                  ///< α'·W_MAX per joint (rad/s³)
+  Eigen::VectorXd alpha_star;            ///< α* in (0, 1]
+  Eigen::VectorXd beta;                  ///< β > 0 of s'' = e2 + β e1 (1/s)
+  Eigen::VectorXd differentiator_bound;  ///< bound on |ë1| for the e2 differentiator (rad/s²)
+  // momentum
+  Eigen::VectorXd momentum_gain;  ///< K per joint (1/s)
+  // fault estimation and residual evaluation
+  Eigen::VectorXd p;              ///< eq. (16) time constant per joint (s), 0 = off
+  Eigen::VectorXd a;              ///< eq. (18) coefficient per joint, 0 ≤ a < 0.2
+  Eigen::VectorXd threshold;      ///< T_i (N·m)
+  int debounce = 1;               ///< consecutive samples over T_i to raise the alarm
+  int hold = 0;                   ///< samples the alarm stays up after
+  double divergence_bound = 1.0;  ///< |e1| (rad) beyond which the step reports `diverged`
+
+  /// Checks every field; false with `error` naming the field and the rule.
+  bool is_valid(std::string* error) const;
+};
+
+template <int N>
+class Diagnoser {
+ public:
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using Alarms = Eigen::Matrix<bool, N, 1>;
+
+  /// Precondition: config.is_valid() and config.robot.joints == N.
+  explicit Diagnoser(const ObserverConfig& c) : kind_(c.kind), fe_(settings(c), c.sample_time) {
+    const PlanarArm<double, N> model(c.robot.template geometry<N>(),
+                                     c.robot.template arm_parameters<N>());
+    switch (kind_) {
+      case ObserverKind::super_twisting:
+        st_ = SuperTwistingObserver<N>(model, c.lambda, c.alpha, c.sample_time, c.discretization,
+                                       c.divergence_bound);
+        break;
+      case ObserverKind::sub_optimal:
+        so_ = SubOptimalObserver<N>(model, c.gain, c.alpha_star, c.beta, c.differentiator_bound,
+                                    c.sample_time, c.divergence_bound);
+        break;
+      case ObserverKind::momentum:
+        mo_ = MomentumObserver<N>(model, c.momentum_gain, c.sample_time);
+        break;
+    }
+  }
+
+  void reset(const Vec& q, const Vec& dq = Vec::Zero()) noexcept {
+    st_.reset(q, dq);
+    so_.reset(q, dq);
+    mo_.reset(q, dq);
+    fe_.reset();
+  }
+
+  /// One control period: measured q, commanded τ.  Allocation-free.
+  ObserverStatus step(const Vec& q, const Vec& tau) noexcept {
+    ObserverStatus s = ObserverStatus::ok;
+    switch (kind_) {
+      case ObserverKind::super_twisting:
+        s = st_.step(q, tau);
+        if (s != ObserverStatus::non_finite_input) fe_.step(st_.inertia(), st_.injection());
+        break;
+      case ObserverKind::sub_optimal:
+        s = so_.step(q, tau);
+        if (s != ObserverStatus::non_finite_input) fe_.step(so_.inertia(), so_.injection());
+        break;
+      case ObserverKind::momentum:
+        s = mo_.step(q, tau);
+        if (s != ObserverStatus::non_finite_input)
+          fe_.step(Eigen::Matrix<double, N, N>::Identity(), mo_.residual());
+        break;
+    }
+    return s;
+  }
+
+  [[nodiscard]] const Vec& fault_estimate() const noexcept { return fe_.fault_estimate(); }  ///< Δτ̂
+  [[nodiscard]] const Alarms& alarms() const noexcept { return fe_.alarms(); }
+
+ private:
+  static ResidualSettings<N> settings(const ObserverConfig& c) {
+    ResidualSettings<N> s;
+    s.p = c.p;
+    s.a = c.a;
+    s.threshold = c.threshold;
+    s.debounce = c.debounce;
+    s.hold = c.hold;
+    return s;
+  }
+  ObserverKind kind_;
+  SuperTwistingObserver<N> st_{};
+  SubOptimalObserver<N> so_{};
+  MomentumObserver<N> mo_{};
+  FaultEstimator<N> fe_;
+};
+
+}  // namespace hosmo

@@ -1,0 +1,73 @@
+/// @file
+/// Running a deployable observer over a whole log (for `observe`, threshold
+/// calibration and tuning), and scoring a diagnosis against the true faults.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "hosmo/core/diagnoser.hpp"
+#include "hosmo/io/log.hpp"
+#include "hosmo/io/model.hpp"
+
+namespace hosmo {
+
+/// Δτ̂ and alarms per sample (n × samples).
+struct Diagnosis {
+  Eigen::VectorXd t;
+  Eigen::MatrixXd fault_estimate;
+  Eigen::MatrixXi alarm;
+  long diverged_at =
+      -1;  ///< first sample whose step reported `diverged` (the observer is reset there)
+};
+
+/// Replays the log through a fresh Diagnoser (started at the first sample's
+/// q, zero velocity).  Precondition: config valid, log of config.robot.joints.
+Diagnosis replay(const ObserverConfig& config, const JointLog& log);
+
+/// One fault event: a stretch where the true Δτ of a joint is non-zero
+/// (gaps shorter than 50 ms merged, so a sinusoid is one event).
+struct FaultEvent {
+  int joint = 0;
+  double onset = 0, end = 0, peak = 0;
+  double detection_delay = -1;  ///< s; < 0: missed
+  bool isolated = false;        ///< its joint was the first to alarm after the onset
+  double nrmse = -1;  ///< of Δτ̂ − Δτ after the settling time, / peak |Δτ|; < 0: window too short
+};
+
+/// Scoring rules (ARCHITECTURE.md, Diagnosis metrics).
+struct EvaluationOptions {
+  double warmup = 1.0;        ///< s not scored at the start
+  double settle = 0.2;        ///< s after onset before the estimate is scored
+  double recovery = 0.2;      ///< s after a fault's end where its joint may still alarm
+  double cross_window = 0.1;  ///< s after another joint's onset or end counted as cross-alarm
+};
+
+struct Evaluation {
+  std::vector<FaultEvent> events;
+  Eigen::VectorXi false_alarms;      ///< rising edges outside any allowed window, per joint
+  Eigen::VectorXd false_alarm_time;  ///< s
+  Eigen::VectorXd cross_alarm_time;  ///< s, alarms right after another joint's onset or end
+  [[nodiscard]] int missed() const;
+  [[nodiscard]] double mean_detection_delay() const;  ///< over detected events
+  [[nodiscard]] double mean_nrmse() const;            ///< over scored events
+};
+
+/// Scores a diagnosis against the true faults (truth.fault must be present).
+Evaluation evaluate(const Diagnosis& diag, const JointLog& truth, const EvaluationOptions& o);
+
+/// Rule-based observer config from an identified model (docs/observers.md):
+/// L_i = max_q (B⁻¹)_ii · (fault_fraction·τ_max,i + 3σ_i) bounds the unknown
+/// acceleration; Super-Twisting λ = 1.5√L, α = 1.1L (Levant); Sub-Optimal
+/// α'W_MAX = 100 L, α* = 0.6, β = 30, differentiator bound 5L; momentum
+/// K = 50; p = 20 ms (0 for momentum), a = 0.15; thresholds 6σ_i + 2% τ_max,i.
+ObserverConfig rule_based_config(const ModelFile& model, ObserverKind kind, Discretization d,
+                                 double fault_fraction);
+
+/// Thresholds = margin × peak |Δτ̂| over fault-free logs after the warm-up
+/// (paper §IV-E: "slightly overcome" the noise amplitude).
+void calibrate_thresholds(ObserverConfig& c, const std::vector<JointLog>& logs, double margin,
+                          double warmup);
+
+}  // namespace hosmo

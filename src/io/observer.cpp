@@ -1,0 +1,135 @@
+/// @file
+/// `hosmo-observer/1` reader and writer.
+#include "hosmo/io/observer.hpp"
+
+#include "hosmo/io/csv.hpp"
+#include "hosmo/io/error.hpp"
+#include "yaml_reader.hpp"
+
+namespace hosmo {
+
+using detail::emit_number;
+using detail::emit_numbers;
+
+void save_observer(const std::string& path, const ObserverConfig& c, const ObserverProvenance& p,
+                   const std::vector<std::string>& inputs) {
+  std::string err;
+  if (!c.is_valid(&err)) throw InputError(path + ": refusing to write an invalid config: " + err);
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  e << YAML::Key << "format" << YAML::Value << "hosmo-observer/1";
+  e << YAML::Key << "model" << YAML::Value << YAML::BeginMap << YAML::Key << "robot" << YAML::Value;
+  detail::emit_robot(e, c.robot);
+  e << YAML::EndMap;
+  e << YAML::Key << "observer" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "kind" << YAML::Value << observer_kind_name(c.kind);
+  e << YAML::Key << "sample_time" << YAML::Value, emit_number(e, c.sample_time);
+  switch (c.kind) {
+    case ObserverKind::super_twisting:
+      e << YAML::Key << "discretization" << YAML::Value
+        << (c.discretization == Discretization::implicit ? "implicit" : "explicit");
+      e << YAML::Key << "lambda" << YAML::Value, emit_numbers(e, c.lambda);
+      e << YAML::Key << "alpha" << YAML::Value, emit_numbers(e, c.alpha);
+      break;
+    case ObserverKind::sub_optimal:
+      e << YAML::Key << "gain" << YAML::Value, emit_numbers(e, c.gain);
+      e << YAML::Key << "alpha_star" << YAML::Value, emit_numbers(e, c.alpha_star);
+      e << YAML::Key << "beta" << YAML::Value, emit_numbers(e, c.beta);
+      e << YAML::Key << "differentiator_bound" << YAML::Value,
+          emit_numbers(e, c.differentiator_bound);
+      break;
+    case ObserverKind::momentum:
+      e << YAML::Key << "momentum_gain" << YAML::Value, emit_numbers(e, c.momentum_gain);
+      break;
+  }
+  e << YAML::Key << "filter" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "p" << YAML::Value, emit_numbers(e, c.p);
+  e << YAML::Key << "a" << YAML::Value, emit_numbers(e, c.a);
+  e << YAML::EndMap;
+  e << YAML::Key << "thresholds" << YAML::Value, emit_numbers(e, c.threshold);
+  e << YAML::Key << "debounce" << YAML::Value << c.debounce;
+  e << YAML::Key << "hold" << YAML::Value << c.hold;
+  e << YAML::Key << "divergence_bound" << YAML::Value, emit_number(e, c.divergence_bound);
+  e << YAML::EndMap;
+  e << YAML::Key << "provenance" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "tool_version" << YAML::Value << p.tool_version;
+  e << YAML::Key << "model_file" << YAML::Value << p.model_file;
+  e << YAML::Key << "model_sha256" << YAML::Value << p.model_sha256;
+  e << YAML::Key << "rule" << YAML::Value << p.rule;
+  e << YAML::Key << "threshold_margin" << YAML::Value, emit_number(e, p.threshold_margin);
+  e << YAML::Key << "calibration" << YAML::Value << YAML::BeginSeq;
+  for (const auto& f : p.calibration)
+    e << YAML::BeginMap << YAML::Key << "file" << YAML::Value << f.path << YAML::Key << "sha256"
+      << YAML::Value << f.sha256 << YAML::Key << "samples" << YAML::Value << f.samples
+      << YAML::EndMap;
+  e << YAML::EndSeq << YAML::EndMap << YAML::EndMap;
+  write_file_atomic(path, std::string("# hosmo deployable observer config\n") + e.c_str() + "\n",
+                    inputs);
+}
+
+ObserverConfig load_observer(const std::string& path) {
+  detail::YamlMap top = detail::load_yaml_file(path);
+  const std::string format = top.string("format");
+  if (format != "hosmo-observer/1")
+    throw top.error("format", "expected 'hosmo-observer/1', got '" + format + "'");
+  ObserverConfig c;
+  {
+    auto m = top.map("model");
+    auto r = m.map("robot");
+    c.robot = detail::parse_robot(r);
+    m.finish();
+  }
+  const long n = c.robot.joints;
+  auto o = top.map("observer");
+  const std::string kind = o.string("kind");
+  if (kind == "super_twisting")
+    c.kind = ObserverKind::super_twisting;
+  else if (kind == "sub_optimal")
+    c.kind = ObserverKind::sub_optimal;
+  else if (kind == "momentum")
+    c.kind = ObserverKind::momentum;
+  else
+    throw o.error("kind",
+                  "unknown observer '" + kind + "' (valid: super_twisting, sub_optimal, momentum)");
+  c.sample_time = o.number("sample_time");
+  auto vec = [&](const char* key) { return detail::sized(o, key, n); };
+  switch (c.kind) {
+    case ObserverKind::super_twisting: {
+      const std::string d = o.string("discretization", "implicit");
+      if (d != "implicit" && d != "explicit")
+        throw o.error("discretization", "must be 'implicit' or 'explicit'");
+      c.discretization =
+          d == "implicit" ? Discretization::implicit : Discretization::explicit_euler;
+      c.lambda = vec("lambda");
+      c.alpha = vec("alpha");
+      break;
+    }
+    case ObserverKind::sub_optimal:
+      c.gain = vec("gain");
+      c.alpha_star = vec("alpha_star");
+      c.beta = vec("beta");
+      c.differentiator_bound = vec("differentiator_bound");
+      break;
+    case ObserverKind::momentum:
+      c.momentum_gain = vec("momentum_gain");
+      break;
+  }
+  {
+    auto f = o.map("filter");
+    c.p = detail::sized(f, "p", n);
+    c.a = detail::sized(f, "a", n);
+    f.finish();
+  }
+  c.threshold = vec("thresholds");
+  c.debounce = static_cast<int>(o.integer("debounce", 1));
+  c.hold = static_cast<int>(o.integer("hold", 0));
+  c.divergence_bound = o.number("divergence_bound", 1.0);
+  std::string err;
+  if (!c.is_valid(&err)) throw InputError::at(path, o.line(), "", err);
+  o.finish();
+  if (top.has("provenance")) (void)top.raw("provenance");  // informational
+  top.finish();
+  return c;
+}
+
+}  // namespace hosmo

@@ -1,0 +1,204 @@
+/// @file
+/// Log replay through the runtime, and diagnosis scoring.
+#include "hosmo/io/replay.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "hosmo/core/dispatch.hpp"
+#include "hosmo/io/error.hpp"
+
+namespace hosmo {
+
+Diagnosis replay(const ObserverConfig& c, const JointLog& log) {
+  Diagnosis d;
+  const long m = log.samples();
+  d.t = log.t;
+  d.fault_estimate.resize(c.robot.joints, m);
+  d.alarm.resize(c.robot.joints, m);
+  dispatch_joints(c.robot.joints, [&](auto nc) {
+    constexpr int N = decltype(nc)::value;
+    using Vec = Eigen::Matrix<double, N, 1>;
+    Diagnoser<N> dg(c);
+    dg.reset(Vec(log.q.col(0)));
+    for (long k = 0; k < m; ++k) {
+      const Vec q = log.q.col(k), tau = log.tau.col(k);
+      if (dg.step(q, tau) == ObserverStatus::diverged) {
+        if (d.diverged_at < 0) d.diverged_at = k;
+        dg.reset(q);
+      }
+      d.fault_estimate.col(k) = dg.fault_estimate();
+      d.alarm.col(k) = dg.alarms().template cast<int>();
+    }
+  });
+  return d;
+}
+
+int Evaluation::missed() const {
+  int n = 0;
+  for (const auto& e : events) n += e.detection_delay < 0;
+  return n;
+}
+
+double Evaluation::mean_detection_delay() const {
+  double s = 0;
+  int n = 0;
+  for (const auto& e : events)
+    if (e.detection_delay >= 0) s += e.detection_delay, ++n;
+  return n ? s / n : NAN;
+}
+
+double Evaluation::mean_nrmse() const {
+  double s = 0;
+  int n = 0;
+  for (const auto& e : events)
+    if (e.nrmse >= 0) s += e.nrmse, ++n;
+  return n ? s / n : NAN;
+}
+
+Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationOptions& o) {
+  if (!truth.fault.size())
+    throw InputError::at(truth.source, 0, "fault1", "the truth log has no fault columns");
+  const long m = std::min<long>(d.t.size(), truth.samples());
+  const int n = static_cast<int>(truth.fault.rows());
+  if (d.fault_estimate.rows() != n)
+    throw InputError("diagnosis has " + std::to_string(d.fault_estimate.rows()) +
+                     " joints, the truth log " + std::to_string(n));
+  Evaluation ev;
+  // Events: merge non-zero stretches separated by < 50 ms.
+  for (int j = 0; j < n; ++j) {
+    long k = 0;
+    while (k < m) {
+      while (k < m && truth.fault(j, k) == 0.0) ++k;
+      if (k >= m) break;
+      FaultEvent e;
+      e.joint = j;
+      e.onset = truth.t(k);
+      long last = k;
+      for (long i = k; i < m; ++i) {
+        if (truth.fault(j, i) != 0.0) {
+          last = i;
+          e.peak = std::max(e.peak, std::abs(truth.fault(j, i)));
+        } else if (truth.t(i) - truth.t(last) > 0.05) {
+          break;
+        }
+      }
+      e.end = truth.t(last);
+      ev.events.push_back(e);
+      k = last + 1;
+    }
+  }
+  for (auto& e : ev.events) {
+    long first_any = -1;
+    int first_joint = -1;
+    double se = 0;
+    long ns = 0;
+    for (long k = 0; k < m; ++k) {
+      const double t = d.t(k);
+      if (t < e.onset || t > e.end + o.recovery) continue;
+      if (e.detection_delay < 0 && d.alarm(e.joint, k)) e.detection_delay = t - e.onset;
+      if (first_any < 0)
+        for (int j = 0; j < n; ++j)
+          if (d.alarm(j, k)) {
+            first_any = k;
+            first_joint = j;
+            break;
+          }
+      if (t >= e.onset + o.settle && t <= e.end) {
+        se += std::pow(d.fault_estimate(e.joint, k) - truth.fault(e.joint, k), 2);
+        ++ns;
+      }
+    }
+    e.isolated = first_joint == e.joint;
+    if (ns > 0 && e.peak > 0) e.nrmse = std::sqrt(se / static_cast<double>(ns)) / e.peak;
+  }
+  ev.false_alarms = Eigen::VectorXi::Zero(n);
+  ev.false_alarm_time = Eigen::VectorXd::Zero(n);
+  ev.cross_alarm_time = Eigen::VectorXd::Zero(n);
+  for (int j = 0; j < n; ++j) {
+    bool prev = false;
+    for (long k = 0; k < m; ++k) {
+      const double t = d.t(k), dt = k + 1 < m ? d.t(k + 1) - t : 0.0;
+      const bool on = d.alarm(j, k) != 0;
+      bool own = false, cross = false;
+      for (const auto& e : ev.events) {
+        if (e.joint == j && t >= e.onset && t <= e.end + o.recovery) own = true;
+        if (e.joint != j && ((t >= e.onset && t <= e.onset + o.cross_window) ||
+                             (t >= e.end && t <= e.end + o.cross_window)))
+          cross = true;
+      }
+      if (on && t >= o.warmup && !own) {
+        if (cross) {
+          ev.cross_alarm_time(j) += dt;
+        } else {
+          ev.false_alarm_time(j) += dt;
+          if (!prev) ++ev.false_alarms(j);
+        }
+      }
+      prev = on && t >= o.warmup && !own && !cross;
+    }
+  }
+  return ev;
+}
+
+namespace {
+/// max over configurations of (B(q)⁻¹)_ii: how much acceleration a torque buys.
+Eigen::VectorXd worst_inverse_inertia(const RobotDescription& r) {
+  return dispatch_joints(r.joints, [&](auto nc) -> Eigen::VectorXd {
+    constexpr int N = decltype(nc)::value;
+    const PlanarArm<double, N> arm(r.geometry<N>(), r.arm_parameters<N>());
+    Eigen::Matrix<double, N, 1> q = Eigen::Matrix<double, N, 1>::Zero(), worst = q;
+    for (int s = 0; s <= 256; ++s) {
+      for (int j = 1; j < N; ++j)
+        q(j) = -M_PI + 2 * M_PI * std::fmod(s * std::sqrt(2.0 + 3.0 * j), 1.0);
+      worst = worst.cwiseMax(Eigen::Matrix<double, N, N>(arm.inertia(q).inverse()).diagonal());
+    }
+    return worst;
+  });
+}
+
+}  // namespace
+
+ObserverConfig rule_based_config(const ModelFile& model, ObserverKind kind, Discretization d,
+                                 double fault_fraction) {
+  ObserverConfig c;
+  c.robot = model.identified_robot();
+  c.kind = kind;
+  c.discretization = d;
+  c.sample_time = c.robot.sample_time;
+  const long n = c.robot.joints;
+  const Eigen::VectorXd sigma = model.noise_variance.cwiseSqrt();
+  Eigen::VectorXd tmax = c.robot.torque_limits;
+  for (long i = 0; i < n; ++i)
+    if (!std::isfinite(tmax(i))) tmax(i) = 10.0 * sigma(i) / std::max(fault_fraction, 1e-3);
+  // L bounds the unknown acceleration B⁻¹(Δτ − η): a fault of fault_fraction
+  // of the torque limit plus three noise deviations, through the worst B⁻¹.
+  const Eigen::VectorXd L =
+      worst_inverse_inertia(c.robot).cwiseProduct(fault_fraction * tmax + 3.0 * sigma);
+  c.lambda = 1.5 * L.cwiseSqrt();  // Levant 2003
+  c.alpha = 1.1 * L;
+  c.gain = 100.0 * L;  // full scale in about 10 ms
+  c.alpha_star = Eigen::VectorXd::Constant(n, 0.6);
+  c.beta = Eigen::VectorXd::Constant(n, 30.0);
+  c.differentiator_bound = 5.0 * L;
+  c.momentum_gain = Eigen::VectorXd::Constant(n, 50.0);
+  c.p = Eigen::VectorXd::Constant(n, kind == ObserverKind::momentum ? 0.0 : 0.02);
+  c.a = Eigen::VectorXd::Constant(n, 0.15);
+  c.threshold = (6.0 * sigma + 0.02 * tmax).cwiseMax(1e-6);
+  return c;
+}
+
+void calibrate_thresholds(ObserverConfig& c, const std::vector<JointLog>& logs, double margin,
+                          double warmup) {
+  Eigen::VectorXd peak = Eigen::VectorXd::Zero(c.robot.joints);
+  ObserverConfig probe = c;
+  probe.threshold = Eigen::VectorXd::Constant(c.robot.joints, 1e300);
+  for (const auto& l : logs) {
+    const Diagnosis d = replay(probe, l);
+    for (long k = 0; k < d.t.size(); ++k)
+      if (d.t(k) - d.t(0) >= warmup) peak = peak.cwiseMax(d.fault_estimate.col(k).cwiseAbs());
+  }
+  c.threshold = (margin * peak).cwiseMax(1e-6);
+}
+
+}  // namespace hosmo

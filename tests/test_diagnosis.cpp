@@ -1,0 +1,131 @@
+/// @file
+/// End to end on the paper's scenarios: a model identified from a fault-free
+/// log, a rule-based config with thresholds calibrated on it, then runs the
+/// tool has never seen.  Also config round trip and validation.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "hosmo/core/dispatch.hpp"
+#include "hosmo/ident/estimate.hpp"
+#include "hosmo/io/error.hpp"
+#include "hosmo/io/log.hpp"
+#include "hosmo/io/model.hpp"
+#include "hosmo/io/observer.hpp"
+#include "hosmo/io/replay.hpp"
+#include "hosmo/io/robot.hpp"
+#include "hosmo/io/scenario.hpp"
+#include "hosmo/sim/simulator.hpp"
+
+namespace {
+
+using namespace hosmo;
+
+std::string config(const std::string& rel) { return std::string(HOSMO_SOURCE_DIR) + "/" + rel; }
+
+JointLog as_log(const SimulationResult& r, const std::string& name) {
+  JointLog l;
+  l.source = name;
+  l.t = r.t, l.q = r.q, l.tau = r.tau, l.fault = r.fault;
+  return l;
+}
+
+/// Identify the robot of excitation.yaml from a fresh fault-free run of it.
+ModelFile identified_model(const JointLog& excitation, const RobotDescription& robot) {
+  const auto names = parameter_names(robot.joints, {});
+  const Estimate e = estimate(build_regression(robot, {}, {preprocess(excitation, {})}), names, {});
+  ModelFile m;
+  m.robot = robot;
+  m.names = names;
+  m.values = e.theta;
+  m.covariance = e.covariance;
+  m.noise_variance = e.noise_variance;
+  return m;
+}
+
+class PaperScenarios : public ::testing::TestWithParam<ObserverKind> {};
+
+TEST_P(PaperScenarios, AbruptFaultsDetectedIsolatedAndEstimatedWithoutFalseAlarms) {
+  Scenario exc = load_scenario(config("configs/scenarios/excitation.yaml"));
+  exc.seed = 501;  // a fresh fault-free run of the same robot (plant seed 7)
+  const JointLog calibration = as_log(simulate(exc), "fresh_excitation");
+  const ModelFile model = identified_model(calibration, exc.robot);
+  ObserverConfig c = rule_based_config(model, GetParam(), Discretization::implicit, 0.25);
+  calibrate_thresholds(c, {calibration}, 1.2, 1.0);
+
+  Scenario faulty = load_scenario(config("configs/scenarios/paper_exp.yaml"));
+  faulty.seed = 502;  // never seen: other noise, other onsets
+  for (auto& f : faulty.faults) f.start += 0.37, f.end += 0.37;
+  const JointLog run = as_log(simulate(faulty), "faulty");
+  const Evaluation ev = evaluate(replay(c, run), run, {});
+  ASSERT_EQ(ev.events.size(), 3u);
+  for (const auto& e : ev.events) {
+    EXPECT_GE(e.detection_delay, 0.0) << "joint " << e.joint + 1 << " missed";
+    EXPECT_LT(e.detection_delay, 0.040) << "joint " << e.joint + 1;
+    EXPECT_TRUE(e.isolated) << "joint " << e.joint + 1;
+    EXPECT_LT(e.nrmse, 0.15) << "joint " << e.joint + 1;
+  }
+  EXPECT_EQ(ev.false_alarms.sum(), 0);
+
+  Scenario quiet = faulty;
+  quiet.faults.clear();
+  quiet.seed = 503;
+  const JointLog ok = as_log(simulate(quiet), "fault_free");
+  const Diagnosis d = replay(c, ok);
+  for (long k = 0; k < d.t.size(); ++k)
+    if (d.t(k) >= 1.0) {
+      ASSERT_EQ(d.alarm.col(k).sum(), 0) << "alarm at t = " << d.t(k);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Observers, PaperScenarios,
+                         ::testing::Values(ObserverKind::super_twisting, ObserverKind::sub_optimal,
+                                           ObserverKind::momentum),
+                         [](const auto& info) {
+                           return std::string(observer_kind_name(info.param));
+                         });
+
+TEST(ObserverConfig, RoundTripAndValidation) {
+  Scenario exc = load_scenario(config("configs/scenarios/excitation_exact.yaml"));
+  exc.duration = 10;
+  const ModelFile model = identified_model(as_log(simulate(exc), "x"), exc.robot);
+  const auto dir = std::filesystem::temp_directory_path() / "hosmo_observer_cfg";
+  std::filesystem::create_directories(dir);
+  for (ObserverKind k :
+       {ObserverKind::super_twisting, ObserverKind::sub_optimal, ObserverKind::momentum}) {
+    const ObserverConfig c = rule_based_config(model, k, Discretization::implicit, 0.25);
+    const std::string path = (dir / "obs.yaml").string();
+    save_observer(path, c, {}, {});
+    const ObserverConfig back = load_observer(path);
+    EXPECT_EQ(back.kind, k);
+    EXPECT_TRUE(back.threshold.isApprox(c.threshold, 1e-15));
+    EXPECT_TRUE(back.robot.parameters.isApprox(c.robot.parameters, 1e-15));
+    if (k == ObserverKind::super_twisting) {
+      EXPECT_TRUE(back.alpha.isApprox(c.alpha, 1e-15));
+    }
+  }
+  // Bad configs: each error names the field.
+  std::ifstream in(dir / "obs.yaml");
+  const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto bad = [&](const std::string& from, const std::string& to, const std::string& expect) {
+    std::string s = good;
+    const auto p = s.find(from);
+    ASSERT_NE(p, std::string::npos) << from;
+    s.replace(p, from.size(), to);
+    std::ofstream(dir / "bad.yaml") << s;
+    try {
+      (void)load_observer((dir / "bad.yaml").string());
+      ADD_FAILURE() << "accepted: " << to;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  };
+  bad("hosmo-observer/1", "hosmo-observer/2", "expected 'hosmo-observer/1'");
+  bad("momentum_gain: [50, 50, 50]", "momentum_gain: [50, -1, 50]", "observer.momentum_gain");
+  bad("momentum_gain: [50, 50, 50]", "momentum_gain: [50, 50]", "momentum_gain");
+  bad("thresholds: [", "thresholds: [1, ", "thresholds");
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
