@@ -4,8 +4,10 @@
 # into out/ (or $1):
 #   simulate the bundled scenarios -> identify the COMAU model (ML, with a
 #   held-out validation and a Table II Monte Carlo) -> predict torques ->
-#   design an optimal excitation -> identify the real double pendulum.
-# Tuning, export, observe, evaluate and report join as their issues land.
+#   design an optimal excitation -> identify the real double pendulum ->
+#   export deployable observers (calibrated on the fault-free excitation) ->
+#   observe and evaluate the paper's fault runs.
+# Tuning and the HTML report join as their issues land.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -14,7 +16,7 @@ cmake --preset release >/dev/null
 cmake --build --preset release -j "$jobs" --target hosmo >/dev/null
 hosmo=build/release/hosmo
 out=${1:-out}
-mkdir -p "$out/logs" "$out/identification"
+mkdir -p "$out/logs" "$out/identification" "$out/diagnosis"
 
 echo "== simulate the bundled scenarios"
 for s in excitation_exact excitation paper_sim paper_exp; do
@@ -40,4 +42,16 @@ if [ -f "$dp/trajectory_00.csv" ]; then
   echo "== real data: double pendulum, fit on one run, validate on the other"
   scripts/double-pendulum.sh "$dp" | tee "$out/identification/double_pendulum.md"
 fi
-echo "run: results are in $out/ (logs/, identification/)"
+echo "== export observers and diagnose the paper's fault runs (never used for fitting)"
+for kind in super_twisting sub_optimal momentum; do
+  "$hosmo" export --model "$out/identification/comau_model.yaml" --observer "$kind" \
+    --out "$out/diagnosis/observer_$kind.yaml" --calibrate datasets/comau/excitation.csv
+  "$hosmo" observe --config "$out/diagnosis/observer_$kind.yaml" --out "$out/diagnosis/paper_exp_$kind.csv" \
+    datasets/comau/paper_exp.csv
+  echo "-- $kind on paper_exp (§VII)"
+  "$hosmo" evaluate --diag "$out/diagnosis/paper_exp_$kind.csv" --truth datasets/comau/paper_exp.csv \
+    | tee "$out/diagnosis/paper_exp_$kind.txt"
+done
+echo "== observer comparison on §VI and §VII"
+scripts/compare-observers.sh | tee "$out/diagnosis/comparison.md"
+echo "run: results are in $out/ (logs/, identification/, diagnosis/)"

@@ -88,28 +88,34 @@ Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationO
       k = last + 1;
     }
   }
+  // Is joint j inside one of its own fault windows (plus recovery) at t?
+  auto own_fault = [&](int j, double t) {
+    for (const auto& f : ev.events)
+      if (f.joint == j && t >= f.onset && t <= f.end + o.recovery) return true;
+    return false;
+  };
   for (auto& e : ev.events) {
-    long first_any = -1;
-    int first_joint = -1;
     double se = 0;
     long ns = 0;
+    bool wrong_first = false;  // another, fault-free joint raised an alarm first
     for (long k = 0; k < m; ++k) {
       const double t = d.t(k);
       if (t < e.onset || t > e.end + o.recovery) continue;
-      if (e.detection_delay < 0 && d.alarm(e.joint, k)) e.detection_delay = t - e.onset;
-      if (first_any < 0)
-        for (int j = 0; j < n; ++j)
-          if (d.alarm(j, k)) {
-            first_any = k;
-            first_joint = j;
-            break;
-          }
+      if (e.detection_delay < 0) {
+        if (d.alarm(e.joint, k)) {
+          e.detection_delay = t - e.onset;
+        } else {
+          for (int j = 0; j < n; ++j)
+            if (j != e.joint && d.alarm(j, k) && (k == 0 || !d.alarm(j, k - 1)) && !own_fault(j, t))
+              wrong_first = true;
+        }
+      }
       if (t >= e.onset + o.settle && t <= e.end) {
         se += std::pow(d.fault_estimate(e.joint, k) - truth.fault(e.joint, k), 2);
         ++ns;
       }
     }
-    e.isolated = first_joint == e.joint;
+    e.isolated = e.detection_delay >= 0 && !wrong_first;
     if (ns > 0 && e.peak > 0) e.nrmse = std::sqrt(se / static_cast<double>(ns)) / e.peak;
   }
   ev.false_alarms = Eigen::VectorXi::Zero(n);

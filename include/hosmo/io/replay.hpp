@@ -32,7 +32,8 @@ struct FaultEvent {
   int joint = 0;
   double onset = 0, end = 0, peak = 0;
   double detection_delay = -1;  ///< s; < 0: missed
-  bool isolated = false;        ///< its joint was the first to alarm after the onset
+  bool isolated = false;        ///< detected, and no joint without a fault of its own raised an
+                                ///< alarm between the onset and the detection
   double nrmse = -1;  ///< of Δτ̂ − Δτ after the settling time, / peak |Δτ|; < 0: window too short
 };
 
