@@ -1,50 +1,81 @@
 /// @file
-/// Runtime step: Super-Twisting observer + fault estimator for n = 3, mean
-/// and worst case (p99.9 and max over 10⁶ timed steps), both discretisations.
+/// Runtime step for n = 3: each observer with the fault estimator (eqs. 19,
+/// 20).  BM_*Step gives the mean per step (Google Benchmark timing, one step
+/// per iteration); BM_*StepWorst times 10⁶ steps one by one and reports the
+/// mean, p99.9 and max (the per-step clock read adds about 20-40 ns).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
 #include <vector>
 
-#include "hosmo/core/residual.hpp"
-#include "hosmo/core/super_twisting.hpp"
+#include "hosmo/core/diagnoser.hpp"
 
 namespace {
 
 using Vec3 = Eigen::Vector3d;
 
-hosmo::PlanarArm<double, 3> comau() {
-  hosmo::ArmGeometry<3> g;
-  g.length << 0.65, 0.6576, 0.34;
-  Eigen::Matrix<double, 9, 1> th;
-  th << 0.297, 10.07, 87.91, 57.03, 9.21, 0.316, 66.3, 14.71, 8.29;
-  return {g, hosmo::ArmParameters<double, 3>::from_theta(th, {})};
+hosmo::ObserverConfig config(hosmo::ObserverKind kind, hosmo::Discretization d) {
+  hosmo::ObserverConfig c;
+  c.robot.joints = 3;
+  c.robot.lengths = Vec3(0.65, 0.6576, 0.34);
+  c.robot.parameters.resize(9);
+  c.robot.parameters << 0.297, 10.07, 87.91, 57.03, 9.21, 0.316, 66.3, 14.71, 8.29;
+  c.kind = kind;
+  c.discretization = d;
+  const Vec3 L(5, 17, 80);
+  c.lambda = 1.5 * L.cwiseSqrt();
+  c.alpha = 1.1 * L;
+  c.gain = 100 * L;
+  c.alpha_star = Vec3::Constant(0.6);
+  c.beta = Vec3::Constant(30);
+  c.differentiator_bound = 5 * L;
+  c.momentum_gain = Vec3::Constant(50);
+  c.p = Vec3::Constant(0.02);
+  c.a = Vec3::Constant(0.15);
+  c.threshold = Vec3(16, 6, 1.8);
+  return c;
 }
 
-void BM_SuperTwistingStep(benchmark::State& st) {
-  const auto d =
-      st.range(0) ? hosmo::Discretization::implicit : hosmo::Discretization::explicit_euler;
-  const Vec3 L(5, 10, 60);
-  hosmo::SuperTwistingObserver<3> obs(comau(), 1.5 * L.cwiseSqrt(), 1.1 * L, 1e-3, d);
-  hosmo::FaultEstimator<3> fe(hosmo::ResidualSettings<3>{}, 1e-3);
-  obs.reset(Vec3(0.3, -0.6, 0.5));
-  std::vector<double> ns;
-  ns.reserve(1000000);
-  double t = 0;
+/// Inputs precomputed so the loop times the step only.
+struct Inputs {
+  std::vector<Vec3> q, tau;
+  Inputs() {
+    for (int k = 0; k < 4096; ++k) {
+      const double t = k * 1e-3;
+      q.emplace_back(0.3 + 0.2 * std::sin(t), -0.6 + 0.2 * std::cos(t),
+                     0.5 + 0.1 * std::sin(2 * t));
+      tau.emplace_back(650 + 10 * std::sin(t), 90, 3);
+    }
+  }
+};
+
+void step_mean(benchmark::State& st, hosmo::ObserverKind kind, hosmo::Discretization d) {
+  hosmo::Diagnoser<3> dg(config(kind, d));
+  const Inputs in;
+  dg.reset(in.q[0]);
+  std::size_t k = 0;
   for (auto _ : st) {
-    ns.clear();
-    for (int k = 0; k < 1000000; ++k, t += 1e-3) {
-      const Vec3 q(0.3 + 0.2 * std::sin(t), -0.6 + 0.2 * std::cos(t), 0.5 + 0.1 * std::sin(2 * t));
-      const Vec3 tau(650 + 10 * std::sin(t), 90, 3);
+    const auto s = dg.step(in.q[k & 4095], in.tau[k & 4095]);
+    benchmark::DoNotOptimize(s);
+    benchmark::DoNotOptimize(dg.fault_estimate().data());
+    if (++k % 4096 == 0) dg.reset(in.q[0]);  // the inputs jump back: restart cleanly
+  }
+}
+
+void step_worst(benchmark::State& st, hosmo::ObserverKind kind, hosmo::Discretization d) {
+  hosmo::Diagnoser<3> dg(config(kind, d));
+  const Inputs in;
+  std::vector<double> ns(1000000);
+  for (auto _ : st) {
+    dg.reset(in.q[0]);
+    for (std::size_t k = 0; k < ns.size(); ++k) {
+      if (k % 4096 == 0) dg.reset(in.q[0]);
       const auto t0 = std::chrono::steady_clock::now();
-      const auto status = obs.step(q, tau);
-      fe.step(obs.inertia(), obs.injection());
+      const auto s = dg.step(in.q[k & 4095], in.tau[k & 4095]);
       const auto t1 = std::chrono::steady_clock::now();
-      benchmark::DoNotOptimize(status);
-      benchmark::DoNotOptimize(fe.fault_estimate().data());
-      ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
-      if (status == hosmo::ObserverStatus::diverged) obs.reset(q);
+      benchmark::DoNotOptimize(s);
+      ns[k] = std::chrono::duration<double, std::nano>(t1 - t0).count();
     }
   }
   double mean = 0;
@@ -54,11 +85,26 @@ void BM_SuperTwistingStep(benchmark::State& st) {
   st.counters["p99.9_ns"] = ns[static_cast<std::size_t>(0.999 * static_cast<double>(ns.size()))];
   st.counters["max_ns"] = ns.back();
 }
-BENCHMARK(BM_SuperTwistingStep)
-    ->Arg(0)
-    ->Arg(1)
-    ->ArgName("implicit")
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond);
+
+using K = hosmo::ObserverKind;
+using D = hosmo::Discretization;
+void BM_SuperTwistingStep(benchmark::State& s) { step_mean(s, K::super_twisting, D::implicit); }
+void BM_SuperTwistingExplicitStep(benchmark::State& s) {
+  step_mean(s, K::super_twisting, D::explicit_euler);
+}
+void BM_SubOptimalStep(benchmark::State& s) { step_mean(s, K::sub_optimal, D::implicit); }
+void BM_MomentumStep(benchmark::State& s) { step_mean(s, K::momentum, D::implicit); }
+void BM_SuperTwistingStepWorst(benchmark::State& s) {
+  step_worst(s, K::super_twisting, D::implicit);
+}
+void BM_SubOptimalStepWorst(benchmark::State& s) { step_worst(s, K::sub_optimal, D::implicit); }
+void BM_MomentumStepWorst(benchmark::State& s) { step_worst(s, K::momentum, D::implicit); }
+BENCHMARK(BM_SuperTwistingStep);
+BENCHMARK(BM_SuperTwistingExplicitStep);
+BENCHMARK(BM_SubOptimalStep);
+BENCHMARK(BM_MomentumStep);
+BENCHMARK(BM_SuperTwistingStepWorst)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SubOptimalStepWorst)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MomentumStepWorst)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -24,6 +24,13 @@ start=$(date +%s%N)
 build/release/hosmo identify --robot configs/robots/comau_smart3.yaml --quiet --out "$tmp/m.yaml" "$tmp/long.csv"
 end=$(date +%s%N)
 ident_ms=$(( (end - start) / 1000000 ))
+# Observing the same 300 s log end to end (CSV read, 300 001 steps, CSV written).
+build/release/hosmo export --model "$tmp/m.yaml" --out "$tmp/o.yaml" 2>/dev/null
+start=$(date +%s%N)
+build/release/hosmo observe --config "$tmp/o.yaml" --out "$tmp/d.csv" "$tmp/long.csv" 2>/dev/null
+end=$(date +%s%N)
+observe_ms=$(( (end - start) / 1000000 ))
+observe_rate=$(( 300001 * 1000 / (observe_ms > 0 ? observe_ms : 1) ))
 rm -rf "$tmp"
 {
   echo "# Benchmarks"
@@ -38,7 +45,7 @@ rm -rf "$tmp"
   echo "- OS: $(. /etc/os-release && echo "$PRETTY_NAME"), compiler: $(c++ --version | head -1)"
   echo "- Date: $(date -u +%Y-%m-%d)"
   echo
-  echo "## Model and simulator (n = 3, COMAU parameters)"
+  echo "## Model, simulator, identification and runtime (n = 3, COMAU parameters)"
   echo
   echo "| benchmark | time | CPU | iterations / rate |"
   echo "|---|---|---|---|"
@@ -55,6 +62,12 @@ rm -rf "$tmp"
   echo "  seconds of a 1 kHz log (target: 300 s under 2 s on one core; cost linear in T)."
   echo "- End to end, \`hosmo identify\` on a 300 s, 1 kHz CSV log (read, preprocess, ML,"
   echo "  covariance, model.yaml written): ${ident_ms} ms wall time."
+  echo "- \`BM_*Step\`: one runtime step (observer + eq. 20 estimate + eq. 19 alarms), n = 3,"
+  echo "  mean (target under 150 ns); \`BM_*StepWorst\`: 10⁶ steps timed one by one, with"
+  echo "  \`p99.9_ns\` and \`max_ns\` (target: worst under 2 µs; the max includes preemption"
+  echo "  by the OS, which no code can avoid on a non-real-time kernel)."
+  echo "- End to end, \`hosmo observe\` on the 300 s log: ${observe_ms} ms, about ${observe_rate}"
+  echo "  samples per second (CSV parse and write included; target over 10⁶)."
 } > docs/benchmarks.md
 rm -f "$raw"
 echo "bench: wrote docs/benchmarks.md"

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "eigen_matchers.hpp"
+#include "hosmo/core/diagnoser.hpp"
 #include "hosmo/core/filters.hpp"
 #include "hosmo/core/residual.hpp"
 #include "hosmo/core/super_twisting.hpp"
@@ -181,6 +182,38 @@ TEST(SuperTwistingObserver, StepIsAllocationFreeAndRejectsNonFiniteInput) {
       std::declval<const Vec3&>(), std::declval<const Vec3&>())));
   static_assert(noexcept(std::declval<FaultEstimator<3>&>().step(
       std::declval<const Eigen::Matrix3d&>(), std::declval<const Vec3&>())));
+}
+
+TEST(Diagnoser, EveryObserverStepsWithoutAllocating) {
+  const RobotDescription robot = load_scenario(config("configs/scenarios/paper_exp.yaml")).robot;
+  ObserverConfig c;
+  c.robot = robot;
+  const Vec3 L(5, 17, 80);
+  c.lambda = 1.5 * L.cwiseSqrt();
+  c.alpha = 1.1 * L;
+  c.gain = 100 * L;
+  c.alpha_star = Vec3::Constant(0.6);
+  c.beta = Vec3::Constant(30);
+  c.differentiator_bound = 5 * L;
+  c.momentum_gain = Vec3::Constant(50);
+  c.p = Vec3::Constant(0.02);
+  c.a = Vec3::Constant(0.15);
+  c.threshold = Vec3(16, 6, 1.8);
+  for (ObserverKind k :
+       {ObserverKind::super_twisting, ObserverKind::sub_optimal, ObserverKind::momentum}) {
+    c.kind = k;
+    std::string err;
+    ASSERT_TRUE(c.is_valid(&err)) << err;
+    Diagnoser<3> dg(c);
+    const Vec3 q(0.1, 0.2, 0.3), tau(600, 50, 3);
+    dg.reset(q);
+    Eigen::internal::set_is_malloc_allowed(false);
+    for (int i = 0; i < 1000; ++i) (void)dg.step(q, tau);
+    Eigen::internal::set_is_malloc_allowed(true);
+    EXPECT_TRUE(dg.fault_estimate().allFinite());
+  }
+  static_assert(noexcept(std::declval<Diagnoser<3>&>().step(std::declval<const Vec3&>(),
+                                                            std::declval<const Vec3&>())));
 }
 
 TEST(FaultEstimator, DebounceAndHold) {
