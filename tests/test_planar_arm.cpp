@@ -174,6 +174,7 @@ TYPED_TEST(PlanarArmN, BdotMinusTwoCIsSkewSymmetricAndCqdotIsCoriolis) {
     const Mat C = model.coriolis_matrix(q, dq);
     const Mat S = Bdot - 2 * C;
     EXPECT_MAT_NEAR(S, Mat(-S.transpose()), 1e-6);
+    EXPECT_MAT_NEAR(model.inertia_rate(q, dq), Bdot, 1e-6);
     EXPECT_MAT_NEAR(Vec(C * dq), model.coriolis(q, dq), 1e-9);
     // n(q, q̇) = C q̇ + g + friction.
     EXPECT_MAT_NEAR(model.bias(q, dq), Vec(C * dq + model.gravity(q) + model.friction(dq)), 1e-9);

@@ -144,7 +144,7 @@ void add_observe(CLI::App& app, Action& action) {
     action = [o]() -> int {
       const ObserverConfig c = load_observer(o->config);
       if (o->log != "-") {
-        const JointLog log = read_log(o->log, c.robot, 2);
+        const JointLog log = read_log(o->log, c.robot, 2, /*motion_only=*/true);
         const Diagnosis d = replay(c, log);
         write_file_atomic(
             o->out,

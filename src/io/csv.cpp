@@ -2,7 +2,11 @@
 /// CSV reader and writer with std::from_chars / std::to_chars.
 #include "hosmo/io/csv.hpp"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -64,13 +68,16 @@ bool parse_double(std::string_view s, double& v) {
 
 }  // namespace
 
-CsvTable parse_csv(std::string_view text, const std::string& source) {
+CsvTable parse_csv(std::string_view text, const std::string& source,
+                   const std::vector<std::string>* keep) {
   CsvTable t;
   t.source = source;
   std::size_t pos = 0;
   long line_no = 0;
   bool have_header = false;
   std::size_t ncol = 0;
+  std::vector<long> slot;              // kept column index of each file column, or −1
+  std::vector<std::string> all_names;  // every header name, for messages
   while (pos < text.size()) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string_view::npos) end = text.size();
@@ -102,8 +109,29 @@ CsvTable parse_csv(std::string_view text, const std::string& source) {
             throw InputError::at(source, line_no, t.columns[i],
                                  "column appears twice in the header");
       ncol = t.columns.size();
-      t.values.assign(ncol, {});
-      for (auto& col : t.values) col.reserve(text.size() / (ncol * 12 + 1) + 1);
+      slot.assign(ncol, -1);
+      {
+        std::vector<std::string> kept;
+        for (std::size_t c = 0; c < ncol; ++c) {
+          bool wanted = keep == nullptr;
+          if (keep)
+            for (const auto& k : *keep) wanted = wanted || k == t.columns[c];
+          if (wanted) {
+            slot[c] = static_cast<long>(kept.size());
+            kept.push_back(t.columns[c]);
+          }
+        }
+        all_names = t.columns;
+        t.header = t.columns;
+        t.columns = kept;
+      }
+      t.values.assign(t.columns.size(), {});
+      {
+        const auto lines = static_cast<std::size_t>(std::count(
+                               text.begin() + static_cast<long>(pos), text.end(), '\n')) +
+                           1;
+        for (auto& col : t.values) col.reserve(lines);
+      }
       have_header = true;
       continue;
     }
@@ -129,13 +157,15 @@ CsvTable parse_csv(std::string_view text, const std::string& source) {
       if (last && comma != std::string_view::npos)
         throw InputError::at(source, line_no, "",
                              "row has more fields than the header's " + std::to_string(ncol));
-      const std::string_view field =
-          line.substr(p, comma == std::string_view::npos ? std::string_view::npos : comma - p);
-      double v = 0.0;
-      if (!parse_double(field, v))
-        throw InputError::at(source, line_no, t.columns[c],
-                             "'" + std::string(trim(field)) + "' is not a number");
-      t.values[c].push_back(v);
+      if (slot[c] >= 0) {
+        const std::string_view field =
+            line.substr(p, comma == std::string_view::npos ? std::string_view::npos : comma - p);
+        double v = 0.0;
+        if (!parse_double(field, v))
+          throw InputError::at(source, line_no, all_names[c],
+                               "'" + std::string(trim(field)) + "' is not a number");
+        t.values[static_cast<std::size_t>(slot[c])].push_back(v);
+      }
       p = comma + 1;
     }
   }
@@ -143,22 +173,38 @@ CsvTable parse_csv(std::string_view text, const std::string& source) {
   return t;
 }
 
-CsvTable read_csv(const std::string& path) {
-  std::string text;
+CsvTable read_csv(const std::string& path, const std::vector<std::string>* keep) {
   if (path == "-") {
-    text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
-  } else {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError::at(path, 0, "", "cannot open the file for reading");
-    in.seekg(0, std::ios::end);
-    const auto size = in.tellg();
-    in.seekg(0, std::ios::beg);
-    text.resize(size > 0 ? static_cast<std::size_t>(size) : 0);
-    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+    std::string text(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>{});
+    if (text.find('\0') != std::string::npos)
+      throw InputError::at(path, 0, "", "binary data: this is not a CSV text file");
+    return parse_csv(text, path, keep);
   }
-  if (text.find('\0') != std::string::npos)
+  // Map the file instead of copying it: logs run to tens of megabytes.
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) throw InputError::at(path, 0, "", "cannot open the file for reading");
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw InputError::at(path, 0, "", "not a regular file");
+  }
+  const auto size = static_cast<std::size_t>(st.st_size);
+  if (size == 0) {
+    ::close(fd);
+    return parse_csv(std::string_view(), path, keep);
+  }
+  void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+  ::close(fd);
+  if (map == MAP_FAILED) throw InputError::at(path, 0, "", "cannot map the file for reading");
+  struct Unmap {
+    void* p;
+    std::size_t n;
+    ~Unmap() { ::munmap(p, n); }
+  } guard{map, size};
+  const std::string_view text(static_cast<const char*>(map), size);
+  if (text.find('\0') != std::string_view::npos)
     throw InputError::at(path, 0, "", "binary data: this is not a CSV text file");
-  return parse_csv(text, path);
+  return parse_csv(text, path, keep);
 }
 
 void append_number(std::string& out, double v) {

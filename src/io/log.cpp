@@ -81,8 +81,18 @@ JointLog to_joint_log(const CsvTable& table, const RobotDescription& robot, long
   return log;
 }
 
-JointLog read_log(const std::string& path, const RobotDescription& robot, long min_samples) {
-  return to_joint_log(read_csv(path), robot, min_samples);
+JointLog read_log(const std::string& path, const RobotDescription& robot, long min_samples,
+                  bool motion_only) {
+  const ColumnMap& cm = robot.columns;
+  std::vector<std::string> keep = {cm.t};
+  keep.insert(keep.end(), cm.q.begin(), cm.q.end());
+  keep.insert(keep.end(), cm.tau.begin(), cm.tau.end());
+  if (!motion_only) {
+    keep.insert(keep.end(), cm.dq.begin(), cm.dq.end());
+    for (const char* prefix : {"ddq", "fault"})
+      for (const auto& n : numbered(prefix, robot.joints)) keep.push_back(n);
+  }
+  return to_joint_log(read_csv(path, &keep), robot, min_samples);
 }
 
 std::vector<std::string> simulation_comments(const Scenario& sc) {

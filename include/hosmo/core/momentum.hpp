@@ -43,9 +43,7 @@ class MomentumObserver {
     model_.inertia_and_bias(q, dq_, B_, n);
     // ṗ = τ + Δτ + Cᵀq̇ − g − friction, and n = C q̇ + g + friction, so the
     // known part of ṗ is τ − n + (C + Cᵀ) q̇ = τ − n + Ḃ q̇.
-    Vec bdot_dq = Vec::Zero();
-    for (int m = 0; m < N; ++m) bdot_dq += dq_(m) * (model_.inertia_derivative(q, m) * dq_);
-    const Vec beta = tau - n + bdot_dq;
+    const Vec beta = tau - n + model_.inertia_rate(q, dq_) * dq_;
     // I_k = I_{k−1} + h(β_k + r_k), r_k = K(p_k − I_k − p_0), solved for r_k.
     const Vec pre = integral_ + h_ * beta;
     const Vec p = B_ * dq_;

@@ -242,6 +242,20 @@ class PlanarArm {
     return suffix_sum2(D);
   }
 
+  /// Ḃ(q, q̇) = Σ_m q̇_m ∂B/∂q_m in one pass (what the momentum observer needs).
+  [[nodiscard]] Mat inertia_rate(const Vec& q, const Vec& dq) const noexcept {
+    const Trig t = trig(q);
+    const Vec w = absolute(dq);
+    Mat D = Mat::Zero();
+    for (int k = 0; k < N; ++k)
+      for (int j = 0; j < k; ++j) {
+        // d/dt [l_j μ_k cos(φ_k − φ_j)] = −l_j μ_k sin(φ_k − φ_j) (φ̇_k − φ̇_j)
+        D(j, k) = -Scalar(geo_.length(j)) * p_.first_moment(k) * t.sd(j, k) * (w(k) - w(j));
+        D(k, j) = D(j, k);
+      }
+    return suffix_sum2(D);
+  }
+
   /// Coriolis matrix C(q, q̇) from the Christoffel symbols of B, so that
   /// Ḃ − 2C is skew-symmetric and C q̇ equals coriolis(q, q̇).
   [[nodiscard]] Mat coriolis_matrix(const Vec& q, const Vec& dq) const noexcept {

@@ -13,7 +13,8 @@ namespace hosmo {
 /// A numeric table: named columns, stored column by column.
 struct CsvTable {
   std::vector<std::string> comments;        ///< '#' lines before the header, without the '#'
-  std::vector<std::string> columns;         ///< header names, in file order
+  std::vector<std::string> columns;         ///< names of the columns held, in file order
+  std::vector<std::string> header;          ///< every name of the file's header row
   std::vector<std::vector<double>> values;  ///< values[c][r]: column c, row r
   std::string source = "<memory>";          ///< file name used in error messages
 
@@ -31,10 +32,14 @@ struct CsvTable {
 /// (ragged rows, text in a number field, an empty file) name `source`, the
 /// line and the column.  Non-finite values are accepted here; the log
 /// readers reject them where they matter.
-CsvTable parse_csv(std::string_view text, const std::string& source);
+/// With `keep`, only the named columns are parsed and kept (the others are
+/// skipped unread, which is faster on wide logs); a name not in the header
+/// is simply absent from the table.
+CsvTable parse_csv(std::string_view text, const std::string& source,
+                   const std::vector<std::string>* keep = nullptr);
 
 /// Reads and parses a file ("-" reads standard input).
-CsvTable read_csv(const std::string& path);
+CsvTable read_csv(const std::string& path, const std::vector<std::string>* keep = nullptr);
 
 /// Formats a table as CSV (shortest round-trip decimal representation, so
 /// the output is byte-for-byte reproducible).

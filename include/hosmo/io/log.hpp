@@ -31,8 +31,10 @@ struct JointLog {
 /// value, time not strictly increasing, fewer than `min_samples` rows.
 JointLog to_joint_log(const CsvTable& table, const RobotDescription& robot, long min_samples = 2);
 
-/// Reads a CSV log for `robot` (read_csv + to_joint_log).
-JointLog read_log(const std::string& path, const RobotDescription& robot, long min_samples = 2);
+/// Reads a CSV log for `robot` (read_csv + to_joint_log).  With
+/// `motion_only`, only t, q and τ are parsed (dq, ddq, fault are skipped).
+JointLog read_log(const std::string& path, const RobotDescription& robot, long min_samples = 2,
+                  bool motion_only = false);
 
 /// The metadata lines a simulated log starts with (format, scenario, seed, ...).
 std::vector<std::string> simulation_comments(const Scenario& scenario);
