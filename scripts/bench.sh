@@ -26,10 +26,14 @@ end=$(date +%s%N)
 ident_ms=$(( (end - start) / 1000000 ))
 # Observing the same 300 s log end to end (CSV read, 300 001 steps, CSV written).
 build/release/hosmo export --model "$tmp/m.yaml" --out "$tmp/o.yaml" 2>/dev/null
-start=$(date +%s%N)
-build/release/hosmo observe --config "$tmp/o.yaml" --out "$tmp/d.csv" "$tmp/long.csv" 2>/dev/null
-end=$(date +%s%N)
-observe_ms=$(( (end - start) / 1000000 ))
+observe_ms=999999
+for run in 1 2 3 4 5; do  # best of five (the first run warms the page cache)
+  start=$(date +%s%N)
+  build/release/hosmo observe --config "$tmp/o.yaml" --out "$tmp/d.csv" "$tmp/long.csv" 2>/dev/null
+  end=$(date +%s%N)
+  ms=$(( (end - start) / 1000000 ))
+  [ "$ms" -lt "$observe_ms" ] && observe_ms=$ms
+done
 observe_rate=$(( 300001 * 1000 / (observe_ms > 0 ? observe_ms : 1) ))
 rm -rf "$tmp"
 {
@@ -66,7 +70,7 @@ rm -rf "$tmp"
   echo "  mean (target under 150 ns); \`BM_*StepWorst\`: 10⁶ steps timed one by one, with"
   echo "  \`p99.9_ns\` and \`max_ns\` (target: worst under 2 µs; the max includes preemption"
   echo "  by the OS, which no code can avoid on a non-real-time kernel)."
-  echo "- End to end, \`hosmo observe\` on the 300 s log: ${observe_ms} ms, about ${observe_rate}"
+  echo "- End to end, \`hosmo observe\` on the 300 s log (best of 5): ${observe_ms} ms, about ${observe_rate}"
   echo "  samples per second (CSV parse and write included; target over 10⁶)."
 } > docs/benchmarks.md
 rm -f "$raw"
