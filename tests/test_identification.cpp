@@ -133,13 +133,19 @@ TEST(Estimate, EveryMethodIsUnbiasedAndItsCovarianceCalibrated) {
     const int runs = 200;
     Eigen::VectorXd mean = Eigen::VectorXd::Zero(5), var = Eigen::VectorXd::Zero(5),
                     reported = mean;
+    Eigen::Vector3d noise = Eigen::Vector3d::Zero();
     for (int r = 0; r < runs; ++r) {
       const Estimate e = estimate(synthetic_regression(g, theta, 300, sigma), names, o);
       mean += e.theta / runs;
       var += (e.theta - theta).array().square().matrix() / runs;
       reported += e.covariance.diagonal() / runs;
-      if (method != Method::ols) {
-        EXPECT_MAT_NEAR(e.noise_variance, Eigen::Vector3d(sigma.array().square()), 8.0);
+      noise += e.noise_variance / runs;
+    }
+    // WLS and ML estimate each joint's noise variance (OLS pools them).
+    if (method != Method::ols) {
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_NEAR(noise(i) / (sigma(i) * sigma(i)), 1.0, 0.03)
+            << method_name(method) << " joint " << i;
       }
     }
     // Mean within 4 standard errors; empirical variance within 25% of the reported.
