@@ -29,10 +29,7 @@ double min_inertia_eigenvalue(const RobotDescription& robot, const Eigen::Vector
       check();
     }
     for (int s = 1; s <= 512; ++s) {
-      for (int j = 1; j < N; ++j) {
-        const double frac = std::fmod(s * std::sqrt(2.0 + 3.0 * j), 1.0);
-        q(j) = -M_PI + 2.0 * M_PI * frac;
-      }
+      for (int j = 1; j < N; ++j) q(j) = configuration_sample(s, j);
       check();
     }
     return lo;

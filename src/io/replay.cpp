@@ -155,8 +155,7 @@ Eigen::VectorXd worst_inverse_inertia(const RobotDescription& r) {
     const PlanarArm<double, N> arm(r.geometry<N>(), r.arm_parameters<N>());
     Eigen::Matrix<double, N, 1> q = Eigen::Matrix<double, N, 1>::Zero(), worst = q;
     for (int s = 0; s <= 256; ++s) {
-      for (int j = 1; j < N; ++j)
-        q(j) = -M_PI + 2 * M_PI * std::fmod(s * std::sqrt(2.0 + 3.0 * j), 1.0);
+      for (int j = 1; j < N; ++j) q(j) = configuration_sample(s, j);
       worst = worst.cwiseMax(Eigen::Matrix<double, N, N>(arm.inertia(q).inverse()).diagonal());
     }
     return worst;

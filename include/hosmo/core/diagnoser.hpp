@@ -93,8 +93,7 @@ class Diagnoser {
         break;
       case ObserverKind::momentum:
         s = mo_.step(q, tau);
-        if (s != ObserverStatus::non_finite_input)
-          fe_.step(Eigen::Matrix<double, N, N>::Identity(), mo_.residual());
+        if (s != ObserverStatus::non_finite_input) fe_.step_torque(mo_.residual());
         break;
     }
     return s;

@@ -39,10 +39,19 @@ class FaultEstimator {
     alarm_.setConstant(false);
   }
 
-  /// One sample from the observer's injection z2 and B(q).
-  void step(const Mat& B, const Vec& z2) noexcept {
-    const Vec& zbar = pre_.step(z2);
-    est_ = ell_.step(B * zbar);  // eq. (20)
+  /// One sample from the observer's injection z2 and B(q): Δτ̂ = ℓ * (B z̄2).
+  void step(const Mat& B, const Vec& z2) noexcept { evaluate(B * pre_.step(z2)); }
+
+  /// One sample from a residual that is already a torque (momentum observer):
+  /// Δτ̂ = ℓ * (filtered r), without the B(q) product.
+  void step_torque(const Vec& r) noexcept { evaluate(pre_.step(r)); }
+
+  [[nodiscard]] const Vec& fault_estimate() const noexcept { return est_; }  ///< Δτ̂ (N·m)
+  [[nodiscard]] const Alarms& alarms() const noexcept { return alarm_; }     ///< r_i
+
+ private:
+  void evaluate(const Vec& torque) noexcept {
+    est_ = ell_.step(torque);  // eq. (20)
     for (int i = 0; i < N; ++i) {
       const bool over = std::abs(est_(i)) > s_.threshold(i);  // eq. (19)
       above_(i) = over ? above_(i) + 1 : 0;
@@ -57,10 +66,6 @@ class FaultEstimator {
     }
   }
 
-  [[nodiscard]] const Vec& fault_estimate() const noexcept { return est_; }  ///< Δτ̂ (N·m)
-  [[nodiscard]] const Alarms& alarms() const noexcept { return alarm_; }     ///< r_i
-
- private:
   ResidualSettings<N> s_{};
   FirstOrderLowPass<N> pre_{};
   FifthOrderLowPass<N> ell_{};

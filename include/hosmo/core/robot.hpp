@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -58,6 +59,14 @@ struct RobotDescription {
     return ArmParameters<double, N>::from_theta(parameters, extras);
   }
 };
+
+/// Joint angle j (1-based, j ≥ 1; B depends on q2..qn only) of the s-th point of
+/// a deterministic quasi-random sweep of [−π, π) (additive recurrence with
+/// irrational steps): the one sample of the configuration space used wherever
+/// a property must hold "for every q".
+inline double configuration_sample(int s, int j) {
+  return -M_PI + 2.0 * M_PI * std::fmod(s * std::sqrt(2.0 + 3.0 * j), 1.0);
+}
 
 /// Smallest eigenvalue of B(q) over a deterministic sample of configurations
 /// (all of q2..qn's range); positive means positive definite there.
