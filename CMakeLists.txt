@@ -43,7 +43,8 @@ set_target_properties(hosmo_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_
 find_package(OpenSSL REQUIRED)
 # --- hosmo_io: CSV logs, YAML files, atomic writes ---------------------------
 add_library(hosmo_io src/io/csv.cpp src/io/yaml_reader.cpp src/io/robot.cpp
-                     src/io/scenario.cpp src/io/log.cpp src/io/model.cpp src/io/observer.cpp src/io/replay.cpp)
+                     src/io/scenario.cpp src/io/log.cpp src/io/model.cpp src/io/observer.cpp src/io/replay.cpp
+                     src/io/tuning_set.cpp)
 add_library(hosmo::io ALIAS hosmo_io)
 target_link_libraries(hosmo_io PUBLIC hosmo_core hosmo_sim PRIVATE yaml-cpp OpenSSL::Crypto $<BUILD_INTERFACE:hosmo_warnings>)
 set_target_properties(hosmo_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
@@ -58,18 +59,27 @@ add_library(hosmo::ident ALIAS hosmo_ident)
 target_link_libraries(hosmo_ident PUBLIC hosmo_core hosmo_io PRIVATE Ceres::ceres NLopt::nlopt $<BUILD_INTERFACE:hosmo_warnings>)
 set_target_properties(hosmo_ident PROPERTIES EXPORT_NAME ident POSITION_INDEPENDENT_CODE ON)
 
+# --- hosmo_tune: scenario sets, objective, parallel evaluation, NLopt driver --
+find_package(Threads REQUIRED)
+add_library(hosmo_tune src/tune/thread_pool.cpp src/tune/run_set.cpp src/tune/objective.cpp
+                       src/tune/tuner.cpp)
+add_library(hosmo::tune ALIAS hosmo_tune)
+target_link_libraries(hosmo_tune PUBLIC hosmo_core hosmo_sim hosmo_io Threads::Threads
+                      PRIVATE NLopt::nlopt $<BUILD_INTERFACE:hosmo_warnings>)
+set_target_properties(hosmo_tune PROPERTIES EXPORT_NAME tune POSITION_INDEPENDENT_CODE ON)
+
 # --- the command-line program ------------------------------------------------
 if(HOSMO_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   add_executable(hosmo apps/hosmo/main.cpp apps/hosmo/cmd_simulate.cpp apps/hosmo/cmd_identify.cpp
-                       apps/hosmo/cmd_excite.cpp apps/hosmo/cmd_observe.cpp)
-  target_link_libraries(hosmo PRIVATE hosmo_ident hosmo_io hosmo_sim hosmo_core CLI11::CLI11 hosmo_warnings)
+                       apps/hosmo/cmd_excite.cpp apps/hosmo/cmd_observe.cpp apps/hosmo/cmd_tune.cpp)
+  target_link_libraries(hosmo PRIVATE hosmo_tune hosmo_ident hosmo_io hosmo_sim hosmo_core CLI11::CLI11 hosmo_warnings)
   target_compile_definitions(hosmo PRIVATE HOSMO_VERSION="${PROJECT_VERSION}")
   install(TARGETS hosmo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
 # --- install and package config -----------------------------------------------
-install(TARGETS hosmo_core hosmo_sim hosmo_io hosmo_ident EXPORT hosmoTargets
+install(TARGETS hosmo_core hosmo_sim hosmo_io hosmo_ident hosmo_tune EXPORT hosmoTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/hosmo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

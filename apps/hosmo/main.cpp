@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   hosmo::cli::add_identify(app, action);
   hosmo::cli::add_predict(app, action);
   hosmo::cli::add_excite(app, action);
+  hosmo::cli::add_tune(app, action);
   hosmo::cli::add_export(app, action);
   hosmo::cli::add_observe(app, action);
   hosmo::cli::add_evaluate(app, action);

@@ -62,7 +62,38 @@ void save_observer(const std::string& path, const ObserverConfig& c, const Obser
     e << YAML::BeginMap << YAML::Key << "file" << YAML::Value << f.path << YAML::Key << "sha256"
       << YAML::Value << f.sha256 << YAML::Key << "samples" << YAML::Value << f.samples
       << YAML::EndMap;
-  e << YAML::EndSeq << YAML::EndMap << YAML::EndMap;
+  e << YAML::EndSeq;
+  if (p.tuning.present) {
+    const TuningProvenance& t = p.tuning;
+    auto metrics = [&](const char* key, const TuningMetrics& m) {
+      e << YAML::Key << key << YAML::Value << YAML::BeginMap;
+      e << YAML::Key << "objective" << YAML::Value, emit_number(e, m.objective);
+      e << YAML::Key << "runs" << YAML::Value << m.runs;
+      e << YAML::Key << "events" << YAML::Value << m.events;
+      e << YAML::Key << "false_alarms" << YAML::Value << m.false_alarms;
+      e << YAML::Key << "missed" << YAML::Value << m.missed;
+      e << YAML::Key << "not_isolated" << YAML::Value << m.not_isolated;
+      e << YAML::Key << "diverged" << YAML::Value << m.diverged;
+      e << YAML::Key << "mean_delay_s" << YAML::Value, emit_number(e, m.mean_delay);
+      e << YAML::Key << "max_delay_s" << YAML::Value, emit_number(e, m.max_delay);
+      e << YAML::Key << "mean_nrmse" << YAML::Value, emit_number(e, m.mean_nrmse);
+      e << YAML::EndMap;
+    };
+    e << YAML::Key << "tuning" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "scenario_set" << YAML::Value << t.scenario_set;
+    e << YAML::Key << "scenario_set_sha256" << YAML::Value << t.scenario_set_sha256;
+    e << YAML::Key << "set_name" << YAML::Value << t.set_name;
+    e << YAML::Key << "seed" << YAML::Value << t.seed;
+    e << YAML::Key << "algorithm" << YAML::Value << t.algorithm;
+    e << YAML::Key << "evaluations" << YAML::Value << t.evaluations;
+    e << YAML::Key << "threshold_margin" << YAML::Value, emit_numbers(e, t.threshold_margin);
+    metrics("start_tuning", t.start_tuning);
+    metrics("optimum_tuning", t.best_tuning);
+    metrics("start_holdout", t.start_holdout);
+    metrics("optimum_holdout", t.best_holdout);
+    e << YAML::EndMap;
+  }
+  e << YAML::EndMap << YAML::EndMap;
   write_file_atomic(path, std::string("# hosmo deployable observer config\n") + e.c_str() + "\n",
                     inputs);
 }

@@ -34,6 +34,32 @@ Diagnosis replay(const ObserverConfig& c, const JointLog& log) {
   return d;
 }
 
+void replay_estimates(const ObserverConfig& c, const JointLog& log, Eigen::MatrixXd& est,
+                      std::vector<long>& resets) {
+  const long m = log.samples();
+  if (est.rows() != c.robot.joints || est.cols() != m) est.resize(c.robot.joints, m);
+  resets.clear();
+  dispatch_joints(c.robot.joints, [&](auto nc) {
+    constexpr int N = decltype(nc)::value;
+    using Vec = Eigen::Matrix<double, N, 1>;
+    ObserverConfig probe = c;
+    probe.threshold = Eigen::VectorXd::Constant(c.robot.joints, 1e300);
+    Diagnoser<N> dg(probe);
+    dg.reset(Vec(log.q.col(0)));
+    const double* q = log.q.data();
+    const double* tau = log.tau.data();
+    double* out = est.data();
+    for (long k = 0; k < m; ++k) {
+      const Eigen::Map<const Vec> qk(q + k * N), tk(tau + k * N);
+      if (dg.step(qk, tk) == ObserverStatus::diverged) {
+        resets.push_back(k);
+        dg.reset(qk);
+      }
+      Eigen::Map<Vec>(out + k * N) = dg.fault_estimate();
+    }
+  });
+}
+
 int Evaluation::missed() const {
   int n = 0;
   for (const auto& e : events) n += e.detection_delay < 0;
@@ -147,8 +173,6 @@ Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationO
   return ev;
 }
 
-namespace {
-/// max over configurations of (B(q)⁻¹)_ii: how much acceleration a torque buys.
 Eigen::VectorXd worst_inverse_inertia(const RobotDescription& r) {
   return dispatch_joints(r.joints, [&](auto nc) -> Eigen::VectorXd {
     constexpr int N = decltype(nc)::value;
@@ -161,8 +185,6 @@ Eigen::VectorXd worst_inverse_inertia(const RobotDescription& r) {
     return worst;
   });
 }
-
-}  // namespace
 
 ObserverConfig rule_based_config(const ModelFile& model, ObserverKind kind, Discretization d,
                                  double fault_fraction) {

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <Eigen/Eigenvalues>
+
 #include "hosmo/core/dispatch.hpp"
 #include "hosmo/sim/random.hpp"
 
@@ -154,12 +156,24 @@ SimulationResult run(const Scenario& sc, const std::function<void(long, long)>& 
 
   // Truth plant: nominal θ with mismatch, kept physically valid (B positive definite).
   Eigen::VectorXd theta = robot.parameters;
-  if (sc.plant.relative_std > 0 || sc.plant.sample_variance) {
+  const bool full_covariance = sc.plant.covariance.size() > 0;
+  Eigen::MatrixXd cov_root;  // S with S Sᵀ = Cov (symmetric square root: PSD is enough)
+  if (full_covariance) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(sc.plant.covariance);
+    cov_root = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() *
+               es.eigenvectors().transpose();
+  }
+  if (sc.plant.relative_std > 0 || sc.plant.sample_variance || full_covariance) {
     for (int attempt = 0;; ++attempt) {
       Eigen::VectorXd cand = robot.parameters;
       for (long i = 0; i < cand.size(); ++i) {
         if (sc.plant.relative_std > 0) cand(i) *= 1.0 + sc.plant.relative_std * plant_rng.normal();
         if (sc.plant.sample_variance) cand(i) += std::sqrt(robot.variances(i)) * plant_rng.normal();
+      }
+      if (full_covariance) {
+        Eigen::VectorXd xi(cand.size());
+        for (long i = 0; i < xi.size(); ++i) xi(i) = plant_rng.normal();
+        cand += cov_root * xi;
       }
       if (min_inertia_eigenvalue(robot, cand) > 0) {
         theta = cand;

@@ -3,6 +3,7 @@
 /// observer's gains, filters, thresholds, and provenance.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,24 @@
 
 namespace hosmo {
 
+/// Diagnosis figures of a config on a set of runs (tuning provenance).
+struct TuningMetrics {
+  double objective = 0;
+  int runs = 0, events = 0, false_alarms = 0, missed = 0, not_isolated = 0, diverged = 0;
+  double mean_delay = 0, max_delay = 0, mean_nrmse = 0;  ///< s, s, fraction
+};
+
+/// How `tune` chose the config.
+struct TuningProvenance {
+  bool present = false;
+  std::string scenario_set, scenario_set_sha256, set_name;
+  std::uint64_t seed = 0;
+  std::string algorithm;
+  int evaluations = 0;
+  Eigen::VectorXd threshold_margin;  ///< T_i = margin_i × peak fault-free |Δτ̂_i|
+  TuningMetrics start_tuning, best_tuning, start_holdout, best_holdout;
+};
+
 /// Where a config came from (written, not needed by the runtime).
 struct ObserverProvenance {
   std::string tool_version;
@@ -18,6 +37,7 @@ struct ObserverProvenance {
   std::string rule;                     ///< how gains and thresholds were chosen
   double threshold_margin = 0.0;        ///< calibration: T_i = margin × peak fault-free |Δτ̂_i|
   std::vector<FileDigest> calibration;  ///< fault-free logs the thresholds came from
+  TuningProvenance tuning;
 };
 
 /// Writes atomically; refuses to overwrite any of `inputs`.

@@ -26,6 +26,12 @@ struct Diagnosis {
 /// q, zero velocity).  Precondition: config valid, log of config.robot.joints.
 Diagnosis replay(const ObserverConfig& config, const JointLog& log);
 
+/// Replays the log for Δτ̂ only (thresholds play no part in it): `estimate`
+/// (n × samples, resized only when its shape differs) and the samples where
+/// a diverged observer was reset.  Same states, same numbers as replay().
+void replay_estimates(const ObserverConfig& config, const JointLog& log, Eigen::MatrixXd& estimate,
+                      std::vector<long>& resets);
+
 /// One fault event: a stretch where the true Δτ of a joint is non-zero
 /// (gaps shorter than 50 ms merged, so a sinusoid is one event).
 struct FaultEvent {
@@ -57,6 +63,10 @@ struct Evaluation {
 
 /// Scores a diagnosis against the true faults (truth.fault must be present).
 Evaluation evaluate(const Diagnosis& diag, const JointLog& truth, const EvaluationOptions& o);
+
+/// max over configurations of (B(q)⁻¹)_ii: how much acceleration a torque
+/// buys (configuration_sample() sweep of q2..qn).
+Eigen::VectorXd worst_inverse_inertia(const RobotDescription& robot);
 
 /// Rule-based observer config from an identified model (docs/observers.md):
 /// L_i = max_q (B⁻¹)_ii · (fault_fraction·τ_max,i + 3σ_i) bounds the unknown

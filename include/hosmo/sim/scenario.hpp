@@ -63,8 +63,11 @@ struct ControllerSpec {
 
 /// Truth plant: the robot's nominal model plus optional mismatch.
 struct PlantSpec {
-  double relative_std = 0.0;       ///< θ_i ← θ_i (1 + relative_std · N(0,1))
-  bool sample_variance = false;    ///< θ_i ← θ_i + sqrt(Var θ_i) · N(0,1) (robot variances)
+  double relative_std = 0.0;     ///< θ_i ← θ_i (1 + relative_std · N(0,1))
+  bool sample_variance = false;  ///< θ_i ← θ_i + sqrt(Var θ_i) · N(0,1) (robot variances)
+  /// θ ← θ + S ξ with S Sᵀ = covariance, ξ ~ N(0, I): a draw from an identified
+  /// model's full covariance (tuning).  Empty = off; else p × p, symmetric PSD.
+  Eigen::MatrixXd covariance;
   Eigen::VectorXd coulomb;         ///< unmodelled Coulomb friction F_c (N·m), per joint
   double payload = 0.0;            ///< point mass at the tip of the last link (kg)
   Eigen::VectorXd initial_offset;  ///< q(0) − q_r(0) (rad)

@@ -1,0 +1,350 @@
+/// @file
+/// `hosmo tune`: optimises an observer against fault-injected runs and writes
+/// the deployable config (the same format as `export`).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "commands.hpp"
+#include "hosmo/io/csv.hpp"
+#include "hosmo/io/error.hpp"
+#include "hosmo/io/observer.hpp"
+#include "hosmo/io/replay.hpp"
+#include "hosmo/io/tuning_set.hpp"
+#include "hosmo/tune/objective.hpp"
+#include "hosmo/tune/run_set.hpp"
+#include "hosmo/tune/tuner.hpp"
+
+namespace hosmo::cli {
+
+namespace {
+
+TuningMetrics metrics(const SetScore& s) {
+  TuningMetrics m;
+  m.objective = s.objective;
+  m.runs = s.runs;
+  m.events = s.events;
+  m.false_alarms = s.false_alarms;
+  m.missed = s.missed;
+  m.not_isolated = s.not_isolated;
+  m.diverged = s.diverged;
+  m.mean_delay = s.mean_delay;
+  m.max_delay = s.max_delay;
+  m.mean_nrmse = s.mean_nrmse;
+  return m;
+}
+
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::string s;
+  append_number(s, v);
+  return s;
+}
+
+std::string json_score(const SetScore& s) {
+  std::string o =
+      "{\"objective\": " + json_number(s.objective) + ", \"runs\": " + std::to_string(s.runs) +
+      ", \"events\": " + std::to_string(s.events) +
+      ", \"violations\": " + std::to_string(s.violations) +
+      ", \"false_alarms\": " + std::to_string(s.false_alarms) +
+      ", \"missed\": " + std::to_string(s.missed) +
+      ", \"not_isolated\": " + std::to_string(s.not_isolated) +
+      ", \"diverged\": " + std::to_string(s.diverged) +
+      ", \"mean_delay_s\": " + json_number(s.mean_delay) +
+      ", \"max_delay_s\": " + json_number(s.max_delay) +
+      ", \"mean_nrmse\": " + json_number(s.mean_nrmse) +
+      ", \"tail_score_ms\": " + json_number(s.tail_score) +
+      ", \"quiet_ratio\": " + json_number(s.quiet_ratio) +
+      ", \"clearance_excess\": " + json_number(s.clearance_excess) + ", \"thresholds\": [";
+  for (long i = 0; i < s.thresholds.size(); ++i)
+    o += (i ? ", " : "") + json_number(s.thresholds(i));
+  o += "], \"per_run\": [";
+  for (std::size_t r = 0; r < s.per_run.size(); ++r) {
+    const RunScore& x = s.per_run[r];
+    o += std::string(r ? ", " : "") + "{\"name\": \"" + x.name +
+         "\", \"fault_free\": " + (x.fault_free ? "true" : "false") +
+         ", \"diverged\": " + (x.diverged ? "true" : "false") +
+         ", \"false_alarms\": " + std::to_string(x.false_alarms) +
+         ", \"false_alarm_time_s\": " + json_number(x.false_alarm_time) +
+         ", \"missed\": " + std::to_string(x.missed) +
+         ", \"not_isolated\": " + std::to_string(x.not_isolated) +
+         ", \"quiet_ratio\": " + json_number(x.quiet_ratio) + ", \"events\": [";
+    for (std::size_t k = 0; k < x.evaluation.events.size(); ++k) {
+      const FaultEvent& e = x.evaluation.events[k];
+      o += std::string(k ? ", " : "") + "{\"joint\": " + std::to_string(e.joint + 1) +
+           ", \"onset\": " + json_number(e.onset) + ", \"peak\": " + json_number(e.peak) +
+           ", \"detection_delay_s\": " +
+           (e.detection_delay >= 0 ? json_number(e.detection_delay) : "null") +
+           ", \"isolated\": " + (e.isolated ? "true" : "false") +
+           ", \"nrmse\": " + (e.nrmse >= 0 ? json_number(e.nrmse) : "null") + "}";
+    }
+    o += "]}";
+  }
+  return o + "]}";
+}
+
+void add_score_rows(std::string& csv, const char* set, const char* stage, const SetScore& s) {
+  for (const RunScore& r : s.per_run) {
+    if (r.evaluation.events.empty()) {
+      csv += std::string(set) + "," + stage + "," + r.name + ",,,,,," +
+             std::to_string(r.false_alarms) + "\n";
+      continue;
+    }
+    for (const FaultEvent& e : r.evaluation.events) {
+      csv +=
+          std::string(set) + "," + stage + "," + r.name + "," + std::to_string(e.joint + 1) + ",";
+      append_number(csv, e.onset);
+      csv += ",";
+      if (e.detection_delay >= 0) append_number(csv, 1000.0 * e.detection_delay);
+      csv += std::string(",") + (e.isolated ? "1" : "0") + ",";
+      if (e.nrmse >= 0) append_number(csv, e.nrmse);
+      csv += "," + std::to_string(r.false_alarms) + "\n";
+    }
+  }
+}
+
+std::string log_csv(const JointLog& l, const std::string& name) {
+  CsvTable t;
+  t.comments = {"format: hosmo-log/1", "tuning run: " + name};
+  const long m = l.samples();
+  auto row = [&](const Eigen::MatrixXd& M, long i) {
+    std::vector<double> v(static_cast<std::size_t>(m));
+    for (long k = 0; k < m; ++k) v[static_cast<std::size_t>(k)] = M(i, k);
+    return v;
+  };
+  t.add("t", std::vector<double>(l.t.data(), l.t.data() + m));
+  for (long i = 0; i < l.q.rows(); ++i) t.add("q" + std::to_string(i + 1), row(l.q, i));
+  for (long i = 0; i < l.q.rows(); ++i) t.add("tau" + std::to_string(i + 1), row(l.tau, i));
+  for (long i = 0; i < l.q.rows(); ++i) t.add("fault" + std::to_string(i + 1), row(l.fault, i));
+  return format_csv(t);
+}
+
+std::string summary(const SetScore& s) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "J %.4g, delay %.2f ms, NRMSE %.1f %%, violations %d", s.objective,
+                1000.0 * s.mean_delay, 100.0 * s.mean_nrmse, s.violations);
+  return buf;
+}
+
+}  // namespace
+
+void add_tune(CLI::App& app, Action& action) {
+  struct Options {
+    std::string model, out, observer = "super_twisting", discretization = "implicit";
+    std::string scenarios = "configs/tuning/comau_default.yaml";
+    std::vector<std::string> calibrate;
+    int max_evals = 800, threads = 0;
+    long seed = 1;
+    double margin = 1.2, fault_fraction = 0.25, global_share = 0.6;
+    std::string global = "GN_CRS2_LM", local = "LN_SBPLX", history, scores, write_logs;
+    bool json = false, quiet = false;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "tune",
+      "Optimises the observer's gains, filter constants (eqs. 16, 18), threshold margins "
+      "(eq. 19) and debounce against fault-injected closed-loop runs simulated around the "
+      "identified model (docs/tuning.md), then writes the deployable config. --max-evals 0 "
+      "writes the rule-based start (the config 'export' writes) for comparison.\n"
+      "Example: hosmo tune --model model.yaml --out observer.yaml --scenarios "
+      "configs/tuning/comau_default.yaml --calibrate datasets/comau/excitation.csv");
+  sub->add_option("--model", o->model, "model file (hosmo-model/1)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--out,-o", o->out, "observer config to write (hosmo-observer/1)")->required();
+  sub->add_option("--observer", o->observer, "super_twisting | sub_optimal | momentum")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"super_twisting", "sub_optimal", "momentum"}));
+  sub->add_option("--discretization", o->discretization, "super_twisting: implicit | explicit")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"implicit", "explicit"}));
+  sub->add_option("--scenarios", o->scenarios, "tuning scenario set (hosmo-tuning/1)")
+      ->capture_default_str()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--calibrate", o->calibrate,
+                  "measured fault-free logs: join the threshold calibration and false-alarm "
+                  "checks")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--max-evals", o->max_evals, "objective evaluations (0: the rule-based start)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
+  sub->add_option("--threads,-j", o->threads, "worker threads (0: every core)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
+  sub->add_option("--seed", o->seed, "seed of the stochastic global phase")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--margin", o->margin, "start: thresholds = margin × peak fault-free |Δτ̂|")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 100.0));
+  sub->add_option("--fault-fraction", o->fault_fraction,
+                  "start: largest fault to track, as a fraction of the torque limit (sets L)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 2.0));
+  sub->add_option("--global", o->global, "NLopt global algorithm, or none")->capture_default_str();
+  sub->add_option("--local", o->local, "NLopt local algorithm, or none")->capture_default_str();
+  sub->add_option("--global-share", o->global_share, "share of --max-evals for the global phase")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--history", o->history, "CSV of the objective of every evaluation");
+  sub->add_option("--scores", o->scores,
+                  "CSV of every run's scores (set, stage, run, joint, onset, delay, isolation, "
+                  "NRMSE, false alarms) at the start and the optimum");
+  sub->add_option("--write-logs", o->write_logs,
+                  "folder to write the simulated runs to (hosmo-log/1 CSV)");
+  sub->add_flag("--json", o->json, "summary and per-run scores as JSON on stdout");
+  sub->add_flag("--quiet,-q", o->quiet, "no progress or summary on stderr");
+  sub->callback([&action, o] {
+    action = [o]() -> int {
+      const auto t0 = std::chrono::steady_clock::now();
+      auto elapsed = [&] {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      };
+      const bool tty = stderr_is_terminal() && !o->quiet;
+      const ModelFile model = load_model(o->model);
+      const TuningSet set = load_tuning_set(o->scenarios);
+      check_model_matches(set, model);
+      const RobotDescription robot = model.identified_robot();
+      std::vector<TuningRun> tuning_runs = expand_group(set, set.tuning, "tuning", model);
+      std::vector<TuningRun> holdout_runs = expand_group(set, set.holdout, "holdout", model);
+      std::vector<FileDigest> calibration;
+      for (const auto& f : o->calibrate) {
+        JointLog l = read_log(f, robot, 16, /*motion_only=*/true);
+        calibration.push_back({f, sha256_file(f), l.samples()});
+        tuning_runs.push_back(calibration_run("calibration/" + f, std::move(l)));
+      }
+      bool fault_free = false;
+      for (const auto& r : tuning_runs) fault_free = fault_free || r.fault_free;
+      if (!fault_free)
+        throw InputError::at(o->scenarios, 1, "sets.tuning.fault_free",
+                             "the tuning set has no fault-free run, so thresholds cannot be "
+                             "calibrated: set fault_free ≥ 1 or give --calibrate LOG.csv");
+      ThreadPool pool(o->threads);
+      if (tty)
+        std::fprintf(stderr, "tune: simulating %zu tuning and %zu hold-out runs on %d thread(s)\n",
+                     tuning_runs.size() - calibration.size(), holdout_runs.size(), pool.size());
+      {
+        // Calibration logs are measured: only the runs before them are simulated.
+        simulate_runs(holdout_runs, pool);
+        std::vector<TuningRun> simulated(tuning_runs.begin(),
+                                         tuning_runs.end() - static_cast<long>(calibration.size()));
+        simulate_runs(simulated, pool);
+        for (std::size_t i = 0; i < simulated.size(); ++i) tuning_runs[i] = std::move(simulated[i]);
+      }
+      if (!o->write_logs.empty()) {
+        std::filesystem::create_directories(o->write_logs);
+        for (const auto* group : {&tuning_runs, &holdout_runs})
+          for (const auto& r : *group) {
+            if (r.scenario.name.empty()) continue;  // a calibration log
+            std::string file = r.name;
+            for (char& ch : file)
+              if (ch == '/') ch = '_';
+            write_file_atomic(o->write_logs + "/" + file + ".csv", log_csv(r.log, r.name));
+          }
+      }
+      const ObserverKind kind = o->observer == "sub_optimal" ? ObserverKind::sub_optimal
+                                : o->observer == "momentum"  ? ObserverKind::momentum
+                                                             : ObserverKind::super_twisting;
+      const ObserverConfig start =
+          rule_based_config(model, kind,
+                            o->discretization == "explicit" ? Discretization::explicit_euler
+                                                            : Discretization::implicit,
+                            o->fault_fraction);
+      Evaluator tuning(tuning_runs, set.objective, set.scoring, pool);
+      Evaluator holdout(holdout_runs, set.objective, set.scoring, pool);
+      TuneOptions to;
+      to.max_evals = o->max_evals;
+      to.seed = static_cast<std::uint64_t>(o->seed);
+      to.global_algorithm = o->global;
+      to.local_algorithm = o->local;
+      to.global_share = o->global_share;
+      double last_print = -1;
+      if (tty)
+        to.progress = [&](int evals, double best) {
+          const double t = elapsed();
+          if (t - last_print < 0.25 && evals < o->max_evals) return;
+          last_print = t;
+          std::fprintf(stderr, "\rtune: %d/%d evaluations, best J %.5g, %.1f s   ", evals,
+                       o->max_evals, best, t);
+          std::fflush(stderr);
+        };
+      const TuneResult r = tune(start, Eigen::VectorXd::Constant(robot.joints, o->margin),
+                                noise_acceleration(model), set.bounds, tuning, to);
+      if (tty && o->max_evals > 0) std::fprintf(stderr, "\n");
+      const SetScore start_holdout = holdout.score(r.start);
+      const SetScore best_holdout = holdout.score(r.best);
+
+      ObserverProvenance p;
+      p.tool_version = HOSMO_VERSION;
+      p.model_file = o->model;
+      p.model_sha256 = sha256_file(o->model);
+      p.rule = o->max_evals > 0
+                   ? "tuned against fault-injected runs (docs/tuning.md), started from the "
+                     "rule-based config"
+                   : "rule-based start of tune: Levant gains from L = max(B^-1)_ii "
+                     "(fault_fraction*tau_max + 3 sigma_noise); thresholds = margin x peak "
+                     "fault-free |estimate| after the warm-up";
+      p.threshold_margin = o->margin;
+      p.calibration = calibration;
+      p.tuning.present = true;
+      p.tuning.scenario_set = o->scenarios;
+      p.tuning.scenario_set_sha256 = sha256_file(o->scenarios);
+      p.tuning.set_name = set.name;
+      p.tuning.seed = static_cast<std::uint64_t>(o->seed);
+      p.tuning.algorithm = r.algorithm;
+      p.tuning.evaluations = r.evaluations;
+      p.tuning.threshold_margin = r.best_margin;
+      p.tuning.start_tuning = metrics(r.start_score);
+      p.tuning.best_tuning = metrics(r.best_score);
+      p.tuning.start_holdout = metrics(start_holdout);
+      p.tuning.best_holdout = metrics(best_holdout);
+      std::vector<std::string> inputs = o->calibrate;
+      inputs.push_back(o->model);
+      inputs.push_back(o->scenarios);
+      save_observer(o->out, r.best, p, inputs);
+
+      if (!o->history.empty()) {
+        std::string csv = "evaluation,objective,best\n";
+        double best = r.start_score.objective;
+        for (std::size_t i = 0; i < r.history.size(); ++i) {
+          best = std::min(best, r.history[i]);
+          csv += std::to_string(i + 1) + ",";
+          append_number(csv, r.history[i]);
+          csv += ",";
+          append_number(csv, best);
+          csv += "\n";
+        }
+        write_file_atomic(o->history, csv, inputs);
+      }
+      if (!o->scores.empty()) {
+        std::string csv = "set,stage,run,joint,onset_s,delay_ms,isolated,nrmse,false_alarms\n";
+        add_score_rows(csv, "tuning", "start", r.start_score);
+        add_score_rows(csv, "tuning", "optimum", r.best_score);
+        add_score_rows(csv, "holdout", "start", start_holdout);
+        add_score_rows(csv, "holdout", "optimum", best_holdout);
+        write_file_atomic(o->scores, csv, inputs);
+      }
+      if (o->json)
+        std::printf(
+            "{\"observer\": \"%s\", \"evaluations\": %d, \"algorithm\": \"%s\", \"seed\": %ld, "
+            "\"out\": \"%s\", \"tuning\": {\"start\": %s, \"optimum\": %s}, \"holdout\": "
+            "{\"start\": %s, \"optimum\": %s}}\n",
+            observer_kind_name(kind), r.evaluations, r.algorithm.c_str(), o->seed, o->out.c_str(),
+            json_score(r.start_score).c_str(), json_score(r.best_score).c_str(),
+            json_score(start_holdout).c_str(), json_score(best_holdout).c_str());
+      if (!o->quiet)
+        std::fprintf(stderr,
+                     "tune: %s, %d evaluations in %.1f s; tuning: %s -> %s; hold-out: %s -> %s "
+                     "-> %s\n",
+                     observer_kind_name(kind), r.evaluations, elapsed(),
+                     summary(r.start_score).c_str(), summary(r.best_score).c_str(),
+                     summary(start_holdout).c_str(), summary(best_holdout).c_str(), o->out.c_str());
+      return 0;
+    };
+  });
+}
+
+}  // namespace hosmo::cli

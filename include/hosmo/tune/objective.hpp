@@ -1,0 +1,92 @@
+/// @file
+/// Scoring an observer config on a set of runs: the tuner's objective
+/// (docs/tuning.md).  A fault estimate does not depend on the thresholds,
+/// debounce or hold, so a score replays each run once and derives the
+/// alarms of eq. (19) from the recorded estimate, exactly as the runtime
+/// does (a test checks this against replay()).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "hosmo/io/replay.hpp"
+#include "hosmo/io/tuning_set.hpp"
+#include "hosmo/tune/run_set.hpp"
+#include "hosmo/tune/thread_pool.hpp"
+
+namespace hosmo {
+
+/// Scores of one run.
+struct RunScore {
+  std::string name;
+  bool fault_free = false;
+  bool diverged = false;
+  Evaluation evaluation;
+  int false_alarms = 0;  ///< rising edges over all joints
+  double false_alarm_time = 0;
+  int missed = 0, not_isolated = 0;  ///< not_isolated: detected, but another joint alarmed first
+  /// max |Δτ̂_i| / T_i after the warm-up outside every fault window (onset to
+  /// end + recovery + cross window): below 1 means no false alarm.
+  double quiet_ratio = 0;
+};
+
+/// Scores of a set of runs and the objective J.
+struct SetScore {
+  /// J = P·V + 10·P·clearance excess + false-alarm ms + (1 − w)·mean(s_e) + w·tail mean(s_e)
+  double objective = 0;
+  int runs = 0, events = 0;
+  int violations = 0;  ///< V = false alarms + missed + not isolated + diverged runs
+  int false_alarms = 0, missed = 0, not_isolated = 0, diverged = 0;
+  double mean_delay = 0;        ///< s, over detected events
+  double max_delay = 0;         ///< s
+  double mean_nrmse = 0;        ///< over scored events
+  double tail_score = 0;        ///< mean of the worst tail_fraction of event scores (ms)
+  double quiet_ratio = 0;       ///< worst RunScore::quiet_ratio
+  double clearance_excess = 0;  ///< Σ over runs of max(0, quiet_ratio − clearance)
+  Eigen::VectorXd thresholds;
+  std::vector<RunScore> per_run;
+};
+
+/// Alarms of eq. (19) with debounce and hold from a recorded Δτ̂, the same
+/// rule as FaultEstimator; at each index in `resets` the state is cleared
+/// after the sample, as replay() does when it resets a diverged observer.
+void alarms_from_estimate(const Eigen::MatrixXd& estimate, const Eigen::VectorXd& threshold,
+                          int debounce, int hold, const std::vector<long>& resets,
+                          Eigen::MatrixXi& alarm);
+
+/// Event score s_e in ms: the detection delay (the whole window if missed)
+/// plus nrmse_weight ms per % of NRMSE.
+double event_score(const FaultEvent& e, const ObjectiveWeights& w, const EvaluationOptions& o);
+
+class Evaluator {
+ public:
+  /// `runs` must outlive the evaluator.
+  Evaluator(const std::vector<TuningRun>& runs, const ObjectiveWeights& weights,
+            const EvaluationOptions& scoring, ThreadPool& pool);
+
+  /// Replays every run with `c` and scores it with thresholds
+  /// margin_i × peak |Δτ̂_i| over the fault-free runs after the warm-up
+  /// (the rule of calibrate_thresholds); writes them into c.threshold.
+  /// Precondition: at least one fault-free run.
+  SetScore score_calibrated(ObserverConfig& c, const Eigen::VectorXd& margin);
+
+  /// Replays every run and scores it with c's own thresholds.
+  SetScore score(const ObserverConfig& c);
+
+  [[nodiscard]] bool has_fault_free() const;
+  [[nodiscard]] long samples() const;  ///< over all runs
+
+ private:
+  void replay_all(const ObserverConfig& c);
+  SetScore finish(const ObserverConfig& c);
+  const std::vector<TuningRun>& runs_;
+  ObjectiveWeights weights_;
+  EvaluationOptions scoring_;
+  ThreadPool& pool_;
+  std::vector<Diagnosis> diag_;
+  std::vector<std::vector<long>> resets_;
+  std::vector<RunScore> scores_;
+};
+
+}  // namespace hosmo

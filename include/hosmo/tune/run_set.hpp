@@ -1,0 +1,46 @@
+/// @file
+/// From a tuning set and an identified model to the closed-loop runs the
+/// tuner scores: scenarios expanded per seed, fault shape, joint and onset,
+/// simulated once and kept in memory (the observer does not change the
+/// plant's motion, so every evaluation is a replay of the same logs).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hosmo/io/log.hpp"
+#include "hosmo/io/model.hpp"
+#include "hosmo/io/tuning_set.hpp"
+#include "hosmo/tune/thread_pool.hpp"
+
+namespace hosmo {
+
+/// One run of a set: its scenario and, after simulate_runs, its log.
+struct TuningRun {
+  std::string name;  ///< e.g. "tuning/s1/abrupt/j2"
+  Scenario scenario;
+  bool fault_free = false;
+  JointLog log;  ///< t, q, τ and the true Δτ
+};
+
+/// Checks that `model` was identified for the set's robot (name, joints,
+/// link lengths, torque limits); throws InputError naming the set file.
+void check_model_matches(const TuningSet& set, const ModelFile& model);
+
+/// Expands one group ("tuning" or "holdout") into scenarios around the
+/// identified model: the controller and the plant start from θ̂, the plant
+/// draws θ ~ N(θ̂, scale² Cov θ̂) with the group seed (one physical robot per
+/// seed), each run has its own noise seed; signs of additive faults
+/// alternate from run to run.  Logs are not simulated yet.
+std::vector<TuningRun> expand_group(const TuningSet& set, const RunGroup& group,
+                                    const std::string& group_name, const ModelFile& model);
+
+/// Simulates every run (in parallel; the result does not depend on the
+/// thread count).  `progress(done, total)` is called from the caller's thread.
+void simulate_runs(std::vector<TuningRun>& runs, ThreadPool& pool);
+
+/// A calibration log (measured, fault-free) as a run.
+TuningRun calibration_run(const std::string& name, JointLog log);
+
+}  // namespace hosmo

@@ -1,0 +1,223 @@
+/// @file
+/// Tuning scenario set loader (`hosmo-tuning/1`).
+#include "hosmo/io/tuning_set.hpp"
+
+#include <filesystem>
+
+#include "hosmo/io/error.hpp"
+#include "hosmo/io/scenario.hpp"
+#include "yaml_reader.hpp"
+
+namespace hosmo {
+
+namespace {
+
+std::string resolve(const std::string& base_file, const std::string& rel) {
+  namespace fs = std::filesystem;
+  const fs::path p(rel);
+  if (p.is_absolute()) return rel;
+  return (fs::path(base_file).parent_path() / p).lexically_normal().string();
+}
+
+/// A number for every joint, or one for all.
+Eigen::VectorXd per_joint(detail::YamlMap& m, const std::string& key, long n) {
+  if (m.has(key) && m.node()[key].IsSequence()) return detail::sized(m, key, n);
+  return Eigen::VectorXd::Constant(n, m.number(key));
+}
+
+void range(detail::YamlMap& m, const std::string& key, double& lo, double& hi) {
+  if (!m.has(key)) return;
+  const auto v = m.numbers(key);
+  if (v.size() != 2) throw m.error(key, "expected [lower, upper]");
+  if (!(v[0] <= v[1]))
+    throw m.error(key, "lower bound " + std::to_string(v[0]) + " is above the upper bound " +
+                           std::to_string(v[1]));
+  lo = v[0];
+  hi = v[1];
+}
+
+FaultTemplate load_template(detail::YamlMap m, long n) {
+  FaultTemplate f;
+  using K = FaultSpec::Kind;
+  const std::string kind = m.string("kind");
+  if (kind == "abrupt")
+    f.kind = K::abrupt;
+  else if (kind == "sinusoidal")
+    f.kind = K::sinusoidal;
+  else if (kind == "ramp")
+    f.kind = K::ramp;
+  else if (kind == "intermittent")
+    f.kind = K::intermittent;
+  else if (kind == "loss_of_effectiveness")
+    f.kind = K::loss_of_effectiveness;
+  else
+    throw m.error("kind", "unknown fault kind '" + kind +
+                              "' (valid: abrupt, sinusoidal, ramp, intermittent, "
+                              "loss_of_effectiveness)");
+  if (m.has("joints")) {
+    for (double j : m.numbers("joints")) {
+      if (j != static_cast<long>(j) || j < 1 || j > static_cast<double>(n))
+        throw m.error("joints", "joint " + std::to_string(j) +
+                                    " does not exist (the robot has joints 1.." +
+                                    std::to_string(n) + ")");
+      f.joints.push_back(static_cast<int>(j) - 1);
+    }
+    if (f.joints.empty()) throw m.error("joints", "needs at least one joint");
+  } else {
+    for (int j = 0; j < n; ++j) f.joints.push_back(j);
+  }
+  f.magnitude = per_joint(m, "magnitude", n);
+  if (!(f.magnitude.array() > 0).all())
+    throw m.error("magnitude", "must be positive (a fraction of the torque limit)");
+  if (f.kind == K::loss_of_effectiveness && !(f.magnitude.array() <= 1).all())
+    throw m.error("magnitude", "loss of effectiveness is a fraction in (0, 1]");
+  if (f.kind == K::sinusoidal) {
+    f.frequency = m.number("frequency");
+    if (!(f.frequency > 0)) throw m.error("frequency", "must be positive (Hz)");
+  }
+  if (f.kind == K::ramp) {
+    f.ramp_time = m.number("ramp_time");
+    if (!(f.ramp_time > 0)) throw m.error("ramp_time", "must be positive (s)");
+  }
+  if (f.kind == K::intermittent) {
+    f.period = m.number("period");
+    f.duty = m.number("duty", 0.5);
+    if (!(f.period > 0)) throw m.error("period", "must be positive (s)");
+    if (!(f.duty > 0 && f.duty < 1)) throw m.error("duty", "must be in (0, 1)");
+  }
+  m.finish();
+  return f;
+}
+
+RunGroup load_group(detail::YamlMap m, const std::string& path) {
+  RunGroup g;
+  g.scenario_file = resolve(path, m.string("scenario"));
+  g.base = load_scenario(g.scenario_file);
+  if (!g.base.faults.empty())
+    throw m.error("scenario", "the base scenario " + g.scenario_file +
+                                  " has faults; the set injects them (remove its 'faults')");
+  g.calibration_file = g.scenario_file;
+  g.calibration = g.base;
+  if (m.has("calibration_scenario")) {
+    g.calibration_file = resolve(path, m.string("calibration_scenario"));
+    g.calibration = load_scenario(g.calibration_file);
+    if (!g.calibration.faults.empty())
+      throw m.error("calibration_scenario",
+                    "the calibration scenario " + g.calibration_file + " has faults");
+    const RobotDescription &a = g.base.robot, &b = g.calibration.robot;
+    if (a.name != b.name || a.joints != b.joints || a.lengths != b.lengths)
+      throw m.error("calibration_scenario",
+                    "its robot ('" + b.name + "') differs from the scenario's ('" + a.name + "')");
+  }
+  for (double s : m.numbers("seeds")) {
+    if (s != static_cast<double>(static_cast<long>(s)) || s < 1)
+      throw m.error("seeds", "seeds are positive integers");
+    g.seeds.push_back(static_cast<std::uint64_t>(s));
+  }
+  if (g.seeds.empty()) throw m.error("seeds", "needs at least one seed");
+  g.onsets = m.numbers("onsets");
+  if (g.onsets.empty()) throw m.error("onsets", "needs at least one onset time (s)");
+  const long ff = m.integer("fault_free", 1);
+  if (ff < 0 || ff > 100) throw m.error("fault_free", "must be 0..100 runs per seed");
+  g.fault_free = static_cast<int>(ff);
+  m.finish();
+  return g;
+}
+
+}  // namespace
+
+TuningSet load_tuning_set(const std::string& path) {
+  detail::YamlMap top = detail::load_yaml_file(path);
+  TuningSet s;
+  s.source = path;
+  const std::string format = top.string("format");
+  if (format != "hosmo-tuning/1")
+    throw top.error("format", "expected 'hosmo-tuning/1', got '" + format + "'");
+  s.name = top.string("name", std::filesystem::path(path).stem().string());
+  s.covariance_scale = top.number("covariance_scale", 1.0);
+  if (!(s.covariance_scale >= 0)) throw top.error("covariance_scale", "must be non-negative");
+  s.fault_duration = top.number("fault_duration", 1.5);
+  if (!(s.fault_duration > 0)) throw top.error("fault_duration", "must be positive (s)");
+  {
+    auto sets = top.map("sets");
+    const long sets_line = sets.line_of("tuning");
+    s.tuning = load_group(sets.map("tuning"), path);
+    const long holdout_line = sets.line_of("holdout");
+    s.holdout = load_group(sets.map("holdout"), path);
+    sets.finish();
+    const long n = s.tuning.base.robot.joints;
+    const RobotDescription &a = s.tuning.base.robot, &b = s.holdout.base.robot;
+    if (a.name != b.name || a.joints != b.joints || a.lengths != b.lengths)
+      throw InputError::at(path, holdout_line, "sets.holdout.scenario",
+                           "the hold-out scenario's robot ('" + b.name +
+                               "') differs from the tuning scenario's ('" + a.name + "')");
+    for (const RunGroup* g : {&s.tuning, &s.holdout})
+      for (double t : g->onsets)
+        if (!(t >= 0 && t + s.fault_duration <= g->base.duration))
+          throw InputError::at(path, g == &s.tuning ? sets_line : holdout_line,
+                               g == &s.tuning ? "sets.tuning.onsets" : "sets.holdout.onsets",
+                               "onset " + std::to_string(t) + " s + fault_duration " +
+                                   std::to_string(s.fault_duration) +
+                                   " s does not fit in the scenario's " +
+                                   std::to_string(g->base.duration) + " s");
+    for (auto& f : top.maps("faults")) s.faults.push_back(load_template(std::move(f), n));
+    if (s.faults.empty()) throw top.error("faults", "needs at least one fault shape");
+  }
+  if (top.has("objective")) {
+    auto o = top.map("objective");
+    s.objective.penalty = o.number("penalty", s.objective.penalty);
+    s.objective.nrmse_weight = o.number("nrmse_weight", s.objective.nrmse_weight);
+    s.objective.tail_fraction = o.number("tail_fraction", s.objective.tail_fraction);
+    s.objective.tail_weight = o.number("tail_weight", s.objective.tail_weight);
+    s.objective.clearance = o.number("clearance", s.objective.clearance);
+    if (!(s.objective.clearance > 0 && s.objective.clearance <= 1))
+      throw o.error("clearance", "must be in (0, 1]");
+    if (!(s.objective.penalty > 0)) throw o.error("penalty", "must be positive");
+    if (!(s.objective.nrmse_weight >= 0)) throw o.error("nrmse_weight", "must be non-negative");
+    if (!(s.objective.tail_fraction > 0 && s.objective.tail_fraction <= 1))
+      throw o.error("tail_fraction", "must be in (0, 1]");
+    if (!(s.objective.tail_weight >= 0 && s.objective.tail_weight <= 1))
+      throw o.error("tail_weight", "must be in [0, 1]");
+    o.finish();
+  }
+  if (top.has("bounds")) {
+    auto b = top.map("bounds");
+    TuningBounds& t = s.bounds;
+    range(b, "threshold_margin", t.margin_lo, t.margin_hi);
+    range(b, "p", t.p_lo, t.p_hi);
+    range(b, "a", t.a_lo, t.a_hi);
+    double dlo = t.debounce_lo, dhi = t.debounce_hi;
+    range(b, "debounce", dlo, dhi);
+    t.debounce_lo = static_cast<int>(dlo);
+    t.debounce_hi = static_cast<int>(dhi);
+    range(b, "gain_scale", t.gain_scale_lo, t.gain_scale_hi);
+    if (!(t.margin_lo >= 1.0)) throw b.error("threshold_margin", "lower bound must be ≥ 1");
+    if (!(t.p_lo >= 0)) throw b.error("p", "must be non-negative (s)");
+    if (!(t.a_lo >= 0 && t.a_hi < 0.2)) throw b.error("a", "eq. (18) needs 0 ≤ a < 0.2");
+    if (t.debounce_lo < 1 || t.debounce_hi > 1000)
+      throw b.error("debounce", "must be within 1..1000 samples");
+    if (!(t.gain_scale_lo > 0)) throw b.error("gain_scale", "must be positive");
+    b.finish();
+  }
+  if (top.has("scoring")) {
+    auto c = top.map("scoring");
+    s.scoring.warmup = c.number("warmup", s.scoring.warmup);
+    s.scoring.settle = c.number("settle", s.scoring.settle);
+    s.scoring.recovery = c.number("recovery", s.scoring.recovery);
+    s.scoring.cross_window = c.number("cross_window", s.scoring.cross_window);
+    for (const char* k : {"warmup", "settle", "recovery", "cross_window"})
+      if (c.has(k) && !(c.node()[k].as<double>() >= 0))
+        throw c.error(k, "must be non-negative (s)");
+    c.finish();
+  }
+  for (const RunGroup* g : {&s.tuning, &s.holdout})
+    for (double t : g->onsets)
+      if (t < s.scoring.warmup)
+        throw InputError::at(path, top.line_of("sets"), "sets",
+                             "onset " + std::to_string(t) + " s falls in the " +
+                                 std::to_string(s.scoring.warmup) + " s warm-up");
+  top.finish();
+  return s;
+}
+
+}  // namespace hosmo

@@ -1,0 +1,175 @@
+/// @file
+/// The tuner's objective: replay, alarms from the estimate, scoring.
+#include "hosmo/tune/objective.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+namespace hosmo {
+
+void alarms_from_estimate(const Eigen::MatrixXd& est, const Eigen::VectorXd& T, int debounce,
+                          int hold, const std::vector<long>& resets, Eigen::MatrixXi& alarm) {
+  const long n = est.rows(), m = est.cols();
+  if (alarm.rows() != n || alarm.cols() != m) alarm.resize(n, m);
+  std::size_t next_reset = 0;
+  for (long i = 0; i < n; ++i) {
+    int above = 0, held = 0;
+    bool on = false;
+    next_reset = 0;
+    for (long k = 0; k < m; ++k) {
+      // FaultEstimator::evaluate, eq. (19) with debounce and hold.
+      const bool over = std::abs(est(i, k)) > T(i);
+      above = over ? above + 1 : 0;
+      if (above >= debounce) {
+        on = true;
+        held = hold;
+      } else if (held > 0) {
+        --held;
+      } else {
+        on = false;
+      }
+      if (next_reset < resets.size() && resets[next_reset] == k) {
+        above = held = 0;
+        on = false;
+        ++next_reset;
+      }
+      alarm(i, k) = on ? 1 : 0;
+    }
+  }
+}
+
+double event_score(const FaultEvent& e, const ObjectiveWeights& w, const EvaluationOptions& o) {
+  const double delay = e.detection_delay >= 0 ? e.detection_delay : e.end - e.onset + o.recovery;
+  const double nrmse = e.nrmse >= 0 ? e.nrmse : 0.0;
+  return 1000.0 * delay + w.nrmse_weight * 100.0 * nrmse;
+}
+
+Evaluator::Evaluator(const std::vector<TuningRun>& runs, const ObjectiveWeights& weights,
+                     const EvaluationOptions& scoring, ThreadPool& pool)
+    : runs_(runs),
+      weights_(weights),
+      scoring_(scoring),
+      pool_(pool),
+      diag_(runs.size()),
+      resets_(runs.size()),
+      scores_(runs.size()) {
+  for (std::size_t i = 0; i < runs.size(); ++i) diag_[i].t = runs[i].log.t;
+}
+
+bool Evaluator::has_fault_free() const {
+  return std::any_of(runs_.begin(), runs_.end(), [](const TuningRun& r) { return r.fault_free; });
+}
+
+long Evaluator::samples() const {
+  long s = 0;
+  for (const auto& r : runs_) s += r.log.samples();
+  return s;
+}
+
+void Evaluator::replay_all(const ObserverConfig& c) {
+  pool_.parallel_for(static_cast<long>(runs_.size()), [&](long i) {
+    const auto u = static_cast<std::size_t>(i);
+    replay_estimates(c, runs_[u].log, diag_[u].fault_estimate, resets_[u]);
+    diag_[u].diverged_at = resets_[u].empty() ? -1 : resets_[u].front();
+  });
+}
+
+SetScore Evaluator::score_calibrated(ObserverConfig& c, const Eigen::VectorXd& margin) {
+  replay_all(c);
+  // calibrate_thresholds' rule: margin × peak after the warm-up of each log.
+  Eigen::VectorXd peak = Eigen::VectorXd::Zero(c.robot.joints);
+  for (std::size_t r = 0; r < runs_.size(); ++r) {
+    if (!runs_[r].fault_free) continue;
+    const Diagnosis& d = diag_[r];
+    for (long k = 0; k < d.t.size(); ++k)
+      if (d.t(k) - d.t(0) >= scoring_.warmup)
+        peak = peak.cwiseMax(d.fault_estimate.col(k).cwiseAbs());
+  }
+  c.threshold = margin.cwiseProduct(peak).cwiseMax(1e-6);
+  return finish(c);
+}
+
+SetScore Evaluator::score(const ObserverConfig& c) {
+  replay_all(c);
+  return finish(c);
+}
+
+SetScore Evaluator::finish(const ObserverConfig& c) {
+  pool_.parallel_for(static_cast<long>(runs_.size()), [&](long i) {
+    const auto u = static_cast<std::size_t>(i);
+    Diagnosis& d = diag_[u];
+    alarms_from_estimate(d.fault_estimate, c.threshold, c.debounce, c.hold, resets_[u], d.alarm);
+    RunScore& s = scores_[u];
+    s.name = runs_[u].name;
+    s.fault_free = runs_[u].fault_free;
+    s.diverged = d.diverged_at >= 0;
+    s.evaluation = evaluate(d, runs_[u].log, scoring_);
+    s.false_alarms = s.evaluation.false_alarms.sum();
+    s.false_alarm_time = s.evaluation.false_alarm_time.sum();
+    s.missed = s.evaluation.missed();
+    s.not_isolated = 0;
+    for (const auto& e : s.evaluation.events)
+      if (e.detection_delay >= 0 && !e.isolated) ++s.not_isolated;
+    s.quiet_ratio = 0;
+    const double after = scoring_.recovery + scoring_.cross_window;
+    for (long k = 0; k < d.t.size(); ++k) {
+      const double t = d.t(k);
+      if (t - d.t(0) < scoring_.warmup) continue;
+      bool quiet = true;
+      for (const auto& e : s.evaluation.events)
+        if (t >= e.onset && t <= e.end + after) quiet = false;
+      if (quiet)
+        s.quiet_ratio =
+            std::max(s.quiet_ratio,
+                     d.fault_estimate.col(k).cwiseAbs().cwiseQuotient(c.threshold).maxCoeff());
+    }
+  });
+  // Aggregation in run order: the same numbers whatever the thread count.
+  SetScore out;
+  out.runs = static_cast<int>(runs_.size());
+  out.thresholds = c.threshold;
+  std::vector<double> event_scores;
+  double delay_sum = 0, nrmse_sum = 0, fa_time = 0;
+  int detected = 0, scored = 0;
+  for (const RunScore& s : scores_) {
+    out.false_alarms += s.false_alarms;
+    out.missed += s.missed;
+    out.not_isolated += s.not_isolated;
+    out.diverged += s.diverged ? 1 : 0;
+    fa_time += s.false_alarm_time;
+    out.quiet_ratio = std::max(out.quiet_ratio, s.quiet_ratio);
+    out.clearance_excess += std::max(0.0, s.quiet_ratio - weights_.clearance);
+    for (const auto& e : s.evaluation.events) {
+      ++out.events;
+      event_scores.push_back(event_score(e, weights_, scoring_));
+      if (e.detection_delay >= 0) {
+        delay_sum += e.detection_delay;
+        out.max_delay = std::max(out.max_delay, e.detection_delay);
+        ++detected;
+      }
+      if (e.nrmse >= 0) nrmse_sum += e.nrmse, ++scored;
+    }
+  }
+  out.violations = out.false_alarms + out.missed + out.not_isolated + out.diverged;
+  out.mean_delay = detected ? delay_sum / detected : NAN;
+  out.mean_nrmse = scored ? nrmse_sum / scored : NAN;
+  double mean = 0;
+  if (!event_scores.empty()) {
+    for (double v : event_scores) mean += v;
+    mean /= static_cast<double>(event_scores.size());
+    std::sort(event_scores.begin(), event_scores.end(), std::greater<>());
+    const auto tail = std::max<std::size_t>(
+        1, static_cast<std::size_t>(
+               std::ceil(weights_.tail_fraction * static_cast<double>(event_scores.size()))));
+    for (std::size_t i = 0; i < tail; ++i) out.tail_score += event_scores[i];
+    out.tail_score /= static_cast<double>(tail);
+  }
+  out.objective = weights_.penalty * out.violations +
+                  10.0 * weights_.penalty * out.clearance_excess + 1000.0 * fa_time +
+                  (1.0 - weights_.tail_weight) * mean + weights_.tail_weight * out.tail_score;
+  out.per_run = scores_;
+  return out;
+}
+
+}  // namespace hosmo

@@ -1,0 +1,131 @@
+/// @file
+/// Tuning runs: expansion of a set and cached simulation.
+#include "hosmo/tune/run_set.hpp"
+
+#include <cmath>
+
+#include "hosmo/io/error.hpp"
+#include "hosmo/sim/simulator.hpp"
+
+namespace hosmo {
+
+namespace {
+
+const char* kind_name(FaultSpec::Kind k) {
+  switch (k) {
+    case FaultSpec::Kind::abrupt:
+      return "abrupt";
+    case FaultSpec::Kind::sinusoidal:
+      return "sinusoidal";
+    case FaultSpec::Kind::ramp:
+      return "ramp";
+    case FaultSpec::Kind::intermittent:
+      return "intermittent";
+    case FaultSpec::Kind::loss_of_effectiveness:
+      return "loss_of_effectiveness";
+    case FaultSpec::Kind::stuck:
+      return "stuck";
+  }
+  return "?";
+}
+
+}  // namespace
+
+void check_model_matches(const TuningSet& set, const ModelFile& model) {
+  const RobotDescription& a = set.tuning.base.robot;
+  const RobotDescription& b = model.robot;
+  std::string why;
+  if (a.joints != b.joints)
+    why =
+        std::to_string(b.joints) + " joints, the scenarios' robot has " + std::to_string(a.joints);
+  else if (a.name != b.name)
+    why = "robot '" + b.name + "', the scenarios' robot is '" + a.name + "'";
+  else if (!a.lengths.isApprox(b.lengths, 1e-9))
+    why = "other link lengths than the scenarios' robot";
+  else if (!(a.torque_limits.array() == b.torque_limits.array()).all())
+    why = "other torque limits than the scenarios' robot";
+  if (!why.empty())
+    throw InputError::at(set.tuning.scenario_file, 1, "robot",
+                         "the model was identified for another robot: it has " + why);
+}
+
+std::vector<TuningRun> expand_group(const TuningSet& set, const RunGroup& g,
+                                    const std::string& group_name, const ModelFile& model) {
+  std::vector<TuningRun> runs;
+  const RobotDescription identified = model.identified_robot();
+  const long n = identified.joints;
+  long index = 0;  // run index within the group: picks the onset, the sign and the noise seed
+  for (const std::uint64_t seed : g.seeds) {
+    auto around_model = [&](Scenario sc) {
+      const double h = sc.robot.sample_time;
+      sc.robot = identified;
+      sc.robot.sample_time = h;
+      sc.plant.relative_std = 0.0;
+      sc.plant.sample_variance = false;
+      sc.plant.covariance = set.covariance_scale * set.covariance_scale * model.covariance;
+      sc.plant.seed = seed;
+      sc.faults.clear();
+      return sc;
+    };
+    const Scenario base = around_model(g.base), calibration = around_model(g.calibration);
+    auto add = [&](const std::string& what, const std::vector<FaultSpec>& faults) {
+      TuningRun r;
+      r.name = group_name + "/s" + std::to_string(seed) + "/" + what;
+      r.scenario = faults.empty() ? calibration : base;
+      r.scenario.name = r.name;
+      r.scenario.seed = seed * 1000003ULL + static_cast<std::uint64_t>(index) + 1;
+      r.scenario.faults = faults;
+      r.fault_free = faults.empty();
+      r.scenario.log.velocities = r.scenario.log.accelerations = false;
+      runs.push_back(std::move(r));
+      ++index;
+    };
+    for (int k = 0; k < g.fault_free; ++k) add("fault_free" + std::to_string(k + 1), {});
+    for (const FaultTemplate& t : set.faults) {
+      for (int j : t.joints) {
+        FaultSpec f;
+        f.kind = t.kind;
+        f.joint = j;
+        f.start = g.onsets[static_cast<std::size_t>(index) % g.onsets.size()];
+        f.end = f.start + set.fault_duration;
+        const double sign = index % 2 == 0 ? -1.0 : 1.0;
+        double limit = identified.torque_limits(j);
+        if (!std::isfinite(limit)) limit = 1.0;
+        if (t.kind == FaultSpec::Kind::loss_of_effectiveness)
+          f.magnitude = t.magnitude(j);
+        else
+          f.magnitude = sign * t.magnitude(j) * limit;
+        f.frequency = t.frequency;
+        f.ramp_time = t.ramp_time;
+        f.period = t.period;
+        f.duty = t.duty;
+        (void)n;
+        add(std::string(kind_name(t.kind)) + "/j" + std::to_string(j + 1), {f});
+      }
+    }
+  }
+  return runs;
+}
+
+void simulate_runs(std::vector<TuningRun>& runs, ThreadPool& pool) {
+  pool.parallel_for(static_cast<long>(runs.size()), [&](long i) {
+    TuningRun& r = runs[static_cast<std::size_t>(i)];
+    const SimulationResult s = simulate(r.scenario);
+    r.log.source = r.name;
+    r.log.t = s.t;
+    r.log.q = s.q;
+    r.log.tau = s.tau;
+    r.log.fault = s.fault;
+  });
+}
+
+TuningRun calibration_run(const std::string& name, JointLog log) {
+  TuningRun r;
+  r.name = name;
+  r.fault_free = true;
+  r.log = std::move(log);
+  r.log.fault = Eigen::MatrixXd::Zero(r.log.q.rows(), r.log.samples());
+  return r;
+}
+
+}  // namespace hosmo

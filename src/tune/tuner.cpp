@@ -1,0 +1,228 @@
+/// @file
+/// Decision variables and the NLopt global-then-local optimisation.
+#include "hosmo/tune/tuner.hpp"
+
+#include <nlopt.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "hosmo/io/error.hpp"
+
+namespace hosmo {
+
+void DecisionSpace::add(const std::string& name, double lo, double hi, double start,
+                        bool log_scale) {
+  if (!(lo <= hi))
+    throw InputError("tuning bound of " + name + ": lower " + std::to_string(lo) +
+                     " is above upper " + std::to_string(hi));
+  vars_.push_back({name, lo, hi, std::clamp(start, lo, hi), log_scale});
+}
+
+DecisionSpace::DecisionSpace(const ObserverConfig& s, const Eigen::VectorXd& margin,
+                             const Eigen::VectorXd& noise_acc, const TuningBounds& b)
+    : start_(s), start_margin_(margin) {
+  const long n = s.robot.joints;
+  const double h = s.sample_time;
+  for (long i = 0; i < n; ++i) {
+    const std::string j = std::to_string(i + 1);
+    switch (s.kind) {
+      case ObserverKind::super_twisting: {
+        // α above the acceleration the model cannot explain (noise alone);
+        // λ = κ√α with κ between Levant 2003's practice (1.43) rounded down
+        // and Levant 1998's sufficient condition (≈ 9.2 at α = 1.1 C).
+        const double a0 = s.alpha(i);
+        add("alpha" + j, std::max(noise_acc(i), b.gain_scale_lo * a0), b.gain_scale_hi * a0, a0,
+            true);
+        add("lambda_ratio" + j, 1.0, 10.0, s.lambda(i) / std::sqrt(a0), false);
+        break;
+      }
+      case ObserverKind::sub_optimal: {
+        const double g0 = s.gain(i);
+        add("gain" + j, b.gain_scale_lo * g0, b.gain_scale_hi * g0, g0, true);
+        add("alpha_star" + j, 0.1, 1.0, s.alpha_star(i), false);  // α* ∈ (0, 1]
+        // β: the sliding manifold's bandwidth, well below the sample rate.
+        add("beta" + j, 2.0, std::min(200.0, 0.2 / h), s.beta(i), true);
+        break;
+      }
+      case ObserverKind::momentum:
+        // K h ≤ 0.5 keeps the discrete residual well damped.
+        add("momentum_gain" + j, 2.0, 0.5 / h, s.momentum_gain(i), true);
+        break;
+    }
+    add("a" + j, b.a_lo, b.a_hi, s.a(i), false);
+    add("margin" + j, b.margin_lo, b.margin_hi, margin(i), false);
+  }
+  // One eq. (16) time constant for every joint: z̄2 is filtered before the
+  // B(q) product, and unequal lags would break the decoupling B z̄2 relies on
+  // (a fault on one joint would leak into the others' estimates).
+  add("p", b.p_lo, b.p_hi, s.p.mean(), false);
+  add("debounce", b.debounce_lo, b.debounce_hi + 0.999, s.debounce, false);
+}
+
+std::vector<double> DecisionSpace::start() const {
+  std::vector<double> x;
+  for (const auto& v : vars_) x.push_back(v.log_scale ? std::log(v.start) : v.start);
+  return x;
+}
+std::vector<double> DecisionSpace::lower() const {
+  std::vector<double> x;
+  for (const auto& v : vars_) x.push_back(v.log_scale ? std::log(v.lower) : v.lower);
+  return x;
+}
+std::vector<double> DecisionSpace::upper() const {
+  std::vector<double> x;
+  for (const auto& v : vars_) x.push_back(v.log_scale ? std::log(v.upper) : v.upper);
+  return x;
+}
+
+ObserverConfig DecisionSpace::apply(const std::vector<double>& x, Eigen::VectorXd& margin) const {
+  ObserverConfig c = start_;
+  margin = start_margin_;
+  for (std::size_t k = 0; k < vars_.size(); ++k) {
+    const Variable& v = vars_[k];
+    const double val = std::clamp(v.log_scale ? std::exp(x[k]) : x[k], v.lower, v.upper);
+    const std::string& nm = v.name;
+    if (nm == "debounce") {
+      c.debounce = std::max(1, static_cast<int>(std::floor(val)));
+      continue;
+    }
+    if (nm == "p") {
+      c.p.setConstant(val);
+      continue;
+    }
+    // The joint is the trailing number of the name.
+    const std::size_t cut = nm.find_last_not_of("0123456789") + 1;
+    const long i = std::stol(nm.substr(cut)) - 1;
+    const std::string key = nm.substr(0, cut);
+    if (key == "alpha") {
+      c.alpha(i) = val;
+    } else if (key == "lambda_ratio") {
+      c.lambda(i) = val;  // × √α below, once α is known
+    } else if (key == "gain") {
+      c.gain(i) = val;
+    } else if (key == "alpha_star") {
+      c.alpha_star(i) = val;
+    } else if (key == "beta") {
+      c.beta(i) = val;
+    } else if (key == "momentum_gain") {
+      c.momentum_gain(i) = val;
+    } else if (key == "a") {
+      c.a(i) = val;
+    } else if (key == "margin") {
+      margin(i) = val;
+    }
+  }
+  if (c.kind == ObserverKind::super_twisting) c.lambda = c.lambda.cwiseProduct(c.alpha.cwiseSqrt());
+  return c;
+}
+
+namespace {
+
+nlopt::algorithm algorithm_named(const std::string& name) {
+  const nlopt_algorithm a = nlopt_algorithm_from_string(name.c_str());
+  if (static_cast<int>(a) < 0)
+    throw InputError("unknown NLopt algorithm '" + name +
+                     "' (for example GN_CRS2_LM, GN_ISRES, GN_DIRECT_L, LN_SBPLX, LN_BOBYQA, "
+                     "LN_NELDERMEAD, or none)");
+  return static_cast<nlopt::algorithm>(a);
+}
+
+struct Search {
+  const DecisionSpace* space;
+  Evaluator* eval;
+  const TuneOptions* options;
+  TuneResult* result;
+  std::vector<double> best_x;
+  double best = std::numeric_limits<double>::infinity();
+  int budget = 0;  // evaluations left before the phase stops
+};
+
+double objective(unsigned n, const double* x, double* grad, void* data) {
+  (void)grad;  // derivative-free algorithms only
+  auto& s = *static_cast<Search*>(data);
+  const std::vector<double> xv(x, x + n);
+  Eigen::VectorXd margin;
+  ObserverConfig c = s.space->apply(xv, margin);
+  const double J = s.eval->score_calibrated(c, margin).objective;
+  ++s.result->evaluations;
+  s.result->history.push_back(J);
+  if (J < s.best) {
+    s.best = J;
+    s.best_x = xv;
+  }
+  if (s.options->progress) s.options->progress(s.result->evaluations, s.best);
+  return J;
+}
+
+int run_phase(Search& s, const std::string& name, std::vector<double> x0, int evals) {
+  if (name == "none" || evals <= 0) return 0;
+  const nlopt::algorithm a = algorithm_named(name);
+  const int before = s.result->evaluations;
+  nlopt::opt opt(a, static_cast<unsigned>(s.space->size()));
+  const auto lo = s.space->lower(), hi = s.space->upper();
+  opt.set_lower_bounds(lo);
+  opt.set_upper_bounds(hi);
+  opt.set_min_objective(objective, &s);
+  opt.set_maxeval(evals);
+  opt.set_xtol_rel(1e-6);
+  std::vector<double> step(lo.size());
+  for (std::size_t k = 0; k < lo.size(); ++k) step[k] = 0.1 * (hi[k] - lo[k]);
+  if (std::string(name).rfind("LN_", 0) == 0) opt.set_initial_step(step);
+  double f = 0;
+  try {
+    (void)opt.optimize(x0, f);
+  } catch (const nlopt::roundoff_limited&) {
+    // the best point so far stands
+  } catch (const nlopt::forced_stop&) {
+  }
+  return s.result->evaluations - before;
+}
+
+}  // namespace
+
+TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin,
+                const Eigen::VectorXd& noise_acc, const TuningBounds& bounds, Evaluator& tuning,
+                const TuneOptions& o) {
+  if (!tuning.has_fault_free())
+    throw InputError(
+        "the tuning set has no fault-free run: thresholds cannot be calibrated (give "
+        "fault_free > 0 in the set, or --calibrate LOG.csv)");
+  TuneResult r;
+  r.start = start;
+  r.start_margin = start_margin;
+  r.start_score = tuning.score_calibrated(r.start, start_margin);
+  r.best = r.start;
+  r.best_margin = start_margin;
+  r.best_score = r.start_score;
+  r.algorithm = "none (rule-based start)";
+  if (o.max_evals <= 0) return r;
+
+  const DecisionSpace space(start, start_margin, noise_acc, bounds);
+  Search s{&space, &tuning, &o, &r, space.start(), r.start_score.objective, 0};
+  nlopt::srand(o.seed);
+  const int global_evals =
+      o.local_algorithm == "none"
+          ? o.max_evals
+          : (o.global_algorithm == "none"
+                 ? 0
+                 : static_cast<int>(std::lround(o.global_share * o.max_evals)));
+  const int g = run_phase(s, o.global_algorithm, space.start(), global_evals);
+  const int l = run_phase(s, o.local_algorithm, s.best_x, o.max_evals - r.evaluations);
+  r.algorithm = o.global_algorithm + " (" + std::to_string(g) + ") + " + o.local_algorithm + " (" +
+                std::to_string(l) + ")";
+  if (s.best < r.start_score.objective) {
+    r.best = space.apply(s.best_x, r.best_margin);
+    r.best_score = tuning.score_calibrated(r.best, r.best_margin);
+  }
+  return r;
+}
+
+Eigen::VectorXd noise_acceleration(const ModelFile& model) {
+  return worst_inverse_inertia(model.identified_robot())
+      .cwiseProduct(3.0 * model.noise_variance.cwiseSqrt());
+}
+
+}  // namespace hosmo
