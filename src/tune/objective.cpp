@@ -39,6 +39,28 @@ void alarms_from_estimate(const Eigen::MatrixXd& est, const Eigen::VectorXd& T, 
   }
 }
 
+double sustained_peak(const Eigen::Ref<const Eigen::VectorXd>& x, const std::vector<char>& use,
+                      int d) {
+  // Monotonic deque of indices with increasing values: the window minimum
+  // is at the front.  O(samples).
+  const long m = x.size();
+  std::vector<long> dq(static_cast<std::size_t>(m));
+  long head = 0, tail = 0, run_start = 0;
+  double best = 0;
+  for (long k = 0; k < m; ++k) {
+    if (!use[static_cast<std::size_t>(k)]) {
+      head = tail = 0;
+      run_start = k + 1;
+      continue;
+    }
+    while (tail > head && x(dq[static_cast<std::size_t>(tail - 1)]) >= x(k)) --tail;
+    dq[static_cast<std::size_t>(tail++)] = k;
+    while (dq[static_cast<std::size_t>(head)] <= k - d) ++head;
+    if (k - run_start + 1 >= d) best = std::max(best, x(dq[static_cast<std::size_t>(head)]));
+  }
+  return best;
+}
+
 double event_score(const FaultEvent& e, const ObjectiveWeights& w, const EvaluationOptions& o) {
   const double delay = e.detection_delay >= 0 ? e.detection_delay : e.end - e.onset + o.recovery;
   const double nrmse = e.nrmse >= 0 ? e.nrmse : 0.0;
@@ -75,10 +97,9 @@ void Evaluator::replay_all(const ObserverConfig& c) {
   });
 }
 
-SetScore Evaluator::score_calibrated(ObserverConfig& c, const Eigen::VectorXd& margin) {
-  replay_all(c);
-  // calibrate_thresholds' rule: margin × peak after the warm-up of each log.
-  Eigen::VectorXd peak = Eigen::VectorXd::Zero(c.robot.joints);
+Eigen::VectorXd Evaluator::fault_free_peak(long joints) const {
+  // calibrate_thresholds' peak: after the warm-up of each fault-free log.
+  Eigen::VectorXd peak = Eigen::VectorXd::Zero(joints);
   for (std::size_t r = 0; r < runs_.size(); ++r) {
     if (!runs_[r].fault_free) continue;
     const Diagnosis& d = diag_[r];
@@ -86,7 +107,27 @@ SetScore Evaluator::score_calibrated(ObserverConfig& c, const Eigen::VectorXd& m
       if (d.t(k) - d.t(0) >= scoring_.warmup)
         peak = peak.cwiseMax(d.fault_estimate.col(k).cwiseAbs());
   }
-  c.threshold = margin.cwiseProduct(peak).cwiseMax(1e-6);
+  return peak;
+}
+
+SetScore Evaluator::score_calibrated(ObserverConfig& c, const Eigen::VectorXd& margin) {
+  replay_all(c);
+  c.threshold = margin.cwiseProduct(fault_free_peak(c.robot.joints)).cwiseMax(1e-6);
+  return finish(c);
+}
+
+SetScore Evaluator::score_robust(ObserverConfig& c, const Eigen::VectorXd& extra,
+                                 double margin_lo) {
+  replay_all(c);
+  const long n = c.robot.joints;
+  // Q_i needs no thresholds: score once with unit thresholds, then set them.
+  c.threshold = Eigen::VectorXd::Ones(n);
+  (void)finish(c);
+  Eigen::VectorXd quiet = Eigen::VectorXd::Zero(n);
+  for (const RunScore& s : scores_) quiet = quiet.cwiseMax(s.quiet_peak);
+  const Eigen::VectorXd base =
+      (margin_lo * fault_free_peak(n)).cwiseMax(quiet / weights_.clearance);
+  c.threshold = (extra.array().max(0.0) + 1.0).matrix().cwiseProduct(base).cwiseMax(1e-6);
   return finish(c);
 }
 
@@ -111,18 +152,23 @@ SetScore Evaluator::finish(const ObserverConfig& c) {
     s.not_isolated = 0;
     for (const auto& e : s.evaluation.events)
       if (e.detection_delay >= 0 && !e.isolated) ++s.not_isolated;
-    s.quiet_ratio = 0;
     const double after = scoring_.recovery + scoring_.cross_window;
-    for (long k = 0; k < d.t.size(); ++k) {
+    const long m = d.t.size();
+    std::vector<char> use(static_cast<std::size_t>(m));
+    for (long k = 0; k < m; ++k) {
       const double t = d.t(k);
-      if (t - d.t(0) < scoring_.warmup) continue;
-      bool quiet = true;
+      bool quiet = t - d.t(0) >= scoring_.warmup;
       for (const auto& e : s.evaluation.events)
         if (t >= e.onset && t <= e.end + after) quiet = false;
-      if (quiet)
-        s.quiet_ratio =
-            std::max(s.quiet_ratio,
-                     d.fault_estimate.col(k).cwiseAbs().cwiseQuotient(c.threshold).maxCoeff());
+      use[static_cast<std::size_t>(k)] = quiet ? 1 : 0;
+    }
+    const long n = d.fault_estimate.rows();
+    s.quiet_peak.resize(n);
+    s.quiet_ratio = 0;
+    for (long j = 0; j < n; ++j) {
+      const Eigen::VectorXd x = d.fault_estimate.row(j).transpose().cwiseAbs();
+      s.quiet_peak(j) = sustained_peak(x, use, std::max(1, c.debounce));
+      s.quiet_ratio = std::max(s.quiet_ratio, s.quiet_peak(j) / c.threshold(j));
     }
   });
   // Aggregation in run order: the same numbers whatever the thread count.

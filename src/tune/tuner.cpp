@@ -53,7 +53,8 @@ DecisionSpace::DecisionSpace(const ObserverConfig& s, const Eigen::VectorXd& mar
         break;
     }
     add("a" + j, b.a_lo, b.a_hi, s.a(i), false);
-    add("margin" + j, b.margin_lo, b.margin_hi, margin(i), false);
+    // Threshold headroom above the lowest robust threshold (score_robust).
+    add("threshold_extra" + j, 0.0, b.margin_hi / b.margin_lo - 1.0, 0.0, false);
   }
   // One eq. (16) time constant for every joint: z̄2 is filtered before the
   // B(q) product, and unequal lags would break the decoupling B z̄2 relies on
@@ -80,7 +81,7 @@ std::vector<double> DecisionSpace::upper() const {
 
 ObserverConfig DecisionSpace::apply(const std::vector<double>& x, Eigen::VectorXd& margin) const {
   ObserverConfig c = start_;
-  margin = start_margin_;
+  margin = Eigen::VectorXd::Zero(start_margin_.size());
   for (std::size_t k = 0; k < vars_.size(); ++k) {
     const Variable& v = vars_[k];
     const double val = std::clamp(v.log_scale ? std::exp(x[k]) : x[k], v.lower, v.upper);
@@ -111,7 +112,7 @@ ObserverConfig DecisionSpace::apply(const std::vector<double>& x, Eigen::VectorX
       c.momentum_gain(i) = val;
     } else if (key == "a") {
       c.a(i) = val;
-    } else if (key == "margin") {
+    } else if (key == "threshold_extra") {
       margin(i) = val;
     }
   }
@@ -137,7 +138,7 @@ struct Search {
   TuneResult* result;
   std::vector<double> best_x;
   double best = std::numeric_limits<double>::infinity();
-  int budget = 0;  // evaluations left before the phase stops
+  double margin_lo = 1.1;
 };
 
 double objective(unsigned n, const double* x, double* grad, void* data) {
@@ -146,7 +147,7 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   const std::vector<double> xv(x, x + n);
   Eigen::VectorXd margin;
   ObserverConfig c = s.space->apply(xv, margin);
-  const double J = s.eval->score_calibrated(c, margin).objective;
+  const double J = s.eval->score_robust(c, margin, s.margin_lo).objective;
   ++s.result->evaluations;
   s.result->history.push_back(J);
   if (J < s.best) {
@@ -201,7 +202,17 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
   if (o.max_evals <= 0) return r;
 
   const DecisionSpace space(start, start_margin, noise_acc, bounds);
-  Search s{&space, &tuning, &o, &r, space.start(), r.start_score.objective, 0};
+  Search s{&space, &tuning, &o, &r, space.start(), r.start_score.objective, bounds.margin_lo};
+  // The start again with robust thresholds: the first point of the search.
+  {
+    Eigen::VectorXd extra;
+    ObserverConfig c = space.apply(space.start(), extra);
+    const double J = tuning.score_robust(c, extra, bounds.margin_lo).objective;
+    ++r.evaluations;
+    r.history.push_back(J);
+    if (o.progress) o.progress(r.evaluations, std::min(J, s.best));
+    if (J < s.best) s.best = J, s.best_x = space.start();
+  }
   nlopt::srand(o.seed);
   const int global_evals =
       o.local_algorithm == "none"
@@ -209,13 +220,19 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
           : (o.global_algorithm == "none"
                  ? 0
                  : static_cast<int>(std::lround(o.global_share * o.max_evals)));
-  const int g = run_phase(s, o.global_algorithm, space.start(), global_evals);
+  const int g = run_phase(s, o.global_algorithm, space.start(),
+                          std::min(global_evals, o.max_evals - r.evaluations));
   const int l = run_phase(s, o.local_algorithm, s.best_x, o.max_evals - r.evaluations);
   r.algorithm = o.global_algorithm + " (" + std::to_string(g) + ") + " + o.local_algorithm + " (" +
                 std::to_string(l) + ")";
   if (s.best < r.start_score.objective) {
-    r.best = space.apply(s.best_x, r.best_margin);
-    r.best_score = tuning.score_calibrated(r.best, r.best_margin);
+    Eigen::VectorXd extra;
+    r.best = space.apply(s.best_x, extra);
+    r.best_score = tuning.score_robust(r.best, extra, bounds.margin_lo);
+    // Report the margin over the fault-free peak, as `export` defines it.
+    ObserverConfig probe = r.best;
+    (void)tuning.score_calibrated(probe, Eigen::VectorXd::Ones(r.best.robot.joints));
+    r.best_margin = r.best.threshold.cwiseQuotient(probe.threshold);
   }
   return r;
 }

@@ -26,9 +26,11 @@ struct RunScore {
   int false_alarms = 0;  ///< rising edges over all joints
   double false_alarm_time = 0;
   int missed = 0, not_isolated = 0;  ///< not_isolated: detected, but another joint alarmed first
-  /// max |Δτ̂_i| / T_i after the warm-up outside every fault window (onset to
-  /// end + recovery + cross window): below 1 means no false alarm.
+  /// max over joints of Q_i / T_i, Q_i the largest |Δτ̂_i| held for
+  /// `debounce` samples in a row after the warm-up outside every fault window
+  /// (onset to end + recovery + cross window): below 1 means no false alarm.
   double quiet_ratio = 0;
+  Eigen::VectorXd quiet_peak;  ///< Q_i of this run
 };
 
 /// Scores of a set of runs and the objective J.
@@ -55,6 +57,12 @@ void alarms_from_estimate(const Eigen::MatrixXd& estimate, const Eigen::VectorXd
                           int debounce, int hold, const std::vector<long>& resets,
                           Eigen::MatrixXi& alarm);
 
+/// Largest value held for `d` consecutive samples: max over k of
+/// min(x_k .. x_{k+d-1}), over the samples where `use` is true (runs of
+/// usable samples are windowed separately).  0 when no window fits.
+double sustained_peak(const Eigen::Ref<const Eigen::VectorXd>& x, const std::vector<char>& use,
+                      int d);
+
 /// Event score s_e in ms: the detection delay (the whole window if missed)
 /// plus nrmse_weight ms per % of NRMSE.
 double event_score(const FaultEvent& e, const ObjectiveWeights& w, const EvaluationOptions& o);
@@ -71,6 +79,15 @@ class Evaluator {
   /// Precondition: at least one fault-free run.
   SetScore score_calibrated(ObserverConfig& c, const Eigen::VectorXd& margin);
 
+  /// Replays every run with `c` and scores it with the robust thresholds
+  ///   T_i = (1 + extra_i) · max(margin_lo · P_i, Q_i / clearance),
+  /// P_i the peak fault-free |Δτ̂_i| (calibrate_thresholds' peak), Q_i the
+  /// largest |Δτ̂_i| held for c.debounce samples in a row outside every fault
+  /// window of every run (the largest threshold a false alarm could cross).
+  /// With extra = 0 these are the lowest thresholds that keep the clearance
+  /// on every run; writes them into c.threshold.
+  SetScore score_robust(ObserverConfig& c, const Eigen::VectorXd& extra, double margin_lo);
+
   /// Replays every run and scores it with c's own thresholds.
   SetScore score(const ObserverConfig& c);
 
@@ -79,6 +96,7 @@ class Evaluator {
 
  private:
   void replay_all(const ObserverConfig& c);
+  [[nodiscard]] Eigen::VectorXd fault_free_peak(long joints) const;
   SetScore finish(const ObserverConfig& c);
   const std::vector<TuningRun>& runs_;
   ObjectiveWeights weights_;

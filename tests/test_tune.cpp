@@ -1,0 +1,437 @@
+/// @file
+/// The tuning stage: thread pool, tuning-set loading and its errors, the
+/// plant draw from a full covariance, the objective against the runtime
+/// replay, and the optimiser's determinism and effect.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <stdexcept>
+
+#include "hosmo/core/dispatch.hpp"
+#include "hosmo/ident/estimate.hpp"
+#include "hosmo/ident/preprocess.hpp"
+#include "hosmo/io/error.hpp"
+#include "hosmo/io/log.hpp"
+#include "hosmo/io/model.hpp"
+#include "hosmo/io/replay.hpp"
+#include "hosmo/io/scenario.hpp"
+#include "hosmo/io/tuning_set.hpp"
+#include "hosmo/sim/simulator.hpp"
+#include "hosmo/tune/objective.hpp"
+#include "hosmo/tune/run_set.hpp"
+#include "hosmo/tune/thread_pool.hpp"
+#include "hosmo/tune/tuner.hpp"
+
+namespace {
+
+using namespace hosmo;
+namespace fs = std::filesystem;
+
+std::string source(const std::string& rel) { return std::string(HOSMO_SOURCE_DIR) + "/" + rel; }
+
+/// The COMAU model identified (ML) from the bundled fault-free excitation.
+const ModelFile& comau_model() {
+  static const ModelFile m = [] {
+    const RobotDescription robot = load_robot(source("configs/robots/comau_smart3.yaml"));
+    const JointLog log = read_log(source("datasets/comau/excitation.csv"), robot);
+    const auto names = parameter_names(robot.joints, {});
+    const Estimate e = estimate(build_regression(robot, {}, {preprocess(log, {})}), names, {});
+    ModelFile mf;
+    mf.robot = robot;
+    mf.names = names;
+    mf.values = e.theta;
+    mf.covariance = e.covariance;
+    mf.noise_variance = e.noise_variance;
+    return mf;
+  }();
+  return m;
+}
+
+/// Writes `text` to a file in a fresh temporary folder next to copies of the
+/// test scenario, and returns its path.
+std::string write_set(const std::string& name, const std::string& text) {
+  const fs::path dir = fs::temp_directory_path() / "hosmo_tune_sets";
+  fs::create_directories(dir);
+  fs::copy_file(source("tests/data/tune_short.yaml"), dir / "tune_short.yaml",
+                fs::copy_options::overwrite_existing);
+  {  // the robot path of the copy must still resolve
+    std::ifstream in(dir / "tune_short.yaml");
+    std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    s.replace(s.find("../../configs/robots/"), 21, source("configs/robots/"));
+    std::ofstream(dir / "tune_short.yaml") << s;
+  }
+  const fs::path p = dir / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+const char* kSmallSet = R"(format: hosmo-tuning/1
+fault_duration: 1.0
+faults:
+  - {kind: abrupt, magnitude: [0.02, 0.03, 0.10]}
+sets:
+  tuning: {scenario: tune_short.yaml, seeds: [1], onsets: [1.3], fault_free: 1}
+  holdout: {scenario: tune_short.yaml, seeds: [9], onsets: [1.45], fault_free: 1}
+)";
+
+std::string error_of(const std::string& text) {
+  try {
+    (void)load_tuning_set(write_set("bad.yaml", text));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  if (at == std::string::npos) throw std::logic_error("no '" + from + "' in the text");
+  return s.replace(at, from.size(), to);
+}
+
+// --- thread pool -------------------------------------------------------------
+
+TEST(ThreadPool, RunsEveryIndexOnceAndRethrowsTheLowestFailure) {
+  for (int threads : {1, 2, 4}) {
+    ThreadPool pool(threads);
+    EXPECT_EQ(pool.size(), threads);
+    for (int round = 0; round < 3; ++round) {
+      std::vector<std::atomic<int>> hits(1000);
+      pool.parallel_for(1000, [&](long i) { ++hits[static_cast<std::size_t>(i)]; });
+      for (const auto& h : hits) ASSERT_EQ(h.load(), 1);
+    }
+    try {
+      pool.parallel_for(100, [](long i) {
+        if (i == 37 || i == 80) throw std::runtime_error("task " + std::to_string(i));
+      });
+      FAIL() << "no exception";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "task 37");
+    }
+  }
+}
+
+// --- tuning sets ---------------------------------------------------------------
+
+TEST(TuningSet, DefaultSetLoadsAndExpands) {
+  const TuningSet s = load_tuning_set(source("configs/tuning/comau_default.yaml"));
+  EXPECT_EQ(s.faults.size(), 5u);
+  EXPECT_EQ(s.tuning.base.robot.joints, 3);
+  const auto runs = expand_group(s, s.tuning, "tuning", comau_model());
+  // Per seed: fault-free runs, then one run per fault shape and joint.
+  const std::size_t per_seed = static_cast<std::size_t>(s.tuning.fault_free) + 5 * 3;
+  ASSERT_EQ(runs.size(), s.tuning.seeds.size() * per_seed);
+  std::set<std::uint64_t> noise_seeds;
+  std::set<std::string> names;
+  for (const auto& r : runs) {
+    noise_seeds.insert(r.scenario.seed);
+    names.insert(r.name);
+    EXPECT_EQ(r.fault_free, r.scenario.faults.empty());
+    // The controller runs on θ̂ and the plant draws from Cov θ̂.
+    EXPECT_TRUE(r.scenario.robot.parameters.isApprox(comau_model().values));
+    EXPECT_EQ(r.scenario.plant.covariance.rows(), comau_model().covariance.rows());
+    for (const auto& f : r.scenario.faults) {
+      EXPECT_GE(f.start, s.scoring.warmup);
+      EXPECT_LE(f.end, r.scenario.duration);
+      if (f.kind != FaultSpec::Kind::loss_of_effectiveness) {
+        EXPECT_NEAR(std::abs(f.magnitude),
+                    s.faults[0].magnitude(f.joint) * r.scenario.robot.torque_limits(f.joint), 1e-9);
+      }
+    }
+  }
+  EXPECT_EQ(noise_seeds.size(), runs.size()) << "every run has its own noise";
+  EXPECT_EQ(names.size(), runs.size());
+  // The fault-free runs use the calibration motion, the fault runs another.
+  EXPECT_FALSE(runs.front().scenario.trajectory.a.isApprox(runs.back().scenario.trajectory.a));
+}
+
+TEST(TuningSet, BadInputNamesTheFieldAndTheRule) {
+  EXPECT_NE(
+      error_of(replace(kSmallSet, "magnitude: [", "joints: [4], magnitude: [")).find("joint 4"),
+      std::string::npos);
+  const std::string bounds = std::string(kSmallSet) + "bounds: {threshold_margin: [2.0, 1.5]}\n";
+  const std::string e = error_of(bounds);
+  EXPECT_NE(e.find("bounds.threshold_margin"), std::string::npos) << e;
+  EXPECT_NE(e.find("above the upper bound"), std::string::npos) << e;
+  EXPECT_NE(error_of(replace(kSmallSet, "onsets: [1.3]", "onsets: [2.5]")).find("does not fit"),
+            std::string::npos);
+  EXPECT_NE(error_of(replace(kSmallSet, "onsets: [1.3]", "onsets: [0.5]")).find("warm-up"),
+            std::string::npos);
+  EXPECT_NE(error_of(replace(kSmallSet, "kind: abrupt", "kind: wobble")).find("unknown fault"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of(replace(kSmallSet, "fault_duration", "fault_durration")).find("fault_durration"),
+      std::string::npos);
+  EXPECT_EQ(error_of(kSmallSet), "");
+}
+
+TEST(TuningSet, ModelOfAnotherRobotIsRejected) {
+  const TuningSet s = load_tuning_set(write_set("ok.yaml", kSmallSet));
+  EXPECT_NO_THROW(check_model_matches(s, comau_model()));
+  ModelFile other = comau_model();
+  other.robot = load_robot(source("configs/robots/double_pendulum.yaml"));
+  EXPECT_THROW(check_model_matches(s, other), InputError);
+  other = comau_model();
+  other.robot.lengths(1) += 0.1;
+  EXPECT_THROW(check_model_matches(s, other), InputError);
+}
+
+// --- plant draw from a full covariance ----------------------------------------------
+
+TEST(Simulator, PlantDrawHasTheGivenMeanAndCovariance) {
+  Scenario sc = load_scenario(source("tests/data/tune_short.yaml"));
+  sc.duration = 0.002;
+  const long p = sc.robot.parameters.size();
+  // A correlated covariance on γ4 and γ5 (indices 3, 4) and a variance on γ7.
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(p, p);
+  cov(3, 3) = 0.04, cov(4, 4) = 0.01, cov(3, 4) = cov(4, 3) = 0.012, cov(6, 6) = 0.25;
+  sc.plant.covariance = cov;
+  const int draws = 4000;
+  Eigen::MatrixXd X(p, draws);
+  for (int k = 0; k < draws; ++k) {
+    sc.plant.seed = static_cast<std::uint64_t>(k + 1);
+    X.col(k) = simulate(sc).plant_theta - sc.robot.parameters;
+  }
+  const Eigen::VectorXd mean = X.rowwise().mean();
+  const Eigen::MatrixXd C = (X.colwise() - mean) * (X.colwise() - mean).transpose() / (draws - 1);
+  // Sampling errors of 4000 draws: a few percent of each entry.
+  for (long i = 0; i < p; ++i)
+    EXPECT_NEAR(mean(i), 0.0, 4.0 * std::sqrt(cov(i, i) / draws) + 1e-15);
+  EXPECT_NEAR(C(3, 3), 0.04, 0.004);
+  EXPECT_NEAR(C(4, 4), 0.01, 0.001);
+  EXPECT_NEAR(C(3, 4), 0.012, 0.0015);
+  EXPECT_NEAR(C(6, 6), 0.25, 0.025);
+  EXPECT_EQ(C(0, 0), 0.0);  // parameters without variance stay exact
+}
+
+// --- the objective against the runtime ------------------------------------------
+
+struct Fixture {
+  TuningSet set;
+  std::vector<TuningRun> tuning, holdout;
+  ObserverConfig start;
+  Fixture() {
+    set = load_tuning_set(source("tests/data/tuning_small.yaml"));
+    tuning = expand_group(set, set.tuning, "tuning", comau_model());
+    holdout = expand_group(set, set.holdout, "holdout", comau_model());
+    ThreadPool pool(2);
+    simulate_runs(tuning, pool);
+    simulate_runs(holdout, pool);
+    start = rule_based_config(comau_model(), ObserverKind::super_twisting, Discretization::implicit,
+                              0.25);
+  }
+};
+
+const Fixture& fixture() {
+  static const Fixture f;
+  return f;
+}
+
+TEST(Objective, AlarmsFromTheEstimateAreTheRuntimeAlarms) {
+  const Fixture& f = fixture();
+  ObserverConfig c = f.start;
+  c.threshold = Eigen::Vector3d(8.0, 3.0, 1.5);
+  for (const auto& [debounce, hold] : {std::pair{1, 0}, {3, 0}, {2, 5}, {7, 20}}) {
+    c.debounce = debounce;
+    c.hold = hold;
+    for (const TuningRun& r : f.tuning) {
+      const Diagnosis d = replay(c, r.log);
+      Eigen::MatrixXd est;
+      std::vector<long> resets;
+      replay_estimates(c, r.log, est, resets);
+      ASSERT_EQ(est, d.fault_estimate) << r.name;
+      Eigen::MatrixXi alarm;
+      alarms_from_estimate(est, c.threshold, debounce, hold, resets, alarm);
+      ASSERT_EQ(alarm, d.alarm) << r.name << " debounce " << debounce << " hold " << hold;
+    }
+  }
+}
+
+TEST(Objective, ResetsClearTheAlarmStateAsTheRuntimeDoes) {
+  // A tiny divergence bound makes the observer reset now and then.
+  const Fixture& f = fixture();
+  ObserverConfig c = f.start;
+  c.divergence_bound = 2e-5;
+  c.threshold = Eigen::Vector3d(0.5, 0.5, 0.5);
+  c.debounce = 2;
+  c.hold = 3;
+  const TuningRun& r = f.tuning.back();
+  const Diagnosis d = replay(c, r.log);
+  Eigen::MatrixXd est;
+  std::vector<long> resets;
+  replay_estimates(c, r.log, est, resets);
+  ASSERT_FALSE(resets.empty());
+  EXPECT_EQ(resets.front(), d.diverged_at);
+  Eigen::MatrixXi alarm;
+  alarms_from_estimate(est, c.threshold, c.debounce, c.hold, resets, alarm);
+  EXPECT_EQ(alarm, d.alarm);
+}
+
+TEST(Objective, ScoresAreTheEvaluationOfTheRuntimeReplay) {
+  const Fixture& f = fixture();
+  ThreadPool pool(2);
+  Evaluator ev(f.tuning, f.set.objective, f.set.scoring, pool);
+  ObserverConfig c = f.start;
+  const Eigen::VectorXd margin = Eigen::Vector3d(1.2, 1.3, 1.4);
+  const SetScore s = ev.score_calibrated(c, margin);
+
+  // Thresholds: calibrate_thresholds' rule on the fault-free runs.
+  std::vector<JointLog> quiet;
+  for (const auto& r : f.tuning)
+    if (r.fault_free) quiet.push_back(r.log);
+  ObserverConfig ref = f.start;
+  calibrate_thresholds(ref, quiet, 1.0, f.set.scoring.warmup);
+  EXPECT_EQ(c.threshold, margin.cwiseProduct(ref.threshold).cwiseMax(1e-6));
+
+  // Every run's figures are evaluate() of the runtime's own replay, and J is
+  // recomputed here from them by the documented formula.
+  ASSERT_EQ(s.per_run.size(), f.tuning.size());
+  std::vector<double> scores;
+  int violations = 0;
+  double fa_time = 0, excess = 0;
+  for (std::size_t i = 0; i < f.tuning.size(); ++i) {
+    const Evaluation e = evaluate(replay(c, f.tuning[i].log), f.tuning[i].log, f.set.scoring);
+    const RunScore& r = s.per_run[i];
+    ASSERT_EQ(r.evaluation.events.size(), e.events.size());
+    for (std::size_t k = 0; k < e.events.size(); ++k) {
+      EXPECT_EQ(r.evaluation.events[k].detection_delay, e.events[k].detection_delay);
+      EXPECT_EQ(r.evaluation.events[k].nrmse, e.events[k].nrmse);
+      EXPECT_EQ(r.evaluation.events[k].isolated, e.events[k].isolated);
+      const auto& ev_k = e.events[k];
+      const double delay = ev_k.detection_delay >= 0
+                               ? ev_k.detection_delay
+                               : ev_k.end - ev_k.onset + f.set.scoring.recovery;
+      scores.push_back(1000.0 * delay +
+                       f.set.objective.nrmse_weight * 100.0 * std::max(ev_k.nrmse, 0.0));
+      violations += ev_k.detection_delay < 0 || !ev_k.isolated;
+    }
+    EXPECT_EQ(r.false_alarms, e.false_alarms.sum());
+    violations += e.false_alarms.sum();
+    fa_time += e.false_alarm_time.sum();
+    excess += std::max(0.0, r.quiet_ratio - f.set.objective.clearance);
+  }
+  std::vector<double> sorted = scores;
+  std::sort(sorted.begin(), sorted.end(), std::greater<>());
+  const std::size_t tail = static_cast<std::size_t>(
+      std::ceil(f.set.objective.tail_fraction * static_cast<double>(sorted.size())));
+  double mean = 0, tail_mean = 0;
+  for (double v : scores) mean += v / static_cast<double>(scores.size());
+  for (std::size_t i = 0; i < tail; ++i) tail_mean += sorted[i] / static_cast<double>(tail);
+  const double w = f.set.objective.tail_weight, P = f.set.objective.penalty;
+  EXPECT_EQ(s.violations, violations);
+  EXPECT_NEAR(s.objective,
+              P * violations + 10 * P * excess + 1000 * fa_time + (1 - w) * mean + w * tail_mean,
+              1e-9 * std::max(1.0, s.objective));
+  EXPECT_GT(s.events, 0);
+}
+
+TEST(Objective, QuietRatioIsThePeakOverTheThresholdOutsideFaults) {
+  const Fixture& f = fixture();
+  ThreadPool pool(1);
+  Evaluator ev(f.tuning, f.set.objective, f.set.scoring, pool);
+  ObserverConfig c = f.start;
+  const SetScore s = ev.score_calibrated(c, Eigen::Vector3d(1.25, 1.25, 1.25));
+  // The set has one fault-free run: it sets every joint's peak, so its ratio
+  // is exactly 1/margin; the fault runs' quiet stretches give other values.
+  int fault_free = 0;
+  for (const auto& r : s.per_run) {
+    if (!r.fault_free) continue;
+    ++fault_free;
+    EXPECT_NEAR(r.quiet_ratio, 1.0 / 1.25, 1e-12) << r.name;
+  }
+  EXPECT_EQ(fault_free, 1);
+  EXPECT_GE(s.quiet_ratio, 1.0 / 1.25 - 1e-12);
+}
+
+// --- the optimiser ---------------------------------------------------------------
+
+TuneResult run_tune(const Fixture& f, int threads, int evals, std::uint64_t seed) {
+  ThreadPool pool(threads);
+  Evaluator ev(f.tuning, f.set.objective, f.set.scoring, pool);
+  TuneOptions o;
+  o.max_evals = evals;
+  o.seed = seed;
+  return tune(f.start, Eigen::Vector3d::Constant(1.2), noise_acceleration(comau_model()),
+              f.set.bounds, ev, o);
+}
+
+TEST(Tuner, ZeroEvaluationsGiveTheRuleBasedStart) {
+  const Fixture& f = fixture();
+  const TuneResult r = run_tune(f, 2, 0, 1);
+  EXPECT_EQ(r.evaluations, 0);
+  EXPECT_EQ(r.best.lambda, f.start.lambda);
+  EXPECT_EQ(r.best.alpha, f.start.alpha);
+  EXPECT_EQ(r.best.p, f.start.p);
+  EXPECT_EQ(r.best.a, f.start.a);
+  EXPECT_EQ(r.best.debounce, f.start.debounce);
+  std::vector<JointLog> quiet;
+  for (const auto& run : f.tuning)
+    if (run.fault_free) quiet.push_back(run.log);
+  ObserverConfig exported = f.start;
+  calibrate_thresholds(exported, quiet, 1.2, f.set.scoring.warmup);
+  EXPECT_EQ(r.best.threshold, exported.threshold) << "not what export writes";
+}
+
+TEST(Tuner, SameResultWithOneOrTwoThreadsAndFromTheSameSeed) {
+  const Fixture& f = fixture();
+  const TuneResult a = run_tune(f, 1, 60, 5), b = run_tune(f, 2, 60, 5), c = run_tune(f, 2, 60, 5);
+  EXPECT_EQ(a.history, b.history);
+  EXPECT_EQ(b.history, c.history);
+  EXPECT_EQ(a.best.alpha, b.best.alpha);
+  EXPECT_EQ(a.best.lambda, b.best.lambda);
+  EXPECT_EQ(a.best.threshold, b.best.threshold);
+  EXPECT_EQ(a.best.debounce, b.best.debounce);
+  const TuneResult d = run_tune(f, 2, 60, 6);
+  EXPECT_NE(a.history, d.history) << "the seed does not reach the global phase";
+}
+
+TEST(Tuner, DecisionSpaceRoundTripsTheStartAndRespectsTheBounds) {
+  const Fixture& f = fixture();
+  for (ObserverKind kind :
+       {ObserverKind::super_twisting, ObserverKind::sub_optimal, ObserverKind::momentum}) {
+    const ObserverConfig s = rule_based_config(comau_model(), kind, Discretization::implicit, 0.25);
+    const DecisionSpace space(s, Eigen::Vector3d::Constant(1.2), noise_acceleration(comau_model()),
+                              f.set.bounds);
+    Eigen::VectorXd margin;
+    const ObserverConfig back = space.apply(space.start(), margin);
+    EXPECT_TRUE(back.lambda.isApprox(s.lambda, 1e-12));
+    EXPECT_TRUE(back.alpha.isApprox(s.alpha, 1e-12));
+    EXPECT_TRUE(back.gain.isApprox(s.gain, 1e-12));
+    EXPECT_TRUE(back.momentum_gain.isApprox(s.momentum_gain, 1e-12));
+    EXPECT_TRUE(margin.isZero()) << "the start has no threshold headroom";
+    // Every corner of the box is a valid config.
+    for (const auto& corner : {space.lower(), space.upper()}) {
+      ObserverConfig c = space.apply(corner, margin);
+      c.threshold.setOnes();
+      std::string err;
+      EXPECT_TRUE(c.is_valid(&err)) << observer_kind_name(kind) << ": " << err;
+      EXPECT_TRUE((c.a.array() < 0.2).all());
+      if (kind == ObserverKind::super_twisting) {
+        EXPECT_TRUE((c.alpha.array() >= noise_acceleration(comau_model()).array() - 1e-12).all());
+      }
+    }
+  }
+}
+
+TEST(Tuner, ImprovesOnTheTuningSetAndOnTheHoldOut) {
+  const Fixture& f = fixture();
+  const TuneResult r = run_tune(f, 2, 250, 1);
+  EXPECT_LT(r.best_score.objective, 0.95 * r.start_score.objective);
+  EXPECT_LT(r.best_score.mean_delay, 0.9 * r.start_score.mean_delay);
+  EXPECT_EQ(r.best_score.violations, 0);
+  EXPECT_EQ(r.evaluations, 250);
+  ASSERT_EQ(r.history.size(), 250u);
+  // Runs the tuner has never seen: another plant and noise seed, other onsets.
+  ThreadPool pool(2);
+  Evaluator hold(f.holdout, f.set.objective, f.set.scoring, pool);
+  const SetScore s0 = hold.score(r.start), s1 = hold.score(r.best);
+  EXPECT_EQ(s1.violations, 0);
+  EXPECT_EQ(s1.missed, 0);
+  EXPECT_EQ(s1.not_isolated, 0);
+  EXPECT_LT(s1.mean_delay, 0.9 * s0.mean_delay);
+}
+
+}  // namespace
