@@ -226,4 +226,94 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
   fs::remove_all(dir);
 }
 
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// The `observer:` section of a config (gains, filters, thresholds).
+std::string observer_section(const fs::path& p) {
+  const std::string s = slurp(p);
+  const auto a = s.find("observer:"), b = s.find("provenance:");
+  return a == std::string::npos || b == std::string::npos ? "" : s.substr(a, b - a);
+}
+
+TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
+  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_tune";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string model = (dir / "model.yaml").string();
+  ASSERT_EQ(run("identify --quiet --robot " + config("configs/robots/comau_smart3.yaml") +
+                " --out " + model + " " + config("datasets/comau/excitation.csv"))
+                .code,
+            0);
+  const std::string set = " --scenarios " + config("tests/data/tuning_small.yaml");
+  const std::string common = "tune --quiet --model " + model + set;
+  const RunResult one =
+      run(common + " --max-evals 40 --threads 1 --out " + (dir / "t1.yaml").string());
+  ASSERT_EQ(one.code, 0) << one.output;
+  const RunResult two = run(common + " --max-evals 40 --threads 2 --out " +
+                            (dir / "t2.yaml").string() + " --json --history " +
+                            (dir / "h.csv").string() + " --scores " + (dir / "s.csv").string());
+  ASSERT_EQ(two.code, 0) << two.output;
+  // The same file, byte for byte, whatever the thread count.
+  EXPECT_EQ(slurp(dir / "t1.yaml"), slurp(dir / "t2.yaml"));
+  EXPECT_NE(two.output.find("\"holdout\": {\"start\""), std::string::npos);
+  EXPECT_NE(slurp(dir / "t2.yaml").find("optimum_holdout:"), std::string::npos);
+  EXPECT_NE(slurp(dir / "h.csv").find("evaluation,objective,best\n1,"), std::string::npos);
+  EXPECT_NE(slurp(dir / "s.csv").find("holdout,optimum,holdout/s9/ramp/j3,3,"), std::string::npos);
+
+  // --max-evals 0 writes the rule-based start: export on the same fault-free
+  // runs writes the same observer.
+  ASSERT_EQ(run(common + " --max-evals 0 --out " + (dir / "start.yaml").string() +
+                " --write-logs " + (dir / "logs").string())
+                .code,
+            0);
+  ASSERT_TRUE(fs::exists(dir / "logs" / "tuning_s1_fault_free1.csv"));
+  ASSERT_EQ(run("export --model " + model + " --out " + (dir / "export.yaml").string() +
+                " --calibrate " + (dir / "logs" / "tuning_s1_fault_free1.csv").string())
+                .code,
+            0);
+  EXPECT_FALSE(observer_section(dir / "start.yaml").empty());
+  EXPECT_EQ(observer_section(dir / "start.yaml"), observer_section(dir / "export.yaml"));
+  EXPECT_NE(observer_section(dir / "start.yaml"), observer_section(dir / "t1.yaml"));
+
+  // Bad input: exit 2, a message that names the rule, no output file.
+  auto bad = [&](const std::string& text, const std::string& extra, const std::string& expect) {
+    const fs::path f = dir / "bad_set.yaml";
+    std::string s = text;
+    std::ofstream(f) << s;
+    const fs::path out = dir / "bad_out.yaml";
+    const RunResult r = run("tune --quiet --model " + model + " --scenarios " + f.string() +
+                            " --out " + out.string() + " " + extra);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(expect), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out)) << expect;
+  };
+  std::string small = slurp(config("tests/data/tuning_small.yaml"));
+  const std::string scen = config("tests/data/tune_short.yaml");
+  for (std::size_t at; (at = small.find("scenario: tune_short.yaml")) != std::string::npos;)
+    small.replace(at, 25, "scenario: " + scen);
+  auto edit = [&](std::string from, std::string to) {
+    std::string s = small;
+    s.replace(s.find(from), from.size(), to);
+    return s;
+  };
+  bad(edit("{kind: abrupt,", "{kind: abrupt, joints: [2, 5],"), "", "joint 5 does not exist");
+  bad(small + "bounds: {p: [0.05, 0.01]}\n", "", "above the upper bound");
+  bad(edit("onsets: [1.3, 1.6], fault_free: 1", "onsets: [1.3, 1.6], fault_free: 0"),
+      "--max-evals 0", "no fault-free run");
+  {  // a model of another robot: the same file with other link lengths
+    std::string m = slurp(model);
+    m.replace(m.find("lengths: [0.65, 0.6576, 0.34]"), 29, "lengths: [0.5, 0.5, 0.3]");
+    std::ofstream(dir / "other_model.yaml") << m;
+    const RunResult r = run("tune --quiet --model " + (dir / "other_model.yaml").string() + set +
+                            " --out " + (dir / "other_out.yaml").string());
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("identified for another robot"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "other_out.yaml"));
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace

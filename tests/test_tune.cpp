@@ -19,6 +19,7 @@
 #include "hosmo/io/replay.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/io/tuning_set.hpp"
+#include "hosmo/sim/random.hpp"
 #include "hosmo/sim/simulator.hpp"
 #include "hosmo/tune/objective.hpp"
 #include "hosmo/tune/run_set.hpp"
@@ -344,6 +345,29 @@ TEST(Objective, QuietRatioIsThePeakOverTheThresholdOutsideFaults) {
   }
   EXPECT_EQ(fault_free, 1);
   EXPECT_GE(s.quiet_ratio, 1.0 / 1.25 - 1e-12);
+}
+
+TEST(Objective, SustainedPeakIsTheLargestValueHeldForDSamples) {
+  // Oracle: the naive max over windows of the window minimum.
+  Rng rng(3);
+  Eigen::VectorXd x(400);
+  for (long k = 0; k < x.size(); ++k) x(k) = std::abs(rng.normal());
+  std::vector<char> use(400, 1);
+  for (long k = 100; k < 130; ++k) use[static_cast<std::size_t>(k)] = 0;
+  for (int d : {1, 2, 3, 7, 20}) {
+    double naive = 0;
+    for (long k = 0; k + d <= x.size(); ++k) {
+      bool ok = true;
+      double lo = 1e300;
+      for (long i = k; i < k + d; ++i) {
+        ok = ok && use[static_cast<std::size_t>(i)];
+        lo = std::min(lo, x(i));
+      }
+      if (ok) naive = std::max(naive, lo);
+    }
+    EXPECT_EQ(sustained_peak(x, use, d), naive) << "d = " << d;
+  }
+  EXPECT_EQ(sustained_peak(x, std::vector<char>(400, 0), 1), 0.0);
 }
 
 // --- the optimiser ---------------------------------------------------------------

@@ -56,8 +56,10 @@ FaultTemplate load_template(detail::YamlMap m, long n) {
                               "loss_of_effectiveness)");
   if (m.has("joints")) {
     for (double j : m.numbers("joints")) {
-      if (j != static_cast<long>(j) || j < 1 || j > static_cast<double>(n))
-        throw m.error("joints", "joint " + std::to_string(j) +
+      if (j != static_cast<double>(static_cast<long>(j)))
+        throw m.error("joints", "joint numbers are integers, got " + std::to_string(j));
+      if (j < 1 || j > static_cast<double>(n))
+        throw m.error("joints", "joint " + std::to_string(static_cast<long>(j)) +
                                     " does not exist (the robot has joints 1.." +
                                     std::to_string(n) + ")");
       f.joints.push_back(static_cast<int>(j) - 1);
