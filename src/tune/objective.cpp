@@ -76,7 +76,39 @@ Evaluator::Evaluator(const std::vector<TuningRun>& runs, const ObjectiveWeights&
       diag_(runs.size()),
       resets_(runs.size()),
       scores_(runs.size()) {
-  for (std::size_t i = 0; i < runs.size(); ++i) diag_[i].t = runs[i].log.t;
+  // The quiet samples depend on the true faults only: after the warm-up and
+  // outside every fault event's window (onset to end + recovery + cross).
+  quiet_.resize(runs.size());
+  const double after = scoring_.recovery + scoring_.cross_window;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    Diagnosis& d = diag_[i];
+    d.t = runs[i].log.t;
+    const long n = runs[i].log.q.rows(), m = d.t.size();
+    d.fault_estimate = Eigen::MatrixXd::Zero(n, m);
+    d.alarm = Eigen::MatrixXi::Zero(n, m);
+    const Evaluation events = evaluate(d, runs[i].log, scoring_);
+    quiet_[i].assign(static_cast<std::size_t>(m), 0);
+    for (long k = 0; k < m; ++k) {
+      const double t = d.t(k);
+      bool q = t - d.t(0) >= scoring_.warmup;
+      for (const auto& e : events.events)
+        if (t >= e.onset && t <= e.end + after) q = false;
+      quiet_[i][static_cast<std::size_t>(k)] = q ? 1 : 0;
+    }
+  }
+}
+
+void Evaluator::quiet_peaks(const ObserverConfig& c) {
+  pool_.parallel_for(static_cast<long>(runs_.size()), [&](long i) {
+    const auto u = static_cast<std::size_t>(i);
+    const Eigen::MatrixXd& est = diag_[u].fault_estimate;
+    RunScore& s = scores_[u];
+    s.quiet_peak.resize(est.rows());
+    for (long j = 0; j < est.rows(); ++j) {
+      const Eigen::VectorXd x = est.row(j).transpose().cwiseAbs();
+      s.quiet_peak(j) = sustained_peak(x, quiet_[u], std::max(1, c.debounce));
+    }
+  });
 }
 
 bool Evaluator::has_fault_free() const {
@@ -113,6 +145,7 @@ Eigen::VectorXd Evaluator::fault_free_peak(long joints) const {
 SetScore Evaluator::score_calibrated(ObserverConfig& c, const Eigen::VectorXd& margin) {
   replay_all(c);
   c.threshold = margin.cwiseProduct(fault_free_peak(c.robot.joints)).cwiseMax(1e-6);
+  quiet_peaks(c);
   return finish(c);
 }
 
@@ -120,9 +153,7 @@ SetScore Evaluator::score_robust(ObserverConfig& c, const Eigen::VectorXd& extra
                                  double margin_lo) {
   replay_all(c);
   const long n = c.robot.joints;
-  // Q_i needs no thresholds: score once with unit thresholds, then set them.
-  c.threshold = Eigen::VectorXd::Ones(n);
-  (void)finish(c);
+  quiet_peaks(c);
   Eigen::VectorXd quiet = Eigen::VectorXd::Zero(n);
   for (const RunScore& s : scores_) quiet = quiet.cwiseMax(s.quiet_peak);
   const Eigen::VectorXd base =
@@ -133,6 +164,7 @@ SetScore Evaluator::score_robust(ObserverConfig& c, const Eigen::VectorXd& extra
 
 SetScore Evaluator::score(const ObserverConfig& c) {
   replay_all(c);
+  quiet_peaks(c);
   return finish(c);
 }
 
@@ -152,24 +184,7 @@ SetScore Evaluator::finish(const ObserverConfig& c) {
     s.not_isolated = 0;
     for (const auto& e : s.evaluation.events)
       if (e.detection_delay >= 0 && !e.isolated) ++s.not_isolated;
-    const double after = scoring_.recovery + scoring_.cross_window;
-    const long m = d.t.size();
-    std::vector<char> use(static_cast<std::size_t>(m));
-    for (long k = 0; k < m; ++k) {
-      const double t = d.t(k);
-      bool quiet = t - d.t(0) >= scoring_.warmup;
-      for (const auto& e : s.evaluation.events)
-        if (t >= e.onset && t <= e.end + after) quiet = false;
-      use[static_cast<std::size_t>(k)] = quiet ? 1 : 0;
-    }
-    const long n = d.fault_estimate.rows();
-    s.quiet_peak.resize(n);
-    s.quiet_ratio = 0;
-    for (long j = 0; j < n; ++j) {
-      const Eigen::VectorXd x = d.fault_estimate.row(j).transpose().cwiseAbs();
-      s.quiet_peak(j) = sustained_peak(x, use, std::max(1, c.debounce));
-      s.quiet_ratio = std::max(s.quiet_ratio, s.quiet_peak(j) / c.threshold(j));
-    }
+    s.quiet_ratio = s.quiet_peak.cwiseQuotient(c.threshold).maxCoeff();
   });
   // Aggregation in run order: the same numbers whatever the thread count.
   SetScore out;

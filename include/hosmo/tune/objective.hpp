@@ -104,6 +104,9 @@ class Evaluator {
   ThreadPool& pool_;
   std::vector<Diagnosis> diag_;
   std::vector<std::vector<long>> resets_;
+  std::vector<std::vector<char>>
+      quiet_;  ///< per run: after the warm-up, outside every fault window
+  void quiet_peaks(const ObserverConfig& c);
   std::vector<RunScore> scores_;
 };
 
