@@ -5,9 +5,10 @@
 #   simulate the bundled scenarios -> identify the COMAU model (ML, with a
 #   held-out validation and a Table II Monte Carlo) -> predict torques ->
 #   design an optimal excitation -> identify the real double pendulum ->
-#   export deployable observers (calibrated on the fault-free excitation) ->
-#   observe and evaluate the paper's fault runs.
-# Tuning and the HTML report join as their issues land.
+#   tune deployable observers against fault-injected runs (and write the
+#   rule-based start for comparison) -> observe and evaluate the paper's fault
+#   runs -> compare rule-based and tuned observers.
+# The HTML report joins with issue 6.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -42,16 +43,26 @@ if [ -f "$dp/trajectory_00.csv" ]; then
   echo "== real data: double pendulum, fit on one run, validate on the other"
   scripts/double-pendulum.sh "$dp" | tee "$out/identification/double_pendulum.md"
 fi
-echo "== export observers and diagnose the paper's fault runs (never used for fitting)"
+echo "== tune the observers against fault-injected runs around the identified model"
+echo "   (configs/tuning/comau_default.yaml; the excitation log joins as measured fault-free data)"
 for kind in super_twisting sub_optimal momentum; do
-  "$hosmo" export --model "$out/identification/comau_model.yaml" --observer "$kind" \
-    --out "$out/diagnosis/observer_$kind.yaml" --calibrate datasets/comau/excitation.csv
+  "$hosmo" tune --model "$out/identification/comau_model.yaml" --observer "$kind" --max-evals 0 --quiet \
+    --calibrate datasets/comau/excitation.csv --out "$out/diagnosis/observer_${kind}_rule.yaml"
+  "$hosmo" tune --model "$out/identification/comau_model.yaml" --observer "$kind" --seed 1 \
+    --calibrate datasets/comau/excitation.csv --out "$out/diagnosis/observer_$kind.yaml" \
+    --history "$out/diagnosis/tune_${kind}_history.csv" --scores "$out/diagnosis/tune_${kind}_scores.csv" \
+    --json > "$out/diagnosis/tune_$kind.json"
+done
+echo "== observe and evaluate the paper's fault runs (§VII, never used for fitting or tuning)"
+for kind in super_twisting sub_optimal momentum; do
   "$hosmo" observe --config "$out/diagnosis/observer_$kind.yaml" --out "$out/diagnosis/paper_exp_$kind.csv" \
     datasets/comau/paper_exp.csv
-  echo "-- $kind on paper_exp (§VII)"
+  echo "-- tuned $kind on paper_exp (§VII)"
   "$hosmo" evaluate --diag "$out/diagnosis/paper_exp_$kind.csv" --truth datasets/comau/paper_exp.csv \
     | tee "$out/diagnosis/paper_exp_$kind.txt"
 done
+echo "== rule-based start vs tuned (§VII and the tuning set's hold-out runs)"
+scripts/tune-comparison.sh "$out/diagnosis" | tee "$out/diagnosis/tuning.md"
 echo "== observer comparison on §VI and §VII"
 scripts/compare-observers.sh | tee "$out/diagnosis/comparison.md"
 echo "run: results are in $out/ (logs/, identification/, diagnosis/)"
