@@ -35,6 +35,22 @@ for run in 1 2 3 4 5; do  # best of five (the first run warms the page cache)
   [ "$ms" -lt "$observe_ms" ] && observe_ms=$ms
 done
 observe_rate=$(( 300001 * 1000 / (observe_ms > 0 ? observe_ms : 1) ))
+# A default tuning run (super-twisting, 800 evaluations, default set, the
+# bundled excitation as calibration log), with 1 and 2 threads.
+build/release/hosmo identify --robot configs/robots/comau_smart3.yaml --quiet --out "$tmp/cm.yaml" \
+  datasets/comau/excitation.csv
+tune_ms() {
+  local start end
+  start=$(date +%s%N)
+  build/release/hosmo tune --model "$tmp/cm.yaml" --out "$tmp/t$1.yaml" --threads "$1" --quiet \
+    --calibrate datasets/comau/excitation.csv
+  end=$(date +%s%N)
+  echo $(( (end - start) / 1000000 ))
+}
+tune1_ms=$(tune_ms 1)
+tune2_ms=$(tune_ms 2)
+cmp -s "$tmp/t1.yaml" "$tmp/t2.yaml" && tune_same="the same bytes" || tune_same="DIFFERENT files"
+tune_speedup=$(awk -v a="$tune1_ms" -v b="$tune2_ms" 'BEGIN { printf "%.2f", a / b }')
 rm -rf "$tmp"
 {
   echo "# Benchmarks"
@@ -72,6 +88,15 @@ rm -rf "$tmp"
   echo "  by the OS, which no code can avoid on a non-real-time kernel)."
   echo "- End to end, \`hosmo observe\` on the 300 s log (best of 5): ${observe_ms} ms, about ${observe_rate}"
   echo "  samples per second (CSV parse and write included; target over 10⁶)."
+  echo "- \`BM_ReplayEstimates/K\`: replaying a 5 s, 5001-sample tuning run through the runtime"
+  echo "  for Δτ̂ (K = 0 super-twisting, 1 sub-optimal, 2 momentum); \`items_per_second\` is"
+  echo "  samples per second on one core (target at least 10⁷)."
+  echo "- \`BM_TuneEvaluation/T\`: one objective evaluation of the default tuning set (68 runs,"
+  echo "  replay, alarms, scoring) with T threads, wall time."
+  echo "- End to end, a default \`hosmo tune\` (super-twisting, 800 evaluations, the bundled"
+  echo "  excitation as calibration log): ${tune1_ms} ms with 1 thread, ${tune2_ms} ms with 2 threads"
+  echo "  (speed-up ${tune_speedup}; target under 3 minutes on 2 cores and at least 1.8); the two"
+  echo "  runs wrote ${tune_same}."
 } > docs/benchmarks.md
 rm -f "$raw"
 echo "bench: wrote docs/benchmarks.md"
