@@ -5,7 +5,8 @@ set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config
           libeigen3-dev libyaml-cpp-dev libcli11-dev
           libceres-dev libsuitesparse-dev libnlopt-cxx-dev
-          libgtest-dev libgmock-dev libbenchmark-dev libssl-dev gnuplot-nox)
+          libgtest-dev libgmock-dev libbenchmark-dev libssl-dev gnuplot-nox
+          clang libclang-rt-14-dev)  # clang: the libFuzzer targets (scripts/fuzz.sh)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

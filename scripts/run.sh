@@ -7,8 +7,8 @@
 #   design an optimal excitation -> identify the real double pendulum ->
 #   tune deployable observers against fault-injected runs (and write the
 #   rule-based start for comparison) -> observe and evaluate the paper's fault
-#   runs -> compare rule-based and tuned observers.
-# The HTML report joins with issue 6.
+#   runs -> compare rule-based and tuned observers -> report (figures and
+#   out/report/index.html).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -65,4 +65,14 @@ echo "== rule-based start vs tuned (§VII and the tuning set's hold-out runs)"
 scripts/tune-comparison.sh "$out/diagnosis" | tee "$out/diagnosis/tuning.md"
 echo "== observer comparison on §VI and §VII"
 scripts/compare-observers.sh | tee "$out/diagnosis/comparison.md"
-echo "run: results are in $out/ (logs/, identification/, diagnosis/)"
+echo "== report: figures and an HTML page"
+report_args=()
+for kind in super_twisting sub_optimal momentum; do
+  report_args+=(--diag "$out/diagnosis/paper_exp_$kind.csv" --truth datasets/comau/paper_exp.csv
+                --config "$out/diagnosis/observer_$kind.yaml"
+                --history "$out/diagnosis/tune_${kind}_history.csv")
+done
+"$hosmo" report --out "$out/report" "${report_args[@]}" \
+  --prediction "$out/identification/paper_exp_prediction.csv" \
+  --model "$out/identification/comau_model_exact.yaml"
+echo "run: results are in $out/ (logs/, identification/, diagnosis/); open $out/report/index.html"

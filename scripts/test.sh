@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# Builds hosmo and runs the whole test suite: a Release build, then the same
-# tests under AddressSanitizer + UndefinedBehaviorSanitizer.  Installs the
-# Debian packages it needs when they are missing.
+# Builds hosmo and runs the whole test suite: a Release build and its tests;
+# the embedding example built against an install tree and run; the same
+# tests under AddressSanitizer + UndefinedBehaviorSanitizer; and each
+# libFuzzer target for HOSMO_FUZZ_SECONDS (default 60).  Installs the Debian
+# packages it needs when they are missing.  HOSMO_SKIP_SANITIZE=1 and
+# HOSMO_SKIP_FUZZ=1 skip those stages (for quick local runs only).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -11,9 +14,26 @@ cmake --preset release -DHOSMO_BUILD_TESTS=ON -DHOSMO_BUILD_BENCHMARKS=ON >/dev/
 cmake --build --preset release -j "$jobs"
 ctest --preset release -j "$jobs"
 
+# The embedding example (examples/control_loop) against the *installed* package.
+prefix=$(mktemp -d)
+trap 'rm -rf "$prefix"' EXIT
+cmake --install build/release --prefix "$prefix/usr" >/dev/null
+cmake -S examples/control_loop -B build/example -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_PREFIX_PATH="$prefix/usr" >/dev/null
+cmake --build build/example
+build/release/hosmo identify --quiet --robot configs/robots/comau_smart3.yaml \
+  --out "$prefix/model.yaml" datasets/comau/excitation.csv
+build/release/hosmo export --model "$prefix/model.yaml" --out "$prefix/observer.yaml" \
+  --calibrate datasets/comau/excitation.csv 2>/dev/null
+build/example/control_loop "$prefix/observer.yaml" datasets/comau/paper_exp.csv | tail -4
+
 if [ "${HOSMO_SKIP_SANITIZE:-0}" != "1" ]; then
   cmake --preset sanitize >/dev/null
   cmake --build --preset sanitize -j "$jobs"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --preset sanitize -j "$jobs"
+fi
+
+if [ "${HOSMO_SKIP_FUZZ:-0}" != "1" ]; then
+  scripts/fuzz.sh
 fi

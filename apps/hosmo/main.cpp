@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   hosmo::cli::add_export(app, action);
   hosmo::cli::add_observe(app, action);
   hosmo::cli::add_evaluate(app, action);
+  hosmo::cli::add_report(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

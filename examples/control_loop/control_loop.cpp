@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_until(next);
     }
   }
-  std::printf("control_loop: %ld cycles, %ld alarm onsets, slowest step %.1f µs\n",
-              robot.samples(), onsets, worst_us);
+  std::printf("control_loop: %ld cycles, %ld alarm onsets, slowest step %.1f µs\n", robot.samples(),
+              onsets, worst_us);
   return 0;
 }

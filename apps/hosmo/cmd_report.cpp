@@ -1,0 +1,412 @@
+/// @file
+/// `hosmo report`: figures (gnuplot, PNG and SVG) and one static HTML page
+/// tying together diagnoses, torque predictions, parameter estimates and
+/// tuning histories.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "commands.hpp"
+#include "hosmo/io/csv.hpp"
+#include "hosmo/io/error.hpp"
+#include "hosmo/io/log.hpp"
+#include "hosmo/io/model.hpp"
+#include "hosmo/io/observer.hpp"
+#include "hosmo/io/replay.hpp"
+
+namespace hosmo::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string stem(const std::string& path) { return fs::path(path).stem().string(); }
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '&':
+        o += "&amp;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
+    }
+  }
+  return o;
+}
+
+std::string fmt(double v, const char* f = "%.4g") {
+  if (!std::isfinite(v)) return "–";
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+/// Columns of a CSV as a Diagnosis (t, alarm1..n, fault_est1..n).
+Diagnosis read_diagnosis(const std::string& path) {
+  const CsvTable dt = read_csv(path);
+  int n = 0;
+  while (dt.find("alarm" + std::to_string(n + 1)) >= 0) ++n;
+  if (n < 1) throw InputError::at(path, 1, "alarm1", "not a diagnosis file (no alarm columns)");
+  Diagnosis d;
+  const long m = static_cast<long>(dt.rows());
+  const auto& t = dt.values[static_cast<std::size_t>(dt.require("t"))];
+  d.t = Eigen::Map<const Eigen::VectorXd>(t.data(), m);
+  d.alarm.resize(n, m);
+  d.fault_estimate.resize(n, m);
+  for (int i = 0; i < n; ++i) {
+    const auto& a =
+        dt.values[static_cast<std::size_t>(dt.require("alarm" + std::to_string(i + 1)))];
+    const auto& f =
+        dt.values[static_cast<std::size_t>(dt.require("fault_est" + std::to_string(i + 1)))];
+    for (long k = 0; k < m; ++k) {
+      d.alarm(i, k) = a[static_cast<std::size_t>(k)] != 0;
+      d.fault_estimate(i, k) = f[static_cast<std::size_t>(k)];
+    }
+  }
+  return d;
+}
+
+/// A hosmo-log/1 file with default column names for n joints.
+JointLog read_truth(const std::string& path, int n) {
+  RobotDescription generic;
+  generic.joints = n;
+  generic.joint_offset = Eigen::VectorXd::Zero(n);
+  generic.joint_sign = Eigen::VectorXd::Ones(n);
+  for (int i = 1; i <= n; ++i) {
+    generic.columns.q.push_back("q" + std::to_string(i));
+    generic.columns.tau.push_back("tau" + std::to_string(i));
+    generic.columns.dq.push_back("dq" + std::to_string(i));
+  }
+  return read_log(path, generic, 2);
+}
+
+struct Plotter {
+  fs::path dir;
+  bool enabled = true;
+  int made = 0, failed = 0;
+
+  /// Runs a gnuplot script once per terminal (PNG, SVG); `body` plots into
+  /// the output set by the caller.
+  void plot(const std::string& name, const std::string& body, int width, int height) {
+    if (!enabled) return;
+    const fs::path script = dir / "data" / (name + ".gp");
+    std::string s;
+    for (const char* term : {"png", "svg"}) {
+      s += std::string("set terminal ") + (term[0] == 'p' ? "pngcairo" : "svg") + " size " +
+           std::to_string(width) + "," + std::to_string(height) +
+           (term[0] == 'p' ? " noenhanced font 'sans,10'\n"
+                           : " noenhanced font 'sans,10' dynamic\n");
+      s += "set output '" + (dir / "fig" / (name + "." + term)).string() + "'\n";
+      s += "set grid\nset key top right\n" + body + "\nunset multiplot\nset output\nreset\n";
+    }
+    write_file_atomic(script.string(), s);
+    const std::string cmd =
+        "gnuplot '" + script.string() + "' 2>>'" + (dir / "data" / "gnuplot.log").string() + "'";
+    if (std::system(cmd.c_str()) == 0)
+      ++made;
+    else
+      ++failed;
+  }
+};
+
+}  // namespace
+
+void add_report(CLI::App& app, Action& action) {
+  struct Options {
+    std::string out;
+    std::vector<std::string> diag, truth, config, prediction, history;
+    std::string model;
+    bool no_plots = false, quiet = false;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "report",
+      "Writes figures (gnuplot: PNG and SVG) and an HTML page (index.html) with the metrics "
+      "tables: for each diagnosis and joint, Δτ and Δτ̂ with ±T_i and the alarm (the paper's "
+      "Figs. 3-11); measured vs predicted torque; parameter estimates with error bars (Table "
+      "II); the tuner's objective over evaluations. Without gnuplot the tables are still "
+      "written.\n"
+      "Example: hosmo report --out report --diag diag_st.csv --truth datasets/comau/paper_exp.csv "
+      "--config observer.yaml --model model.yaml --prediction pred.csv --history history.csv");
+  sub->add_option("--out,-o", o->out, "output folder (index.html, fig/, data/)")->required();
+  sub->add_option("--diag", o->diag, "diagnosis CSV (observe's output); repeatable")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--truth", o->truth, "the log each --diag was observed on, in the same order")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--config", o->config,
+                  "the observer config of each --diag, in the same order (for ±T_i)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--prediction", o->prediction, "predict's output CSV; repeatable")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--model", o->model, "model file: Table II with error bars")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--history", o->history, "tune --history CSV; repeatable")
+      ->check(CLI::ExistingFile);
+  sub->add_flag("--no-plots", o->no_plots, "tables only, even when gnuplot is installed");
+  sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
+  sub->callback([&action, o] {
+    action = [o]() -> int {
+      if (o->truth.size() != o->diag.size())
+        throw InputError("--truth: give one truth log per --diag (" +
+                         std::to_string(o->diag.size()) + " diagnoses, " +
+                         std::to_string(o->truth.size()) + " truth logs)");
+      if (!o->config.empty() && o->config.size() != o->diag.size())
+        throw InputError("--config: give one observer config per --diag, or none");
+      if (o->diag.empty() && o->prediction.empty() && o->model.empty() && o->history.empty())
+        throw InputError(
+            "nothing to report: give --diag/--truth, --prediction, --model or "
+            "--history");
+      const fs::path dir(o->out);
+      fs::create_directories(dir / "fig");
+      fs::create_directories(dir / "data");
+      Plotter plot;
+      plot.dir = fs::absolute(dir);
+      plot.enabled = !o->no_plots && std::system("command -v gnuplot >/dev/null 2>&1") == 0;
+      std::string html =
+          "<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>hosmo report</title>\n"
+          "<style>body{font-family:sans-serif;margin:2em;max-width:1400px}"
+          "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;"
+          "padding:3px 8px;text-align:right}th{background:#eee}img{max-width:100%}"
+          ".row{display:flex;gap:1em;flex-wrap:wrap}.row>div{flex:1;min-width:500px}"
+          "</style></head><body>\n<h1>hosmo report</h1>\n";
+      if (!plot.enabled)
+        html += "<p><b>Plots skipped</b>: " +
+                std::string(o->no_plots ? "--no-plots was given"
+                                        : "gnuplot is not installed (Debian: gnuplot-nox)") +
+                ". The tables are complete.</p>\n";
+
+      // --- diagnoses: grouped by truth log, side by side -------------------
+      if (!o->diag.empty()) html += "<h2>Fault diagnosis (eqs. 19, 20)</h2>\n";
+      std::vector<std::string> truths;
+      for (const auto& t : o->truth)
+        if (std::find(truths.begin(), truths.end(), t) == truths.end()) truths.push_back(t);
+      int run_index = 0;
+      for (const auto& truth_file : truths) {
+        html += "<h3>" + html_escape(truth_file) + "</h3>\n<div class='row'>\n";
+        for (std::size_t r = 0; r < o->diag.size(); ++r) {
+          if (o->truth[r] != truth_file) continue;
+          const Diagnosis d = read_diagnosis(o->diag[r]);
+          const int n = static_cast<int>(d.alarm.rows());
+          const JointLog truth = read_truth(truth_file, n);
+          if (truth.fault.size() == 0)
+            throw InputError::at(truth_file, 1, "fault1",
+                                 "the truth log has no fault columns (a simulated log has)");
+          Eigen::VectorXd T = Eigen::VectorXd::Constant(n, NAN);
+          std::string kind = stem(o->diag[r]);
+          if (!o->config.empty()) {
+            const ObserverConfig c = load_observer(o->config[r]);
+            if (c.robot.joints != n)
+              throw InputError::at(o->config[r], 1, "model.robot.joints",
+                                   "the config has " + std::to_string(c.robot.joints) +
+                                       " joints, the diagnosis " + std::to_string(n));
+            T = c.threshold;
+            kind += std::string(" (") + observer_kind_name(c.kind) + ")";
+          }
+          const Evaluation ev = evaluate(d, truth, {});
+          const std::string name = "diag" + std::to_string(++run_index);
+          // Data: t, then per joint fault, estimate, alarm.
+          std::string dat = "# t";
+          for (int i = 1; i <= n; ++i)
+            dat += " fault" + std::to_string(i) + " est" + std::to_string(i) + " alarm" +
+                   std::to_string(i);
+          dat += "\n";
+          const long m = std::min<long>(d.t.size(), truth.samples());
+          for (long k = 0; k < m; ++k) {
+            append_number(dat, d.t(k));
+            for (int i = 0; i < n; ++i) {
+              dat += ' ';
+              append_number(dat, truth.fault(i, k));
+              dat += ' ';
+              append_number(dat, d.fault_estimate(i, k));
+              dat += ' ';
+              dat += d.alarm(i, k) ? '1' : '0';
+            }
+            dat += '\n';
+          }
+          const std::string datf = (plot.dir / "data" / (name + ".dat")).string();
+          write_file_atomic(datf, dat);
+          std::string body = "set multiplot layout " + std::to_string(n) + ",1 title '" + kind +
+                             "'\nset xlabel 't (s)'\n";
+          for (int i = 0; i < n; ++i) {
+            const int c = 2 + 3 * i;
+            // Alarm drawn as a step at the top of the axis range.
+            double peak = 0;
+            // Scale to the scored part: the observer's start-up transient
+            // (inside the warm-up) would flatten everything else.
+            for (long k = 0; k < m; ++k)
+              if (d.t(k) - d.t(0) >= EvaluationOptions{}.warmup)
+                peak =
+                    std::max({peak, std::abs(truth.fault(i, k)), std::abs(d.fault_estimate(i, k))});
+            if (std::isfinite(T(i))) peak = std::max(peak, T(i));
+            const double top = 1.15 * std::max(peak, 1e-9);
+            body += "set ylabel 'joint " + std::to_string(i + 1) + " (N·m)'\nset yrange [" +
+                    fmt(-top) + ":" + fmt(top * 1.1) + "]\n";
+            body += "plot '" + datf + "' u 1:" + std::to_string(c) +
+                    " w l lw 2 lc rgb '#888888' t 'Δτ', '' u 1:" + std::to_string(c + 1) +
+                    " w l lc rgb '#1f77b4' t 'Δτ̂', '' u 1:($" + std::to_string(c + 2) + "*" +
+                    fmt(0.9 * top) + ") w steps lc rgb '#d62728' t 'alarm'";
+            if (std::isfinite(T(i)))
+              body += ", " + fmt(T(i)) + " w l dt 2 lc rgb '#2ca02c' t '±T', " + fmt(-T(i)) +
+                      " w l dt 2 lc rgb '#2ca02c' notitle";
+            body += "\n";
+          }
+          plot.plot(name, body, 900, 260 * n);
+          html += "<div><h4>" + html_escape(kind) + "</h4>\n";
+          if (plot.enabled) html += "<img src='fig/" + name + ".svg' alt='" + name + "'>\n";
+          html +=
+              "<table><tr><th>joint</th><th>onset (s)</th><th>end (s)</th><th>peak "
+              "(N·m)</th><th>delay (ms)</th><th>isolated</th><th>NRMSE</th></tr>\n";
+          for (const auto& e : ev.events)
+            html += "<tr><td>" + std::to_string(e.joint + 1) + "</td><td>" + fmt(e.onset) +
+                    "</td><td>" + fmt(e.end) + "</td><td>" + fmt(e.peak) + "</td><td>" +
+                    (e.detection_delay >= 0 ? fmt(1000 * e.detection_delay, "%.0f") : "missed") +
+                    "</td><td>" + (e.isolated ? "yes" : "no") + "</td><td>" +
+                    (e.nrmse >= 0 ? fmt(e.nrmse, "%.3f") : "–") + "</td></tr>\n";
+          html += "</table>\n<p>False alarms per joint:";
+          for (int i = 0; i < n; ++i) html += " " + std::to_string(ev.false_alarms(i));
+          html += "; thresholds T (N·m):";
+          for (int i = 0; i < n; ++i) html += " " + fmt(T(i));
+          html += "</p></div>\n";
+        }
+        html += "</div>\n";
+      }
+
+      // --- torque predictions ------------------------------------------------
+      if (!o->prediction.empty()) html += "<h2>Measured vs predicted torque</h2>\n";
+      for (std::size_t p = 0; p < o->prediction.size(); ++p) {
+        const CsvTable t = read_csv(o->prediction[p]);
+        int n = 0;
+        while (t.find("tau_pred" + std::to_string(n + 1)) >= 0) ++n;
+        if (n < 1)
+          throw InputError::at(o->prediction[p], 1, "tau_pred1",
+                               "not a prediction file (predict's output has tau_pred columns)");
+        const std::string name = "prediction" + std::to_string(p + 1);
+        const std::string csvf = fs::absolute(o->prediction[p]).string();
+        std::string body =
+            "set datafile separator ','\nset datafile commentschars '#'\n"
+            "set key autotitle columnhead\nset multiplot layout " +
+            std::to_string(n) + ",1 title '" + stem(o->prediction[p]) + "'\nset xlabel 't (s)'\n";
+        html += "<h3>" + html_escape(o->prediction[p]) +
+                "</h3>\n<table><tr><th>joint</th>"
+                "<th>RMS error (N·m)</th><th>NRMSE</th></tr>\n";
+        const auto& tt = t.values[static_cast<std::size_t>(t.require("t"))];
+        (void)tt;
+        for (int i = 1; i <= n; ++i) {
+          const auto& meas =
+              t.values[static_cast<std::size_t>(t.require("tau" + std::to_string(i)))];
+          const auto& pred =
+              t.values[static_cast<std::size_t>(t.require("tau_pred" + std::to_string(i)))];
+          double se = 0, ss = 0, mean = 0;
+          for (double v : meas) mean += v / static_cast<double>(meas.size());
+          for (std::size_t k = 0; k < meas.size(); ++k) {
+            se += (meas[k] - pred[k]) * (meas[k] - pred[k]);
+            ss += (meas[k] - mean) * (meas[k] - mean);
+          }
+          html += "<tr><td>" + std::to_string(i) + "</td><td>" +
+                  fmt(std::sqrt(se / static_cast<double>(meas.size()))) + "</td><td>" +
+                  fmt(ss > 0 ? std::sqrt(se / ss) : NAN, "%.3f") + "</td></tr>\n";
+          body += "set ylabel 'τ" + std::to_string(i) + " (N·m)'\nplot '" + csvf + "' u 't':'tau" +
+                  std::to_string(i) + "' w l lc rgb '#888888' t 'measured', '' u 't':'tau_pred" +
+                  std::to_string(i) + "' w l lc rgb '#1f77b4' t 'predicted'\n";
+        }
+        html += "</table>\n";
+        plot.plot(name, body, 900, 240 * n);
+        if (plot.enabled) html += "<img src='fig/" + name + ".svg' alt='" + name + "'>\n";
+      }
+
+      // --- parameter estimates (Table II) ------------------------------------
+      if (!o->model.empty()) {
+        const ModelFile m = load_model(o->model);
+        html += "<h2>Identified parameters (Table II)</h2>\n<p>" + html_escape(o->model) +
+                ": method " + html_escape(m.method) + ", " + std::to_string(m.samples) +
+                " samples, cond(Φ) " + fmt(m.condition_number) +
+                "</p>\n<table><tr><th>parameter</th><th>estimate</th><th>std</th>";
+        const bool mc = m.monte_carlo_runs > 0;
+        if (mc) html += "<th>Monte Carlo mean</th><th>Monte Carlo variance</th>";
+        html += "</tr>\n";
+        std::string dat = "# index estimate std\n";
+        for (std::size_t i = 0; i < m.names.size(); ++i) {
+          const auto k = static_cast<long>(i);
+          const double sd = std::sqrt(std::max(0.0, m.covariance(k, k)));
+          html += "<tr><td>" + html_escape(m.names[i]) + "</td><td>" + fmt(m.values(k), "%.6g") +
+                  "</td><td>" + fmt(sd, "%.3g") + "</td>";
+          if (mc)
+            html += "<td>" + fmt(m.monte_carlo_mean(k), "%.6g") + "</td><td>" +
+                    fmt(m.monte_carlo_variance(k), "%.3g") + "</td>";
+          html += "</tr>\n";
+          dat += std::to_string(i + 1) + " ";
+          append_number(dat, m.values(k));
+          dat += " ";
+          append_number(dat, sd);
+          dat += "\n";
+        }
+        html += "</table>\n";
+        const std::string datf = (plot.dir / "data" / "parameters.dat").string();
+        write_file_atomic(datf, dat);
+        std::string xt = "set xtics (";
+        for (std::size_t i = 0; i < m.names.size(); ++i)
+          xt += std::string(i ? ", " : "") + "'" + m.names[i] + "' " + std::to_string(i + 1);
+        xt += ") rotate by 45 right\n";
+        plot.plot("parameters",
+                  xt +
+                      "set logscale y\nset ylabel 'estimate (SI), error bars ±3σ'\n"
+                      "set xrange [0.5:" +
+                      std::to_string(m.names.size() + 0.5) + "]\nplot '" + datf +
+                      "' u 1:(abs($2)):(3*$3) w yerrorbars pt 7 lc rgb '#1f77b4' t '|θ̂| ± 3σ'",
+                  900, 420);
+        if (plot.enabled) html += "<img src='fig/parameters.svg' alt='parameters'>\n";
+      }
+
+      // --- tuning histories --------------------------------------------------
+      if (!o->history.empty()) {
+        html += "<h2>Tuning: objective over evaluations</h2>\n";
+        std::string body =
+            "set datafile separator ','\nset logscale y\nset xlabel "
+            "'evaluation'\nset ylabel 'J'\nplot ";
+        for (std::size_t h = 0; h < o->history.size(); ++h) {
+          const CsvTable t = read_csv(o->history[h]);
+          (void)t.require("best");
+          body += std::string(h ? ", " : "") + "'" + fs::absolute(o->history[h]).string() +
+                  "' u 1:2 w p pt 7 ps 0.3 t '" + stem(o->history[h]) + "', '' u 1:3 w l lw 2 t '" +
+                  stem(o->history[h]) + " (best)'";
+        }
+        plot.plot("tuning", body, 900, 420);
+        if (plot.enabled) html += "<img src='fig/tuning.svg' alt='tuning'>\n";
+      }
+      html += "<p>Written by hosmo " HOSMO_VERSION ".</p>\n</body></html>\n";
+      write_file_atomic((dir / "index.html").string(), html);
+      if (!o->quiet) {
+        if (plot.enabled)
+          std::fprintf(
+              stderr, "report: %d figure(s)%s -> %s\n", plot.made,
+              plot.failed
+                  ? (" (" + std::to_string(plot.failed) + " failed: see data/gnuplot.log)").c_str()
+                  : "",
+              (dir / "index.html").c_str());
+        else
+          std::fprintf(stderr, "report: plots skipped (%s); tables -> %s\n",
+                       o->no_plots ? "--no-plots" : "gnuplot not found",
+                       (dir / "index.html").c_str());
+      }
+      return plot.failed ? 1 : 0;
+    };
+  });
+}
+
+}  // namespace hosmo::cli

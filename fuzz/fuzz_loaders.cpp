@@ -1,0 +1,71 @@
+/// @file
+/// libFuzzer targets for the input readers.  One source, one target per
+/// reader (HOSMO_FUZZ_TARGET): csv, robot, scenario, model, observer,
+/// tuning_set.  A reader may reject its input only with hosmo::InputError
+/// (file, line, field, rule); any other exception, a crash, a leak or
+/// undefined behaviour is a finding.
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+#include "hosmo/io/csv.hpp"
+#include "hosmo/io/error.hpp"
+#include "hosmo/io/log.hpp"
+#include "hosmo/io/model.hpp"
+#include "hosmo/io/observer.hpp"
+#include "hosmo/io/robot.hpp"
+#include "hosmo/io/scenario.hpp"
+#include "hosmo/io/tuning_set.hpp"
+
+namespace {
+
+/// The YAML loaders read files: the input goes to a per-process file.
+std::string write_input(const uint8_t* data, size_t size) {
+  static const std::string path =
+      "/tmp/hosmo_fuzz_" + std::to_string(static_cast<long>(::getpid())) + ".yaml";
+  FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) __builtin_trap();
+  if (size) std::fwrite(data, 1, size, f);
+  std::fclose(f);
+  return path;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  try {
+#if HOSMO_FUZZ_TARGET == 0  // csv: parse, then the log extraction of a 3-joint robot
+    const hosmo::CsvTable t =
+        hosmo::parse_csv(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.csv");
+    hosmo::RobotDescription r;
+    r.joints = 3;
+    r.lengths = Eigen::Vector3d(0.65, 0.6576, 0.34);
+    r.joint_offset = Eigen::Vector3d::Zero();
+    r.joint_sign = Eigen::Vector3d::Ones();
+    for (int i = 1; i <= 3; ++i) {
+      r.columns.q.push_back("q" + std::to_string(i));
+      r.columns.tau.push_back("tau" + std::to_string(i));
+    }
+    (void)hosmo::to_joint_log(t, r, 2);
+#else
+    const std::string path = write_input(data, size);
+#if HOSMO_FUZZ_TARGET == 1
+    (void)hosmo::load_robot(path);
+#elif HOSMO_FUZZ_TARGET == 2
+    (void)hosmo::load_scenario(path);
+#elif HOSMO_FUZZ_TARGET == 3
+    (void)hosmo::load_model(path);
+#elif HOSMO_FUZZ_TARGET == 4
+    (void)hosmo::load_observer(path);
+#elif HOSMO_FUZZ_TARGET == 5
+    (void)hosmo::load_tuning_set(path);
+#endif
+#endif
+  } catch (const hosmo::InputError&) {
+    // a clear rejection: fine
+  }
+  return 0;
+}

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang, ASan + UBSan, fuzz/) and runs each for
+# HOSMO_FUZZ_SECONDS seconds (default 60) from a seed corpus made of the
+# bundled files.  Fails on the first crash, leak, UB report or exception
+# other than a clear InputError; the input that did it is left in
+# build/fuzz/artifacts/.  Usage: scripts/fuzz.sh [TARGET...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+jobs=$(nproc 2>/dev/null || echo 2)
+secs=${HOSMO_FUZZ_SECONDS:-60}
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(csv robot scenario model observer tuning_set)
+cmake --preset fuzz >/dev/null
+cmake --build --preset fuzz -j "$jobs" --target "${targets[@]/#/fuzz_}"
+
+# Seeds: the bundled files, with relative paths made absolute so that the
+# loaders reach the files they name.  A model and an observer config come
+# from the release build when there is one.
+corpus=build/fuzz/corpus
+rm -rf "$corpus"
+mkdir -p "$corpus"/{csv,robot,scenario,model,observer,tuning_set} build/fuzz/artifacts
+root=$PWD
+for f in datasets/comau/*.csv; do head -c 4000 "$f" > "$corpus/csv/$(basename "$f")"; done
+cp configs/robots/*.yaml "$corpus/robot/"
+for f in configs/scenarios/*.yaml; do
+  sed "s|: \.\./|: $root/configs/|" "$f" > "$corpus/scenario/$(basename "$f")"
+done
+for f in configs/tuning/*.yaml tests/data/tuning_small.yaml; do
+  sed -e "s|: \.\./scenarios/|: $root/configs/scenarios/|g" \
+      -e "s|scenario: tune_short.yaml|scenario: $root/tests/data/tune_short.yaml|g" \
+      "$f" > "$corpus/tuning_set/$(basename "$f")"
+done
+if [ -x build/release/hosmo ]; then
+  tmp=$(mktemp -d)
+  build/release/hosmo identify --quiet --robot configs/robots/comau_smart3.yaml \
+    --out "$corpus/model/comau.yaml" datasets/comau/excitation.csv
+  for k in super_twisting sub_optimal momentum; do
+    build/release/hosmo export --model "$corpus/model/comau.yaml" --observer "$k" \
+      --out "$corpus/observer/$k.yaml" 2>/dev/null
+  done
+  rm -rf "$tmp"
+fi
+for t in "${targets[@]}"; do
+  echo "== fuzz_$t for ${secs} s"
+  log=build/fuzz/fuzz_$t.log
+  status=0
+  build/fuzz/fuzz/fuzz_"$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
+    -print_final_stats=1 -artifact_prefix=build/fuzz/artifacts/"$t"- "$corpus/$t" >"$log" 2>&1 \
+    || status=$?
+  grep -E "stat::number_of_executed_units|stat::new_units_added" "$log" || true
+  if [ "$status" -ne 0 ]; then
+    tail -40 "$log" >&2
+    echo "fuzz: fuzz_$t failed (exit $status); the input is in build/fuzz/artifacts/" >&2
+    exit 1
+  fi
+done
+echo "fuzz: no crash in ${targets[*]} (${secs} s each)"
