@@ -64,6 +64,16 @@ TEST(Csv, ParsesCommentsHeaderAndNumbers) {
   EXPECT_EQ(t.values[1][1], -2e-3);
 }
 
+TEST(Csv, HeaderAsTheLastLineWithoutNewline) {
+  // Found by fuzz_csv: the row count read one byte past the text.
+  const std::string text = "# c\nt,q1";  // no '\n' after the header
+  const CsvTable t = parse_csv(std::string_view(text.data(), text.size()), "h.csv");
+  EXPECT_EQ(t.columns.size(), 2u);
+  EXPECT_EQ(t.rows(), 0u);
+  const CsvTable u = parse_csv("t,q1\n1,2", "h.csv");
+  EXPECT_EQ(u.rows(), 1u);
+}
+
 TEST(Csv, FormatRoundTripsExactly) {
   CsvTable t;
   t.add("t", {0.0, 0.1, 1.0 / 3.0});

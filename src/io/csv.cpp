@@ -82,7 +82,7 @@ CsvTable parse_csv(std::string_view text, const std::string& source,
     std::size_t end = text.find('\n', pos);
     if (end == std::string_view::npos) end = text.size();
     std::string_view line = text.substr(pos, end - pos);
-    pos = end + 1;
+    pos = end < text.size() ? end + 1 : text.size();  // the last line may lack its '\n'
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (!have_header) {
