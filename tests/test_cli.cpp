@@ -316,4 +316,102 @@ TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
   fs::remove_all(dir);
 }
 
+/// Bad input across every verb, as a table: each row's files are written,
+/// the command must exit 2, print the expected message (file, field or rule)
+/// and leave no output file.
+TEST(Cli, BadInputTableEveryVerb) {
+  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_bad_table";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto file = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  const std::string robots = config("configs/robots/");
+  const std::string comau = robots + "comau_smart3.yaml";
+  const std::string good_log = config("datasets/comau/paper_exp.csv");
+  const std::string model = (dir / "model.yaml").string();
+  ASSERT_EQ(run("identify --quiet --robot " + comau + " --out " + model + " " +
+                config("datasets/comau/excitation.csv"))
+                .code,
+            0);
+  const std::string observer = (dir / "observer.yaml").string();
+  ASSERT_EQ(run("export --quiet --model " + model + " --out " + observer).code, 0);
+  const std::string observer_text = slurp(observer);
+  std::string scenario = slurp(config("configs/scenarios/paper_exp.yaml"));
+  scenario.replace(scenario.find("../robots/"), 10, robots);
+  auto edited = [](std::string s, const std::string& from, const std::string& to) {
+    const auto at = s.find(from);
+    if (at == std::string::npos)
+      ADD_FAILURE() << "no '" << from << "'";
+    else
+      s.replace(at, from.size(), to);
+    return s;
+  };
+  const std::string header = "t,q1,q2,q3,tau1,tau2,tau3\n";
+  std::string rows;
+  for (int k = 0; k < 40; ++k) rows += std::to_string(0.001 * k) + ",0.1,0.2,0.3,1,2,3\n";
+
+  struct Case {
+    std::string command;  // "OUT" is replaced by the output path
+    std::string expect;
+  };
+  const std::vector<Case> cases = {
+      // simulate
+      {"simulate --out OUT " + file("s_joint.yaml", edited(scenario, "joint: 3,", "joint: 4,")),
+       "joint 4 does not exist"},
+      {"simulate --out OUT " + file("s_key.yaml", edited(scenario, "duration: 13", "duraton: 13")),
+       "field 'duration': required key is missing"},
+      {"simulate --out OUT " +
+           file("s_bad.yaml", edited(scenario, "kp: [400, 400, 400]", "kp: [400, 400]")),
+       "controller.kp"},
+      // identify
+      {"identify --robot " + comau + " --out OUT " +
+           file("l_nan.csv", header + rows + "0.04,nan,0.2,0.3,1,2,3\n"),
+       "l_nan.csv:42"},
+      {"identify --robot " + comau + " --out OUT " +
+           file("l_time.csv", header + rows + "0.01,0.1,0.2,0.3,1,2,3\n"),
+       "l_time.csv:42"},
+      {"identify --robot " + comau + " --out OUT " +
+           file("l_col.csv", "t,q1,q2,q3,tau1,tau2\n0,0,0,0,0,0\n"),
+       "tau3"},
+      {"identify --robot " + file("r_key.yaml", edited(slurp(comau), "gravity:", "gravty:")) +
+           " --out OUT " + good_log,
+       "gravty"},
+      // predict, export, tune: a model that is not one
+      {"predict --model " +
+           file("m_fmt.yaml", edited(slurp(model), "hosmo-model/1", "hosmo-model/9")) +
+           " --out OUT " + good_log,
+       "hosmo-model/1"},
+      {"export --model " + (dir / "m_fmt.yaml").string() + " --out OUT", "hosmo-model/1"},
+      {"tune --model " + (dir / "m_fmt.yaml").string() + " --out OUT --scenarios " +
+           config("tests/data/tuning_small.yaml"),
+       "hosmo-model/1"},
+      // observe: a config with a negative gain, a log with a missing column
+      {"observe --out OUT --config " +
+           file("o_gain.yaml", edited(observer_text, "alpha: [", "alpha: [-")) + " " + good_log,
+       "alpha"},
+      {"observe --out OUT --config " + observer + " " + (dir / "l_col.csv").string(), "tau3"},
+      // evaluate: not a diagnosis file
+      {"evaluate --diag " + good_log + " --truth " + good_log, "not a diagnosis file"},
+      // report: one truth log per diagnosis
+      {"report --out OUT --diag " + good_log, "one truth log per --diag"},
+      // excite: a range that does not fit the robot
+      {"excite --robot " + comau + " --out OUT --range 1 1", "--range"},
+  };
+  int i = 0;
+  for (const auto& c : cases) {
+    const fs::path out = dir / ("out" + std::to_string(++i));
+    std::string cmd = c.command;
+    if (const auto at = cmd.find("OUT"); at != std::string::npos) cmd.replace(at, 3, out.string());
+    const RunResult r = run(cmd);
+    EXPECT_EQ(r.code, 2) << cmd << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos)
+        << cmd << "\nexpected '" << c.expect << "' in:\n"
+        << r.output;
+    EXPECT_FALSE(fs::exists(out)) << cmd;
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace

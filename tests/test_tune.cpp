@@ -54,7 +54,8 @@ const ModelFile& comau_model() {
 /// Writes `text` to a file in a fresh temporary folder next to copies of the
 /// test scenario, and returns its path.
 std::string write_set(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / "hosmo_tune_sets";
+  // A folder per set name: ctest runs the tests of this file in parallel.
+  const fs::path dir = fs::temp_directory_path() / ("hosmo_tune_sets_" + name);
   fs::create_directories(dir);
   fs::copy_file(source("tests/data/tune_short.yaml"), dir / "tune_short.yaml",
                 fs::copy_options::overwrite_existing);

@@ -295,6 +295,7 @@ void add_predict(CLI::App& app, Action& action) {
   struct PredictOptions {
     std::string model, robot, out, log;
     PreprocessOptions pre;
+    bool quiet = false;
   };
   auto o = std::make_shared<PredictOptions>();
   CLI::App* sub = app.add_subcommand(
@@ -312,6 +313,7 @@ void add_predict(CLI::App& app, Action& action) {
           ->check(CLI::ExistingFile);
   model->excludes(robot);
   sub->add_option("--out,-o", o->out, "output CSV; '-' for standard output")->required();
+  sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->add_option("log", o->log, "log (CSV)")->required()->check(CLI::ExistingFile);
   add_preprocess_options(sub, o->pre);
   sub->callback([&action, o] {
@@ -350,6 +352,7 @@ void add_predict(CLI::App& app, Action& action) {
         t.add("tau_pred" + std::to_string(i + 1), c);
       }
       write_file_atomic(o->out, format_csv(t), {o->model.empty() ? o->robot : o->model, o->log});
+      if (o->quiet) return 0;
       const Validation v = validate(reg, m.values);
       std::fprintf(stderr,
                    "predict: %ld samples, relative torque error %.4f (per joint:", l.samples(),

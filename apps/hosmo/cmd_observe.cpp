@@ -46,6 +46,7 @@ void add_export(CLI::App& app, Action& action) {
     std::string model, out, observer = "super_twisting", discretization = "implicit";
     std::vector<std::string> calibrate;
     double margin = 1.2, warmup = 1.0, fault_fraction = 0.25;
+    bool quiet = false;
   };
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -76,6 +77,7 @@ void add_export(CLI::App& app, Action& action) {
                   "largest fault to track, as a fraction of the torque limit (sets L)")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 2.0));
+  sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->callback([&action, o] {
     action = [o]() -> int {
       const ModelFile m = load_model(o->model);
@@ -110,6 +112,7 @@ void add_export(CLI::App& app, Action& action) {
       std::vector<std::string> inputs = o->calibrate;
       inputs.push_back(o->model);
       save_observer(o->out, c, p, inputs);
+      if (o->quiet) return 0;
       std::fprintf(stderr, "export: %s observer, thresholds [", observer_kind_name(c.kind));
       for (long i = 0; i < c.threshold.size(); ++i)
         std::fprintf(stderr, "%s%.4g", i ? ", " : "", c.threshold(i));
@@ -122,6 +125,7 @@ void add_export(CLI::App& app, Action& action) {
 void add_observe(CLI::App& app, Action& action) {
   struct Options {
     std::string config, out, log, on_nonfinite = "stop";
+    bool quiet = false;
   };
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -140,6 +144,7 @@ void add_observe(CLI::App& app, Action& action) {
       ->capture_default_str()
       ->check(CLI::IsMember({"stop", "skip"}));
   sub->add_option("log", o->log, "log (CSV), or '-' for a stream on standard input")->required();
+  sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr (warnings still go there)");
   sub->callback([&action, o] {
     action = [o]() -> int {
       const ObserverConfig c = load_observer(o->config);
@@ -154,8 +159,9 @@ void add_observe(CLI::App& app, Action& action) {
         long alarms = 0;
         for (long i = 0; i < d.alarm.rows(); ++i)
           for (long k = 1; k < d.alarm.cols(); ++k) alarms += d.alarm(i, k) && !d.alarm(i, k - 1);
-        std::fprintf(stderr, "observe: %ld samples, %ld alarm onsets -> %s\n",
-                     static_cast<long>(d.t.size()), alarms, o->out.c_str());
+        if (!o->quiet)
+          std::fprintf(stderr, "observe: %ld samples, %ld alarm onsets -> %s\n",
+                       static_cast<long>(d.t.size()), alarms, o->out.c_str());
         if (d.diverged_at >= 0)
           std::fprintf(stderr,
                        "observe: warning: the observer diverged at t = %g s and was reset\n",
