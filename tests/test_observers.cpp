@@ -6,11 +6,14 @@
 #define EIGEN_RUNTIME_NO_MALLOC
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <cstdlib>
 
 #include "eigen_matchers.hpp"
 #include "hosmo/core/diagnoser.hpp"
 #include "hosmo/core/filters.hpp"
+#include "hosmo/core/linalg.hpp"
 #include "hosmo/core/residual.hpp"
 #include "hosmo/core/super_twisting.hpp"
 #include "hosmo/io/scenario.hpp"
@@ -22,6 +25,32 @@ using namespace hosmo;
 using Vec3 = Eigen::Vector3d;
 
 std::string config(const std::string& rel) { return std::string(HOSMO_SOURCE_DIR) + "/" + rel; }
+
+template <int N>
+void check_cholesky_solve() {
+  using Mat = Eigen::Matrix<double, N, N>;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  std::srand(7 + N);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Mat R = Mat::Random();
+    // SPD with condition numbers up to about 10⁴, like inertia matrices.
+    const Mat A = R * R.transpose() + Mat::Identity() * std::pow(10.0, -2.0 + 0.02 * trial);
+    const Vec b = Vec::Random();
+    const Vec x = hosmo::cholesky_solve<N>(A, b), ref = A.llt().solve(b);
+    ASSERT_LE((x - ref).norm(), 1e-10 * std::max(1.0, ref.norm())) << "N = " << N;
+    ASSERT_LE((A * x - b).norm(), 1e-9 * (A.norm() * x.norm() + b.norm()));
+  }
+  Mat bad = Mat::Identity();
+  bad(0, 0) = -1.0;  // not positive definite: non-finite, not garbage
+  EXPECT_FALSE(hosmo::cholesky_solve<N>(bad, Vec::Ones()).allFinite());
+}
+
+TEST(CholeskySolve, MatchesEigenLltForSpdMatricesAndFlagsTheRest) {
+  check_cholesky_solve<2>();
+  check_cholesky_solve<3>();
+  check_cholesky_solve<4>();
+  check_cholesky_solve<6>();
+}
 
 TEST(FirstOrderLowPass, UnitDcGainAndTimeConstant) {
   const double h = 1e-3, p = 0.05;

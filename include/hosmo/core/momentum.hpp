@@ -24,7 +24,9 @@ class MomentumObserver {
   MomentumObserver() = default;
   /// Preconditions: K > 0 (1/s), h > 0.
   MomentumObserver(const Model& model, const Vec& gain, double h) noexcept
-      : model_(model), k_(gain), h_(h) {}
+      : model_(model), k_(gain), h_(h) {
+    for (int i = 0; i < N; ++i) k_implicit_(i) = k_(i) / (1.0 + k_(i) * h_);
+  }
 
   void reset(const Vec& q, const Vec& dq = Vec::Zero()) noexcept {
     q_prev_ = q;
@@ -40,14 +42,15 @@ class MomentumObserver {
     dq_ = (q - q_prev_) / h_;
     q_prev_ = q;
     Vec n;
-    model_.inertia_and_bias(q, dq_, B_, n);
+    Mat Bdot;
+    model_.inertia_bias_and_rate(q, dq_, B_, n, Bdot);
     // ṗ = τ + Δτ + Cᵀq̇ − g − friction, and n = C q̇ + g + friction, so the
     // known part of ṗ is τ − n + (C + Cᵀ) q̇ = τ − n + Ḃ q̇.
-    const Vec beta = tau - n + model_.inertia_rate(q, dq_) * dq_;
+    const Vec beta = tau - n + Bdot * dq_;
     // I_k = I_{k−1} + h(β_k + r_k), r_k = K(p_k − I_k − p_0), solved for r_k.
     const Vec pre = integral_ + h_ * beta;
     const Vec p = B_ * dq_;
-    for (int i = 0; i < N; ++i) r_(i) = k_(i) * (p(i) - pre(i) - p0_(i)) / (1.0 + k_(i) * h_);
+    r_ = k_implicit_.cwiseProduct(p - pre - p0_);  // K/(1 + K h) (p − I_{k−1} − hβ − p0)
     integral_ = pre + h_ * r_;
     return r_.allFinite() ? ObserverStatus::ok : ObserverStatus::diverged;
   }
@@ -58,7 +61,7 @@ class MomentumObserver {
 
  private:
   Model model_{};
-  Vec k_ = Vec::Ones();
+  Vec k_ = Vec::Ones(), k_implicit_ = Vec::Constant(1.0 / 1.001);  ///< K/(1 + K h)
   double h_ = 1e-3;
   Vec q_prev_ = Vec::Zero(), dq_ = Vec::Zero(), p0_ = Vec::Zero(), integral_ = Vec::Zero(),
       r_ = Vec::Zero();

@@ -244,7 +244,22 @@ class PlanarArm {
 
   /// Ḃ(q, q̇) = Σ_m q̇_m ∂B/∂q_m in one pass (what the momentum observer needs).
   [[nodiscard]] Mat inertia_rate(const Vec& q, const Vec& dq) const noexcept {
+    return inertia_rate(trig(q), dq);
+  }
+
+  /// B(q), n(q, q̇) and Ḃ(q, q̇) from one evaluation of the trigonometry (the
+  /// momentum observer's step); the same numbers as the three calls.
+  void inertia_bias_and_rate(const Vec& q, const Vec& dq, Mat& B, Vec& n,
+                             Mat& Bdot) const noexcept {
     const Trig t = trig(q);
+    B = inertia(t);
+    n = bias(t, dq);
+    Bdot = inertia_rate(t, dq);
+  }
+
+ private:
+  struct Trig;
+  [[nodiscard]] Mat inertia_rate(const Trig& t, const Vec& dq) const noexcept {
     const Vec w = absolute(dq);
     Mat D = Mat::Zero();
     for (int k = 0; k < N; ++k)
@@ -256,6 +271,7 @@ class PlanarArm {
     return suffix_sum2(D);
   }
 
+ public:
   /// Coriolis matrix C(q, q̇) from the Christoffel symbols of B, so that
   /// Ḃ − 2C is skew-symmetric and C q̇ equals coriolis(q, q̇).
   [[nodiscard]] Mat coriolis_matrix(const Vec& q, const Vec& dq) const noexcept {

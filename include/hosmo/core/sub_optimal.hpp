@@ -57,7 +57,7 @@ class SubOptimalObserver {
     if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
     Vec nb;
     model_.inertia_and_bias(q, x2_, B_, nb);
-    const Vec u = B_.llt().solve(tau - nb);
+    const Vec u = cholesky_solve<N>(B_, tau - nb);
     const double h = h_, h2 = h * h;
     for (int i = 0; i < N; ++i) {
       e1_(i) = q(i) - x1_(i);

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "hosmo/core/linalg.hpp"
 #include "hosmo/core/planar_arm.hpp"
 
 namespace hosmo {
@@ -57,7 +58,7 @@ class SuperTwistingObserver {
     if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
     Vec nb;
     model_.inertia_and_bias(q, x2_, B_, nb);
-    const Vec u = B_.llt().solve(tau - nb);  // f̂(τ, q, x̂2), held over the step
+    const Vec u = cholesky_solve<N>(B_, tau - nb);  // f̂(τ, q, x̂2), held over the step
     const double h = h_, h2 = h * h;
     for (int i = 0; i < N; ++i) {
       const double lam = lambda_(i), al = alpha_(i);
