@@ -293,6 +293,12 @@ void add_tune(CLI::App& app, Action& action) {
       p.tuning.scenario_set = o->scenarios;
       p.tuning.scenario_set_sha256 = sha256_file(o->scenarios);
       p.tuning.set_name = set.name;
+      for (const std::string& f : {set.tuning.scenario_file, set.tuning.calibration_file,
+                                   set.holdout.scenario_file, set.holdout.calibration_file}) {
+        bool seen = false;
+        for (const auto& d : p.tuning.scenario_files) seen = seen || d.path == f;
+        if (!seen) p.tuning.scenario_files.push_back({f, sha256_file(f), 0});
+      }
       p.tuning.seed = static_cast<std::uint64_t>(o->seed);
       p.tuning.algorithm = r.algorithm;
       p.tuning.evaluations = r.evaluations;

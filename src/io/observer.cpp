@@ -83,6 +83,11 @@ void save_observer(const std::string& path, const ObserverConfig& c, const Obser
     e << YAML::Key << "scenario_set" << YAML::Value << t.scenario_set;
     e << YAML::Key << "scenario_set_sha256" << YAML::Value << t.scenario_set_sha256;
     e << YAML::Key << "set_name" << YAML::Value << t.set_name;
+    e << YAML::Key << "scenario_files" << YAML::Value << YAML::BeginSeq;
+    for (const auto& f : t.scenario_files)
+      e << YAML::BeginMap << YAML::Key << "file" << YAML::Value << f.path << YAML::Key << "sha256"
+        << YAML::Value << f.sha256 << YAML::EndMap;
+    e << YAML::EndSeq;
     e << YAML::Key << "seed" << YAML::Value << t.seed;
     e << YAML::Key << "algorithm" << YAML::Value << t.algorithm;
     e << YAML::Key << "evaluations" << YAML::Value << t.evaluations;

@@ -23,6 +23,7 @@ struct TuningMetrics {
 struct TuningProvenance {
   bool present = false;
   std::string scenario_set, scenario_set_sha256, set_name;
+  std::vector<FileDigest> scenario_files;  ///< the base scenarios the set names
   std::uint64_t seed = 0;
   std::string algorithm;
   int evaluations = 0;
