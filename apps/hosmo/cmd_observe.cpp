@@ -41,6 +41,50 @@ CsvTable diagnosis_table(const Diagnosis& d, const std::vector<std::string>& com
 
 }  // namespace
 
+Diagnosis read_diagnosis(const std::string& path) {
+  const CsvTable dt = read_csv(path);
+  int n = 0;
+  while (dt.find("alarm" + std::to_string(n + 1)) >= 0) ++n;
+  if (n < 1) throw InputError::at(path, 0, "alarm1", "not a diagnosis file (no alarm columns)");
+  Diagnosis d;
+  const long m = static_cast<long>(dt.rows());
+  d.t = Eigen::Map<const Eigen::VectorXd>(
+      dt.values[static_cast<std::size_t>(dt.require("t"))].data(), m);
+  d.alarm.resize(n, m);
+  d.fault_estimate.resize(n, m);
+  for (int i = 0; i < n; ++i) {
+    const auto& a =
+        dt.values[static_cast<std::size_t>(dt.require("alarm" + std::to_string(i + 1)))];
+    const auto& f =
+        dt.values[static_cast<std::size_t>(dt.require("fault_est" + std::to_string(i + 1)))];
+    for (long k = 0; k < m; ++k) {
+      d.alarm(i, k) = a[static_cast<std::size_t>(k)] != 0;
+      d.fault_estimate(i, k) = f[static_cast<std::size_t>(k)];
+    }
+  }
+  return d;
+}
+
+JointLog read_truth_log(const std::string& path, int n) {
+  // A hosmo-log/1 file: default column names.
+  RobotDescription generic;
+  generic.joints = n;
+  generic.joint_offset = Eigen::VectorXd::Zero(n);
+  generic.joint_sign = Eigen::VectorXd::Ones(n);
+  for (int i = 1; i <= n; ++i) {
+    generic.columns.q.push_back("q" + std::to_string(i));
+    generic.columns.tau.push_back("tau" + std::to_string(i));
+    generic.columns.dq.push_back("dq" + std::to_string(i));
+  }
+  return read_log(path, generic, 2);
+}
+
+ObserverKind observer_kind_from(const std::string& name) {
+  return name == "sub_optimal" ? ObserverKind::sub_optimal
+         : name == "momentum"  ? ObserverKind::momentum
+                               : ObserverKind::super_twisting;
+}
+
 void add_export(CLI::App& app, Action& action) {
   struct Options {
     std::string model, out, observer = "super_twisting", discretization = "implicit";
@@ -81,9 +125,7 @@ void add_export(CLI::App& app, Action& action) {
   sub->callback([&action, o] {
     action = [o]() -> int {
       const ModelFile m = load_model(o->model);
-      const ObserverKind kind = o->observer == "sub_optimal" ? ObserverKind::sub_optimal
-                                : o->observer == "momentum"  ? ObserverKind::momentum
-                                                             : ObserverKind::super_twisting;
+      const ObserverKind kind = observer_kind_from(o->observer);
       ObserverConfig c =
           rule_based_config(m, kind,
                             o->discretization == "explicit" ? Discretization::explicit_euler
@@ -297,38 +339,9 @@ void add_evaluate(CLI::App& app, Action& action) {
   sub->add_flag("--json", o->json, "JSON on stdout instead of the table");
   sub->callback([&action, o] {
     action = [o]() -> int {
-      const CsvTable dt = read_csv(o->diag);
-      int n = 0;
-      while (dt.find("alarm" + std::to_string(n + 1)) >= 0) ++n;
-      if (n < 1)
-        throw InputError::at(o->diag, 0, "alarm1", "not a diagnosis file (no alarm columns)");
-      Diagnosis d;
-      const long m = static_cast<long>(dt.rows());
-      d.t = Eigen::Map<const Eigen::VectorXd>(
-          dt.values[static_cast<std::size_t>(dt.require("t"))].data(), m);
-      d.alarm.resize(n, m);
-      d.fault_estimate.resize(n, m);
-      for (int i = 0; i < n; ++i) {
-        const auto& a =
-            dt.values[static_cast<std::size_t>(dt.require("alarm" + std::to_string(i + 1)))];
-        const auto& f =
-            dt.values[static_cast<std::size_t>(dt.require("fault_est" + std::to_string(i + 1)))];
-        for (long k = 0; k < m; ++k) {
-          d.alarm(i, k) = a[static_cast<std::size_t>(k)] != 0;
-          d.fault_estimate(i, k) = f[static_cast<std::size_t>(k)];
-        }
-      }
-      // The truth log is a hosmo-log/1 file: default column names.
-      RobotDescription generic;
-      generic.joints = n;
-      generic.joint_offset = Eigen::VectorXd::Zero(n);
-      generic.joint_sign = Eigen::VectorXd::Ones(n);
-      for (int i = 1; i <= n; ++i) {
-        generic.columns.q.push_back("q" + std::to_string(i));
-        generic.columns.tau.push_back("tau" + std::to_string(i));
-        generic.columns.dq.push_back("dq" + std::to_string(i));
-      }
-      const JointLog truth = read_log(o->truth, generic, 2);
+      const Diagnosis d = read_diagnosis(o->diag);
+      const int n = static_cast<int>(d.alarm.rows());
+      const JointLog truth = read_truth_log(o->truth, n);
       const Evaluation ev = evaluate(d, truth, o->eo);
       if (o->json) {
         std::printf("{\"events\": [");

@@ -57,45 +57,6 @@ std::string fmt(double v, const char* f = "%.4g") {
   return b;
 }
 
-/// Columns of a CSV as a Diagnosis (t, alarm1..n, fault_est1..n).
-Diagnosis read_diagnosis(const std::string& path) {
-  const CsvTable dt = read_csv(path);
-  int n = 0;
-  while (dt.find("alarm" + std::to_string(n + 1)) >= 0) ++n;
-  if (n < 1) throw InputError::at(path, 1, "alarm1", "not a diagnosis file (no alarm columns)");
-  Diagnosis d;
-  const long m = static_cast<long>(dt.rows());
-  const auto& t = dt.values[static_cast<std::size_t>(dt.require("t"))];
-  d.t = Eigen::Map<const Eigen::VectorXd>(t.data(), m);
-  d.alarm.resize(n, m);
-  d.fault_estimate.resize(n, m);
-  for (int i = 0; i < n; ++i) {
-    const auto& a =
-        dt.values[static_cast<std::size_t>(dt.require("alarm" + std::to_string(i + 1)))];
-    const auto& f =
-        dt.values[static_cast<std::size_t>(dt.require("fault_est" + std::to_string(i + 1)))];
-    for (long k = 0; k < m; ++k) {
-      d.alarm(i, k) = a[static_cast<std::size_t>(k)] != 0;
-      d.fault_estimate(i, k) = f[static_cast<std::size_t>(k)];
-    }
-  }
-  return d;
-}
-
-/// A hosmo-log/1 file with default column names for n joints.
-JointLog read_truth(const std::string& path, int n) {
-  RobotDescription generic;
-  generic.joints = n;
-  generic.joint_offset = Eigen::VectorXd::Zero(n);
-  generic.joint_sign = Eigen::VectorXd::Ones(n);
-  for (int i = 1; i <= n; ++i) {
-    generic.columns.q.push_back("q" + std::to_string(i));
-    generic.columns.tau.push_back("tau" + std::to_string(i));
-    generic.columns.dq.push_back("dq" + std::to_string(i));
-  }
-  return read_log(path, generic, 2);
-}
-
 struct Plotter {
   fs::path dir;
   bool enabled = true;
@@ -203,7 +164,7 @@ void add_report(CLI::App& app, Action& action) {
           if (o->truth[r] != truth_file) continue;
           const Diagnosis d = read_diagnosis(o->diag[r]);
           const int n = static_cast<int>(d.alarm.rows());
-          const JointLog truth = read_truth(truth_file, n);
+          const JointLog truth = read_truth_log(truth_file, n);
           if (truth.fault.size() == 0)
             throw InputError::at(truth_file, 1, "fault1",
                                  "the truth log has no fault columns (a simulated log has)");

@@ -245,9 +245,7 @@ void add_tune(CLI::App& app, Action& action) {
             write_file_atomic(o->write_logs + "/" + file + ".csv", log_csv(r.log, r.name));
           }
       }
-      const ObserverKind kind = o->observer == "sub_optimal" ? ObserverKind::sub_optimal
-                                : o->observer == "momentum"  ? ObserverKind::momentum
-                                                             : ObserverKind::super_twisting;
+      const ObserverKind kind = observer_kind_from(o->observer);
       const ObserverConfig start =
           rule_based_config(model, kind,
                             o->discretization == "explicit" ? Discretization::explicit_euler

@@ -10,6 +10,7 @@
 #include "hosmo/core/diagnoser.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
+#include "hosmo/io/replay.hpp"
 
 namespace hosmo::cli {
 
@@ -29,6 +30,15 @@ void add_report(CLI::App& app, Action& action);
 
 /// `observe` on standard input: one row in, one row out, flushed.
 int stream_observe(const ObserverConfig& c, const std::string& out, bool stop_on_bad);
+
+/// A diagnosis CSV (`observe`'s output) as a Diagnosis; errors name the file.
+Diagnosis read_diagnosis(const std::string& path);
+
+/// A `hosmo-log/1` truth log with default column names for n joints.
+JointLog read_truth_log(const std::string& path, int n);
+
+/// "super_twisting" | "sub_optimal" | "momentum" (CLI11 has checked it).
+ObserverKind observer_kind_from(const std::string& name);
 
 /// True when stderr is a terminal (progress is shown only then).
 bool stderr_is_terminal();

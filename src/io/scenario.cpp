@@ -14,13 +14,6 @@ namespace hosmo {
 
 namespace {
 
-std::string resolve(const std::string& base_file, const std::string& rel) {
-  namespace fs = std::filesystem;
-  const fs::path p(rel);
-  if (p.is_absolute()) return rel;
-  return (fs::path(base_file).parent_path() / p).lexically_normal().string();
-}
-
 Eigen::MatrixXd coefficients(detail::YamlMap& m, const std::string& key, long n, long harmonics) {
   const auto rows = m.matrix(key);
   if (static_cast<long>(rows.size()) != n)
@@ -66,7 +59,7 @@ TrajectorySpec load_trajectory(detail::YamlMap m, long n) {
     }
   } else if (kind == "csv") {
     tr.kind = TrajectorySpec::Kind::csv;
-    tr.file = resolve(m.file(), m.string("file"));
+    tr.file = detail::resolve_relative(m.file(), m.string("file"));
     const CsvTable t = read_csv(tr.file);
     const auto& T = t.values[static_cast<std::size_t>(t.require("t"))];
     if (T.size() < 2) throw InputError::at(tr.file, 0, "t", "needs at least two samples");
@@ -89,7 +82,7 @@ TrajectorySpec load_trajectory(detail::YamlMap m, long n) {
       tr.waypoints.push_back(q);
     }
   } else if (kind == "file") {
-    const std::string file = resolve(m.file(), m.string("file"));
+    const std::string file = detail::resolve_relative(m.file(), m.string("file"));
     detail::YamlMap f = detail::load_yaml_file(file);
     const std::string format = f.string("format");
     if (format != "hosmo-trajectory/1")
@@ -108,24 +101,8 @@ TrajectorySpec load_trajectory(detail::YamlMap m, long n) {
 
 FaultSpec load_fault(detail::YamlMap m, long n) {
   FaultSpec f;
-  const std::string kind = m.string("kind");
   using K = FaultSpec::Kind;
-  if (kind == "abrupt")
-    f.kind = K::abrupt;
-  else if (kind == "sinusoidal")
-    f.kind = K::sinusoidal;
-  else if (kind == "ramp")
-    f.kind = K::ramp;
-  else if (kind == "intermittent")
-    f.kind = K::intermittent;
-  else if (kind == "loss_of_effectiveness")
-    f.kind = K::loss_of_effectiveness;
-  else if (kind == "stuck")
-    f.kind = K::stuck;
-  else
-    throw m.error("kind", "unknown fault kind '" + kind +
-                              "' (valid: abrupt, sinusoidal, ramp, intermittent, "
-                              "loss_of_effectiveness, stuck)");
+  f.kind = detail::fault_kind(m, /*allow_stuck=*/true);
   const long j = m.integer("joint");
   if (j < 1 || j > n)
     throw m.error("joint", "joint " + std::to_string(j) +
@@ -189,7 +166,7 @@ Scenario load_scenario(const std::string& path) {
   if (format != "hosmo-scenario/1")
     throw top.error("format", "expected 'hosmo-scenario/1', got '" + format + "'");
   s.name = top.string("name", std::filesystem::path(path).stem().string());
-  s.robot = load_robot(resolve(path, top.string("robot")));
+  s.robot = load_robot(detail::resolve_relative(path, top.string("robot")));
   const long n = s.robot.joints;
   s.duration = top.number("duration");
   if (!(s.duration > 0)) throw top.error("duration", "must be positive (s)");

@@ -12,13 +12,6 @@ namespace hosmo {
 
 namespace {
 
-std::string resolve(const std::string& base_file, const std::string& rel) {
-  namespace fs = std::filesystem;
-  const fs::path p(rel);
-  if (p.is_absolute()) return rel;
-  return (fs::path(base_file).parent_path() / p).lexically_normal().string();
-}
-
 /// A number for every joint, or one for all.
 Eigen::VectorXd per_joint(detail::YamlMap& m, const std::string& key, long n) {
   if (m.has(key) && m.node()[key].IsSequence()) return detail::sized(m, key, n);
@@ -39,21 +32,7 @@ void range(detail::YamlMap& m, const std::string& key, double& lo, double& hi) {
 FaultTemplate load_template(detail::YamlMap m, long n) {
   FaultTemplate f;
   using K = FaultSpec::Kind;
-  const std::string kind = m.string("kind");
-  if (kind == "abrupt")
-    f.kind = K::abrupt;
-  else if (kind == "sinusoidal")
-    f.kind = K::sinusoidal;
-  else if (kind == "ramp")
-    f.kind = K::ramp;
-  else if (kind == "intermittent")
-    f.kind = K::intermittent;
-  else if (kind == "loss_of_effectiveness")
-    f.kind = K::loss_of_effectiveness;
-  else
-    throw m.error("kind", "unknown fault kind '" + kind +
-                              "' (valid: abrupt, sinusoidal, ramp, intermittent, "
-                              "loss_of_effectiveness)");
+  f.kind = detail::fault_kind(m, /*allow_stuck=*/false);
   if (m.has("joints")) {
     for (double j : m.numbers("joints")) {
       if (j != static_cast<double>(static_cast<long>(j)))
@@ -93,7 +72,7 @@ FaultTemplate load_template(detail::YamlMap m, long n) {
 
 RunGroup load_group(detail::YamlMap m, const std::string& path) {
   RunGroup g;
-  g.scenario_file = resolve(path, m.string("scenario"));
+  g.scenario_file = detail::resolve_relative(path, m.string("scenario"));
   g.base = load_scenario(g.scenario_file);
   if (!g.base.faults.empty())
     throw m.error("scenario", "the base scenario " + g.scenario_file +
@@ -101,7 +80,7 @@ RunGroup load_group(detail::YamlMap m, const std::string& path) {
   g.calibration_file = g.scenario_file;
   g.calibration = g.base;
   if (m.has("calibration_scenario")) {
-    g.calibration_file = resolve(path, m.string("calibration_scenario"));
+    g.calibration_file = detail::resolve_relative(path, m.string("calibration_scenario"));
     g.calibration = load_scenario(g.calibration_file);
     if (!g.calibration.faults.empty())
       throw m.error("calibration_scenario",

@@ -3,6 +3,7 @@
 #include "yaml_reader.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -180,6 +181,28 @@ Eigen::VectorXd sized(YamlMap& m, const std::string& key, long n, double fallbac
     return Eigen::VectorXd::Constant(n, fallback);
   }
   return sized(m, key, n);
+}
+
+std::string resolve_relative(const std::string& base_file, const std::string& rel) {
+  namespace fs = std::filesystem;
+  const fs::path p(rel);
+  if (p.is_absolute()) return rel;
+  return (fs::path(base_file).parent_path() / p).lexically_normal().string();
+}
+
+FaultSpec::Kind fault_kind(YamlMap& m, bool allow_stuck) {
+  using K = FaultSpec::Kind;
+  const std::string kind = m.string("kind");
+  if (kind == "abrupt") return K::abrupt;
+  if (kind == "sinusoidal") return K::sinusoidal;
+  if (kind == "ramp") return K::ramp;
+  if (kind == "intermittent") return K::intermittent;
+  if (kind == "loss_of_effectiveness") return K::loss_of_effectiveness;
+  if (kind == "stuck" && allow_stuck) return K::stuck;
+  throw m.error("kind", "unknown fault kind '" + kind +
+                            "' (valid: abrupt, sinusoidal, ramp, intermittent, "
+                            "loss_of_effectiveness" +
+                            (allow_stuck ? ", stuck)" : ")"));
 }
 
 }  // namespace hosmo::detail

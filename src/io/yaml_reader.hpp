@@ -12,6 +12,7 @@
 
 #include "hosmo/core/robot.hpp"
 #include "hosmo/io/error.hpp"
+#include "hosmo/sim/scenario.hpp"
 
 namespace hosmo::detail {
 
@@ -66,6 +67,13 @@ YamlMap load_yaml_file(const std::string& path);
 /// Exactly `n` numbers, else an error naming the key.
 Eigen::VectorXd sized(YamlMap& m, const std::string& key, long n);
 Eigen::VectorXd sized(YamlMap& m, const std::string& key, long n, double fallback);
+
+/// `rel` relative to the folder of `base_file`; absolute paths unchanged.
+std::string resolve_relative(const std::string& base_file, const std::string& rel);
+
+/// A fault's `kind` key (abrupt, sinusoidal, ramp, intermittent,
+/// loss_of_effectiveness and, when allowed, stuck); the error lists them.
+FaultSpec::Kind fault_kind(YamlMap& m, bool allow_stuck);
 
 /// Robot description from a mapping (a robot file's top level, or the
 /// `robot:` entry of a model or observer file).
