@@ -49,6 +49,9 @@ int main(int argc, char** argv) {
   diagnoser.reset(Vec(robot.q.col(0)));
 
   // --- the 1 kHz loop ---------------------------------------------------------
+  // The observer starts from rest: its first second is a transient whose
+  // alarms mean nothing (`hosmo evaluate` does not score it either).
+  constexpr double warmup_s = 1.0;
   const auto period = std::chrono::duration<double>(config.sample_time);
   auto next = std::chrono::steady_clock::now();
   Eigen::Matrix<bool, N, 1> was = Eigen::Matrix<bool, N, 1>::Constant(false);
@@ -64,7 +67,7 @@ int main(int argc, char** argv) {
     if (s == hosmo::ObserverStatus::diverged) diagnoser.reset(q);  // as `hosmo observe` does
     const auto& alarm = diagnoser.alarms();
     for (int i = 0; i < N; ++i) {
-      if (alarm(i) && !was(i)) {
+      if (alarm(i) && !was(i) && robot.t(k) - robot.t(0) >= warmup_s) {
         ++onsets;
         std::printf("t = %.3f s: alarm on joint %d, fault estimate %.2f N·m\n", robot.t(k), i + 1,
                     diagnoser.fault_estimate()(i));
