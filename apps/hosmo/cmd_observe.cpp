@@ -85,11 +85,36 @@ ObserverKind observer_kind_from(const std::string& name) {
                                : ObserverKind::super_twisting;
 }
 
+void add_rule_options(CLI::App* sub, RuleOptions& o) {
+  sub->add_option("--model", o.model, "model file (hosmo-model/1)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--out,-o", o.out, "observer config to write (hosmo-observer/1)")->required();
+  sub->add_option("--observer", o.observer, "super_twisting | sub_optimal | momentum")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"super_twisting", "sub_optimal", "momentum"}));
+  sub->add_option("--discretization", o.discretization, "super_twisting: implicit | explicit")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"implicit", "explicit"}));
+  sub->add_option("--fault-fraction", o.fault_fraction,
+                  "largest fault to track, as a fraction of the torque limit (sets L of the "
+                  "rule-based gains)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 2.0));
+}
+
+ObserverConfig rule_start(const ModelFile& model, const RuleOptions& o) {
+  return rule_based_config(
+      model, observer_kind_from(o.observer),
+      o.discretization == "explicit" ? Discretization::explicit_euler : Discretization::implicit,
+      o.fault_fraction);
+}
+
 void add_export(CLI::App& app, Action& action) {
   struct Options {
-    std::string model, out, observer = "super_twisting", discretization = "implicit";
+    RuleOptions rule;
     std::vector<std::string> calibrate;
-    double margin = 1.2, warmup = 1.0, fault_fraction = 0.25;
+    double margin = 1.2, warmup = 1.0;
     bool quiet = false;
   };
   auto o = std::make_shared<Options>();
@@ -100,16 +125,7 @@ void add_export(CLI::App& app, Action& action) {
       "margin × peak |Δτ̂| on fault-free logs.\n"
       "Example: hosmo export --model model.yaml --out observer.yaml --calibrate "
       "datasets/comau/excitation.csv");
-  sub->add_option("--model", o->model, "model file (hosmo-model/1)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  sub->add_option("--out,-o", o->out, "observer config to write (hosmo-observer/1)")->required();
-  sub->add_option("--observer", o->observer, "super_twisting | sub_optimal | momentum")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"super_twisting", "sub_optimal", "momentum"}));
-  sub->add_option("--discretization", o->discretization, "super_twisting: implicit | explicit")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"implicit", "explicit"}));
+  add_rule_options(sub, o->rule);
   sub->add_option("--calibrate", o->calibrate, "fault-free logs for the thresholds")
       ->check(CLI::ExistingFile);
   sub->add_option("--margin", o->margin, "thresholds = margin × peak fault-free |Δτ̂|")
@@ -117,28 +133,19 @@ void add_export(CLI::App& app, Action& action) {
       ->check(CLI::Range(1.0, 100.0));
   sub->add_option("--warmup", o->warmup, "seconds of each calibration log not used")
       ->capture_default_str();
-  sub->add_option("--fault-fraction", o->fault_fraction,
-                  "largest fault to track, as a fraction of the torque limit (sets L)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.01, 2.0));
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->callback([&action, o] {
     action = [o]() -> int {
-      const ModelFile m = load_model(o->model);
-      const ObserverKind kind = observer_kind_from(o->observer);
-      ObserverConfig c =
-          rule_based_config(m, kind,
-                            o->discretization == "explicit" ? Discretization::explicit_euler
-                                                            : Discretization::implicit,
-                            o->fault_fraction);
+      const ModelFile m = load_model(o->rule.model);
+      ObserverConfig c = rule_start(m, o->rule);
       ObserverProvenance p;
       p.tool_version = HOSMO_VERSION;
-      p.model_file = o->model;
-      p.model_sha256 = sha256_file(o->model);
+      p.model_file = o->rule.model;
+      p.model_sha256 = sha256_file(o->rule.model);
       p.rule =
           "Levant gains from L = max(B^-1)_ii (fault_fraction*tau_max + 3 sigma_noise), "
           "fault_fraction " +
-          std::to_string(o->fault_fraction);
+          std::to_string(o->rule.fault_fraction);
       if (!o->calibrate.empty()) {
         std::vector<JointLog> logs;
         for (const auto& f : o->calibrate) {
@@ -152,13 +159,13 @@ void add_export(CLI::App& app, Action& action) {
         p.rule += "; thresholds = 6 sigma_noise + 2% of tau_max (no calibration logs)";
       }
       std::vector<std::string> inputs = o->calibrate;
-      inputs.push_back(o->model);
-      save_observer(o->out, c, p, inputs);
+      inputs.push_back(o->rule.model);
+      save_observer(o->rule.out, c, p, inputs);
       if (o->quiet) return 0;
       std::fprintf(stderr, "export: %s observer, thresholds [", observer_kind_name(c.kind));
       for (long i = 0; i < c.threshold.size(); ++i)
         std::fprintf(stderr, "%s%.4g", i ? ", " : "", c.threshold(i));
-      std::fprintf(stderr, "] N·m -> %s\n", o->out.c_str());
+      std::fprintf(stderr, "] N·m -> %s\n", o->rule.out.c_str());
       return 0;
     };
   });

@@ -133,12 +133,12 @@ std::string summary(const SetScore& s) {
 
 void add_tune(CLI::App& app, Action& action) {
   struct Options {
-    std::string model, out, observer = "super_twisting", discretization = "implicit";
+    RuleOptions rule;
     std::string scenarios = "configs/tuning/comau_default.yaml";
     std::vector<std::string> calibrate;
     int max_evals = 800, threads = 0;
     long seed = 1;
-    double margin = 1.2, fault_fraction = 0.25, global_share = 0.6;
+    double margin = 1.2, global_share = 0.6;
     std::string global = "GN_CRS2_LM", local = "LN_SBPLX", history, scores, write_logs;
     bool json = false, quiet = false;
   };
@@ -151,16 +151,7 @@ void add_tune(CLI::App& app, Action& action) {
       "writes the rule-based start (the config 'export' writes) for comparison.\n"
       "Example: hosmo tune --model model.yaml --out observer.yaml --scenarios "
       "configs/tuning/comau_default.yaml --calibrate datasets/comau/excitation.csv");
-  sub->add_option("--model", o->model, "model file (hosmo-model/1)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  sub->add_option("--out,-o", o->out, "observer config to write (hosmo-observer/1)")->required();
-  sub->add_option("--observer", o->observer, "super_twisting | sub_optimal | momentum")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"super_twisting", "sub_optimal", "momentum"}));
-  sub->add_option("--discretization", o->discretization, "super_twisting: implicit | explicit")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"implicit", "explicit"}));
+  add_rule_options(sub, o->rule);
   sub->add_option("--scenarios", o->scenarios, "tuning scenario set (hosmo-tuning/1)")
       ->capture_default_str()
       ->check(CLI::ExistingFile);
@@ -180,10 +171,6 @@ void add_tune(CLI::App& app, Action& action) {
   sub->add_option("--margin", o->margin, "start: thresholds = margin × peak fault-free |Δτ̂|")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 100.0));
-  sub->add_option("--fault-fraction", o->fault_fraction,
-                  "start: largest fault to track, as a fraction of the torque limit (sets L)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.01, 2.0));
   sub->add_option("--global", o->global, "NLopt global algorithm, or none")->capture_default_str();
   sub->add_option("--local", o->local, "NLopt local algorithm, or none")->capture_default_str();
   sub->add_option("--global-share", o->global_share, "share of --max-evals for the global phase")
@@ -204,7 +191,7 @@ void add_tune(CLI::App& app, Action& action) {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       };
       const bool tty = stderr_is_terminal() && !o->quiet;
-      const ModelFile model = load_model(o->model);
+      const ModelFile model = load_model(o->rule.model);
       const TuningSet set = load_tuning_set(o->scenarios);
       check_model_matches(set, model);
       const RobotDescription robot = model.identified_robot();
@@ -245,12 +232,8 @@ void add_tune(CLI::App& app, Action& action) {
             write_file_atomic(o->write_logs + "/" + file + ".csv", log_csv(r.log, r.name));
           }
       }
-      const ObserverKind kind = observer_kind_from(o->observer);
-      const ObserverConfig start =
-          rule_based_config(model, kind,
-                            o->discretization == "explicit" ? Discretization::explicit_euler
-                                                            : Discretization::implicit,
-                            o->fault_fraction);
+      const ObserverKind kind = observer_kind_from(o->rule.observer);
+      const ObserverConfig start = rule_start(model, o->rule);
       Evaluator tuning(tuning_runs, set.objective, set.scoring, pool);
       Evaluator holdout(holdout_runs, set.objective, set.scoring, pool);
       TuneOptions to;
@@ -277,8 +260,8 @@ void add_tune(CLI::App& app, Action& action) {
 
       ObserverProvenance p;
       p.tool_version = HOSMO_VERSION;
-      p.model_file = o->model;
-      p.model_sha256 = sha256_file(o->model);
+      p.model_file = o->rule.model;
+      p.model_sha256 = sha256_file(o->rule.model);
       p.rule = o->max_evals > 0
                    ? "tuned against fault-injected runs (docs/tuning.md), started from the "
                      "rule-based config"
@@ -306,9 +289,9 @@ void add_tune(CLI::App& app, Action& action) {
       p.tuning.start_holdout = metrics(start_holdout);
       p.tuning.best_holdout = metrics(best_holdout);
       std::vector<std::string> inputs = o->calibrate;
-      inputs.push_back(o->model);
+      inputs.push_back(o->rule.model);
       inputs.push_back(o->scenarios);
-      save_observer(o->out, r.best, p, inputs);
+      save_observer(o->rule.out, r.best, p, inputs);
 
       if (!o->history.empty()) {
         std::string csv = "evaluation,objective,best\n";
@@ -336,16 +319,18 @@ void add_tune(CLI::App& app, Action& action) {
             "{\"observer\": \"%s\", \"evaluations\": %d, \"algorithm\": \"%s\", \"seed\": %ld, "
             "\"out\": \"%s\", \"tuning\": {\"start\": %s, \"optimum\": %s}, \"holdout\": "
             "{\"start\": %s, \"optimum\": %s}}\n",
-            observer_kind_name(kind), r.evaluations, r.algorithm.c_str(), o->seed, o->out.c_str(),
-            json_score(r.start_score).c_str(), json_score(r.best_score).c_str(),
-            json_score(start_holdout).c_str(), json_score(best_holdout).c_str());
+            observer_kind_name(kind), r.evaluations, r.algorithm.c_str(), o->seed,
+            o->rule.out.c_str(), json_score(r.start_score).c_str(),
+            json_score(r.best_score).c_str(), json_score(start_holdout).c_str(),
+            json_score(best_holdout).c_str());
       if (!o->quiet)
         std::fprintf(stderr,
                      "tune: %s, %d evaluations in %.1f s; tuning: %s -> %s; hold-out: %s -> %s "
                      "-> %s\n",
                      observer_kind_name(kind), r.evaluations, elapsed(),
                      summary(r.start_score).c_str(), summary(r.best_score).c_str(),
-                     summary(start_holdout).c_str(), summary(best_holdout).c_str(), o->out.c_str());
+                     summary(start_holdout).c_str(), summary(best_holdout).c_str(),
+                     o->rule.out.c_str());
       return 0;
     };
   });

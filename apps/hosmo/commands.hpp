@@ -40,6 +40,19 @@ JointLog read_truth_log(const std::string& path, int n);
 /// "super_twisting" | "sub_optimal" | "momentum" (CLI11 has checked it).
 ObserverKind observer_kind_from(const std::string& name);
 
+/// The options `export` and `tune` share: the model, the output, and the
+/// rule-based start (observer kind, discretisation, fault fraction).
+struct RuleOptions {
+  std::string model, out, observer = "super_twisting", discretization = "implicit";
+  double fault_fraction = 0.25;
+};
+
+/// Registers --model, --out, --observer, --discretization and --fault-fraction.
+void add_rule_options(CLI::App* sub, RuleOptions& o);
+
+/// rule_based_config() of `model` for the chosen observer and discretisation.
+ObserverConfig rule_start(const ModelFile& model, const RuleOptions& o);
+
 /// True when stderr is a terminal (progress is shown only then).
 bool stderr_is_terminal();
 
