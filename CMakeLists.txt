@@ -50,7 +50,7 @@ set_target_properties(hosmo_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_
 
 find_package(OpenSSL REQUIRED)
 # --- hosmo_io: CSV logs, YAML files, atomic writes ---------------------------
-add_library(hosmo_io src/io/csv.cpp src/io/yaml_reader.cpp src/io/robot.cpp
+add_library(hosmo_io src/io/csv.cpp src/io/output.cpp src/io/yaml_reader.cpp src/io/robot.cpp
                      src/io/scenario.cpp src/io/log.cpp src/io/model.cpp src/io/observer.cpp src/io/replay.cpp
                      src/io/tuning_set.cpp)
 add_library(hosmo::io ALIAS hosmo_io)

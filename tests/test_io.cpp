@@ -100,7 +100,7 @@ TEST(Csv, EmptyOrBinaryFilesAreRejected) {
   const std::string p = d.write("bin.csv", std::string("t,q\0\x01\x02", 7));
   expect_input_error([&] { (void)read_csv(p); }, {"bin.csv", "not a CSV"});
   expect_input_error([&] { (void)read_csv(d.file("missing.csv")); },
-                     {"missing.csv", "cannot open"});
+                     {"missing.csv", "no such file"});
 }
 
 TEST(Log, MissingColumnNaNAndTimeOrderAreRejected) {
@@ -114,7 +114,7 @@ TEST(Log, MissingColumnNaNAndTimeOrderAreRejected) {
             parse_csv("t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,0,0,0\n0.001,0,nan,0,0,0,0\n", "n.csv"),
             robot);
       },
-      {"n.csv:3", "field 'q2'", "not finite"});
+      {"n.csv:3", "field 'q2'", "not a finite number"});
   expect_input_error(
       [&] {
         (void)to_joint_log(
@@ -246,7 +246,7 @@ TEST(Scenario, BadInputsNameFileLineFieldAndRule) {
        {":3", "field 'duration'", "not a number"}},
       {replace(kScenario, "kind: quintic", "kind: spline"),
        {"trajectory.kind", "unknown trajectory kind"}},
-      {replace(kScenario, "robot.yaml", "nothere.yaml"), {"nothere.yaml", "cannot open"}},
+      {replace(kScenario, "robot.yaml", "nothere.yaml"), {"nothere.yaml", "no such file"}},
       {replace(kScenario, "controller:", "controler:"), {"field 'controller'", "missing"}},
   };
   int i = 0;

@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "hosmo/io/error.hpp"
+#include "hosmo/io/output.hpp"
 
 namespace hosmo::cli {
 bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) != 0; }
@@ -42,6 +43,7 @@ int main(int argc, char** argv) {
   hosmo::cli::add_observe(app, action);
   hosmo::cli::add_evaluate(app, action);
   hosmo::cli::add_report(app, action);
+  hosmo::install_cleanup_handlers();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -8,7 +8,10 @@
 #include <unistd.h>
 #include <algorithm>
 #include <charconv>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +20,7 @@
 #include <sstream>
 
 #include "hosmo/io/error.hpp"
+#include "hosmo/io/output.hpp"
 
 namespace hosmo {
 
@@ -52,32 +56,123 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-bool parse_double(std::string_view s, double& v) {
+}  // namespace
+
+NumberError parse_number(std::string_view s, double& v) {
   s = trim(s);
-  if (s.empty()) return false;
+  if (s.empty()) return NumberError::empty;
   if (s.front() == '+') s.remove_prefix(1);
   const auto* first = s.data();
   const auto* last = s.data() + s.size();
   auto [ptr, ec] = std::from_chars(first, last, v);
-  if (ec == std::errc::result_out_of_range) {
-    // Subnormal underflow is fine; overflow becomes ±inf and is rejected later.
-    return ptr == last;
+  if (ec == std::errc() && ptr == last) return std::isfinite(v) ? NumberError::none
+                                                                 : NumberError::not_finite;
+  if (ec == std::errc::result_out_of_range && ptr == last) {
+    // Underflow (a subnormal or smaller) is read as the nearest double; an
+    // overflow is an error, never silently a zero or an infinity.
+    char buf[64];
+    if (s.size() < sizeof buf) {
+      std::memcpy(buf, s.data(), s.size());
+      buf[s.size()] = '\0';
+      errno = 0;
+      const double w = std::strtod(buf, nullptr);
+      if (std::isfinite(w) && std::fabs(w) <= 1.0) {
+        v = w;
+        return NumberError::none;
+      }
+    }
+    return NumberError::out_of_range;
   }
-  return ec == std::errc() && ptr == last;
+  return NumberError::not_a_number;
 }
 
+std::string number_rule(NumberError e, std::string_view field) {
+  const std::string f(trim(field));
+  switch (e) {
+    case NumberError::none: return "";
+    case NumberError::empty: return "empty field, a number is needed";
+    case NumberError::not_finite: return "'" + f + "' is not a finite number (NaN and infinity are refused)";
+    case NumberError::out_of_range: return "'" + f + "' is out of range (|x| > 1.8e308)";
+    case NumberError::not_a_number: break;
+  }
+  return "'" + f + "' is not a number";
+}
+
+namespace {
 }  // namespace
+
+std::vector<std::string> parse_csv_header(std::string_view line, const std::string& source,
+                                          long line_no) {
+  std::vector<std::string> names;
+  std::size_t p = 0;
+  while (true) {
+    const std::size_t c = line.find(',', p);
+    const std::string_view name =
+        trim(line.substr(p, c == std::string_view::npos ? std::string_view::npos : c - p));
+    if (name.empty())
+      throw InputError::at(source, line_no, "", "empty column name in the header row");
+    names.emplace_back(name);
+    if (c == std::string_view::npos) break;
+    p = c + 1;
+  }
+  for (std::size_t i = 0; i < names.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (names[i] == names[j])
+        throw InputError::at(source, line_no, names[i], "column appears twice in the header");
+  return names;
+}
+
+long parse_csv_row(std::string_view line, const std::vector<std::string>& names,
+                   const std::vector<long>& slot, double* out, const std::string& source,
+                   long line_no, bool allow_nonfinite) {
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  const std::size_t ncol = names.size();
+  long nonfinite = -1;
+  std::size_t p = 0;
+  for (std::size_t c = 0; c < ncol; ++c) {
+    const std::size_t comma = line.find(',', p);
+    const bool last = (c + 1 == ncol);
+    if (!last && comma == std::string_view::npos)
+      throw InputError::at(
+          source, line_no, names[c],
+          "row has " + std::to_string(c + 1) + " fields, header has " + std::to_string(ncol));
+    if (last && comma != std::string_view::npos)
+      throw InputError::at(source, line_no, "",
+                           "row has more fields than the header's " + std::to_string(ncol));
+    if (slot[c] >= 0) {
+      const std::string_view field =
+          line.substr(p, comma == std::string_view::npos ? std::string_view::npos : comma - p);
+      double v = 0.0;
+      const NumberError e = parse_number(field, v);
+      if (e == NumberError::not_finite && allow_nonfinite) {
+        if (nonfinite < 0) nonfinite = static_cast<long>(c);
+      } else if (e != NumberError::none) {
+        throw InputError::at(source, line_no, names[c], number_rule(e, field));
+      }
+      out[slot[c]] = v;
+    }
+    p = comma + 1;
+  }
+  return nonfinite;
+}
+
+std::string_view strip_bom(std::string_view text) {
+  if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&
+      static_cast<unsigned char>(text[1]) == 0xBB && static_cast<unsigned char>(text[2]) == 0xBF)
+    text.remove_prefix(3);
+  return text;
+}
 
 CsvTable parse_csv(std::string_view text, const std::string& source,
                    const std::vector<std::string>* keep) {
   CsvTable t;
   t.source = source;
+  text = strip_bom(text);
   std::size_t pos = 0;
   long line_no = 0;
   bool have_header = false;
-  std::size_t ncol = 0;
-  std::vector<long> slot;              // kept column index of each file column, or −1
-  std::vector<std::string> all_names;  // every header name, for messages
+  std::vector<long> slot;  // kept column index of each file column, or −1
+  std::vector<double> row;
   while (pos < text.size()) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string_view::npos) end = text.size();
@@ -92,40 +187,20 @@ CsvTable parse_csv(std::string_view text, const std::string& source,
         continue;
       }
       if (trim(line).empty()) continue;
-      std::size_t p = 0;
-      while (true) {
-        const std::size_t c = line.find(',', p);
-        const std::string_view name =
-            trim(line.substr(p, c == std::string_view::npos ? std::string_view::npos : c - p));
-        if (name.empty())
-          throw InputError::at(source, line_no, "", "empty column name in the header row");
-        t.columns.emplace_back(name);
-        if (c == std::string_view::npos) break;
-        p = c + 1;
-      }
-      for (std::size_t i = 0; i < t.columns.size(); ++i)
-        for (std::size_t j = 0; j < i; ++j)
-          if (t.columns[i] == t.columns[j])
-            throw InputError::at(source, line_no, t.columns[i],
-                                 "column appears twice in the header");
-      ncol = t.columns.size();
+      t.header = parse_csv_header(line, source, line_no);
+      const std::size_t ncol = t.header.size();
       slot.assign(ncol, -1);
-      {
-        std::vector<std::string> kept;
-        for (std::size_t c = 0; c < ncol; ++c) {
-          bool wanted = keep == nullptr;
-          if (keep)
-            for (const auto& k : *keep) wanted = wanted || k == t.columns[c];
-          if (wanted) {
-            slot[c] = static_cast<long>(kept.size());
-            kept.push_back(t.columns[c]);
-          }
+      for (std::size_t c = 0; c < ncol; ++c) {
+        bool wanted = keep == nullptr;
+        if (keep)
+          for (const auto& k : *keep) wanted = wanted || k == t.header[c];
+        if (wanted) {
+          slot[c] = static_cast<long>(t.columns.size());
+          t.columns.push_back(t.header[c]);
         }
-        all_names = t.columns;
-        t.header = t.columns;
-        t.columns = kept;
       }
       t.values.assign(t.columns.size(), {});
+      row.assign(t.columns.size(), 0.0);
       {
         const auto lines = static_cast<std::size_t>(std::count(
                                text.begin() + static_cast<long>(pos), text.end(), '\n')) +
@@ -146,28 +221,8 @@ CsvTable parse_csv(std::string_view text, const std::string& source,
       }
       break;
     }
-    std::size_t p = 0;
-    for (std::size_t c = 0; c < ncol; ++c) {
-      const std::size_t comma = line.find(',', p);
-      const bool last = (c + 1 == ncol);
-      if (!last && comma == std::string_view::npos)
-        throw InputError::at(
-            source, line_no, t.columns[c],
-            "row has " + std::to_string(c + 1) + " fields, header has " + std::to_string(ncol));
-      if (last && comma != std::string_view::npos)
-        throw InputError::at(source, line_no, "",
-                             "row has more fields than the header's " + std::to_string(ncol));
-      if (slot[c] >= 0) {
-        const std::string_view field =
-            line.substr(p, comma == std::string_view::npos ? std::string_view::npos : comma - p);
-        double v = 0.0;
-        if (!parse_double(field, v))
-          throw InputError::at(source, line_no, all_names[c],
-                               "'" + std::string(trim(field)) + "' is not a number");
-        t.values[static_cast<std::size_t>(slot[c])].push_back(v);
-      }
-      p = comma + 1;
-    }
+    (void)parse_csv_row(line, t.header, slot, row.data(), source, line_no);
+    for (std::size_t c = 0; c < row.size(); ++c) t.values[c].push_back(row[c]);
   }
   if (!have_header) throw InputError::at(source, 0, "", "no header row: the file is empty");
   return t;
@@ -180,8 +235,9 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>* keep)
       throw InputError::at(path, 0, "", "binary data: this is not a CSV text file");
     return parse_csv(text, path, keep);
   }
+  check_input_file(path);  // before open(): a FIFO with no writer would block
   // Map the file instead of copying it: logs run to tens of megabytes.
-  const int fd = ::open(path.c_str(), O_RDONLY);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK);
   if (fd < 0) throw InputError::at(path, 0, "", "cannot open the file for reading");
   struct stat st {};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
@@ -227,7 +283,19 @@ std::string format_csv(const CsvTable& table) {
   for (std::size_t r = 0; r < n; ++r) {
     for (std::size_t c = 0; c < table.columns.size(); ++c) {
       if (c) out += ',';
-      append_number(out, table.values[c][r]);
+      const double v = table.values[c][r];
+      if (!std::isfinite(v)) {
+        std::string at = "column '" + table.columns[c] + "', data row " + std::to_string(r + 1);
+        if (!table.values.empty() && table.columns[0] == "t") {
+          at += " (t = ";
+          append_number(at, table.values[0][r]);
+          at += ")";
+        }
+        throw std::runtime_error("refusing to write a non-finite value (" +
+                                 std::string(std::isnan(v) ? "NaN" : "infinity") + ") in " + at +
+                                 ": the computation diverged on this input");
+      }
+      append_number(out, v);
     }
     out += '\n';
   }
@@ -236,42 +304,11 @@ std::string format_csv(const CsvTable& table) {
 
 void write_file_atomic(const std::string& path, std::string_view content,
                        const std::vector<std::string>& inputs) {
-  namespace fs = std::filesystem;
-  if (path == "-") {
-    std::cout.write(content.data(), static_cast<std::streamsize>(content.size()));
-    std::cout.flush();
-    return;
-  }
-  std::error_code ec;
-  for (const auto& in : inputs) {
-    if (in == "-") continue;
-    if (fs::exists(in, ec) && fs::exists(path, ec) && fs::equivalent(in, path, ec))
-      throw InputError::at(path, 0, "", "output would overwrite the input file '" + in + "'");
-  }
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  if (!fs::is_directory(dir, ec))
-    throw InputError::at(path, 0, "", "output folder '" + dir.string() + "' does not exist");
-  std::string tmp_name(".");
-  tmp_name.append(target.filename().string()).append(".tmp.").append(std::to_string(::getpid()));
-  const fs::path tmp = dir / tmp_name;
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw InputError::at(path, 0, "", "cannot create a temporary file in '" + dir.string() + "'");
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      fs::remove(tmp, ec);
-      throw std::runtime_error(path + ": write failed (disk full?)");
-    }
-  }
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error(path + ": cannot rename the temporary file into place");
-  }
+  OutputPlan plan;
+  for (const auto& in : inputs) plan.input(in);
+  plan.output(path, "output");
+  plan.check();
+  write_output(path, content);
 }
 
 }  // namespace hosmo

@@ -1,6 +1,7 @@
 /// @file
 /// `hosmo-model/1` reader and writer.
 #include "hosmo/io/model.hpp"
+#include "hosmo/io/output.hpp"
 
 #include <openssl/evp.h>
 
@@ -27,6 +28,7 @@ RobotDescription ModelFile::identified_robot() const {
 
 std::string sha256_file(const std::string& path) {
   if (path == "-") return "stdin";
+  check_input_file(path, false);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError::at(path, 0, "", "cannot open the file for reading");
   EVP_MD_CTX* ctx = EVP_MD_CTX_new();

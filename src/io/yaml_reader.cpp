@@ -7,6 +7,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "hosmo/io/csv.hpp"
+#include "hosmo/io/output.hpp"
+
 namespace hosmo::detail {
 
 YamlMap::YamlMap(YAML::Node node, std::string file, std::string path)
@@ -42,12 +45,18 @@ namespace {
 double to_number(const YamlMap& m, const std::string& key, const YAML::Node& n) {
   if (!n.IsScalar()) throw m.error(key, "expected a number");
   double v = 0.0;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    throw m.error(key, "'" + n.Scalar() + "' is not a number");
+  const std::string& text = n.Scalar();
+  NumberError e = parse_number(text, v);
+  if (e == NumberError::not_a_number) {
+    // YAML spellings the CSV policy does not know (.5e3 is fine for both; 0x1p3, .inf ...).
+    try {
+      v = n.as<double>();
+      e = std::isfinite(v) ? NumberError::none : NumberError::not_finite;
+    } catch (const YAML::Exception&) {
+    }
   }
-  if (!std::isfinite(v)) throw m.error(key, "must be finite");
+  if (e != NumberError::none) throw InputError::at(m.file(), n.Mark().line + 1, m.field(key),
+                                                   number_rule(e, text));
   return v;
 }
 }  // namespace
@@ -151,18 +160,51 @@ void YamlMap::finish() const {
   }
 }
 
+namespace {
+// yaml-cpp keeps both entries of a repeated key and finds the first: refuse
+// a repeated key anywhere in the document, naming both lines.
+void check_duplicate_keys(const YAML::Node& n, const std::string& path, const std::string& at) {
+  if (n.IsMap()) {
+    std::vector<std::pair<std::string, long>> seen;
+    for (const auto& kv : n) {
+      const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : std::string("<complex key>");
+      const long line = kv.first.Mark().line + 1;
+      for (const auto& [name, first] : seen)
+        if (name == k)
+          throw InputError::at(path, line, at.empty() ? k : at + "." + k,
+                               "duplicate key (first given at line " + std::to_string(first) +
+                                   "; give each key once)");
+      seen.emplace_back(k, line);
+      check_duplicate_keys(kv.second, path, at.empty() ? k : at + "." + k);
+    }
+  } else if (n.IsSequence()) {
+    std::size_t i = 0;
+    for (const auto& e : n) check_duplicate_keys(e, path, at + "[" + std::to_string(i++) + "]");
+  }
+}
+}  // namespace
+
 YamlMap load_yaml_file(const std::string& path) {
+  check_input_file(path, /*allow_stdin=*/false);
   std::ifstream in(path);
   if (!in) throw InputError::at(path, 0, "", "cannot open the file for reading");
   std::stringstream ss;
   ss << in.rdbuf();
+  std::string text = ss.str();
+  if (text.find('\0') != std::string::npos)
+    throw InputError::at(path, 0, "", "binary data: this is not a YAML text file");
+  if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&
+      static_cast<unsigned char>(text[1]) == 0xBB && static_cast<unsigned char>(text[2]) == 0xBF)
+    text.erase(0, 3);  // a UTF-8 byte-order mark is accepted and skipped
   YAML::Node root;
   try {
-    root = YAML::Load(ss.str());
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw InputError::at(path, e.mark.line + 1, "", "not valid YAML: " + e.msg);
   }
-  if (!root || root.IsNull()) throw InputError::at(path, 0, "", "the file is empty");
+  if (!root || root.IsNull())
+    throw InputError::at(path, 0, "", "the file is empty (no YAML mapping in it)");
+  check_duplicate_keys(root, path, "");
   return YamlMap(root, path, "");
 }
 

@@ -27,11 +27,37 @@ struct CsvTable {
   void add(std::string name, std::vector<double> column);
 };
 
+/// The numeric-field policy of every reader (CSV in file and stream mode,
+/// and the YAML loaders): a number is finite and within ±1.8e308; NaN, an
+/// infinity, an overflow such as 1e999 and text are errors, never clamped or
+/// read as zero.  Underflow (1e-999) reads as the nearest double (0 or a
+/// subnormal), as decimal-to-binary conversion does.
+enum class NumberError { none, empty, not_a_number, not_finite, out_of_range };
+
+/// Parses one field (surrounding blanks and a leading '+' allowed) by the policy.
+NumberError parse_number(std::string_view field, double& v);
+
+/// The rule an error breaks, for a message ("'1e999' is out of range ...").
+std::string number_rule(NumberError e, std::string_view field);
+
+/// Parses a header row into its column names (no empty or repeated name).
+std::vector<std::string> parse_csv_header(std::string_view line, const std::string& source,
+                                          long line_no);
+
+/// Parses one data row of `names.size()` fields; field c goes to out[slot[c]]
+/// when slot[c] >= 0 (skipped otherwise).  A trailing '\r' is ignored.  The
+/// one row parser of file and stream mode: errors name `source`, `line_no` and
+/// the column.  With `allow_nonfinite`, NaN/inf fields are stored and the
+/// index of the first one is returned (-1 when none) instead of an error.
+long parse_csv_row(std::string_view line, const std::vector<std::string>& names,
+                   const std::vector<long>& slot, double* out, const std::string& source,
+                   long line_no, bool allow_nonfinite = false);
+
 /// Parses CSV text: optional '#' comment lines, one header row, then rows of
-/// numbers separated by ','.  Empty lines at the end are ignored.  Errors
-/// (ragged rows, text in a number field, an empty file) name `source`, the
-/// line and the column.  Non-finite values are accepted here; the log
-/// readers reject them where they matter.
+/// numbers separated by ','.  Empty lines at the end are ignored; a UTF-8
+/// byte-order mark at the start is skipped.  Errors (ragged rows, a field
+/// that breaks the numeric policy, an empty file) name `source`, the line and
+/// the column.
 /// With `keep`, only the named columns are parsed and kept (the others are
 /// skipped unread, which is faster on wide logs); a name not in the header
 /// is simply absent from the table.
@@ -42,12 +68,15 @@ CsvTable parse_csv(std::string_view text, const std::string& source,
 CsvTable read_csv(const std::string& path, const std::vector<std::string>* keep = nullptr);
 
 /// Formats a table as CSV (shortest round-trip decimal representation, so
-/// the output is byte-for-byte reproducible).
+/// the output is byte-for-byte reproducible).  A non-finite value is never
+/// written: it throws std::runtime_error naming the column and the row
+/// (the command line exits 1).
 std::string format_csv(const CsvTable& table);
 
-/// Writes `content` to `path` atomically: a temporary file in the same folder,
-/// flushed, then renamed over `path`.  "-" writes to standard output.  Throws
-/// InputError if `path` names one of `inputs` (an input is never overwritten).
+/// Writes `content` to `path` under the output policy (hosmo/io/output.hpp):
+/// regular files atomically, devices and FIFOs in place, "-" to standard
+/// output.  Throws InputError if `path` is one of `inputs` (an input is never
+/// overwritten) or cannot be written.
 void write_file_atomic(const std::string& path, std::string_view content,
                        const std::vector<std::string>& inputs = {});
 

@@ -1,0 +1,88 @@
+/// @file
+/// The one output-path policy of hosmo, used by every verb.
+///
+/// - Every output of a run is declared, with every input, in an OutputPlan,
+///   and OutputPlan::check() runs before the first byte is written: a missing
+///   folder, an output that is a folder or a block device, two outputs that
+///   are one file, an output that is an input (through symlinks, hard links
+///   and `..`), or an input inside an output folder is an InputError.
+/// - Regular files (and new files) are written atomically: a temporary file
+///   `.NAME.tmp.PID` in the same folder, renamed into place.  Temporary files
+///   are removed on SIGINT, SIGTERM and SIGHUP; a temporary file that a killed
+///   run left behind is removed (and named on stderr) by the next write of
+///   the same output.
+/// - Other file types (a character device such as /dev/null, a FIFO) and "-"
+///   (standard output) are written in place, never replaced.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace hosmo {
+
+/// The inputs and outputs of one run, checked together before any write.
+class OutputPlan {
+ public:
+  /// A file the run reads ("-" and empty paths are ignored).
+  void input(const std::string& path);
+  /// A file the run writes; `what` names it in messages (an option, say "--out").
+  void output(const std::string& path, const std::string& what);
+  /// A folder the run writes into (it may not exist yet; its parent must).
+  void output_dir(const std::string& path, const std::string& what);
+  /// Throws InputError for the first rule broken (see the file comment).
+  void check() const;
+
+ private:
+  struct Item {
+    std::string path, what;
+    bool dir = false;
+  };
+  std::vector<std::string> inputs_;
+  std::vector<Item> outputs_;
+};
+
+/// A file opened for writing under the output policy: write() appends,
+/// commit() puts it in place.  Destroyed without commit(), a regular
+/// output's temporary file is removed and the target is untouched.
+class OutputFile {
+ public:
+  explicit OutputFile(const std::string& path);
+  ~OutputFile();
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+
+  void write(std::string_view bytes);
+  void flush();
+  void commit();
+  [[nodiscard]] const std::string& path() const { return path_; }
+
+ private:
+  std::string path_, tmp_;
+  int fd_ = -1;
+  int slot_ = -1;
+  bool in_place_ = false, committed_ = false;
+};
+
+/// Writes `content` to `path` under the output policy (OutputFile + commit).
+void write_output(const std::string& path, std::string_view content);
+
+/// Checks a path before it is opened for reading: it exists, it is a regular
+/// file (not a folder, a FIFO or a device; "-" is standard input and is
+/// allowed when `allow_stdin`).  Throws InputError naming the path.
+void check_input_file(const std::string& path, bool allow_stdin = true);
+
+/// Registers a temporary folder to remove (recursively) on SIGINT/SIGTERM/SIGHUP;
+/// returns a slot for unregister_temp().  Files go through OutputFile.
+int register_temp(const std::string& path, bool is_dir);
+void unregister_temp(int slot);
+
+/// Installs the SIGINT, SIGTERM and SIGHUP handlers that remove registered
+/// temporary files and folders and then end the process with the signal.
+void install_cleanup_handlers();
+
+/// Removes stale `.NAME.tmp.PID` files or folders next to `target` whose PID
+/// is no longer running, naming each on stderr.
+void clean_stale_temps(const std::string& target);
+
+}  // namespace hosmo
