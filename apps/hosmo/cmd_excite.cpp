@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "hosmo/io/output.hpp"
 #include "hosmo/ident/excitation.hpp"
 #include "hosmo/io/error.hpp"
 #include "hosmo/io/robot.hpp"
@@ -53,6 +54,10 @@ void add_excite(CLI::App& app, Action& action) {
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->callback([&action, o] {
     action = [o]() -> int {
+      OutputPlan plan;
+      plan.input(o->robot);
+      plan.output(o->out, "--out");
+      plan.check();
       const RobotDescription robot = load_robot(o->robot);
       const long n = robot.joints;
       auto vec = [&](const std::vector<double>& v, const char* name) -> Eigen::VectorXd {

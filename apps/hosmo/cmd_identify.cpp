@@ -13,6 +13,7 @@
 #include "hosmo/io/error.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
+#include "hosmo/io/output.hpp"
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/sim/simulator.hpp"
@@ -109,6 +110,13 @@ void add_identify(CLI::App& app, Action& action) {
   sub->add_option("logs", o->logs, "fault-free logs (CSV)")->required()->check(CLI::ExistingFile);
   sub->callback([&action, o] {
     action = [o]() -> int {
+      OutputPlan plan;
+      plan.input(o->robot);
+      plan.input(o->scenario);
+      for (const auto& f : o->logs) plan.input(f);
+      for (const auto& f : o->validate) plan.input(f);
+      plan.output(o->out, "--out");
+      plan.check();
       const RobotDescription robot = load_robot(o->robot);
       const RegressorExtras extras = parse_extras(split_commas(o->extras), "--extras");
       o->pre.filter_torque = !o->no_filter_torque;
@@ -320,6 +328,12 @@ void add_predict(CLI::App& app, Action& action) {
     action = [o]() -> int {
       if (o->model.empty() == o->robot.empty())
         throw InputError("predict: give exactly one of --model or --robot");
+      OutputPlan plan;
+      plan.input(o->model);
+      plan.input(o->robot);
+      plan.input(o->log);
+      plan.output(o->out, "--out");
+      plan.check();
       ModelFile m;
       if (!o->model.empty()) {
         m = load_model(o->model);
@@ -351,7 +365,7 @@ void add_predict(CLI::App& app, Action& action) {
         for (long k = 0; k < l.samples(); ++k) c[static_cast<std::size_t>(k)] = pred(k * n + i);
         t.add("tau_pred" + std::to_string(i + 1), c);
       }
-      write_file_atomic(o->out, format_csv(t), {o->model.empty() ? o->robot : o->model, o->log});
+      write_output(o->out, format_csv(t));
       if (o->quiet) return 0;
       const Validation v = validate(reg, m.values);
       std::fprintf(stderr,

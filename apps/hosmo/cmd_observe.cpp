@@ -15,6 +15,7 @@
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
 #include "hosmo/io/observer.hpp"
+#include "hosmo/io/output.hpp"
 #include "hosmo/io/replay.hpp"
 
 namespace hosmo::cli {
@@ -40,6 +41,14 @@ CsvTable diagnosis_table(const Diagnosis& d, const std::vector<std::string>& com
 }
 
 }  // namespace
+
+std::string delay_ms(double seconds) {
+  // One decimal of a millisecond: the resolution of a 1 kHz log is 1 ms, so
+  // more digits would only print the floating-point noise of t.
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", 1000.0 * seconds);
+  return b;
+}
 
 Diagnosis read_diagnosis(const std::string& path) {
   const CsvTable dt = read_csv(path);
@@ -136,6 +145,11 @@ void add_export(CLI::App& app, Action& action) {
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->callback([&action, o] {
     action = [o]() -> int {
+      OutputPlan plan;
+      plan.input(o->rule.model);
+      for (const auto& f : o->calibrate) plan.input(f);
+      plan.output(o->rule.out, "--out");
+      plan.check();
       const ModelFile m = load_model(o->rule.model);
       ObserverConfig c = rule_start(m, o->rule);
       ObserverProvenance p;
@@ -150,6 +164,7 @@ void add_export(CLI::App& app, Action& action) {
         std::vector<JointLog> logs;
         for (const auto& f : o->calibrate) {
           logs.push_back(read_log(f, c.robot, 16));
+          check_time_step(logs.back().t, c.sample_time, f, logs.back().first_line);
           p.calibration.push_back({f, sha256_file(f), logs.back().samples()});
         }
         calibrate_thresholds(c, logs, o->margin, o->warmup);
@@ -196,15 +211,20 @@ void add_observe(CLI::App& app, Action& action) {
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr (warnings still go there)");
   sub->callback([&action, o] {
     action = [o]() -> int {
+      OutputPlan plan;
+      plan.input(o->config);
+      plan.input(o->log);
+      plan.output(o->out, "--out");
+      plan.check();
+      if (o->log != "-") check_input_file(o->log);
       const ObserverConfig c = load_observer(o->config);
       if (o->log != "-") {
         const JointLog log = read_log(o->log, c.robot, 2, /*motion_only=*/true);
+        check_time_step(log.t, c.sample_time, o->log, log.first_line);
         const Diagnosis d = replay(c, log);
-        write_file_atomic(
-            o->out,
-            format_csv(diagnosis_table(
-                d, {"format: hosmo-diagnosis/1", "config: " + o->config, "log: " + o->log})),
-            {o->config, o->log});
+        write_output(o->out, format_csv(diagnosis_table(
+                                 d, {"format: hosmo-diagnosis/1", "config: " + o->config,
+                                     "log: " + o->log})));
         long alarms = 0;
         for (long i = 0; i < d.alarm.rows(); ++i)
           for (long k = 1; k < d.alarm.cols(); ++k) alarms += d.alarm(i, k) && !d.alarm(i, k - 1);
@@ -223,95 +243,119 @@ void add_observe(CLI::App& app, Action& action) {
 }
 
 int stream_observe(const ObserverConfig& c, const std::string& out_path, bool stop_on_bad) {
-  FILE* out = out_path == "-" ? stdout : std::fopen(out_path.c_str(), "w");
-  if (!out) throw InputError(out_path + ": cannot open for writing");
+  // Regular files are written atomically (in place when the stream ends
+  // cleanly); '-', FIFOs and devices in place, one flushed row per sample.
+  OutputFile out(out_path);
   const int n = c.robot.joints;
+  const std::string source = "<stdin>";
   std::string line;
   long line_no = 0;
   std::vector<std::string> header;
   while (std::getline(std::cin, line)) {
     ++line_no;
+    if (line_no == 1 && line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0)
+      line.erase(0, 3);  // a UTF-8 byte-order mark, as in file mode
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
-    std::stringstream ss(line);
-    std::string f;
-    while (std::getline(ss, f, ',')) header.push_back(f);
+    header = parse_csv_header(line, source, line_no);
     break;
   }
+  if (header.empty()) throw InputError::at(source, 0, "", "no header row: the stream is empty");
   auto col = [&](const std::string& name) {
     for (std::size_t i = 0; i < header.size(); ++i)
       if (header[i] == name) return static_cast<long>(i);
-    throw InputError::at("<stdin>", line_no, name,
+    throw InputError::at(source, line_no, name,
                          "required column is missing from the stream header");
   };
   const auto& cm = c.robot.columns;
+  // The same row parser as file mode: only t, q and tau are parsed.
+  std::vector<long> slot(header.size(), -1);
   const long ct = col(cm.t);
+  slot[static_cast<std::size_t>(ct)] = 0;
   std::vector<long> cq, ctau;
   for (int i = 0; i < n; ++i) cq.push_back(col(cm.q[static_cast<std::size_t>(i)]));
   for (int i = 0; i < n; ++i) ctau.push_back(col(cm.tau[static_cast<std::size_t>(i)]));
-  std::fprintf(out, "t");
-  for (int i = 1; i <= n; ++i) std::fprintf(out, ",alarm%d", i);
-  for (int i = 1; i <= n; ++i) std::fprintf(out, ",fault_est%d", i);
-  std::fprintf(out, "\n");
-  std::fflush(out);
+  for (int i = 0; i < n; ++i) slot[static_cast<std::size_t>(cq[static_cast<std::size_t>(i)])] = 1 + i;
+  for (int i = 0; i < n; ++i)
+    slot[static_cast<std::size_t>(ctau[static_cast<std::size_t>(i)])] = 1 + n + i;
+  {
+    std::string h = "t";
+    for (int i = 1; i <= n; ++i) h += ",alarm" + std::to_string(i);
+    for (int i = 1; i <= n; ++i) h += ",fault_est" + std::to_string(i);
+    h += '\n';
+    out.write(h);
+  }
   return dispatch_joints(n, [&](auto nc) -> int {
     constexpr int N = decltype(nc)::value;
     using Vec = Eigen::Matrix<double, N, 1>;
     Diagnoser<N> dg(c);
     bool started = false;
-    std::vector<double> v;
+    double t_prev = 0.0;
+    std::vector<double> v(static_cast<std::size_t>(1 + 2 * N));
     std::string buf;
     while (std::getline(std::cin, line)) {
       ++line_no;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
       if (line.empty()) continue;
-      v.clear();
-      std::size_t p = 0;
-      bool bad_text = false;
-      while (p <= line.size()) {
-        std::size_t q = line.find(',', p);
-        if (q == std::string::npos) q = line.size();
-        double x = 0;
-        const auto r = std::from_chars(line.data() + p, line.data() + q, x);
-        if (r.ec != std::errc() || r.ptr != line.data() + q) bad_text = true;
-        v.push_back(x);
-        p = q + 1;
-      }
-      if (bad_text || v.size() != header.size())
-        throw InputError::at("<stdin>", line_no, "",
-                             "not a row of " + std::to_string(header.size()) + " numbers");
+      const long bad = parse_csv_row(line, header, slot, v.data(), source, line_no,
+                                     /*allow_nonfinite=*/true);
+      const double t = v[0] * cm.time_scale;
       Vec q, tau;
       for (int i = 0; i < N; ++i) {
-        q(i) = v[static_cast<std::size_t>(cq[static_cast<std::size_t>(i)])] * cm.angle_scale *
-                   c.robot.joint_sign(i) +
+        q(i) = v[static_cast<std::size_t>(1 + i)] * cm.angle_scale * c.robot.joint_sign(i) +
                c.robot.joint_offset(i);
-        tau(i) = v[static_cast<std::size_t>(ctau[static_cast<std::size_t>(i)])] * cm.torque_scale *
-                 c.robot.joint_sign(i);
+        tau(i) = v[static_cast<std::size_t>(1 + N + i)] * cm.torque_scale * c.robot.joint_sign(i);
       }
-      if (!q.allFinite() || !tau.allFinite()) {
-        std::fprintf(stderr, "observe: <stdin>:%ld: non-finite sample %s\n", line_no,
+      if (bad >= 0) {
+        std::fprintf(stderr, "observe: %s:%ld: non-finite sample in field '%s' %s\n", source.c_str(),
+                     line_no, header[static_cast<std::size_t>(bad)].c_str(),
                      stop_on_bad ? "(stopping)" : "(skipped, observer unchanged)");
         if (stop_on_bad) return 2;
         continue;
       }
+      {
+        // The row rules of file mode: ranges, time strictly increasing, the
+        // config's sample time.
+        JointLog one;
+        one.source = source;
+        one.q = q;
+        one.tau = tau;
+        check_log_ranges(one, c.robot, line_no);
+        if (started) {
+          if (!(t > t_prev))
+            throw InputError::at(source, line_no, cm.t,
+                                 "time is not strictly increasing (" + std::to_string(t) +
+                                     " after " + std::to_string(t_prev) + ")");
+          Eigen::VectorXd tt(2);
+          tt << t_prev, t;
+          check_time_step(tt, c.sample_time, source, line_no - 1);
+        }
+      }
+      t_prev = t;
       if (!started) {
         dg.reset(q);
         started = true;
       }
       if (dg.step(q, tau) == ObserverStatus::diverged) {
-        std::fprintf(stderr, "observe: <stdin>:%ld: observer diverged, reset\n", line_no);
+        std::fprintf(stderr, "observe: %s:%ld: observer diverged, reset\n", source.c_str(),
+                     line_no);
         dg.reset(q);
       }
       buf.clear();
-      append_number(buf, v[static_cast<std::size_t>(ct)] * cm.time_scale);
+      append_number(buf, t);
       for (int i = 0; i < N; ++i) buf += dg.alarms()(i) ? ",1" : ",0";
       for (int i = 0; i < N; ++i) {
+        const double e = dg.fault_estimate()(i);
+        if (!std::isfinite(e))
+          throw std::runtime_error(source + ":" + std::to_string(line_no) +
+                                   ": the fault estimate is not finite; refusing to write it");
         buf += ',';
-        append_number(buf, dg.fault_estimate()(i));
+        append_number(buf, e);
       }
       buf += '\n';
-      std::fwrite(buf.data(), 1, buf.size(), out);
-      std::fflush(out);
+      out.write(buf);
     }
-    if (out != stdout) std::fclose(out);
+    out.commit();
     return 0;
   });
 }
@@ -374,8 +418,7 @@ void add_evaluate(CLI::App& app, Action& action) {
         for (const auto& e : ev.events)
           std::printf(
               "%-6d %9.3f %9.3f %9.3g %12s %9s %8.3f\n", e.joint + 1, e.onset, e.end, e.peak,
-              e.detection_delay >= 0 ? std::to_string(1000 * e.detection_delay).substr(0, 7).c_str()
-                                     : "missed",
+              e.detection_delay >= 0 ? delay_ms(e.detection_delay).c_str() : "missed",
               e.isolated ? "yes" : "no", e.nrmse);
         for (int i = 0; i < n; ++i)
           std::printf(

@@ -2,7 +2,13 @@
 /// `hosmo report`: figures (gnuplot, PNG and SVG) and one static HTML page
 /// tying together diagnoses, torque predictions, parameter estimates and
 /// tuning histories.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -17,6 +23,7 @@
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
 #include "hosmo/io/observer.hpp"
+#include "hosmo/io/output.hpp"
 #include "hosmo/io/replay.hpp"
 
 namespace hosmo::cli {
@@ -57,32 +64,99 @@ std::string fmt(double v, const char* f = "%.4g") {
   return b;
 }
 
+/// Text safe inside a gnuplot single-quoted string (no quote, no backquote).
+std::string gp_text(std::string s) {
+  for (char& c : s)
+    if (c == '\'' || c == '`' || c == '\\') c = '_';
+  return s;
+}
+
 struct Plotter {
-  fs::path dir;
+  fs::path dir;  ///< the report's staging folder; gnuplot runs in it
   bool enabled = true;
   int made = 0, failed = 0;
 
   /// Runs a gnuplot script once per terminal (PNG, SVG); `body` plots into
-  /// the output set by the caller.
+  /// the output set by the caller.  Paths in scripts are relative to `dir`,
+  /// and gnuplot is started without a shell, so no file name reaches one.
   void plot(const std::string& name, const std::string& body, int width, int height) {
     if (!enabled) return;
-    const fs::path script = dir / "data" / (name + ".gp");
+    const std::string script = "data/" + name + ".gp";
     std::string s;
     for (const char* term : {"png", "svg"}) {
       s += std::string("set terminal ") + (term[0] == 'p' ? "pngcairo" : "svg") + " size " +
            std::to_string(width) + "," + std::to_string(height) +
            (term[0] == 'p' ? " noenhanced font 'sans,10'\n"
                            : " noenhanced font 'sans,10' dynamic\n");
-      s += "set output '" + (dir / "fig" / (name + "." + term)).string() + "'\n";
+      s += "set output 'fig/" + name + "." + term + "'\n";
       s += "set grid\nset key top right\n" + body + "\nunset multiplot\nset output\nreset\n";
     }
-    write_file_atomic(script.string(), s);
-    const std::string cmd =
-        "gnuplot '" + script.string() + "' 2>>'" + (dir / "data" / "gnuplot.log").string() + "'";
-    if (std::system(cmd.c_str()) == 0)
+    write_output((dir / script).string(), s);
+    if (run_gnuplot(script) == 0)
       ++made;
     else
       ++failed;
+  }
+
+  int run_gnuplot(const std::string& script) const {
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addchdir_np(&fa, dir.c_str());
+    posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, "data/gnuplot.log",
+                                     O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    std::string prog = "gnuplot", arg = script;
+    char* argv[] = {prog.data(), arg.data(), nullptr};
+    pid_t pid = 0;
+    const int rc = posix_spawnp(&pid, "gnuplot", &fa, nullptr, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0) return -1;
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0)
+      if (errno != EINTR) return -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+};
+
+/// The report's folder is built as `.NAME.tmp.PID` next to --out and moved
+/// into place at the end: an error leaves nothing behind, and a signal
+/// removes the staging folder (output policy, hosmo/io/output.hpp).
+struct Staging {
+  fs::path final_dir, dir;
+  int slot = -1;
+  bool done = false;
+  explicit Staging(const fs::path& out) : final_dir(out) {
+    const fs::path clean = out.filename().empty() ? out.parent_path() : out;
+    final_dir = clean;
+    const fs::path parent = clean.has_parent_path() ? clean.parent_path() : fs::path(".");
+    clean_stale_temps(clean.string());
+    std::string name(".");
+    name.append(clean.filename().string()).append(".tmp.").append(std::to_string(::getpid()));
+    dir = fs::absolute(parent / name);
+    slot = register_temp(dir.string(), true);
+    fs::remove_all(dir);
+    fs::create_directories(dir / "fig");
+    fs::create_directories(dir / "data");
+  }
+  void commit() {
+    std::error_code ec;
+    if (!fs::exists(final_dir, ec)) {
+      fs::rename(dir, final_dir);
+    } else {
+      for (const char* e : {"index.html", "fig", "data"}) {
+        fs::remove_all(final_dir / e);
+        fs::rename(dir / e, final_dir / e);
+      }
+      fs::remove_all(dir);
+    }
+    unregister_temp(slot);
+    done = true;
+  }
+  ~Staging() {
+    if (done) return;
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    unregister_temp(slot);
   }
 };
 
@@ -133,11 +207,16 @@ void add_report(CLI::App& app, Action& action) {
         throw InputError(
             "nothing to report: give --diag/--truth, --prediction, --model or "
             "--history");
-      const fs::path dir(o->out);
-      fs::create_directories(dir / "fig");
-      fs::create_directories(dir / "data");
+      OutputPlan plan;
+      for (const auto* list : {&o->diag, &o->truth, &o->config, &o->prediction, &o->history})
+        for (const auto& f : *list) plan.input(f);
+      plan.input(o->model);
+      plan.output_dir(o->out, "--out");
+      plan.check();
+      Staging staging{fs::path(o->out)};
+      const fs::path dir = staging.final_dir;
       Plotter plot;
-      plot.dir = fs::absolute(dir);
+      plot.dir = staging.dir;
       plot.enabled = !o->no_plots && std::system("command -v gnuplot >/dev/null 2>&1") == 0;
       std::string html =
           "<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>hosmo report</title>\n"
@@ -200,9 +279,9 @@ void add_report(CLI::App& app, Action& action) {
             }
             dat += '\n';
           }
-          const std::string datf = (plot.dir / "data" / (name + ".dat")).string();
-          write_file_atomic(datf, dat);
-          std::string body = "set multiplot layout " + std::to_string(n) + ",1 title '" + kind +
+          const std::string datf = "data/" + name + ".dat";
+          write_output((plot.dir / datf).string(), dat);
+          std::string body = "set multiplot layout " + std::to_string(n) + ",1 title '" + gp_text(kind) +
                              "'\nset xlabel 't (s)'\n";
           for (int i = 0; i < n; ++i) {
             const int c = 2 + 3 * i;
@@ -258,11 +337,14 @@ void add_report(CLI::App& app, Action& action) {
           throw InputError::at(o->prediction[p], 1, "tau_pred1",
                                "not a prediction file (predict's output has tau_pred columns)");
         const std::string name = "prediction" + std::to_string(p + 1);
-        const std::string csvf = fs::absolute(o->prediction[p]).string();
+        // gnuplot reads the input through a link in data/: no input path
+        // (which may hold quotes) goes into a script.
+        const std::string csvf = "data/" + name + ".csv";
+        fs::create_symlink(fs::absolute(o->prediction[p]), plot.dir / csvf);
         std::string body =
             "set datafile separator ','\nset datafile commentschars '#'\n"
             "set key autotitle columnhead\nset multiplot layout " +
-            std::to_string(n) + ",1 title '" + stem(o->prediction[p]) + "'\nset xlabel 't (s)'\n";
+            std::to_string(n) + ",1 title '" + gp_text(stem(o->prediction[p])) + "'\nset xlabel 't (s)'\n";
         html += "<h3>" + html_escape(o->prediction[p]) +
                 "</h3>\n<table><tr><th>joint</th>"
                 "<th>RMS error (N·m)</th><th>NRMSE</th></tr>\n";
@@ -318,11 +400,11 @@ void add_report(CLI::App& app, Action& action) {
           dat += "\n";
         }
         html += "</table>\n";
-        const std::string datf = (plot.dir / "data" / "parameters.dat").string();
-        write_file_atomic(datf, dat);
+        const std::string datf = "data/parameters.dat";
+        write_output((plot.dir / datf).string(), dat);
         std::string xt = "set xtics (";
         for (std::size_t i = 0; i < m.names.size(); ++i)
-          xt += std::string(i ? ", " : "") + "'" + m.names[i] + "' " + std::to_string(i + 1);
+          xt += std::string(i ? ", " : "") + "'" + gp_text(m.names[i]) + "' " + std::to_string(i + 1);
         xt += ") rotate by 45 right\n";
         plot.plot("parameters",
                   xt +
@@ -343,15 +425,18 @@ void add_report(CLI::App& app, Action& action) {
         for (std::size_t h = 0; h < o->history.size(); ++h) {
           const CsvTable t = read_csv(o->history[h]);
           (void)t.require("best");
-          body += std::string(h ? ", " : "") + "'" + fs::absolute(o->history[h]).string() +
-                  "' u 1:2 w p pt 7 ps 0.3 t '" + stem(o->history[h]) + "', '' u 1:3 w l lw 2 t '" +
-                  stem(o->history[h]) + " (best)'";
+          const std::string link = "data/history" + std::to_string(h + 1) + ".csv";
+          fs::create_symlink(fs::absolute(o->history[h]), plot.dir / link);
+          body += std::string(h ? ", " : "") + "'" + link + "' u 1:2 w p pt 7 ps 0.3 t '" +
+                  gp_text(stem(o->history[h])) + "', '' u 1:3 w l lw 2 t '" +
+                  gp_text(stem(o->history[h])) + " (best)'";
         }
         plot.plot("tuning", body, 900, 420);
         if (plot.enabled) html += "<img src='fig/tuning.svg' alt='tuning'>\n";
       }
       html += "<p>Written by hosmo " HOSMO_VERSION ".</p>\n</body></html>\n";
-      write_file_atomic((dir / "index.html").string(), html);
+      write_output((plot.dir / "index.html").string(), html);
+      staging.commit();
       if (!o->quiet) {
         if (plot.enabled)
           std::fprintf(

@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/log.hpp"
+#include "hosmo/io/output.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/sim/simulator.hpp"
 
@@ -38,7 +39,14 @@ void add_simulate(CLI::App& app, Action& action) {
   sub->add_flag("--quiet,-q", opt->quiet, "no summary on stderr");
   sub->callback([&action, opt] {
     action = [opt]() -> int {
+      OutputPlan plan;
+      plan.input(opt->scenario);
+      plan.output(opt->out, "--out");
+      plan.check();
       Scenario sc = load_scenario(opt->scenario);
+      plan.input(sc.robot.source);
+      if (!sc.trajectory.file.empty()) plan.input(sc.trajectory.file);
+      plan.check();
       if (opt->seed >= 0) sc.seed = static_cast<std::uint64_t>(opt->seed);
       const bool tty = stderr_is_terminal() && !opt->quiet;
       const auto t0 = std::chrono::steady_clock::now();
@@ -46,8 +54,16 @@ void add_simulate(CLI::App& app, Action& action) {
         if (tty) std::fprintf(stderr, "\rsimulate: %ld/%ld samples", k, total);
       });
       if (tty) std::fprintf(stderr, "\n");
+      for (long k = 0; k < static_cast<long>(r.t.size()); ++k)
+        if (!r.q.col(k).allFinite() || (r.q.col(k).array().abs() > 1e4).any() ||
+            !r.tau.col(k).allFinite())
+          throw std::runtime_error(
+              "simulate: " + sc.name + ": the closed loop diverged at t = " +
+              std::to_string(r.t(k)) +
+              " s (the plant's state is not finite or beyond 1e4 rad); nothing was written. "
+              "Check the controller gains, the faults and the noise against the robot");
       const std::string text = format_csv(simulation_table(r, sc.log, simulation_comments(sc)));
-      write_file_atomic(opt->out, text, {opt->scenario});
+      write_output(opt->out, text);
       const double secs =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (!opt->quiet)

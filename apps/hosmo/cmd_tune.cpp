@@ -9,6 +9,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "hosmo/io/output.hpp"
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/error.hpp"
 #include "hosmo/io/observer.hpp"
@@ -191,8 +192,22 @@ void add_tune(CLI::App& app, Action& action) {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       };
       const bool tty = stderr_is_terminal() && !o->quiet;
+      // Every output is checked against every input before the first write.
+      OutputPlan plan;
+      plan.input(o->rule.model);
+      plan.input(o->scenarios);
+      for (const auto& f : o->calibrate) plan.input(f);
+      plan.output(o->rule.out, "--out");
+      if (!o->history.empty()) plan.output(o->history, "--history");
+      if (!o->scores.empty()) plan.output(o->scores, "--scores");
+      if (!o->write_logs.empty()) plan.output_dir(o->write_logs, "--write-logs");
+      plan.check();
       const ModelFile model = load_model(o->rule.model);
       const TuningSet set = load_tuning_set(o->scenarios);
+      for (const std::string& f : {set.tuning.scenario_file, set.tuning.calibration_file,
+                                   set.holdout.scenario_file, set.holdout.calibration_file})
+        plan.input(f);
+      plan.check();
       check_model_matches(set, model);
       const RobotDescription robot = model.identified_robot();
       std::vector<TuningRun> tuning_runs = expand_group(set, set.tuning, "tuning", model);
@@ -200,6 +215,7 @@ void add_tune(CLI::App& app, Action& action) {
       std::vector<FileDigest> calibration;
       for (const auto& f : o->calibrate) {
         JointLog l = read_log(f, robot, 16, /*motion_only=*/true);
+        check_time_step(l.t, robot.sample_time, f, l.first_line);
         calibration.push_back({f, sha256_file(f), l.samples()});
         tuning_runs.push_back(calibration_run("calibration/" + f, std::move(l)));
       }
@@ -229,7 +245,7 @@ void add_tune(CLI::App& app, Action& action) {
             std::string file = r.name;
             for (char& ch : file)
               if (ch == '/') ch = '_';
-            write_file_atomic(o->write_logs + "/" + file + ".csv", log_csv(r.log, r.name));
+            write_output(o->write_logs + "/" + file + ".csv", log_csv(r.log, r.name));
           }
       }
       const ObserverKind kind = observer_kind_from(o->rule.observer);
@@ -291,10 +307,12 @@ void add_tune(CLI::App& app, Action& action) {
       std::vector<std::string> inputs = o->calibrate;
       inputs.push_back(o->rule.model);
       inputs.push_back(o->scenarios);
-      save_observer(o->rule.out, r.best, p, inputs);
+      // The small outputs first: all of them are formatted before any is written.
+      std::string history_csv, scores_csv;
 
       if (!o->history.empty()) {
-        std::string csv = "evaluation,objective,best\n";
+        std::string& csv = history_csv;
+        csv = "evaluation,objective,best\n";
         double best = r.start_score.objective;
         for (std::size_t i = 0; i < r.history.size(); ++i) {
           best = std::min(best, r.history[i]);
@@ -304,16 +322,18 @@ void add_tune(CLI::App& app, Action& action) {
           append_number(csv, best);
           csv += "\n";
         }
-        write_file_atomic(o->history, csv, inputs);
       }
       if (!o->scores.empty()) {
-        std::string csv = "set,stage,run,joint,onset_s,delay_ms,isolated,nrmse,false_alarms\n";
+        std::string& csv = scores_csv;
+        csv = "set,stage,run,joint,onset_s,delay_ms,isolated,nrmse,false_alarms\n";
         add_score_rows(csv, "tuning", "start", r.start_score);
         add_score_rows(csv, "tuning", "optimum", r.best_score);
         add_score_rows(csv, "holdout", "start", start_holdout);
         add_score_rows(csv, "holdout", "optimum", best_holdout);
-        write_file_atomic(o->scores, csv, inputs);
       }
+      save_observer(o->rule.out, r.best, p, inputs);
+      if (!o->history.empty()) write_output(o->history, history_csv);
+      if (!o->scores.empty()) write_output(o->scores, scores_csv);
       if (o->json)
         std::printf(
             "{\"observer\": \"%s\", \"evaluations\": %d, \"algorithm\": \"%s\", \"seed\": %ld, "

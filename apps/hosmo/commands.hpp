@@ -53,6 +53,9 @@ void add_rule_options(CLI::App* sub, RuleOptions& o);
 /// rule_based_config() of `model` for the chosen observer and discretisation.
 ObserverConfig rule_start(const ModelFile& model, const RuleOptions& o);
 
+/// A detection delay in ms with one decimal (the resolution of tables).
+std::string delay_ms(double seconds);
+
 /// True when stderr is a terminal (progress is shown only then).
 bool stderr_is_terminal();
 

@@ -41,11 +41,52 @@ std::vector<std::string> numbered(const std::string& prefix, int n) {
 
 }  // namespace
 
+long first_data_line(const CsvTable& table) { return header_line(table) + 1; }
+
+void check_log_ranges(const JointLog& log, const RobotDescription& robot, long first_line) {
+  const ColumnMap& cm = robot.columns;
+  for (long i = 0; i < log.q.rows(); ++i)
+    for (long k = 0; k < log.q.cols(); ++k)
+      if (std::abs(log.q(i, k)) > 1e4)
+        throw InputError::at(log.source, first_line + k, cm.q[static_cast<std::size_t>(i)],
+                             "|q| = " + std::to_string(std::abs(log.q(i, k))) +
+                                 " rad is beyond 1e4 rad: not a joint angle (check the column "
+                                 "and its unit scale)");
+  if (robot.torque_limits.size() != log.tau.rows()) return;
+  for (long i = 0; i < log.tau.rows(); ++i) {
+    const double lim = 100.0 * robot.torque_limits(i);
+    if (!std::isfinite(lim)) continue;
+    for (long k = 0; k < log.tau.cols(); ++k)
+      if (std::abs(log.tau(i, k)) > lim)
+        throw InputError::at(log.source, first_line + k, cm.tau[static_cast<std::size_t>(i)],
+                             "|tau| = " + std::to_string(std::abs(log.tau(i, k))) +
+                                 " N·m is over 100 × the joint's torque limit (" +
+                                 std::to_string(robot.torque_limits(i)) +
+                                 " N·m in the robot file): check the column and its unit scale");
+  }
+}
+
+void check_time_step(const Eigen::VectorXd& t, double sample_time, const std::string& source,
+                     long first_line, double tolerance) {
+  for (long k = 1; k < t.size(); ++k) {
+    const double dt = t(k) - t(k - 1);
+    if (std::abs(dt - sample_time) > tolerance * sample_time)
+      throw InputError::at(
+          source, first_line + k, "t",
+          "time step " + std::to_string(dt * 1e3) + " ms differs from the config's sample_time " +
+              std::to_string(sample_time * 1e3) + " ms by more than " +
+              std::to_string(static_cast<int>(tolerance * 100)) +
+              " %: resample the log to the controller's rate, or export/tune a config for this "
+              "rate");
+  }
+}
+
 JointLog to_joint_log(const CsvTable& table, const RobotDescription& robot, long min_samples) {
   const ColumnMap& cm = robot.columns;
   const int n = robot.joints;
   JointLog log;
   log.source = table.source;
+  log.first_line = first_data_line(table);
   const long rows = static_cast<long>(table.rows());
   // Check every required column first so the message lists the first one missing.
   (void)table.require(cm.t);
@@ -78,11 +119,11 @@ JointLog to_joint_log(const CsvTable& table, const RobotDescription& robot, long
     log.fault = columns(table, names, cm.torque_scale);
     for (int i = 0; i < n; ++i) log.fault.row(i) *= robot.joint_sign(i);
   }
+  check_log_ranges(log, robot, first_data_line(table));
   return log;
 }
 
-JointLog read_log(const std::string& path, const RobotDescription& robot, long min_samples,
-                  bool motion_only) {
+std::vector<std::string> log_columns(const RobotDescription& robot, bool motion_only) {
   const ColumnMap& cm = robot.columns;
   std::vector<std::string> keep = {cm.t};
   keep.insert(keep.end(), cm.q.begin(), cm.q.end());
@@ -92,6 +133,12 @@ JointLog read_log(const std::string& path, const RobotDescription& robot, long m
     for (const char* prefix : {"ddq", "fault"})
       for (const auto& n : numbered(prefix, robot.joints)) keep.push_back(n);
   }
+  return keep;
+}
+
+JointLog read_log(const std::string& path, const RobotDescription& robot, long min_samples,
+                  bool motion_only) {
+  const auto keep = log_columns(robot, motion_only);
   return to_joint_log(read_csv(path, &keep), robot, min_samples);
 }
 

@@ -5,6 +5,10 @@
 
 #include <openssl/evp.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -185,7 +189,11 @@ ModelFile load_model(const std::string& path) {
     const long np = static_cast<long>(m.names.size());
     if (p.strings("names") != m.names) throw p.error("names", "do not match the joints and extras");
     m.values = detail::sized(p, "values", np);
-    (void)detail::sized(p, "variances", np);
+    const Eigen::VectorXd variances = detail::sized(p, "variances", np);
+    for (long i = 0; i < np; ++i)
+      if (variances(i) < 0)
+        throw p.error("variances", "variance of " + m.names[static_cast<std::size_t>(i)] +
+                                       " is negative (" + std::to_string(variances(i)) + ")");
     (void)p.numbers("std");
     const auto rows = p.matrix("covariance");
     if (static_cast<long>(rows.size()) != np)
@@ -200,6 +208,25 @@ ModelFile load_model(const std::string& path) {
     (void)p.matrix("correlation");  // derived from the covariance; written for readers
     if ((m.covariance.diagonal().array() < 0).any())
       throw p.error("covariance", "variances must be non-negative");
+    const double scale = m.covariance.cwiseAbs().maxCoeff();
+    for (long i = 0; i < np; ++i) {
+      const double d = m.covariance(i, i);
+      if (std::abs(variances(i) - d) > 1e-9 * std::max(std::abs(d), 1e-300) &&
+          std::abs(variances(i) - d) > 1e-300)
+        throw p.error("variances", "variance of " + m.names[static_cast<std::size_t>(i)] +
+                                       " differs from the covariance's diagonal");
+      for (long j = 0; j < i; ++j)
+        if (std::abs(m.covariance(i, j) - m.covariance(j, i)) > 1e-9 * scale)
+          throw p.error("covariance", "is not symmetric (row " + std::to_string(i + 1) +
+                                          ", column " + std::to_string(j + 1) + ")");
+    }
+    if (np > 0 && scale > 0) {
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(m.covariance);
+      const double low = es.eigenvalues().minCoeff();
+      if (low < -1e-9 * es.eigenvalues().cwiseAbs().maxCoeff())
+        throw p.error("covariance", "is not positive semi-definite (smallest eigenvalue " +
+                                        std::to_string(low) + ")");
+    }
     p.finish();
   }
   {

@@ -3,6 +3,7 @@
 #include "hosmo/io/scenario.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "hosmo/io/csv.hpp"
@@ -37,11 +38,15 @@ TrajectorySpec load_trajectory(detail::YamlMap m, long n) {
     tr.base_frequency = m.number("base_frequency");
     if (!(tr.base_frequency > 0)) throw m.error("base_frequency", "must be positive (Hz)");
     tr.q0 = detail::sized(m, "q0", n, 0.0);
+    if ((tr.q0.array().abs() > 100.0).any())
+      throw m.error("q0", "joint angles must be within ±100 rad");
     const auto rows = m.matrix("a");
     const long H = rows.empty() ? 0 : static_cast<long>(rows[0].size());
     if (H < 1) throw m.error("a", "needs at least one harmonic");
     tr.a = coefficients(m, "a", n, H);
     tr.b = m.has("b") ? coefficients(m, "b", n, H) : Eigen::MatrixXd::Zero(n, H);
+    if ((tr.a.array().abs() > 1e3).any()) throw m.error("a", "coefficients must be within ±1000");
+    if ((tr.b.array().abs() > 1e3).any()) throw m.error("b", "coefficients must be within ±1000");
     if (!m.has("b")) (void)m.strings("b", {});
   } else if (kind == "quintic") {
     tr.kind = TrajectorySpec::Kind::quintic;
@@ -55,6 +60,8 @@ TrajectorySpec load_trajectory(detail::YamlMap m, long n) {
     for (const auto& p : pts) {
       if (static_cast<long>(p.size()) != n)
         throw m.error("waypoints", "each waypoint needs " + std::to_string(n) + " joint angles");
+      for (double x : p)
+        if (std::abs(x) > 100.0) throw m.error("waypoints", "joint angles must be within ±100 rad");
       tr.waypoints.emplace_back(Eigen::Map<const Eigen::VectorXd>(p.data(), n));
     }
   } else if (kind == "csv") {
@@ -99,7 +106,7 @@ TrajectorySpec load_trajectory(detail::YamlMap m, long n) {
   return tr;
 }
 
-FaultSpec load_fault(detail::YamlMap m, long n) {
+FaultSpec load_fault(detail::YamlMap m, long n, const Eigen::VectorXd& torque_limits) {
   FaultSpec f;
   using K = FaultSpec::Kind;
   f.kind = detail::fault_kind(m, /*allow_stuck=*/true);
@@ -130,6 +137,15 @@ FaultSpec load_fault(detail::YamlMap m, long n) {
   }
   if (f.kind == K::loss_of_effectiveness && !(f.magnitude >= 0 && f.magnitude <= 1))
     throw m.error("magnitude", "loss of effectiveness is a fraction in [0, 1]");
+  if (f.kind != K::loss_of_effectiveness && f.kind != K::stuck) {
+    const double lim = torque_limits.size() > f.joint && std::isfinite(torque_limits(f.joint))
+                           ? 100.0 * torque_limits(f.joint)
+                           : 1e7;
+    if (std::abs(f.magnitude) > lim)
+      throw m.error("magnitude", "|magnitude| must be at most " + std::to_string(lim) +
+                                     " N·m (100 × the joint's torque limit)");
+  }
+  if (f.start < 0) throw m.error("start", "must be non-negative (s)");
   m.finish();
   return f;
 }
@@ -179,19 +195,39 @@ Scenario load_scenario(const std::string& path) {
     s.robot.sample_time = top.number("sample_time");
     if (!(s.robot.sample_time > 0)) throw top.error("sample_time", "must be positive (s)");
   }
+  {
+    // Memory bound: the simulator keeps t, q, dq, ddq, tau and fault per
+    // sample, and the log's text takes about as much again.
+    const double samples = s.duration / s.robot.sample_time;
+    const double bytes = samples * static_cast<double>(1 + 5 * n) * 8.0 * 4.0;
+    constexpr double limit = 8.0 * 1024 * 1024 * 1024;
+    if (bytes > limit) {
+      char b[256];
+      std::snprintf(b, sizeof b,
+                    "%.3g s at %.3g s per sample is %.3g samples and needs about %.3g GiB of "
+                    "memory (limit 8 GiB): shorten the run or split it",
+                    s.duration, s.robot.sample_time, samples, bytes / (1024.0 * 1024 * 1024));
+      throw top.error("duration", b);
+    }
+  }
 
   s.plant.coulomb = Eigen::VectorXd::Zero(n);
   s.plant.initial_offset = Eigen::VectorXd::Zero(n);
   if (top.has("plant")) {
     auto p = top.map("plant");
     s.plant.relative_std = p.number("relative_std", 0.0);
-    if (s.plant.relative_std < 0) throw p.error("relative_std", "must be non-negative");
+    if (s.plant.relative_std < 0 || s.plant.relative_std > 10)
+      throw p.error("relative_std", "must be in [0, 10]");
     s.plant.sample_variance = p.boolean("sample_variance", false);
     s.plant.coulomb = detail::sized(p, "coulomb", n, 0.0);
     if ((s.plant.coulomb.array() < 0).any()) throw p.error("coulomb", "must be non-negative");
+    if ((s.plant.coulomb.array() > 1e7).any()) throw p.error("coulomb", "must be at most 1e7 N·m");
     s.plant.payload = p.number("payload", 0.0);
-    if (s.plant.payload < 0) throw p.error("payload", "mass must be non-negative (kg)");
+    if (s.plant.payload < 0 || s.plant.payload > 1e5)
+      throw p.error("payload", "mass must be in [0, 1e5] kg");
     s.plant.initial_offset = detail::sized(p, "initial_offset", n, 0.0);
+    if ((s.plant.initial_offset.array().abs() > 100.0).any())
+      throw p.error("initial_offset", "must be within ±100 rad");
     const long ps = p.integer("seed", 0);
     if (ps < 0) throw p.error("seed", "must be non-negative");
     s.plant.seed = static_cast<std::uint64_t>(ps);
@@ -204,6 +240,8 @@ Scenario load_scenario(const std::string& path) {
     s.controller.kd = detail::sized(c, "kd", n);
     if ((s.controller.kp.array() < 0).any()) throw c.error("kp", "gains must be non-negative");
     if ((s.controller.kd.array() < 0).any()) throw c.error("kd", "gains must be non-negative");
+    if ((s.controller.kp.array() > 1e9).any()) throw c.error("kp", "gains must be at most 1e9");
+    if ((s.controller.kd.array() > 1e9).any()) throw c.error("kd", "gains must be at most 1e9");
     if (c.has("sliding_mode")) {
       auto sm = c.map("sliding_mode");
       s.controller.sliding_mode = true;
@@ -226,10 +264,18 @@ Scenario load_scenario(const std::string& path) {
     s.sensors.saturate = se.boolean("saturate", true);
     s.sensors.torque_noise_variance = se.number("torque_noise_variance", 1.0);
     s.sensors.position_noise_std = se.number("position_noise_std", 0.0);
-    if (s.sensors.position_noise_std < 0)
-      throw se.error("position_noise_std", "must be non-negative (rad)");
-    if (s.sensors.torque_noise_variance < 0)
-      throw se.error("torque_noise_variance", "must be non-negative (N²m²)");
+    if (s.sensors.position_noise_std < 0 || s.sensors.position_noise_std > 1)
+      throw se.error("position_noise_std", "must be in [0, 1] rad");
+    {
+      double lim = 1e7;
+      if (s.robot.torque_limits.size() == n && s.robot.torque_limits.allFinite())
+        lim = s.robot.torque_limits.maxCoeff();
+      if (s.sensors.torque_noise_variance < 0 ||
+          s.sensors.torque_noise_variance > lim * lim)
+        throw se.error("torque_noise_variance",
+                       "must be in [0, " + std::to_string(lim * lim) +
+                           "] N²m² (a standard deviation up to the largest torque limit)");
+    }
     const std::string site = se.string("torque_noise_site", "input");
     if (site == "input")
       s.sensors.torque_noise_site = SensorSpec::NoiseSite::input;
@@ -248,7 +294,8 @@ Scenario load_scenario(const std::string& path) {
   if (top.has("faults")) {
     const YAML::Node fn = top.node()["faults"];
     if (!fn.IsNull())
-      for (auto& f : top.maps("faults")) s.faults.push_back(load_fault(std::move(f), n));
+      for (auto& f : top.maps("faults"))
+        s.faults.push_back(load_fault(std::move(f), n, s.robot.torque_limits));
     else
       (void)top.raw("faults");
   }

@@ -22,6 +22,7 @@ struct JointLog {
   Eigen::MatrixXd dq;     ///< empty when the log has none
   Eigen::MatrixXd ddq;    ///< empty when the log has none
   Eigen::MatrixXd fault;  ///< true Δτ, empty when the log has none
+  long first_line = 2;    ///< file line of sample 0 (for messages)
   [[nodiscard]] long samples() const { return t.size(); }
 };
 
@@ -30,6 +31,27 @@ struct JointLog {
 /// (row 1 is the header's line) and column: a missing column, a non-finite
 /// value, time not strictly increasing, fewer than `min_samples` rows.
 JointLog to_joint_log(const CsvTable& table, const RobotDescription& robot, long min_samples = 2);
+
+/// Range rules of a log for `robot` (docs/formats.md): |q| ≤ 1e4 rad, and
+/// |τ_i| ≤ 100 × the torque limit of joint i when the robot file gives one
+/// (no robot's drive reaches a hundred times its rated torque: such a value
+/// is a unit or column mistake, and it would overflow the observer).
+/// Applied by to_joint_log(); `first_line` is the file line of sample 0.
+void check_log_ranges(const JointLog& log, const RobotDescription& robot, long first_line);
+
+/// Checks that every time step of `t` is within ±`tolerance` (relative) of
+/// `sample_time`: the observers' gains are discretised for one step, and a
+/// log at another rate (or an irregular one) gives meaningless alarms.
+/// `first_line` is the file line of sample 0; the error names the line.
+void check_time_step(const Eigen::VectorXd& t, double sample_time, const std::string& source,
+                     long first_line, double tolerance = 0.1);
+
+/// The columns read_log() parses for `robot` (t, q, tau; with dq, ddq and
+/// fault unless `motion_only`).
+std::vector<std::string> log_columns(const RobotDescription& robot, bool motion_only);
+
+/// File line of sample 0 of a table read by parse_csv.
+long first_data_line(const CsvTable& table);
 
 /// Reads a CSV log for `robot` (read_csv + to_joint_log).  With
 /// `motion_only`, only t, q and τ are parsed (dq, ddq, fault are skipped).
