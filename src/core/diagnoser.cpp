@@ -2,6 +2,8 @@
 /// Observer config validation.
 #include "hosmo/core/diagnoser.hpp"
 
+#include <cstdio>
+
 namespace hosmo {
 
 const char* observer_kind_name(ObserverKind k) noexcept {
@@ -16,10 +18,19 @@ const char* observer_kind_name(ObserverKind k) noexcept {
   return "?";
 }
 
-bool ObserverConfig::is_valid(std::string* error) const {
+namespace {
+std::string shortest(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+}  // namespace
+
+bool ObserverConfig::is_valid(std::string* error, std::string* field_out) const {
   const long n = robot.joints;
   auto fail = [&](const std::string& field, const std::string& rule) {
     if (error) *error = "field '" + field + "': " + rule;
+    if (field_out) *field_out = field;
     return false;
   };
   auto per_joint = [&](const Eigen::VectorXd& v, const char* field, double lo, bool strict,
@@ -27,9 +38,8 @@ bool ObserverConfig::is_valid(std::string* error) const {
     if (v.size() != n) return fail(field, "needs " + std::to_string(n) + " values (one per joint)");
     for (long i = 0; i < n; ++i)
       if (!std::isfinite(v(i)) || (strict ? !(v(i) > lo) : !(v(i) >= lo)) || !(v(i) < hi))
-        return fail(field, std::string("each value must be ") + (strict ? "> " : ">= ") +
-                               std::to_string(lo) +
-                               (std::isfinite(hi) ? " and < " + std::to_string(hi) : ""));
+        return fail(field, std::string("each value must be finite, ") + (strict ? "> " : ">= ") +
+                               shortest(lo) + (std::isfinite(hi) ? " and < " + shortest(hi) : ""));
     return true;
   };
   if (n < 2 || n > 6) return fail("model.robot.joints", "must be 2..6");

@@ -5,6 +5,7 @@
 
 #include <ceres/ceres.h>
 #include <ceres/covariance.h>
+#include <glog/logging.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -210,8 +211,12 @@ Identifiability analyse_identifiability(const Regression& reg,
   const long p = reg.A.cols();
   Eigen::VectorXd norms = reg.A.colwise().norm().transpose();
   std::set<std::string> bad;
+  // A column that is zero up to the round-off of the preprocessing (the
+  // inertial columns of a log with no motion, say) is not excited: scaling
+  // it to unit norm would hide that.
+  const double biggest = norms.size() > 0 ? norms.maxCoeff() : 0.0;
   for (long j = 0; j < p; ++j)
-    if (!(norms(j) > 0)) bad.insert(names[static_cast<std::size_t>(j)]), norms(j) = 1.0;
+    if (!(norms(j) > 1e-8 * biggest)) bad.insert(names[static_cast<std::size_t>(j)]), norms(j) = 1.0;
   const Eigen::MatrixXd As = reg.A * norms.cwiseInverse().asDiagonal();
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(As);
   const Eigen::MatrixXd R = qr.matrixQR().topRows(p).triangularView<Eigen::Upper>();
@@ -232,8 +237,24 @@ Identifiability analyse_identifiability(const Regression& reg,
   return id;
 }
 
+namespace {
+// Ceres logs through glog: in library use, nothing but fatal errors may reach
+// the user's stderr ("Logging before InitGoogleLogging", covariance warnings).
+void quiet_glog() {
+  static const bool done = [] {
+    FLAGS_minloglevel = google::GLOG_FATAL;
+    FLAGS_stderrthreshold = google::GLOG_FATAL;
+    FLAGS_logtostderr = false;
+    if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("hosmo");
+    return true;
+  }();
+  (void)done;
+}
+}  // namespace
+
 Estimate estimate(const Regression& reg, const std::vector<std::string>& names,
                   const EstimateOptions& o) {
+  quiet_glog();
   const long p = reg.A.cols();
   if (reg.y.size() < 2 * p)
     throw InputError("too few samples: " + std::to_string(reg.samples()) + " samples give " +
@@ -315,7 +336,12 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names,
     std::vector<std::pair<const double*, const double*>> blocks = {
         {est.theta.data(), est.theta.data()}};
     if (!cov.Compute(blocks, &problem))
-      throw std::runtime_error("Ceres could not compute the covariance");
+      throw InputError(
+          "the covariance of the parameters cannot be computed: the regressor of these logs is "
+          "numerically rank deficient. To excite every parameter: " +
+          (est.identifiability.advice.empty()
+               ? std::string("record a richer motion (hosmo excite designs one)")
+               : est.identifiability.advice));
     bread.resize(p, p);
     cov.GetCovarianceBlock(est.theta.data(), est.theta.data(), bread.data());
   }

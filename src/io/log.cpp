@@ -3,6 +3,7 @@
 #include "hosmo/io/log.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "hosmo/io/error.hpp"
 
@@ -41,6 +42,14 @@ std::vector<std::string> numbered(const std::string& prefix, int n) {
 
 }  // namespace
 
+namespace {
+std::string g(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+}  // namespace
+
 long first_data_line(const CsvTable& table) { return header_line(table) + 1; }
 
 void check_log_ranges(const JointLog& log, const RobotDescription& robot, long first_line) {
@@ -49,7 +58,7 @@ void check_log_ranges(const JointLog& log, const RobotDescription& robot, long f
     for (long k = 0; k < log.q.cols(); ++k)
       if (std::abs(log.q(i, k)) > 1e4)
         throw InputError::at(log.source, first_line + k, cm.q[static_cast<std::size_t>(i)],
-                             "|q| = " + std::to_string(std::abs(log.q(i, k))) +
+                             "|q| = " + g(std::abs(log.q(i, k))) +
                                  " rad is beyond 1e4 rad: not a joint angle (check the column "
                                  "and its unit scale)");
   if (robot.torque_limits.size() != log.tau.rows()) return;
@@ -59,9 +68,9 @@ void check_log_ranges(const JointLog& log, const RobotDescription& robot, long f
     for (long k = 0; k < log.tau.cols(); ++k)
       if (std::abs(log.tau(i, k)) > lim)
         throw InputError::at(log.source, first_line + k, cm.tau[static_cast<std::size_t>(i)],
-                             "|tau| = " + std::to_string(std::abs(log.tau(i, k))) +
+                             "|tau| = " + g(std::abs(log.tau(i, k))) +
                                  " N·m is over 100 × the joint's torque limit (" +
-                                 std::to_string(robot.torque_limits(i)) +
+                                 g(robot.torque_limits(i)) +
                                  " N·m in the robot file): check the column and its unit scale");
   }
 }
@@ -73,8 +82,8 @@ void check_time_step(const Eigen::VectorXd& t, double sample_time, const std::st
     if (std::abs(dt - sample_time) > tolerance * sample_time)
       throw InputError::at(
           source, first_line + k, "t",
-          "time step " + std::to_string(dt * 1e3) + " ms differs from the config's sample_time " +
-              std::to_string(sample_time * 1e3) + " ms by more than " +
+          "time step " + g(dt * 1e3) + " ms differs from the config's sample_time " +
+              g(sample_time * 1e3) + " ms by more than " +
               std::to_string(static_cast<int>(tolerance * 100)) +
               " %: resample the log to the controller's rate, or export/tune a config for this "
               "rate");
@@ -100,8 +109,8 @@ JointLog to_joint_log(const CsvTable& table, const RobotDescription& robot, long
   for (long r = 1; r < rows; ++r)
     if (!(log.t(r) > log.t(r - 1)))
       throw InputError::at(table.source, header_line(table) + 1 + r, cm.t,
-                           "time is not strictly increasing (" + std::to_string(log.t(r)) +
-                               " after " + std::to_string(log.t(r - 1)) + ")");
+                           "time is not strictly increasing (" + g(log.t(r)) +
+                               " after " + g(log.t(r - 1)) + ")");
   log.q = columns(table, cm.q, cm.angle_scale);
   for (int i = 0; i < n; ++i)
     log.q.row(i) = (log.q.row(i).array() * robot.joint_sign(i) + robot.joint_offset(i)).matrix();

@@ -2,6 +2,8 @@
 /// `hosmo-observer/1` reader and writer.
 #include "hosmo/io/observer.hpp"
 
+#include <algorithm>
+
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/error.hpp"
 #include "yaml_reader.hpp"
@@ -161,7 +163,11 @@ ObserverConfig load_observer(const std::string& path) {
   c.hold = static_cast<int>(o.integer("hold", 0));
   c.divergence_bound = o.number("divergence_bound", 1.0);
   std::string err;
-  if (!c.is_valid(&err)) throw InputError::at(path, o.line(), "", err);
+  std::string bad_field;
+  if (!c.is_valid(&err, &bad_field)) {
+    // The message cites the line of the field that breaks the rule.
+    throw InputError::at(path, top.line_of_path(bad_field), "", err);
+  }
   o.finish();
   if (top.has("provenance")) (void)top.raw("provenance");  // informational
   top.finish();

@@ -87,6 +87,7 @@ std::string type_name(mode_t m) {
   if (S_ISCHR(m)) return "a character device";
   if (S_ISBLK(m)) return "a block device";
   if (S_ISSOCK(m)) return "a socket";
+  if (S_ISREG(m)) return "a file";
   return "not a regular file";
 }
 
@@ -194,7 +195,6 @@ void OutputPlan::check() const {
       if (exists && !S_ISDIR(st.st_mode))
         throw InputError::at(o.path, 0, o.what,
                              "exists and is " + type_name(st.st_mode) +
-                                 (S_ISREG(st.st_mode) ? " (a file)" : "") +
                                  "; the output must be a folder");
       const fs::path parent = parent_of(p.filename().empty() ? p.parent_path() : p);
       if (!exists && !fs::is_directory(parent, ec))

@@ -2,6 +2,8 @@
 /// Robot description loader and validation.
 #include "hosmo/io/robot.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 
 #include "hosmo/core/dispatch.hpp"
@@ -26,10 +28,11 @@ RegressorExtras parse_extras(const std::vector<std::string>& names, const std::s
   return e;
 }
 
-void validate_robot(const RobotDescription& r) {
+void validate_robot(const RobotDescription& r,
+                    const std::function<long(const std::string&)>& line_of) {
   const std::string& f = r.source;
   auto fail = [&](const std::string& field, const std::string& rule) {
-    throw InputError::at(f, 0, field, rule);
+    throw InputError::at(f, line_of ? line_of(field) : 0, field, rule);
   };
   if (r.joints < 2 || r.joints > kMaxJoints) fail("joints", "must be between 2 and 6");
   const long n = r.joints;
@@ -173,7 +176,7 @@ RobotDescription detail::parse_robot(detail::YamlMap& top) {
     c.finish();
   }
   top.finish();
-  validate_robot(r);
+  validate_robot(r, [&top](const std::string& dotted) { return top.line_of_path(dotted); });
   return r;
 }
 

@@ -142,8 +142,11 @@ FaultSpec load_fault(detail::YamlMap m, long n, const Eigen::VectorXd& torque_li
                            ? 100.0 * torque_limits(f.joint)
                            : 1e7;
     if (std::abs(f.magnitude) > lim)
-      throw m.error("magnitude", "|magnitude| must be at most " + std::to_string(lim) +
-                                     " N·m (100 × the joint's torque limit)");
+    {
+      char b[160];
+      std::snprintf(b, sizeof b, "|magnitude| must be at most %.6g N·m (100 × the joint's torque limit)", lim);
+      throw m.error("magnitude", b);
+    }
   }
   if (f.start < 0) throw m.error("start", "must be non-negative (s)");
   m.finish();
@@ -272,9 +275,11 @@ Scenario load_scenario(const std::string& path) {
         lim = s.robot.torque_limits.maxCoeff();
       if (s.sensors.torque_noise_variance < 0 ||
           s.sensors.torque_noise_variance > lim * lim)
-        throw se.error("torque_noise_variance",
-                       "must be in [0, " + std::to_string(lim * lim) +
-                           "] N²m² (a standard deviation up to the largest torque limit)");
+      {
+        char b[160];
+        std::snprintf(b, sizeof b, "must be in [0, %.6g] N²m² (a standard deviation up to the largest torque limit)", lim * lim);
+        throw se.error("torque_noise_variance", b);
+      }
     }
     const std::string site = se.string("torque_noise_site", "input");
     if (site == "input")

@@ -2,6 +2,7 @@
 /// Strict YAML map reading (see yaml_reader.hpp).
 #include "yaml_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -24,6 +25,21 @@ bool YamlMap::has(const std::string& key) const { return bool(node_[key]); }
 long YamlMap::line_of(const std::string& key) const {
   const YAML::Node n = node_[key];
   return n ? n.Mark().line + 1 : line();
+}
+
+long YamlMap::line_of_path(const std::string& dotted) const {
+  YAML::Node node = node_;
+  long line = this->line();
+  std::size_t p = 0;
+  while (node && node.IsMap() && p <= dotted.size()) {
+    const std::size_t q = std::min(dotted.find('.', p), dotted.size());
+    const YAML::Node next = node[dotted.substr(p, q - p)];
+    if (!next) break;
+    node = next;
+    line = node.Mark().line + 1;
+    p = q + 1;
+  }
+  return line;
 }
 
 InputError YamlMap::error(const std::string& key, const std::string& rule) const {

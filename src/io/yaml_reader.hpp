@@ -29,6 +29,9 @@ class YamlMap {
   }
   [[nodiscard]] long line() const { return node_.Mark().line + 1; }
   [[nodiscard]] long line_of(const std::string& key) const;
+  /// Line of a dotted path below this map ("filter.p"), or of its deepest
+  /// existing part.
+  [[nodiscard]] long line_of_path(const std::string& dotted) const;
 
   /// Error about `key` at its line.
   [[nodiscard]] InputError error(const std::string& key, const std::string& rule) const;

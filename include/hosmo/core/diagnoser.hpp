@@ -44,7 +44,8 @@ struct ObserverConfig {
   double divergence_bound = 1.0;  ///< |e1| (rad) beyond which the step reports `diverged`
 
   /// Checks every field; false with `error` naming the field and the rule.
-  bool is_valid(std::string* error) const;
+  /// `field`, when given, receives the dotted name of the field that broke a rule.
+  bool is_valid(std::string* error, std::string* field = nullptr) const;
 };
 
 template <int N>

@@ -3,6 +3,8 @@
 /// configs/robots/).
 #pragma once
 
+#include <functional>
+
 #include <string>
 #include <vector>
 
@@ -17,7 +19,9 @@ namespace hosmo {
 RobotDescription load_robot(const std::string& path);
 
 /// Validates a robot description built in code (same rules as load_robot).
-void validate_robot(const RobotDescription& robot);
+/// `line_of`, when given, maps a dotted field name to its line in the file.
+void validate_robot(const RobotDescription& robot,
+                    const std::function<long(const std::string&)>& line_of = {});
 
 /// Parses "coulomb,armature,offset" (any subset, comma separated).
 RegressorExtras parse_extras(const std::vector<std::string>& names, const std::string& where);
