@@ -3,11 +3,13 @@
 /// input leaves no output file behind.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 namespace {
 
@@ -316,6 +318,71 @@ TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
   fs::remove_all(dir);
 }
 
+/// Line (1-based) of the first line of `text` that starts with `start`.
+long line_of(const std::string& text, const std::string& start) {
+  long line = 1;
+  for (std::size_t p = 0; p < text.size();) {
+    if (text.compare(p, start.size(), start) == 0) return line;
+    const std::size_t e = text.find('\n', p);
+    if (e == std::string::npos) break;
+    p = e + 1;
+    ++line;
+  }
+  ADD_FAILURE() << "no line starts with '" << start << "'";
+  return 0;
+}
+
+/// A model file whose covariance has C(1,2) != C(2,1).
+std::string asymmetric(std::string m) {
+  const auto at = m.find("covariance:");
+  const auto row = m.find("- [", at);
+  const auto comma = m.find(',', row);
+  const auto next = m.find(',', comma + 1);
+  m.replace(comma + 1, next - comma - 1, " 0.5");
+  return m;
+}
+
+/// A model file whose covariance is symmetric with a negative eigenvalue:
+/// C(1,2) = C(2,1) = 10 √(C11 C22).
+std::string indefinite(std::string m) {
+  const auto at = m.find("covariance:");
+  const auto r1 = m.find("- [", at);
+  const auto r2 = m.find("- [", r1 + 3);
+  // Second entry of row 1, first entry of row 2.
+  const auto c1 = m.find(',', r1);
+  const auto c1e = m.find(',', c1 + 1);
+  m.replace(c1 + 1, c1e - c1 - 1, " 1.0");
+  const auto r2b = m.find("- [", r1 + 3);
+  (void)r2;
+  const auto c2e = m.find(',', r2b);
+  m.replace(r2b + 3, c2e - r2b - 3, "1.0");
+  return m;
+}
+
+/// A second `observer:` block appended (a duplicate top-level key).
+std::string observer_block(const std::string& text) {
+  const auto a = text.find("\nobserver:"), b = text.find("\nprovenance:");
+  return text.substr(a + 1, b - a);
+}
+
+/// Every file under `dir` (recursively) with its bytes; other types by name only.
+std::map<std::string, std::string> snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> m;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file())
+      m[e.path().string()] = slurp(e.path());
+    else
+      m[e.path().string()] = e.is_directory() ? "<dir>" : "<special>";
+  }
+  return m;
+}
+
+std::map<std::string, std::string> snapshot_files(const std::vector<std::string>& files) {
+  std::map<std::string, std::string> m;
+  for (const auto& f : files) m[f] = slurp(f);
+  return m;
+}
+
 /// Bad input across every verb, as a table: each row's files are written,
 /// the command must exit 2, print the expected message (file, field or rule)
 /// and leave no output file.
@@ -324,6 +391,7 @@ TEST(Cli, BadInputTableEveryVerb) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   auto file = [&](const std::string& name, const std::string& text) {
+    fs::create_directories((dir / name).parent_path());
     std::ofstream(dir / name) << text;
     return (dir / name).string();
   };
@@ -349,8 +417,12 @@ TEST(Cli, BadInputTableEveryVerb) {
     return s;
   };
   const std::string header = "t,q1,q2,q3,tau1,tau2,tau3\n";
-  std::string rows;
+  std::string rows, rows_2ms, still;
   for (int k = 0; k < 40; ++k) rows += std::to_string(0.001 * k) + ",0.1,0.2,0.3,1,2,3\n";
+  for (int k = 0; k < 40; ++k) rows_2ms += std::to_string(0.002 * k) + ",0.1,0.2,0.3,1,2,3\n";
+  for (int k = 0; k < 3000; ++k) still += std::to_string(0.001 * k) + ",0.1,0.2,0.3,500,100,10\n";
+  fs::create_directories(dir / "adir");
+  ASSERT_EQ(::mkfifo((dir / "fifo").c_str(), 0644), 0);
 
   struct Case {
     std::string command;  // "OUT" is replaced by the output path
@@ -398,7 +470,106 @@ TEST(Cli, BadInputTableEveryVerb) {
       {"report --out OUT --diag " + good_log, "one truth log per --diag"},
       // excite: a range that does not fit the robot
       {"excite --robot " + comau + " --out OUT --range 1 1", "--range"},
+
+      // --- outputs that would harm what is there (issue: no input is ever harmed)
+      // an output inside a folder the run writes, holding one of its inputs
+      {"report --out " + (dir / "rep").string() + " --diag " + file("rep/index.html", "x") +
+           " --truth " + good_log,
+       "lies inside this output folder"},
+      {"report --out " + (dir / "rep").string() + " --model " + file("rep/data/m.yaml", "x"),
+       "lies inside this output folder"},
+      {"tune --model " + model + " --out OUT --scenarios " +
+           config("tests/data/tuning_small.yaml") + " --write-logs " + (dir / "wl").string() +
+           " --calibrate " + file("wl/tuning_s1_fault_free1.csv", header + rows),
+       "lies inside this output folder"},
+      // every output is checked before the first is written
+      {"tune --max-evals 0 --model " + model + " --out OUT --scenarios " +
+           config("tests/data/tuning_small.yaml") + " --history " +
+           (dir / "missing/h.csv").string(),
+       "output folder '" + (dir / "missing").string() + "' does not exist"},
+      {"tune --max-evals 0 --model " + model + " --out OUT --scenarios " +
+           config("tests/data/tuning_small.yaml") + " --scores " + (dir / "missing/s.csv").string(),
+       "does not exist"},
+      // a FIFO given as a log is refused before open() (which would block)
+      {"observe --out OUT --config " + observer + " " + (dir / "fifo").string(), "is a FIFO"},
+      {"report --out '' --model " + model, "the output path is empty"},
+      {"report --out " + file("afile.txt", "x") + " --model " + model, "must be a folder"},
+      {"observe --config " + observer + " --out " + observer + " " + good_log,
+       "would overwrite the input"},
+      {"observe --config " + observer + " --out " +
+           (dir / "." / ".." / dir.filename() / "observer.yaml").string() + " " + good_log,
+       "would overwrite the input"},
+
+      // --- numbers
+      {"observe --out OUT --config " + observer + " " +
+           file("l_big.csv", header + rows + "0.04,1e999,0.2,0.3,1,2,3\n"),
+       "l_big.csv:42: field 'q1': '1e999' is out of range"},
+      {"identify --robot " + comau + " --out OUT " +
+           file("l_nbig.csv", header + rows + "0.04,0.1,0.2,0.3,-1e999,2,3\n"),
+       "l_nbig.csv:42: field 'tau1': '-1e999' is out of range"},
+      {"observe --out OUT --config " + observer + " " +
+           file("l_huge.csv", header + rows + "0.04,0.1,0.2,0.3,1e308,2,3\n"),
+       "l_huge.csv:42: field 'tau1'"},
+      {"predict --model " + model + " --out OUT " + (dir / "l_huge.csv").string(),
+       "100 × the joint's torque limit"},
+      {"simulate --out OUT " + file("s_noise.yaml", edited(scenario, "torque_noise_variance: 1.0",
+                                                           "torque_noise_variance: 1e300")),
+       "torque_noise_variance"},
+      {"simulate --out OUT " +
+           file("s_mag.yaml", edited(scenario, "magnitude: -50.0", "magnitude: -1e300")),
+       "faults[0].magnitude"},
+      {"simulate --out OUT " + file("s_q0.yaml", edited(scenario, "q0: [0.3", "q0: [1e300")),
+       "trajectory.q0"},
+      {"simulate --out OUT " +
+           file("s_long.yaml", edited(scenario, "duration: 13", "duration: 1e9")),
+       "GiB of memory"},
+      {"export --out OUT --model " + file("m_asym.yaml", asymmetric(slurp(model))),
+       "is not symmetric"},
+      {"tune --out OUT --scenarios " + config("tests/data/tuning_small.yaml") + " --model " +
+           file("m_indef.yaml", indefinite(slurp(model))),
+       "not positive semi-definite"},
+      {"export --out OUT --model " +
+           file("m_negvar.yaml", edited(slurp(model), "\n  variances: [", "\n  variances: [-")),
+       "is negative"},
+
+      // --- silent mismatches
+      {"observe --out OUT --config " + observer + " " + file("l_2ms.csv", header + rows_2ms),
+       "l_2ms.csv:3: field 't': time step 2 ms differs from the config's sample_time 1 ms"},
+      {"observe --out OUT --config " + observer + " " +
+           file("l_irr.csv", header + rows + "0.0405,0.1,0.2,0.3,1,2,3\n"),
+       "l_irr.csv:42: field 't': time step"},
+      {"observe --out OUT --config " +
+           file("o_dup.yaml", edited(observer_text, "\n  sample_time: 0.001\n",
+                                     "\n  sample_time: 0.001\n  sample_time: 0.002\n")) +
+           " " + good_log,
+       "duplicate key (first given at line"},
+      {"observe --out OUT --config " +
+           file("o_dup2.yaml", observer_text + observer_block(observer_text)) + " " + good_log,
+       "field 'observer': duplicate key"},
+      {"identify --out OUT " + good_log + " --robot " +
+           file("r_dup.yaml", edited(slurp(comau), "joints: 3\n", "joints: 3\njoints: 6\n")),
+       "field 'joints': duplicate key"},
+      {"observe --config " + observer + " --out OUT - < " +
+           file("st_back.csv", header + rows + "0.01,0.1,0.2,0.3,1,2,3\n"),
+       "<stdin>:42: field 't': time is not strictly increasing"},
+      {"observe --config " + observer + " --out OUT - < " + file("st_2ms.csv", header + rows_2ms),
+       "<stdin>:3: field 't': time step"},
+      {"identify --robot " + comau + " --out OUT " + file("l_still.csv", header + still),
+       "rank deficient"},
+
+      // --- messages
+      {"observe --out OUT --config " + (dir / "o_gain.yaml").string() + " " + good_log,
+       "o_gain.yaml:" + std::to_string(line_of(observer_text, "  alpha: [")) +
+           ": field 'observer.alpha'"},
+      {"identify --out OUT " + good_log + " --robot " +
+           file("r_grav.yaml", edited(slurp(comau), "gravity: 9.81", "gravity: -9.81")),
+       "r_grav.yaml:" + std::to_string(line_of(slurp(comau), "gravity:")) + ": field 'gravity'"},
+      {"identify --out OUT " + good_log + " --robot " + (dir / "adir").string(), "directory"},
   };
+  // Every input before and after: the same bytes (and no leftover file).
+  const auto before = snapshot(dir);
+  const std::vector<std::string> shared = {good_log, comau, config("tests/data/tuning_small.yaml")};
+  const auto shared_before = snapshot_files(shared);
   int i = 0;
   for (const auto& c : cases) {
     const fs::path out = dir / ("out" + std::to_string(++i));
@@ -409,8 +580,63 @@ TEST(Cli, BadInputTableEveryVerb) {
     EXPECT_NE(r.output.find(c.expect), std::string::npos)
         << cmd << "\nexpected '" << c.expect << "' in:\n"
         << r.output;
+    EXPECT_EQ(r.output.find("Logging before InitGoogleLogging"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(out)) << cmd;
+    EXPECT_TRUE(snapshot(dir) == before) << cmd << "\nchanged a file in " << dir;
   }
+  EXPECT_TRUE(snapshot_files(shared) == shared_before);
+  fs::remove_all(dir);
+}
+
+/// Odd but valid input is accepted, and devices/FIFOs are written in place.
+TEST(Cli, OddButValidInputsAndOutputsInPlace) {
+  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_odd";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string comau = config("configs/robots/comau_smart3.yaml");
+  const std::string exc = config("datasets/comau/excitation.csv");
+  const std::string log = config("datasets/comau/paper_exp.csv");
+  const std::string model = (dir / "m.yaml").string(), obs = (dir / "o.yaml").string();
+  // A robot file with a UTF-8 byte-order mark.
+  std::ofstream(dir / "bom.yaml") << "\xEF\xBB\xBF" << slurp(comau);
+  ASSERT_EQ(
+      run("identify -q --robot " + (dir / "bom.yaml").string() + " --out " + model + " " + exc)
+          .code,
+      0);
+  ASSERT_EQ(run("export -q --model " + model + " --out " + obs).code, 0);
+  // /dev/null stays a character device.
+  RunResult r = run("observe -q --config " + obs + " --out /dev/null " + log);
+  EXPECT_EQ(r.code, 0) << r.output;
+  struct stat st {};
+  ASSERT_EQ(::stat("/dev/null", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
+  // A stream with CRLF line ends gives the file run's rows.
+  const std::string text = slurp(log);
+  std::string crlf;
+  for (char c : text) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  std::ofstream(dir / "crlf.csv") << crlf;
+  r = run("observe --config " + obs + " --out - - < " + (dir / "crlf.csv").string());
+  ASSERT_EQ(r.code, 0) << r.output.substr(0, 300);
+  ASSERT_EQ(
+      run("observe -q --config " + obs + " --out " + (dir / "d.csv").string() + " " + log).code, 0);
+  const std::string file = slurp(dir / "d.csv");
+  EXPECT_EQ(r.output.substr(r.output.find("t,alarm1")), file.substr(file.find("t,alarm1")));
+  // A stream into a regular file that fails half-way leaves the old file untouched.
+  std::ofstream(dir / "keep.csv") << "precious\n";
+  std::ofstream(dir / "half.csv")
+      << "t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,600,50,3\n0.001,x,0,0,1,1,1\n";
+  r = run("observe --config " + obs + " --out " + (dir / "keep.csv").string() + " - < " +
+          (dir / "half.csv").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_EQ(slurp(dir / "keep.csv"), "precious\n");
+  // evaluate prints delays at the resolution that means something (0.1 ms).
+  r = run("evaluate --diag " + (dir / "d.csv").string() + " --truth " + log);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("0000 "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(".0 "), std::string::npos) << r.output;
+  // Only the files written above are left: no temporary file.
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
   fs::remove_all(dir);
 }
 

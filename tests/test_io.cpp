@@ -3,12 +3,20 @@
 /// message of every kind of bad input.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <thread>
 
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/error.hpp"
 #include "hosmo/io/log.hpp"
+#include "hosmo/io/output.hpp"
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 
@@ -290,3 +298,173 @@ TEST(AtomicWrite, ReplacesWholeFileAndRefusesToOverwriteAnInput) {
 }
 
 }  // namespace
+
+namespace {
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("hosmo_policy_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+}  // namespace
+
+// --- the numeric-field policy --------------------------------------------------
+TEST(NumberPolicy, FiniteInRangeNeverZeroedOrClamped) {
+  double v = -1;
+  EXPECT_EQ(hosmo::parse_number("1.5", v), hosmo::NumberError::none);
+  EXPECT_EQ(v, 1.5);
+  EXPECT_EQ(hosmo::parse_number(" +2e3 ", v), hosmo::NumberError::none);
+  EXPECT_EQ(v, 2000.0);
+  EXPECT_EQ(hosmo::parse_number("1.7976931348623157e308", v), hosmo::NumberError::none);
+  EXPECT_EQ(v, std::numeric_limits<double>::max());
+  v = -1;
+  EXPECT_EQ(hosmo::parse_number("1e999", v), hosmo::NumberError::out_of_range);
+  EXPECT_EQ(hosmo::parse_number("-1e999", v), hosmo::NumberError::out_of_range);
+  EXPECT_EQ(hosmo::parse_number("1.8e308", v), hosmo::NumberError::out_of_range);
+  EXPECT_EQ(hosmo::parse_number("nan", v), hosmo::NumberError::not_finite);
+  EXPECT_EQ(hosmo::parse_number("-inf", v), hosmo::NumberError::not_finite);
+  EXPECT_EQ(hosmo::parse_number("infinity", v), hosmo::NumberError::not_finite);
+  EXPECT_EQ(hosmo::parse_number("1e3x", v), hosmo::NumberError::not_a_number);
+  EXPECT_EQ(hosmo::parse_number("", v), hosmo::NumberError::empty);
+  // Underflow reads as the nearest double, as decimal conversion does.
+  EXPECT_EQ(hosmo::parse_number("1e-999", v), hosmo::NumberError::none);
+  EXPECT_EQ(v, 0.0);
+  EXPECT_EQ(hosmo::parse_number("4e-320", v), hosmo::NumberError::none);
+  EXPECT_GT(v, 0.0);
+}
+
+TEST(NumberPolicy, CsvRowsOfFileAndStreamShareOneParser) {
+  const std::vector<std::string> names = {"t", "a", "b"};
+  const std::vector<long> slot = {0, -1, 1};
+  double out[2] = {0, 0};
+  EXPECT_EQ(hosmo::parse_csv_row("1,x,2\r", names, slot, out, "s", 3), -1);  // CRLF, skipped column
+  EXPECT_EQ(out[0], 1.0);
+  EXPECT_EQ(out[1], 2.0);
+  EXPECT_EQ(hosmo::parse_csv_row("1,0,nan", names, slot, out, "s", 3, true), 2);
+  expect_input_error([&] { (void)hosmo::parse_csv_row("1,0,nan", names, slot, out, "s", 3); },
+                     {"s:3", "field 'b'", "not a finite number"});
+  expect_input_error([&] { (void)hosmo::parse_csv_row("1e999,0,1", names, slot, out, "s", 4); },
+                     {"s:4", "field 't'", "out of range"});
+  expect_input_error([&] { (void)hosmo::parse_csv_row("1,0", names, slot, out, "s", 5); },
+                     {"s:5", "row has 2 fields"});
+  // A UTF-8 byte-order mark before the header is skipped.
+  const hosmo::CsvTable t = hosmo::parse_csv("\xEF\xBB\xBFt,a\n0,1\n", "bom");
+  EXPECT_EQ(t.columns[0], "t");
+}
+
+TEST(NumberPolicy, FormatRefusesNonFiniteValues) {
+  hosmo::CsvTable t;
+  t.add("t", {0.0, 0.001});
+  t.add("x", {1.0, std::nan("")});
+  try {
+    (void)hosmo::format_csv(t);
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("column 'x', data row 2 (t = 0.001)"), std::string::npos)
+        << e.what();
+  }
+}
+
+// --- the output-path policy ------------------------------------------------------
+TEST(OutputPolicy, TempFileRemovedOnSignal) {
+  const fs::path dir = fresh_dir("sig");
+  const fs::path target = dir / "big.csv";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    hosmo::install_cleanup_handlers();
+    hosmo::OutputFile f(target.string());
+    f.write("partial");
+    ::raise(SIGTERM);
+    ::_exit(0);  // not reached
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM);
+  EXPECT_FALSE(fs::exists(target));
+  EXPECT_TRUE(fs::is_empty(dir)) << "a temporary file was left behind";
+  fs::remove_all(dir);
+}
+
+TEST(OutputPolicy, StaleTempOfAKilledRunIsRemoved) {
+  const fs::path dir = fresh_dir("stale");
+  // A pid that is not running: the largest pid_t the kernel never hands out here.
+  const fs::path stale = dir / ".out.csv.tmp.2147483646";
+  std::ofstream(stale) << "left by a killed run";
+  hosmo::write_output((dir / "out.csv").string(), "ok\n");
+  EXPECT_FALSE(fs::exists(stale));
+  std::ifstream in(dir / "out.csv");
+  std::string s;
+  std::getline(in, s);
+  EXPECT_EQ(s, "ok");
+  fs::remove_all(dir);
+}
+
+TEST(OutputPolicy, DevicesAreWrittenInPlaceAndNeverReplaced) {
+  hosmo::write_output("/dev/null", "nothing\n");
+  struct stat st {};
+  ASSERT_EQ(::stat("/dev/null", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
+  const fs::path dir = fresh_dir("fifo");
+  const fs::path fifo = dir / "f";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  std::string got;
+  std::thread reader([&] {
+    std::ifstream in(fifo);
+    got.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  });
+  hosmo::write_output(fifo.string(), "through the pipe\n");
+  reader.join();
+  EXPECT_EQ(got, "through the pipe\n");
+  ASSERT_EQ(::stat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  fs::remove_all(dir);
+}
+
+TEST(OutputPolicy, PlanChecksEveryOutputAgainstEveryInput) {
+  const fs::path dir = fresh_dir("plan");
+  std::ofstream(dir / "in.csv") << "x";
+  fs::create_directories(dir / "sub");
+  fs::create_symlink(dir / "in.csv", dir / "link.csv");
+  fs::create_hard_link(dir / "in.csv", dir / "hard.csv");
+  auto refused = [&](const std::string& out, bool as_dir, const std::string& expect) {
+    hosmo::OutputPlan p;
+    p.input((dir / "in.csv").string());
+    if (as_dir)
+      p.output_dir(out, "--out");
+    else
+      p.output(out, "--out");
+    expect_input_error([&] { p.check(); }, {expect});
+  };
+  refused((dir / "link.csv").string(), false, "would overwrite the input");
+  refused((dir / "hard.csv").string(), false, "would overwrite the input");
+  refused((dir / "sub" / ".." / "in.csv").string(), false, "would overwrite the input");
+  refused(dir.string(), true, "lies inside this output folder");
+  refused((dir / "sub").string(), false, "is a folder");
+  refused((dir / "nope" / "x.csv").string(), false, "does not exist");
+  refused("", false, "empty");
+  {
+    hosmo::OutputPlan p;
+    p.output((dir / "a.csv").string(), "--out");
+    p.output((dir / "sub" / ".." / "a.csv").string(), "--history");
+    expect_input_error([&] { p.check(); }, {"collides with the output of --out"});
+  }
+  hosmo::OutputPlan ok;
+  ok.input((dir / "in.csv").string());
+  ok.output((dir / "out.csv").string(), "--out");
+  ok.output("/dev/null", "--scores");
+  ok.output_dir((dir / "report").string(), "--report");
+  EXPECT_NO_THROW(ok.check());
+  fs::remove_all(dir);
+}
+
+TEST(InputPolicy, FifosDevicesAndFoldersAreNamedBeforeOpen) {
+  const fs::path dir = fresh_dir("inputs");
+  ASSERT_EQ(::mkfifo((dir / "f").c_str(), 0644), 0);
+  expect_input_error([&] { (void)hosmo::read_csv((dir / "f").string()); }, {"is a FIFO"});
+  expect_input_error([&] { (void)hosmo::read_csv(dir.string()); }, {"is a folder"});
+  expect_input_error([&] { (void)hosmo::read_csv("/dev/zero"); }, {"is a character device"});
+  expect_input_error([&] { (void)hosmo::load_robot(dir.string()); }, {"is a folder"});
+  fs::remove_all(dir);
+}
