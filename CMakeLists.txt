@@ -79,11 +79,18 @@ set_target_properties(hosmo_tune PROPERTIES EXPORT_NAME tune POSITION_INDEPENDEN
 # --- the command-line program ------------------------------------------------
 if(HOSMO_BUILD_APPS)
   find_package(CLI11 REQUIRED)
-  add_executable(hosmo apps/hosmo/main.cpp apps/hosmo/cmd_simulate.cpp apps/hosmo/cmd_identify.cpp
-                       apps/hosmo/cmd_excite.cpp apps/hosmo/cmd_observe.cpp apps/hosmo/cmd_tune.cpp
-                       apps/hosmo/cmd_report.cpp)
-  target_link_libraries(hosmo PRIVATE hosmo_tune hosmo_ident hosmo_io hosmo_sim hosmo_core CLI11::CLI11 hosmo_warnings)
-  target_compile_definitions(hosmo PRIVATE HOSMO_VERSION="${PROJECT_VERSION}")
+  # The verbs as a library: the program is main() around it, and the property
+  # test drives every verb in-process (tests/test_property.cpp).
+  add_library(hosmo_cli STATIC apps/hosmo/cli.cpp apps/hosmo/cmd_simulate.cpp
+                               apps/hosmo/cmd_identify.cpp apps/hosmo/cmd_excite.cpp
+                               apps/hosmo/cmd_observe.cpp apps/hosmo/cmd_tune.cpp
+                               apps/hosmo/cmd_report.cpp)
+  target_include_directories(hosmo_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/hosmo)
+  target_link_libraries(hosmo_cli PUBLIC hosmo_tune hosmo_ident hosmo_io hosmo_sim hosmo_core CLI11::CLI11
+                        PRIVATE hosmo_warnings)
+  target_compile_definitions(hosmo_cli PRIVATE HOSMO_VERSION="${PROJECT_VERSION}")
+  add_executable(hosmo apps/hosmo/main.cpp)
+  target_link_libraries(hosmo PRIVATE hosmo_cli hosmo_warnings)
   install(TARGETS hosmo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 

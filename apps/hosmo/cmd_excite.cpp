@@ -4,9 +4,9 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "hosmo/io/output.hpp"
 #include "hosmo/ident/excitation.hpp"
 #include "hosmo/io/error.hpp"
+#include "hosmo/io/output.hpp"
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 

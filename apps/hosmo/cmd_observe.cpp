@@ -222,9 +222,9 @@ void add_observe(CLI::App& app, Action& action) {
         const JointLog log = read_log(o->log, c.robot, 2, /*motion_only=*/true);
         check_time_step(log.t, c.sample_time, o->log, log.first_line);
         const Diagnosis d = replay(c, log);
-        write_output(o->out, format_csv(diagnosis_table(
-                                 d, {"format: hosmo-diagnosis/1", "config: " + o->config,
-                                     "log: " + o->log})));
+        write_output(o->out,
+                     format_csv(diagnosis_table(d, {"format: hosmo-diagnosis/1",
+                                                    "config: " + o->config, "log: " + o->log})));
         long alarms = 0;
         for (long i = 0; i < d.alarm.rows(); ++i)
           for (long k = 1; k < d.alarm.cols(); ++k) alarms += d.alarm(i, k) && !d.alarm(i, k - 1);
@@ -275,7 +275,8 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
   std::vector<long> cq, ctau;
   for (int i = 0; i < n; ++i) cq.push_back(col(cm.q[static_cast<std::size_t>(i)]));
   for (int i = 0; i < n; ++i) ctau.push_back(col(cm.tau[static_cast<std::size_t>(i)]));
-  for (int i = 0; i < n; ++i) slot[static_cast<std::size_t>(cq[static_cast<std::size_t>(i)])] = 1 + i;
+  for (int i = 0; i < n; ++i)
+    slot[static_cast<std::size_t>(cq[static_cast<std::size_t>(i)])] = 1 + i;
   for (int i = 0; i < n; ++i)
     slot[static_cast<std::size_t>(ctau[static_cast<std::size_t>(i)])] = 1 + n + i;
   {
@@ -307,8 +308,8 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
         tau(i) = v[static_cast<std::size_t>(1 + N + i)] * cm.torque_scale * c.robot.joint_sign(i);
       }
       if (bad >= 0) {
-        std::fprintf(stderr, "observe: %s:%ld: non-finite sample in field '%s' %s\n", source.c_str(),
-                     line_no, header[static_cast<std::size_t>(bad)].c_str(),
+        std::fprintf(stderr, "observe: %s:%ld: non-finite sample in field '%s' %s\n",
+                     source.c_str(), line_no, header[static_cast<std::size_t>(bad)].c_str(),
                      stop_on_bad ? "(stopping)" : "(skipped, observer unchanged)");
         if (stop_on_bad) return 2;
         continue;
@@ -416,10 +417,10 @@ void add_evaluate(CLI::App& app, Action& action) {
         std::printf("%-6s %9s %9s %9s %12s %9s %8s\n", "joint", "onset_s", "end_s", "peak_Nm",
                     "delay_ms", "isolated", "nrmse");
         for (const auto& e : ev.events)
-          std::printf(
-              "%-6d %9.3f %9.3f %9.3g %12s %9s %8.3f\n", e.joint + 1, e.onset, e.end, e.peak,
-              e.detection_delay >= 0 ? delay_ms(e.detection_delay).c_str() : "missed",
-              e.isolated ? "yes" : "no", e.nrmse);
+          std::printf("%-6d %9.3f %9.3f %9.3g %12s %9s %8.3f\n", e.joint + 1, e.onset, e.end,
+                      e.peak,
+                      e.detection_delay >= 0 ? delay_ms(e.detection_delay).c_str() : "missed",
+                      e.isolated ? "yes" : "no", e.nrmse);
         for (int i = 0; i < n; ++i)
           std::printf(
               "joint %d: %d false alarm(s), %.3f s false-alarm time, %.3f s cross-alarm time\n",

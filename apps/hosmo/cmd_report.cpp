@@ -281,8 +281,8 @@ void add_report(CLI::App& app, Action& action) {
           }
           const std::string datf = "data/" + name + ".dat";
           write_output((plot.dir / datf).string(), dat);
-          std::string body = "set multiplot layout " + std::to_string(n) + ",1 title '" + gp_text(kind) +
-                             "'\nset xlabel 't (s)'\n";
+          std::string body = "set multiplot layout " + std::to_string(n) + ",1 title '" +
+                             gp_text(kind) + "'\nset xlabel 't (s)'\n";
           for (int i = 0; i < n; ++i) {
             const int c = 2 + 3 * i;
             // Alarm drawn as a step at the top of the axis range.
@@ -344,7 +344,8 @@ void add_report(CLI::App& app, Action& action) {
         std::string body =
             "set datafile separator ','\nset datafile commentschars '#'\n"
             "set key autotitle columnhead\nset multiplot layout " +
-            std::to_string(n) + ",1 title '" + gp_text(stem(o->prediction[p])) + "'\nset xlabel 't (s)'\n";
+            std::to_string(n) + ",1 title '" + gp_text(stem(o->prediction[p])) +
+            "'\nset xlabel 't (s)'\n";
         html += "<h3>" + html_escape(o->prediction[p]) +
                 "</h3>\n<table><tr><th>joint</th>"
                 "<th>RMS error (N·m)</th><th>NRMSE</th></tr>\n";
@@ -404,7 +405,8 @@ void add_report(CLI::App& app, Action& action) {
         write_output((plot.dir / datf).string(), dat);
         std::string xt = "set xtics (";
         for (std::size_t i = 0; i < m.names.size(); ++i)
-          xt += std::string(i ? ", " : "") + "'" + gp_text(m.names[i]) + "' " + std::to_string(i + 1);
+          xt +=
+              std::string(i ? ", " : "") + "'" + gp_text(m.names[i]) + "' " + std::to_string(i + 1);
         xt += ") rotate by 45 right\n";
         plot.plot("parameters",
                   xt +

@@ -58,8 +58,8 @@ void add_simulate(CLI::App& app, Action& action) {
         if (!r.q.col(k).allFinite() || (r.q.col(k).array().abs() > 1e4).any() ||
             !r.tau.col(k).allFinite())
           throw std::runtime_error(
-              "simulate: " + sc.name + ": the closed loop diverged at t = " +
-              std::to_string(r.t(k)) +
+              "simulate: " + sc.name +
+              ": the closed loop diverged at t = " + std::to_string(r.t(k)) +
               " s (the plant's state is not finite or beyond 1e4 rad); nothing was written. "
               "Check the controller gains, the faults and the noise against the robot");
       const std::string text = format_csv(simulation_table(r, sc.log, simulation_comments(sc)));

@@ -9,10 +9,10 @@
 #include <string>
 
 #include "commands.hpp"
-#include "hosmo/io/output.hpp"
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/error.hpp"
 #include "hosmo/io/observer.hpp"
+#include "hosmo/io/output.hpp"
 #include "hosmo/io/replay.hpp"
 #include "hosmo/io/tuning_set.hpp"
 #include "hosmo/tune/objective.hpp"

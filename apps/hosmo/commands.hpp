@@ -14,6 +14,10 @@
 
 namespace hosmo::cli {
 
+/// The whole command line: parses argv, runs the verb, maps errors to exit
+/// codes (0 ok, 2 bad input or usage, 1 failure) with a message on stderr.
+int run_main(int argc, char** argv);
+
 /// A verb's action, run after parsing; returns the exit code.
 using Action = std::function<int()>;
 

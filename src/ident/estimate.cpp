@@ -216,7 +216,8 @@ Identifiability analyse_identifiability(const Regression& reg,
   // it to unit norm would hide that.
   const double biggest = norms.size() > 0 ? norms.maxCoeff() : 0.0;
   for (long j = 0; j < p; ++j)
-    if (!(norms(j) > 1e-8 * biggest)) bad.insert(names[static_cast<std::size_t>(j)]), norms(j) = 1.0;
+    if (!(norms(j) > 1e-8 * biggest))
+      bad.insert(names[static_cast<std::size_t>(j)]), norms(j) = 1.0;
   const Eigen::MatrixXd As = reg.A * norms.cwiseInverse().asDiagonal();
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(As);
   const Eigen::MatrixXd R = qr.matrixQR().topRows(p).triangularView<Eigen::Upper>();

@@ -7,12 +7,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 #include <algorithm>
-#include <charconv>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -65,8 +65,8 @@ NumberError parse_number(std::string_view s, double& v) {
   const auto* first = s.data();
   const auto* last = s.data() + s.size();
   auto [ptr, ec] = std::from_chars(first, last, v);
-  if (ec == std::errc() && ptr == last) return std::isfinite(v) ? NumberError::none
-                                                                 : NumberError::not_finite;
+  if (ec == std::errc() && ptr == last)
+    return std::isfinite(v) ? NumberError::none : NumberError::not_finite;
   if (ec == std::errc::result_out_of_range && ptr == last) {
     // Underflow (a subnormal or smaller) is read as the nearest double; an
     // overflow is an error, never silently a zero or an infinity.
@@ -89,17 +89,21 @@ NumberError parse_number(std::string_view s, double& v) {
 std::string number_rule(NumberError e, std::string_view field) {
   const std::string f(trim(field));
   switch (e) {
-    case NumberError::none: return "";
-    case NumberError::empty: return "empty field, a number is needed";
-    case NumberError::not_finite: return "'" + f + "' is not a finite number (NaN and infinity are refused)";
-    case NumberError::out_of_range: return "'" + f + "' is out of range (|x| > 1.8e308)";
-    case NumberError::not_a_number: break;
+    case NumberError::none:
+      return "";
+    case NumberError::empty:
+      return "empty field, a number is needed";
+    case NumberError::not_finite:
+      return "'" + f + "' is not a finite number (NaN and infinity are refused)";
+    case NumberError::out_of_range:
+      return "'" + f + "' is out of range (|x| > 1.8e308)";
+    case NumberError::not_a_number:
+      break;
   }
   return "'" + f + "' is not a number";
 }
 
-namespace {
-}  // namespace
+namespace {}  // namespace
 
 std::vector<std::string> parse_csv_header(std::string_view line, const std::string& source,
                                           long line_no) {

@@ -108,9 +108,9 @@ JointLog to_joint_log(const CsvTable& table, const RobotDescription& robot, long
   log.t = columns(table, {cm.t}, cm.time_scale).row(0).transpose();
   for (long r = 1; r < rows; ++r)
     if (!(log.t(r) > log.t(r - 1)))
-      throw InputError::at(table.source, header_line(table) + 1 + r, cm.t,
-                           "time is not strictly increasing (" + g(log.t(r)) +
-                               " after " + g(log.t(r - 1)) + ")");
+      throw InputError::at(
+          table.source, header_line(table) + 1 + r, cm.t,
+          "time is not strictly increasing (" + g(log.t(r)) + " after " + g(log.t(r - 1)) + ")");
   log.q = columns(table, cm.q, cm.angle_scale);
   for (int i = 0; i < n; ++i)
     log.q.row(i) = (log.q.row(i).array() * robot.joint_sign(i) + robot.joint_offset(i)).matrix();

@@ -149,9 +149,9 @@ void check_input_file(const std::string& path, bool allow_stdin) {
   if (path.empty()) throw InputError("an input path is empty");
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0)
-    throw InputError::at(path, 0, "",
-                         errno == ENOENT ? "no such file" : "cannot read: " +
-                                                                std::string(std::strerror(errno)));
+    throw InputError::at(
+        path, 0, "",
+        errno == ENOENT ? "no such file" : "cannot read: " + std::string(std::strerror(errno)));
   if (!S_ISREG(st.st_mode))
     throw InputError::at(
         path, 0, "",
@@ -193,9 +193,9 @@ void OutputPlan::check() const {
     const bool exists = ::stat(o.path.c_str(), &st) == 0;
     if (o.dir) {
       if (exists && !S_ISDIR(st.st_mode))
-        throw InputError::at(o.path, 0, o.what,
-                             "exists and is " + type_name(st.st_mode) +
-                                 "; the output must be a folder");
+        throw InputError::at(
+            o.path, 0, o.what,
+            "exists and is " + type_name(st.st_mode) + "; the output must be a folder");
       const fs::path parent = parent_of(p.filename().empty() ? p.parent_path() : p);
       if (!exists && !fs::is_directory(parent, ec))
         throw InputError::at(o.path, 0, o.what,
@@ -219,11 +219,11 @@ void OutputPlan::check() const {
       const bool same = exists && fs::exists(in, ec) && fs::equivalent(in, o.path, ec);
       if (same || canonical_or_lexical(in) == canon)
         throw InputError::at(o.path, 0, o.what, "would overwrite the input file '" + in + "'");
-      if (o.dir && (inside(canonical_or_lexical(in), canon) || inside(absolute_lexical(in),
-                                                                        absolute_lexical(o.path))))
-        throw InputError::at(o.path, 0, o.what,
-                             "the input '" + in +
-                                 "' lies inside this output folder, which the run writes into");
+      if (o.dir && (inside(canonical_or_lexical(in), canon) ||
+                    inside(absolute_lexical(in), absolute_lexical(o.path))))
+        throw InputError::at(
+            o.path, 0, o.what,
+            "the input '" + in + "' lies inside this output folder, which the run writes into");
     }
     for (std::size_t j = 0; j < i; ++j) {
       const Item& e = outputs_[j];
@@ -252,7 +252,8 @@ OutputFile::OutputFile(const std::string& path) : path_(path) {
     // A character device or a FIFO: written in place, never replaced.
     fd_ = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
     if (fd_ < 0)
-      throw InputError::at(path, 0, "", "cannot open for writing: " + std::string(std::strerror(errno)));
+      throw InputError::at(path, 0, "",
+                           "cannot open for writing: " + std::string(std::strerror(errno)));
     in_place_ = true;
     return;
   }
@@ -269,9 +270,9 @@ OutputFile::OutputFile(const std::string& path) : path_(path) {
   fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) {
     unregister_temp(slot_);
-    throw InputError::at(path, 0, "",
-                         "cannot create a temporary file in '" + dir.string() +
-                             "': " + std::strerror(errno));
+    throw InputError::at(
+        path, 0, "",
+        "cannot create a temporary file in '" + dir.string() + "': " + std::strerror(errno));
   }
 }
 
@@ -317,8 +318,8 @@ void OutputFile::commit() {
   }
   fd_ = -1;
   if (::rename(tmp_.c_str(), path_.c_str()) != 0)
-    throw std::runtime_error(path_ + ": cannot rename the temporary file into place: " +
-                             std::strerror(errno));
+    throw std::runtime_error(
+        path_ + ": cannot rename the temporary file into place: " + std::strerror(errno));
   unregister_temp(slot_);
   committed_ = true;
 }

@@ -142,7 +142,11 @@ Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationO
       }
     }
     e.isolated = e.detection_delay >= 0 && !wrong_first;
-    if (ns > 0 && e.peak > 0) e.nrmse = std::sqrt(se / static_cast<double>(ns)) / e.peak;
+    if (ns > 0 && e.peak > 0) {
+      // A fault too small to normalise by (a subnormal peak) has no NRMSE.
+      const double v = std::sqrt(se / static_cast<double>(ns)) / e.peak;
+      if (std::isfinite(v)) e.nrmse = v;
+    }
   }
   ev.false_alarms = Eigen::VectorXi::Zero(n);
   ev.false_alarm_time = Eigen::VectorXd::Zero(n);

@@ -182,6 +182,12 @@ RobotDescription detail::parse_robot(detail::YamlMap& top) {
 
 namespace {
 std::string num(double v) {
+  // No output holds NaN or infinity: a non-finite number here is a failure
+  // of the computation, reported (exit 1) instead of written.
+  if (!std::isfinite(v))
+    throw std::runtime_error(std::string("refusing to write a non-finite value (") +
+                             (std::isnan(v) ? "NaN" : "infinity") +
+                             ") into a YAML file: the computation diverged on this input");
   std::string s;
   append_number(s, v);
   return s;
@@ -198,12 +204,7 @@ void emit_strings(YAML::Emitter& e, const std::vector<std::string>& v) {
 }
 }  // namespace
 
-void detail::emit_number(YAML::Emitter& e, double v) {
-  if (std::isfinite(v))
-    e << num(v);
-  else
-    e << (std::isnan(v) ? ".nan" : (v > 0 ? ".inf" : "-.inf"));
-}
+void detail::emit_number(YAML::Emitter& e, double v) { e << num(v); }
 void detail::emit_numbers(YAML::Emitter& e, const Eigen::VectorXd& v) { emit_vector(e, v); }
 void detail::emit_names(YAML::Emitter& e, const std::vector<std::string>& v) { emit_strings(e, v); }
 

@@ -141,10 +141,10 @@ FaultSpec load_fault(detail::YamlMap m, long n, const Eigen::VectorXd& torque_li
     const double lim = torque_limits.size() > f.joint && std::isfinite(torque_limits(f.joint))
                            ? 100.0 * torque_limits(f.joint)
                            : 1e7;
-    if (std::abs(f.magnitude) > lim)
-    {
+    if (std::abs(f.magnitude) > lim) {
       char b[160];
-      std::snprintf(b, sizeof b, "|magnitude| must be at most %.6g N·m (100 × the joint's torque limit)", lim);
+      std::snprintf(b, sizeof b,
+                    "|magnitude| must be at most %.6g N·m (100 × the joint's torque limit)", lim);
       throw m.error("magnitude", b);
     }
   }
@@ -273,11 +273,12 @@ Scenario load_scenario(const std::string& path) {
       double lim = 1e7;
       if (s.robot.torque_limits.size() == n && s.robot.torque_limits.allFinite())
         lim = s.robot.torque_limits.maxCoeff();
-      if (s.sensors.torque_noise_variance < 0 ||
-          s.sensors.torque_noise_variance > lim * lim)
-      {
+      if (s.sensors.torque_noise_variance < 0 || s.sensors.torque_noise_variance > lim * lim) {
         char b[160];
-        std::snprintf(b, sizeof b, "must be in [0, %.6g] N²m² (a standard deviation up to the largest torque limit)", lim * lim);
+        std::snprintf(
+            b, sizeof b,
+            "must be in [0, %.6g] N²m² (a standard deviation up to the largest torque limit)",
+            lim * lim);
         throw se.error("torque_noise_variance", b);
       }
     }

@@ -48,8 +48,10 @@ FaultTemplate load_template(detail::YamlMap m, long n) {
     for (int j = 0; j < n; ++j) f.joints.push_back(j);
   }
   f.magnitude = per_joint(m, "magnitude", n);
-  if (!(f.magnitude.array() > 0).all())
-    throw m.error("magnitude", "must be positive (a fraction of the torque limit)");
+  if (!(f.magnitude.array() >= 1e-4).all() || !(f.magnitude.array() <= 10).all())
+    throw m.error("magnitude",
+                  "must be in [1e-4, 10] (a fraction of the torque limit; a smaller fault is "
+                  "below any torque noise)");
   if (f.kind == K::loss_of_effectiveness && !(f.magnitude.array() <= 1).all())
     throw m.error("magnitude", "loss of effectiveness is a fraction in (0, 1]");
   if (f.kind == K::sinusoidal) {

@@ -71,8 +71,8 @@ double to_number(const YamlMap& m, const std::string& key, const YAML::Node& n) 
     } catch (const YAML::Exception&) {
     }
   }
-  if (e != NumberError::none) throw InputError::at(m.file(), n.Mark().line + 1, m.field(key),
-                                                   number_rule(e, text));
+  if (e != NumberError::none)
+    throw InputError::at(m.file(), n.Mark().line + 1, m.field(key), number_rule(e, text));
   return v;
 }
 }  // namespace
