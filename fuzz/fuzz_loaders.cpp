@@ -1,11 +1,13 @@
 /// @file
 /// libFuzzer targets for the input readers.  One source, one target per
 /// reader (HOSMO_FUZZ_TARGET): csv, robot, scenario, model, observer,
-/// tuning_set.  A reader may reject its input only with hosmo::InputError
+/// tuning_set, stream (observe's stream-mode line reader, LogStream) and
+/// diagnosis (the reader of observe's output, used by evaluate and report).  A reader may reject its input only with hosmo::InputError
 /// (file, line, field, rule); any other exception, a crash, a leak or
 /// undefined behaviour is a finding.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -16,6 +18,7 @@
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
 #include "hosmo/io/observer.hpp"
+#include "hosmo/io/replay.hpp"
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/io/tuning_set.hpp"
@@ -35,21 +38,42 @@ std::string write_input(const uint8_t* data, size_t size) {
 
 }  // namespace
 
+hosmo::RobotDescription three_joints() {
+  hosmo::RobotDescription r;
+  r.joints = 3;
+  r.lengths = Eigen::Vector3d(0.65, 0.6576, 0.34);
+  r.joint_offset = Eigen::Vector3d::Zero();
+  r.joint_sign = Eigen::Vector3d::Ones();
+  r.torque_limits = Eigen::Vector3d(1825, 528, 71);
+  for (int i = 1; i <= 3; ++i) {
+    r.columns.q.push_back("q" + std::to_string(i));
+    r.columns.tau.push_back("tau" + std::to_string(i));
+  }
+  return r;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
   try {
 #if HOSMO_FUZZ_TARGET == 0  // csv: parse, then the log extraction of a 3-joint robot
-    const hosmo::CsvTable t =
-        hosmo::parse_csv(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.csv");
-    hosmo::RobotDescription r;
-    r.joints = 3;
-    r.lengths = Eigen::Vector3d(0.65, 0.6576, 0.34);
-    r.joint_offset = Eigen::Vector3d::Zero();
-    r.joint_sign = Eigen::Vector3d::Ones();
-    for (int i = 1; i <= 3; ++i) {
-      r.columns.q.push_back("q" + std::to_string(i));
-      r.columns.tau.push_back("tau" + std::to_string(i));
+    const hosmo::CsvTable t = hosmo::parse_csv(text, "fuzz.csv");
+    (void)hosmo::to_joint_log(t, three_joints(), 2);
+#elif HOSMO_FUZZ_TARGET == 6  // stream: line by line, as observe reads standard input
+    hosmo::LogStream stream(three_joints(), 0.001, "<stdin>");
+    std::size_t p = 0;
+    long line_no = 0;
+    while (p <= text.size()) {
+      std::size_t e = text.find('\n', p);
+      if (e == std::string_view::npos) e = text.size();
+      const auto kind = stream.feed(text.substr(p, e - p), ++line_no);
+      if (kind == hosmo::LogStream::Line::sample &&
+          (!stream.q().allFinite() || !stream.tau().allFinite() || !std::isfinite(stream.t())))
+        __builtin_trap();  // a sample the observer would see must be finite
+      p = e + 1;
     }
-    (void)hosmo::to_joint_log(t, r, 2);
+#elif HOSMO_FUZZ_TARGET == 7  // diagnosis: observe's output as evaluate and report read it
+    const hosmo::Diagnosis d = hosmo::parse_diagnosis(text, "fuzz_diag.csv");
+    if (!d.fault_estimate.allFinite() || !d.t.allFinite()) __builtin_trap();
 #else
     const std::string path = write_input(data, size);
 #if HOSMO_FUZZ_TARGET == 1

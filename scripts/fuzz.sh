@@ -10,7 +10,7 @@ bash scripts/install-deps.sh
 jobs=$(nproc 2>/dev/null || echo 2)
 secs=${HOSMO_FUZZ_SECONDS:-60}
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(csv robot scenario model observer tuning_set)
+[ ${#targets[@]} -gt 0 ] || targets=(csv robot scenario model observer tuning_set stream diagnosis)
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j "$jobs" --target "${targets[@]/#/fuzz_}"
 
@@ -19,9 +19,14 @@ cmake --build --preset fuzz -j "$jobs" --target "${targets[@]/#/fuzz_}"
 # from the release build when there is one.
 corpus=build/fuzz/corpus
 rm -rf "$corpus"
-mkdir -p "$corpus"/{csv,robot,scenario,model,observer,tuning_set} build/fuzz/artifacts
+mkdir -p "$corpus"/{csv,robot,scenario,model,observer,tuning_set,stream,diagnosis} build/fuzz/artifacts
 root=$PWD
-for f in datasets/comau/*.csv; do head -c 4000 "$f" > "$corpus/csv/$(basename "$f")"; done
+for f in datasets/comau/*.csv; do
+  head -c 4000 "$f" > "$corpus/csv/$(basename "$f")"
+  head -c 4000 "$f" > "$corpus/stream/$(basename "$f")"
+done
+printf 't,q1,q2,q3,tau1,tau2,tau3\r\n0,0.1,0.2,0.3,1,2,3\r\n0.001,0.1,0.2,0.3,1,2,nan\r\n' \
+  > "$corpus/stream/crlf_nan.csv"
 cp configs/robots/*.yaml "$corpus/robot/"
 for f in configs/scenarios/*.yaml; do
   sed "s|: \.\./|: $root/configs/|" "$f" > "$corpus/scenario/$(basename "$f")"
@@ -39,6 +44,9 @@ if [ -x build/release/hosmo ]; then
     build/release/hosmo export --model "$corpus/model/comau.yaml" --observer "$k" \
       --out "$corpus/observer/$k.yaml" 2>/dev/null
   done
+  build/release/hosmo observe --quiet --config "$corpus/observer/super_twisting.yaml" \
+    --out "$tmp/diag.csv" datasets/comau/paper_exp.csv
+  head -c 4000 "$tmp/diag.csv" > "$corpus/diagnosis/paper_exp.csv"
   rm -rf "$tmp"
 fi
 for t in "${targets[@]}"; do

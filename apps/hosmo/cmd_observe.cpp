@@ -50,30 +50,6 @@ std::string delay_ms(double seconds) {
   return b;
 }
 
-Diagnosis read_diagnosis(const std::string& path) {
-  const CsvTable dt = read_csv(path);
-  int n = 0;
-  while (dt.find("alarm" + std::to_string(n + 1)) >= 0) ++n;
-  if (n < 1) throw InputError::at(path, 0, "alarm1", "not a diagnosis file (no alarm columns)");
-  Diagnosis d;
-  const long m = static_cast<long>(dt.rows());
-  d.t = Eigen::Map<const Eigen::VectorXd>(
-      dt.values[static_cast<std::size_t>(dt.require("t"))].data(), m);
-  d.alarm.resize(n, m);
-  d.fault_estimate.resize(n, m);
-  for (int i = 0; i < n; ++i) {
-    const auto& a =
-        dt.values[static_cast<std::size_t>(dt.require("alarm" + std::to_string(i + 1)))];
-    const auto& f =
-        dt.values[static_cast<std::size_t>(dt.require("fault_est" + std::to_string(i + 1)))];
-    for (long k = 0; k < m; ++k) {
-      d.alarm(i, k) = a[static_cast<std::size_t>(k)] != 0;
-      d.fault_estimate(i, k) = f[static_cast<std::size_t>(k)];
-    }
-  }
-  return d;
-}
-
 JointLog read_truth_log(const std::string& path, int n) {
   // A hosmo-log/1 file: default column names.
   RobotDescription generic;
@@ -247,38 +223,12 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
   // cleanly); '-', FIFOs and devices in place, one flushed row per sample.
   OutputFile out(out_path);
   const int n = c.robot.joints;
-  const std::string source = "<stdin>";
+  LogStream stream(c.robot, c.sample_time, "<stdin>");
   std::string line;
   long line_no = 0;
-  std::vector<std::string> header;
-  while (std::getline(std::cin, line)) {
-    ++line_no;
-    if (line_no == 1 && line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0)
-      line.erase(0, 3);  // a UTF-8 byte-order mark, as in file mode
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    header = parse_csv_header(line, source, line_no);
-    break;
-  }
-  if (header.empty()) throw InputError::at(source, 0, "", "no header row: the stream is empty");
-  auto col = [&](const std::string& name) {
-    for (std::size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return static_cast<long>(i);
-    throw InputError::at(source, line_no, name,
-                         "required column is missing from the stream header");
-  };
-  const auto& cm = c.robot.columns;
-  // The same row parser as file mode: only t, q and tau are parsed.
-  std::vector<long> slot(header.size(), -1);
-  const long ct = col(cm.t);
-  slot[static_cast<std::size_t>(ct)] = 0;
-  std::vector<long> cq, ctau;
-  for (int i = 0; i < n; ++i) cq.push_back(col(cm.q[static_cast<std::size_t>(i)]));
-  for (int i = 0; i < n; ++i) ctau.push_back(col(cm.tau[static_cast<std::size_t>(i)]));
-  for (int i = 0; i < n; ++i)
-    slot[static_cast<std::size_t>(cq[static_cast<std::size_t>(i)])] = 1 + i;
-  for (int i = 0; i < n; ++i)
-    slot[static_cast<std::size_t>(ctau[static_cast<std::size_t>(i)])] = 1 + n + i;
+  while (!stream.has_header() && std::getline(std::cin, line)) stream.feed(line, ++line_no);
+  if (!stream.has_header())
+    throw InputError::at("<stdin>", 0, "", "no header row: the stream is empty");
   {
     std::string h = "t";
     for (int i = 1; i <= n; ++i) h += ",alarm" + std::to_string(i);
@@ -291,65 +241,35 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
     using Vec = Eigen::Matrix<double, N, 1>;
     Diagnoser<N> dg(c);
     bool started = false;
-    double t_prev = 0.0;
-    std::vector<double> v(static_cast<std::size_t>(1 + 2 * N));
     std::string buf;
     while (std::getline(std::cin, line)) {
-      ++line_no;
-      if (!line.empty() && line.back() == '\r') line.pop_back();
-      if (line.empty()) continue;
-      const long bad = parse_csv_row(line, header, slot, v.data(), source, line_no,
-                                     /*allow_nonfinite=*/true);
-      const double t = v[0] * cm.time_scale;
-      Vec q, tau;
-      for (int i = 0; i < N; ++i) {
-        q(i) = v[static_cast<std::size_t>(1 + i)] * cm.angle_scale * c.robot.joint_sign(i) +
-               c.robot.joint_offset(i);
-        tau(i) = v[static_cast<std::size_t>(1 + N + i)] * cm.torque_scale * c.robot.joint_sign(i);
-      }
-      if (bad >= 0) {
-        std::fprintf(stderr, "observe: %s:%ld: non-finite sample in field '%s' %s\n",
-                     source.c_str(), line_no, header[static_cast<std::size_t>(bad)].c_str(),
+      const LogStream::Line kind = stream.feed(line, ++line_no);
+      if (kind == LogStream::Line::non_finite) {
+        std::fprintf(stderr, "observe: <stdin>:%ld: non-finite sample in field '%s' %s\n", line_no,
+                     stream.bad_field().c_str(),
                      stop_on_bad ? "(stopping)" : "(skipped, observer unchanged)");
         if (stop_on_bad) return 2;
         continue;
       }
-      {
-        // The row rules of file mode: ranges, time strictly increasing, the
-        // config's sample time.
-        JointLog one;
-        one.source = source;
-        one.q = q;
-        one.tau = tau;
-        check_log_ranges(one, c.robot, line_no);
-        if (started) {
-          if (!(t > t_prev))
-            throw InputError::at(source, line_no, cm.t,
-                                 "time is not strictly increasing (" + std::to_string(t) +
-                                     " after " + std::to_string(t_prev) + ")");
-          Eigen::VectorXd tt(2);
-          tt << t_prev, t;
-          check_time_step(tt, c.sample_time, source, line_no - 1);
-        }
-      }
-      t_prev = t;
+      if (kind != LogStream::Line::sample) continue;
+      const Vec q = stream.q(), tau = stream.tau();
       if (!started) {
         dg.reset(q);
         started = true;
       }
       if (dg.step(q, tau) == ObserverStatus::diverged) {
-        std::fprintf(stderr, "observe: %s:%ld: observer diverged, reset\n", source.c_str(),
-                     line_no);
+        std::fprintf(stderr, "observe: <stdin>:%ld: observer diverged, reset\n", line_no);
         dg.reset(q);
       }
       buf.clear();
-      append_number(buf, t);
+      append_number(buf, stream.t());
       for (int i = 0; i < N; ++i) buf += dg.alarms()(i) ? ",1" : ",0";
       for (int i = 0; i < N; ++i) {
         const double e = dg.fault_estimate()(i);
         if (!std::isfinite(e))
-          throw std::runtime_error(source + ":" + std::to_string(line_no) +
-                                   ": the fault estimate is not finite; refusing to write it");
+          throw std::runtime_error("<stdin>:" + std::to_string(line_no) +
+                                   ": the fault estimate is not finite; refusing to write it "
+                                   "(non-finite)");
         buf += ',';
         append_number(buf, e);
       }

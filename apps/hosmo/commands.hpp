@@ -35,9 +35,6 @@ void add_report(CLI::App& app, Action& action);
 /// `observe` on standard input: one row in, one row out, flushed.
 int stream_observe(const ObserverConfig& c, const std::string& out, bool stop_on_bad);
 
-/// A diagnosis CSV (`observe`'s output) as a Diagnosis; errors name the file.
-Diagnosis read_diagnosis(const std::string& path);
-
 /// A `hosmo-log/1` truth log with default column names for n joints.
 JointLog read_truth_log(const std::string& path, int n);
 

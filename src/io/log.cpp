@@ -52,42 +52,53 @@ std::string g(double v) {
 
 long first_data_line(const CsvTable& table) { return header_line(table) + 1; }
 
-void check_log_ranges(const JointLog& log, const RobotDescription& robot, long first_line) {
+namespace {
+
+/// The range rules of one sample (docs/formats.md).
+void check_sample(const RobotDescription& robot, const std::string& source, long line,
+                  const Eigen::Ref<const Eigen::VectorXd>& q,
+                  const Eigen::Ref<const Eigen::VectorXd>& tau) {
   const ColumnMap& cm = robot.columns;
-  for (long i = 0; i < log.q.rows(); ++i)
-    for (long k = 0; k < log.q.cols(); ++k)
-      if (std::abs(log.q(i, k)) > 1e4)
-        throw InputError::at(log.source, first_line + k, cm.q[static_cast<std::size_t>(i)],
-                             "|q| = " + g(std::abs(log.q(i, k))) +
-                                 " rad is beyond 1e4 rad: not a joint angle (check the column "
-                                 "and its unit scale)");
-  if (robot.torque_limits.size() != log.tau.rows()) return;
-  for (long i = 0; i < log.tau.rows(); ++i) {
-    const double lim = 100.0 * robot.torque_limits(i);
-    if (!std::isfinite(lim)) continue;
-    for (long k = 0; k < log.tau.cols(); ++k)
-      if (std::abs(log.tau(i, k)) > lim)
-        throw InputError::at(log.source, first_line + k, cm.tau[static_cast<std::size_t>(i)],
-                             "|tau| = " + g(std::abs(log.tau(i, k))) +
-                                 " N·m is over 100 × the joint's torque limit (" +
-                                 g(robot.torque_limits(i)) +
-                                 " N·m in the robot file): check the column and its unit scale");
-  }
+  for (long i = 0; i < q.size(); ++i)
+    if (std::abs(q(i)) > 1e4)
+      throw InputError::at(source, line, cm.q[static_cast<std::size_t>(i)],
+                           "|q| = " + g(std::abs(q(i))) +
+                               " rad is beyond 1e4 rad: not a joint angle (check the column "
+                               "and its unit scale)");
+  if (robot.torque_limits.size() != tau.size()) return;
+  for (long i = 0; i < tau.size(); ++i)
+    if (std::isfinite(robot.torque_limits(i)) &&
+        std::abs(tau(i)) > 100.0 * robot.torque_limits(i))
+      throw InputError::at(source, line, cm.tau[static_cast<std::size_t>(i)],
+                           "|tau| = " + g(std::abs(tau(i))) +
+                               " N·m is over 100 × the joint's torque limit (" +
+                               g(robot.torque_limits(i)) +
+                               " N·m in the robot file): check the column and its unit scale");
+}
+
+/// The sample-time rule of one step.
+void check_step(double dt, double sample_time, const std::string& source, long line,
+                const std::string& column, double tolerance) {
+  if (std::abs(dt - sample_time) > tolerance * sample_time)
+    throw InputError::at(
+        source, line, column,
+        "time step " + g(dt * 1e3) + " ms differs from the config's sample_time " +
+            g(sample_time * 1e3) + " ms by more than " + g(tolerance * 100) +
+            " %: resample the log to the controller's rate, or export/tune a config for this "
+            "rate");
+}
+
+}  // namespace
+
+void check_log_ranges(const JointLog& log, const RobotDescription& robot, long first_line) {
+  for (long k = 0; k < log.q.cols(); ++k)
+    check_sample(robot, log.source, first_line + k, log.q.col(k), log.tau.col(k));
 }
 
 void check_time_step(const Eigen::VectorXd& t, double sample_time, const std::string& source,
                      long first_line, double tolerance) {
-  for (long k = 1; k < t.size(); ++k) {
-    const double dt = t(k) - t(k - 1);
-    if (std::abs(dt - sample_time) > tolerance * sample_time)
-      throw InputError::at(
-          source, first_line + k, "t",
-          "time step " + g(dt * 1e3) + " ms differs from the config's sample_time " +
-              g(sample_time * 1e3) + " ms by more than " +
-              std::to_string(static_cast<int>(tolerance * 100)) +
-              " %: resample the log to the controller's rate, or export/tune a config for this "
-              "rate");
-  }
+  for (long k = 1; k < t.size(); ++k)
+    check_step(t(k) - t(k - 1), sample_time, source, first_line + k, "t", tolerance);
 }
 
 JointLog to_joint_log(const CsvTable& table, const RobotDescription& robot, long min_samples) {
@@ -149,6 +160,63 @@ JointLog read_log(const std::string& path, const RobotDescription& robot, long m
                   bool motion_only) {
   const auto keep = log_columns(robot, motion_only);
   return to_joint_log(read_csv(path, &keep), robot, min_samples);
+}
+
+LogStream::LogStream(const RobotDescription& robot, double sample_time, std::string source)
+    : robot_(robot), sample_time_(sample_time), source_(std::move(source)) {
+  q_.resize(robot.joints);
+  tau_.resize(robot.joints);
+}
+
+LogStream::Line LogStream::feed(std::string_view line, long line_no) {
+  if (line_no == 1 && line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0)
+    line.remove_prefix(3);  // a UTF-8 byte-order mark, as in file mode
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  const int n = robot_.joints;
+  const ColumnMap& cm = robot_.columns;
+  if (header_.empty()) {
+    if (line.empty() || line.front() == '#') return Line::skipped;
+    std::vector<std::string> names = parse_csv_header(line, source_, line_no);
+    auto col = [&](const std::string& name) {
+      for (std::size_t i = 0; i < names.size(); ++i)
+        if (names[i] == name) return i;
+      throw InputError::at(source_, line_no, name,
+                           "required column is missing from the stream header");
+    };
+    std::vector<long> slot(names.size(), -1);
+    slot[col(cm.t)] = 0;
+    for (int i = 0; i < n; ++i) slot[col(cm.q[static_cast<std::size_t>(i)])] = 1 + i;
+    for (int i = 0; i < n; ++i) slot[col(cm.tau[static_cast<std::size_t>(i)])] = 1 + n + i;
+    header_ = std::move(names);
+    slot_ = std::move(slot);
+    row_.assign(static_cast<std::size_t>(1 + 2 * n), 0.0);
+    return Line::header;
+  }
+  if (line.empty()) return Line::skipped;
+  const long bad = parse_csv_row(line, header_, slot_, row_.data(), source_, line_no,
+                                 /*allow_nonfinite=*/true);
+  if (bad >= 0) {
+    bad_field_ = header_[static_cast<std::size_t>(bad)];
+    return Line::non_finite;
+  }
+  const double t = row_[0] * cm.time_scale;
+  for (int i = 0; i < n; ++i) {
+    q_(i) = row_[static_cast<std::size_t>(1 + i)] * cm.angle_scale * robot_.joint_sign(i) +
+            robot_.joint_offset(i);
+    tau_(i) = row_[static_cast<std::size_t>(1 + n + i)] * cm.torque_scale * robot_.joint_sign(i);
+  }
+  check_sample(robot_, source_, line_no, q_, tau_);
+  if (started_) {
+    if (!(t > t_prev_))
+      throw InputError::at(source_, line_no, cm.t,
+                           "time is not strictly increasing (" + g(t) + " after " + g(t_prev_) +
+                               ")");
+    if (sample_time_ > 0) check_step(t - t_prev_, sample_time_, source_, line_no, cm.t, 0.1);
+  }
+  started_ = true;
+  t_prev_ = t;
+  t_ = t;
+  return Line::sample;
 }
 
 std::vector<std::string> simulation_comments(const Scenario& sc) {

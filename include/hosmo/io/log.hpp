@@ -58,6 +58,42 @@ long first_data_line(const CsvTable& table);
 JointLog read_log(const std::string& path, const RobotDescription& robot, long min_samples = 2,
                   bool motion_only = false);
 
+/// A log read line by line (observe's stream mode), by the same rules as a
+/// file: the shared header and row parser, the numeric policy, the range
+/// rules of check_log_ranges(), time strictly increasing and, when
+/// `sample_time` > 0, every step within 10 % of it.  A UTF-8 byte-order mark
+/// and CRLF line ends are accepted, '#' lines before the header skipped.
+class LogStream {
+ public:
+  enum class Line { skipped, header, sample, non_finite };
+
+  LogStream(const RobotDescription& robot, double sample_time, std::string source = "<stdin>");
+
+  /// Feeds the next line (without its '\n'); `line_no` counts from 1.
+  /// Throws InputError for a line that breaks a rule.  After `sample`, t(),
+  /// q() and tau() hold the sample in this project's convention; after
+  /// `non_finite`, bad_field() names the first NaN/inf field (the observer
+  /// must not see that sample).
+  Line feed(std::string_view line, long line_no);
+
+  [[nodiscard]] bool has_header() const { return !header_.empty(); }
+  [[nodiscard]] double t() const { return t_; }
+  [[nodiscard]] const Eigen::VectorXd& q() const { return q_; }
+  [[nodiscard]] const Eigen::VectorXd& tau() const { return tau_; }
+  [[nodiscard]] const std::string& bad_field() const { return bad_field_; }
+
+ private:
+  RobotDescription robot_;
+  double sample_time_;
+  std::string source_, bad_field_;
+  std::vector<std::string> header_;
+  std::vector<long> slot_;
+  std::vector<double> row_;
+  Eigen::VectorXd q_, tau_;
+  double t_ = 0.0, t_prev_ = 0.0;
+  bool started_ = false;
+};
+
 /// The metadata lines a simulated log starts with (format, scenario, seed, ...).
 std::vector<std::string> simulation_comments(const Scenario& scenario);
 

@@ -26,6 +26,13 @@ struct Diagnosis {
 /// q, zero velocity).  Precondition: config valid, log of config.robot.joints.
 Diagnosis replay(const ObserverConfig& config, const JointLog& log);
 
+/// Reads a diagnosis CSV (observe's output: t, alarm1..n of 0/1,
+/// fault_est1..n); errors name the file, the line and the column.
+Diagnosis read_diagnosis(const std::string& path);
+
+/// The same from text already in memory (`source` names it in messages).
+Diagnosis parse_diagnosis(std::string_view text, const std::string& source);
+
 /// Replays the log for Δτ̂ only (thresholds play no part in it): `estimate`
 /// (n × samples, resized only when its shape differs) and the samples where
 /// a diverged observer was reset.  Same states, same numbers as replay().
