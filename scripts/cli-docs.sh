@@ -18,8 +18,11 @@ hosmo=build/release/hosmo
   echo "  \`tune\`, \`evaluate\`) or the tables of \`evaluate\`."
   echo "- **Progress**: long work (\`identify --monte-carlo\`, \`tune\`, \`excite\`) shows"
   echo "  progress only when stderr is a terminal. \`--quiet\` drops the summaries."
-  echo "- **Files**: every output is written to a temporary file and renamed. On an"
-  echo "  error nothing is written, and no verb overwrites one of its inputs."
+  echo "- **Files**: every output of a run is checked against every input before"
+  echo "  the first write; regular files are written to a temporary file and"
+  echo "  renamed, devices and FIFOs in place (docs/formats.md, \"Inputs and"
+  echo "  outputs\"). On an error nothing is written, and no verb overwrites one of"
+  echo "  its inputs."
   echo
   echo '```'
   "$hosmo" --help
