@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # Real-data check of identification on the double pendulum logs in
-# ../shared/data/double_pendulum (or $1): fit on one run, validate on the
+# datasets/double_pendulum (or $1): fit on one run, validate on the
 # other, both directions, next to the published parameters' prediction error
 # on the same preprocessing.  Prints a Markdown table.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-data=${1:-../shared/data/double_pendulum}
+data=${1:-datasets/double_pendulum}
+for f in "$data/trajectory_00.csv" "$data/trajectory_01.csv"; do
+  [ -f "$f" ] || { echo "double-pendulum: $f is missing (the bundled runs are in datasets/double_pendulum/)" >&2; exit 2; }
+done
 hosmo=${HOSMO:-build/release/hosmo}
 robot=configs/robots/double_pendulum.yaml
 tmp=$(mktemp -d)

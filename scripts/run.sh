@@ -38,11 +38,12 @@ echo "== optimal excitation trajectory for the COMAU arm"
 "$hosmo" excite --robot configs/robots/comau_smart3.yaml --out "$out/identification/comau_excitation.yaml" \
   --range 1.2 1.0 1.5 --velocity-limit 1 1 2 --acceleration-limit 3 3 6
 
-dp=../shared/data/double_pendulum
-if [ -f "$dp/trajectory_00.csv" ]; then
-  echo "== real data: double pendulum, fit on one run, validate on the other"
-  scripts/double-pendulum.sh "$dp" | tee "$out/identification/double_pendulum.md"
-fi
+echo "== real data: double pendulum (datasets/double_pendulum), fit on one run, validate on the other"
+scripts/double-pendulum.sh | tee "$out/identification/double_pendulum.md"
+"$hosmo" identify --robot configs/robots/double_pendulum.yaml --torque-sampled --extras coulomb,armature \
+  --quiet --out "$out/identification/double_pendulum_model.yaml" datasets/double_pendulum/trajectory_01.csv
+"$hosmo" predict --model "$out/identification/double_pendulum_model.yaml" --torque-sampled \
+  --out "$out/identification/double_pendulum_prediction.csv" datasets/double_pendulum/trajectory_00.csv
 echo "== tune the observers against fault-injected runs around the identified model"
 echo "   (configs/tuning/comau_default.yaml; the excitation log joins as measured fault-free data)"
 for kind in super_twisting sub_optimal momentum; do
@@ -74,5 +75,6 @@ for kind in super_twisting sub_optimal momentum; do
 done
 "$hosmo" report --out "$out/report" "${report_args[@]}" \
   --prediction "$out/identification/paper_exp_prediction.csv" \
+  --prediction "$out/identification/double_pendulum_prediction.csv" \
   --model "$out/identification/comau_model_exact.yaml"
 echo "run: results are in $out/ (logs/, identification/, diagnosis/); open $out/report/index.html"

@@ -1,6 +1,6 @@
 # Real two-link arm in a vertical plane (DFKI RIC Underactuated Robotics Lab,
 # double_pendulum design A.0): the real-data check of identification.  Logs in
-# ../shared/data/double_pendulum/ are read through the column map below.
+# datasets/double_pendulum/ are read through the column map below.
 #
 # Nominal parameters: the lab's published ones (published_model_parameters.yml)
 # mapped onto this project's base parameters (docs/model.md):
