@@ -95,9 +95,16 @@ if(HOSMO_BUILD_APPS)
 endif()
 
 # --- install and package config -----------------------------------------------
-install(TARGETS hosmo_core hosmo_sim hosmo_io hosmo_ident hosmo_tune EXPORT hosmoTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# One export set per component: find_package(hosmo COMPONENTS core) needs
+# Eigen alone; the other components find their own dependencies
+# (cmake/hosmoConfig.cmake.in).
+foreach(component core sim io ident tune)
+  install(TARGETS hosmo_${component} EXPORT hosmo_${component}_targets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT hosmo_${component}_targets NAMESPACE hosmo::
+          FILE hosmo_${component}_targets.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hosmo)
+endforeach()
 install(DIRECTORY include/hosmo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/hosmoConfig.cmake.in
@@ -105,7 +112,6 @@ configure_package_config_file(cmake/hosmoConfig.cmake.in
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hosmo)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hosmoConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
-install(EXPORT hosmoTargets NAMESPACE hosmo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hosmo)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hosmoConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/hosmoConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hosmo)

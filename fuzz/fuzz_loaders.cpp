@@ -2,9 +2,9 @@
 /// libFuzzer targets for the input readers.  One source, one target per
 /// reader (HOSMO_FUZZ_TARGET): csv, robot, scenario, model, observer,
 /// tuning_set, stream (observe's stream-mode line reader, LogStream) and
-/// diagnosis (the reader of observe's output, used by evaluate and report).  A reader may reject its input only with hosmo::InputError
-/// (file, line, field, rule); any other exception, a crash, a leak or
-/// undefined behaviour is a finding.
+/// diagnosis (the reader of observe's output, used by evaluate and report).  A reader may reject
+/// its input only with hosmo::InputError (file, line, field, rule); any other exception, a crash, a
+/// leak or undefined behaviour is a finding.
 #include <unistd.h>
 
 #include <cmath>
@@ -13,8 +13,8 @@
 #include <string>
 #include <string_view>
 
+#include "hosmo/core/error.hpp"
 #include "hosmo/io/csv.hpp"
-#include "hosmo/io/error.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
 #include "hosmo/io/observer.hpp"

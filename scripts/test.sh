@@ -26,6 +26,14 @@ build/release/hosmo identify --quiet --robot configs/robots/comau_smart3.yaml \
 build/release/hosmo export --model "$prefix/model.yaml" --out "$prefix/observer.yaml" \
   --calibrate datasets/comau/excitation.csv 2>/dev/null
 build/example/control_loop "$prefix/observer.yaml" datasets/comau/paper_exp.csv | tail -4
+# hosmo::core alone, from the same install tree, with every other dependency
+# made unfindable: the runtime needs Eigen and nothing else.
+cmake -S examples/core_only -B build/core_only -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_PREFIX_PATH="$prefix/usr" -DCMAKE_DISABLE_FIND_PACKAGE_Ceres=ON \
+  -DCMAKE_DISABLE_FIND_PACKAGE_NLopt=ON -DCMAKE_DISABLE_FIND_PACKAGE_yaml-cpp=ON \
+  -DCMAKE_DISABLE_FIND_PACKAGE_OpenSSL=ON >/dev/null
+cmake --build build/core_only
+build/core_only/core_only
 
 if [ "${HOSMO_SKIP_SANITIZE:-0}" != "1" ]; then
   cmake --preset sanitize >/dev/null

@@ -32,3 +32,11 @@ if(TARGET hosmo_cli)
   hosmo_test(test_property test_property.cpp)
   target_link_libraries(test_property PRIVATE hosmo_cli)
 endif()
+
+# The layering of docs/architecture.md, checked over the #include lines.
+add_test(NAME Layers.NoForbiddenInclude
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME Layers.CheckFailsOnAForbiddenInclude
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers_selftest.sh ${PROJECT_SOURCE_DIR})
+hosmo_test(test_umbrella test_umbrella.cpp)
+target_link_libraries(test_umbrella PRIVATE hosmo_tune hosmo_ident)

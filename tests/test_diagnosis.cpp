@@ -8,8 +8,8 @@
 #include <fstream>
 
 #include "hosmo/core/dispatch.hpp"
+#include "hosmo/core/error.hpp"
 #include "hosmo/ident/estimate.hpp"
-#include "hosmo/io/error.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
 #include "hosmo/io/observer.hpp"

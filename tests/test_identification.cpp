@@ -11,11 +11,11 @@
 
 #include "eigen_matchers.hpp"
 #include "hosmo/core/dispatch.hpp"
+#include "hosmo/core/error.hpp"
 #include "hosmo/ident/estimate.hpp"
 #include "hosmo/ident/excitation.hpp"
 #include "hosmo/ident/filter.hpp"
 #include "hosmo/ident/preprocess.hpp"
-#include "hosmo/io/error.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"

@@ -13,8 +13,8 @@
 #include <limits>
 #include <thread>
 
+#include "hosmo/core/error.hpp"
 #include "hosmo/io/csv.hpp"
-#include "hosmo/io/error.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/output.hpp"
 #include "hosmo/io/robot.hpp"

@@ -9,7 +9,7 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "hosmo/io/error.hpp"
+#include "hosmo/core/error.hpp"
 #include "hosmo/io/output.hpp"
 
 namespace hosmo::cli {

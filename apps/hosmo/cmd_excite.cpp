@@ -4,8 +4,8 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "hosmo/core/error.hpp"
 #include "hosmo/ident/excitation.hpp"
-#include "hosmo/io/error.hpp"
 #include "hosmo/io/output.hpp"
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"

@@ -7,10 +7,10 @@
 
 #include "commands.hpp"
 #include "hosmo/core/dispatch.hpp"
+#include "hosmo/core/error.hpp"
 #include "hosmo/ident/estimate.hpp"
 #include "hosmo/ident/preprocess.hpp"
 #include "hosmo/io/csv.hpp"
-#include "hosmo/io/error.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
 #include "hosmo/io/output.hpp"

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "commands.hpp"
+#include "hosmo/core/error.hpp"
 #include "hosmo/io/csv.hpp"
-#include "hosmo/io/error.hpp"
 #include "hosmo/io/observer.hpp"
 #include "hosmo/io/output.hpp"
 #include "hosmo/io/replay.hpp"

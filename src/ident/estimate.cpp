@@ -13,7 +13,7 @@
 #include <set>
 
 #include "hosmo/core/dispatch.hpp"
-#include "hosmo/io/error.hpp"
+#include "hosmo/core/error.hpp"
 #include "hosmo/sim/random.hpp"
 
 namespace hosmo {

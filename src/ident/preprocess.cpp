@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hosmo/core/error.hpp"
 #include "hosmo/ident/filter.hpp"
-#include "hosmo/io/error.hpp"
 
 namespace hosmo {
 

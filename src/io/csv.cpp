@@ -19,7 +19,7 @@
 #include <iterator>
 #include <sstream>
 
-#include "hosmo/io/error.hpp"
+#include "hosmo/core/error.hpp"
 #include "hosmo/io/output.hpp"
 
 namespace hosmo {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "hosmo/io/error.hpp"
+#include "hosmo/core/error.hpp"
 
 namespace hosmo {
 
@@ -67,8 +67,7 @@ void check_sample(const RobotDescription& robot, const std::string& source, long
                                "and its unit scale)");
   if (robot.torque_limits.size() != tau.size()) return;
   for (long i = 0; i < tau.size(); ++i)
-    if (std::isfinite(robot.torque_limits(i)) &&
-        std::abs(tau(i)) > 100.0 * robot.torque_limits(i))
+    if (std::isfinite(robot.torque_limits(i)) && std::abs(tau(i)) > 100.0 * robot.torque_limits(i))
       throw InputError::at(source, line, cm.tau[static_cast<std::size_t>(i)],
                            "|tau| = " + g(std::abs(tau(i))) +
                                " N·m is over 100 × the joint's torque limit (" +
@@ -208,9 +207,9 @@ LogStream::Line LogStream::feed(std::string_view line, long line_no) {
   check_sample(robot_, source_, line_no, q_, tau_);
   if (started_) {
     if (!(t > t_prev_))
-      throw InputError::at(source_, line_no, cm.t,
-                           "time is not strictly increasing (" + g(t) + " after " + g(t_prev_) +
-                               ")");
+      throw InputError::at(
+          source_, line_no, cm.t,
+          "time is not strictly increasing (" + g(t) + " after " + g(t_prev_) + ")");
     if (sample_time_ > 0) check_step(t - t_prev_, sample_time_, source_, line_no, cm.t, 0.1);
   }
   started_ = true;

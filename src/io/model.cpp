@@ -14,8 +14,8 @@
 #include <sstream>
 
 #include "hosmo/core/dispatch.hpp"
+#include "hosmo/core/error.hpp"
 #include "hosmo/io/csv.hpp"
-#include "hosmo/io/error.hpp"
 #include "hosmo/io/robot.hpp"
 #include "yaml_reader.hpp"
 

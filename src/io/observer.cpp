@@ -4,8 +4,8 @@
 
 #include <algorithm>
 
+#include "hosmo/core/error.hpp"
 #include "hosmo/io/csv.hpp"
-#include "hosmo/io/error.hpp"
 #include "yaml_reader.hpp"
 
 namespace hosmo {

@@ -17,7 +17,7 @@
 #include <iostream>
 #include <stdexcept>
 
-#include "hosmo/io/error.hpp"
+#include "hosmo/core/error.hpp"
 
 namespace hosmo {
 

@@ -1,14 +1,14 @@
 /// @file
 /// Log replay through the runtime, and diagnosis scoring.
 #include "hosmo/io/replay.hpp"
-#include "hosmo/io/log.hpp"
 #include "hosmo/io/csv.hpp"
+#include "hosmo/io/log.hpp"
 
 #include <Eigen/LU>
 #include <cmath>
 
 #include "hosmo/core/dispatch.hpp"
-#include "hosmo/io/error.hpp"
+#include "hosmo/core/error.hpp"
 
 namespace hosmo {
 

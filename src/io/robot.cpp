@@ -7,8 +7,8 @@
 #include <cmath>
 
 #include "hosmo/core/dispatch.hpp"
+#include "hosmo/core/error.hpp"
 #include "hosmo/io/csv.hpp"
-#include "hosmo/io/error.hpp"
 #include "yaml_reader.hpp"
 
 namespace hosmo {

@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "hosmo/core/error.hpp"
 #include "hosmo/io/csv.hpp"
-#include "hosmo/io/error.hpp"
 #include "hosmo/io/robot.hpp"
 #include "yaml_reader.hpp"
 

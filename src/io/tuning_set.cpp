@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "hosmo/io/error.hpp"
+#include "hosmo/core/error.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "yaml_reader.hpp"
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "hosmo/core/error.hpp"
 #include "hosmo/core/robot.hpp"
-#include "hosmo/io/error.hpp"
 #include "hosmo/sim/scenario.hpp"
 
 namespace hosmo::detail {

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "hosmo/io/error.hpp"
+#include "hosmo/core/error.hpp"
 #include "hosmo/sim/simulator.hpp"
 
 namespace hosmo {

@@ -9,7 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "hosmo/io/error.hpp"
+#include "hosmo/core/error.hpp"
 
 namespace hosmo {
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "hosmo/io/robot.hpp"
+#include "hosmo/core/robot.hpp"
 
 namespace hosmo {
 

@@ -1,0 +1,7 @@
+/// @file
+/// Umbrella header of the hosmo::sim component: every public header of it.
+#pragma once
+
+#include "hosmo/sim/random.hpp"
+#include "hosmo/sim/scenario.hpp"
+#include "hosmo/sim/simulator.hpp"

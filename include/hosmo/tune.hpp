@@ -1,0 +1,8 @@
+/// @file
+/// Umbrella header of the hosmo::tune component: every public header of it.
+#pragma once
+
+#include "hosmo/tune/objective.hpp"
+#include "hosmo/tune/run_set.hpp"
+#include "hosmo/tune/thread_pool.hpp"
+#include "hosmo/tune/tuner.hpp"
