@@ -40,3 +40,11 @@ add_test(NAME Layers.CheckFailsOnAForbiddenInclude
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers_selftest.sh ${PROJECT_SOURCE_DIR})
 hosmo_test(test_umbrella test_umbrella.cpp)
 target_link_libraries(test_umbrella PRIVATE hosmo_tune hosmo_ident)
+
+# Every verb's output on the bundled data, byte for byte (tests/verb_digests.sh;
+# --update rewrites the digests when a change of output is intended).  Release
+# only: the sanitizer build's other optimisation level may round differently.
+if(NOT HOSMO_SANITIZE AND TARGET hosmo)
+  add_test(NAME Regression.EveryVerbOutputMatchesItsDigest
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verb_digests.sh $<TARGET_FILE:hosmo> ${PROJECT_SOURCE_DIR})
+endif()
