@@ -48,10 +48,16 @@ add_library(hosmo::sim ALIAS hosmo_sim)
 target_link_libraries(hosmo_sim PUBLIC hosmo_core PRIVATE $<BUILD_INTERFACE:hosmo_warnings>)
 set_target_properties(hosmo_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
 
+# --- hosmo_diagnosis: replay, metrics, evaluation, export rule, calibration --
+add_library(hosmo_diagnosis src/diagnosis/diagnosis.cpp)
+add_library(hosmo::diagnosis ALIAS hosmo_diagnosis)
+target_link_libraries(hosmo_diagnosis PUBLIC hosmo_core PRIVATE $<BUILD_INTERFACE:hosmo_warnings>)
+set_target_properties(hosmo_diagnosis PROPERTIES EXPORT_NAME diagnosis POSITION_INDEPENDENT_CODE ON)
+
 find_package(OpenSSL REQUIRED)
 # --- hosmo_io: CSV logs, YAML files, atomic writes ---------------------------
 add_library(hosmo_io src/io/csv.cpp src/io/output.cpp src/io/yaml_reader.cpp src/io/robot.cpp
-                     src/io/scenario.cpp src/io/log.cpp src/io/model.cpp src/io/observer.cpp src/io/replay.cpp
+                     src/io/scenario.cpp src/io/log.cpp src/io/model.cpp src/io/observer.cpp src/io/diagnosis_file.cpp
                      src/io/tuning_set.cpp)
 add_library(hosmo::io ALIAS hosmo_io)
 target_link_libraries(hosmo_io PUBLIC hosmo_core hosmo_sim PRIVATE yaml-cpp OpenSSL::Crypto $<BUILD_INTERFACE:hosmo_warnings>)
@@ -72,7 +78,7 @@ find_package(Threads REQUIRED)
 add_library(hosmo_tune src/tune/thread_pool.cpp src/tune/run_set.cpp src/tune/objective.cpp
                        src/tune/tuner.cpp)
 add_library(hosmo::tune ALIAS hosmo_tune)
-target_link_libraries(hosmo_tune PUBLIC hosmo_core hosmo_sim hosmo_io Threads::Threads
+target_link_libraries(hosmo_tune PUBLIC hosmo_core hosmo_diagnosis hosmo_sim hosmo_io Threads::Threads
                       PRIVATE NLopt::nlopt $<BUILD_INTERFACE:hosmo_warnings>)
 set_target_properties(hosmo_tune PROPERTIES EXPORT_NAME tune POSITION_INDEPENDENT_CODE ON)
 
@@ -86,7 +92,7 @@ if(HOSMO_BUILD_APPS)
                                apps/hosmo/cmd_observe.cpp apps/hosmo/cmd_tune.cpp
                                apps/hosmo/cmd_report.cpp)
   target_include_directories(hosmo_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/hosmo)
-  target_link_libraries(hosmo_cli PUBLIC hosmo_tune hosmo_ident hosmo_io hosmo_sim hosmo_core CLI11::CLI11
+  target_link_libraries(hosmo_cli PUBLIC hosmo_tune hosmo_ident hosmo_diagnosis hosmo_io hosmo_sim hosmo_core CLI11::CLI11
                         PRIVATE hosmo_warnings)
   target_compile_definitions(hosmo_cli PRIVATE HOSMO_VERSION="${PROJECT_VERSION}")
   add_executable(hosmo apps/hosmo/main.cpp)
@@ -98,7 +104,7 @@ endif()
 # One export set per component: find_package(hosmo COMPONENTS core) needs
 # Eigen alone; the other components find their own dependencies
 # (cmake/hosmoConfig.cmake.in).
-foreach(component core sim io ident tune)
+foreach(component core diagnosis sim io ident tune)
   install(TARGETS hosmo_${component} EXPORT hosmo_${component}_targets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -5,10 +5,10 @@
 #include <benchmark/benchmark.h>
 
 #include "hosmo/core/dispatch.hpp"
+#include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/ident/estimate.hpp"
 #include "hosmo/ident/preprocess.hpp"
 #include "hosmo/io/log.hpp"
-#include "hosmo/io/replay.hpp"
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/tuning_set.hpp"
 #include "hosmo/tune/objective.hpp"

@@ -15,10 +15,10 @@
 
 #include "hosmo/core/error.hpp"
 #include "hosmo/io/csv.hpp"
+#include "hosmo/io/diagnosis_file.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
 #include "hosmo/io/observer.hpp"
-#include "hosmo/io/replay.hpp"
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/io/tuning_set.hpp"

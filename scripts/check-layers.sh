@@ -5,16 +5,16 @@
 # Rules, by the folder a file is in (include/hosmo/L/ or src/L/):
 #   core   Eigen and the standard library only (no other hosmo layer, no
 #          yaml-cpp, Ceres, NLopt, urdfdom, glog)
+#   diagnosis  core, diagnosis (replay, evaluation, export rule, calibration)
 #   sim    core, sim
 #   ident  core, sim, ident (+ Ceres, NLopt, glog)
 #   io     core, io, and sim/scenario.hpp (plain scenario structs); no
 #          algorithm header
-#   tune   everything below it: core, sim, ident, io, tune
+#   tune   everything below it: core, diagnosis, sim, ident, io, tune
 # Known debts (the layers issue moves these; each is listed, so a new one
 # fails):
 known_debt=(
   "include/hosmo/io/log.hpp:hosmo/sim/simulator.hpp"        # SimulationResult -> log table
-  "include/hosmo/ident/preprocess.hpp:hosmo/io/log.hpp"     # JointLog is an io struct
 )
 set -euo pipefail
 root=${1:-$(cd "$(dirname "$0")/.." && pwd)}
@@ -33,16 +33,17 @@ allowed() {  # layer header -> 0 if allowed
   target=${target%%/*}
   case "$layer:$target" in
     core:core) return 0 ;;
+    diagnosis:core|diagnosis:diagnosis) return 0 ;;
     sim:core|sim:sim) return 0 ;;
     ident:core|ident:sim|ident:ident) return 0 ;;
     io:core|io:io) return 0 ;;
     io:sim) [ "$inc" = hosmo/sim/scenario.hpp ] && return 0 || return 1 ;;
-    tune:core|tune:sim|tune:ident|tune:io|tune:tune) return 0 ;;
+    tune:core|tune:diagnosis|tune:sim|tune:ident|tune:io|tune:tune) return 0 ;;
   esac
   return 1
 }
 checked=0
-for layer in core sim ident io tune; do
+for layer in core diagnosis sim ident io tune; do
   for dir in "include/hosmo/$layer" "src/$layer"; do
     [ -d "$dir" ] || continue
     while IFS= read -r -d '' f; do

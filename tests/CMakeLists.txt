@@ -9,7 +9,7 @@ target_compile_definitions(hosmo_test_support INTERFACE
 
 function(hosmo_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE hosmo_io hosmo_sim hosmo_core hosmo_test_support
+  target_link_libraries(${name} PRIVATE hosmo_io hosmo_diagnosis hosmo_sim hosmo_core hosmo_test_support
                         GTest::gtest_main hosmo_warnings ${HOSMO_TEST_EXTRA_LIBS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()

@@ -12,11 +12,11 @@
 
 #include "hosmo/core/dispatch.hpp"
 #include "hosmo/core/error.hpp"
+#include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/ident/estimate.hpp"
 #include "hosmo/ident/preprocess.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
-#include "hosmo/io/replay.hpp"
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/io/tuning_set.hpp"

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "hosmo/core.hpp"
+#include "hosmo/diagnosis.hpp"
 #include "hosmo/ident.hpp"
 #include "hosmo/io.hpp"
 #include "hosmo/sim.hpp"

@@ -19,12 +19,13 @@
 
 #include "commands.hpp"
 #include "hosmo/core/error.hpp"
+#include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/io/csv.hpp"
+#include "hosmo/io/diagnosis_file.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
 #include "hosmo/io/observer.hpp"
 #include "hosmo/io/output.hpp"
-#include "hosmo/io/replay.hpp"
 
 namespace hosmo::cli {
 

@@ -10,10 +10,10 @@
 
 #include "commands.hpp"
 #include "hosmo/core/error.hpp"
+#include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/observer.hpp"
 #include "hosmo/io/output.hpp"
-#include "hosmo/io/replay.hpp"
 #include "hosmo/io/tuning_set.hpp"
 #include "hosmo/tune/objective.hpp"
 #include "hosmo/tune/run_set.hpp"

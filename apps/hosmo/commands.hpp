@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "hosmo/core/diagnoser.hpp"
+#include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
-#include "hosmo/io/replay.hpp"
 
 namespace hosmo::cli {
 

@@ -21,15 +21,6 @@
 
 namespace hosmo {
 
-RobotDescription ModelFile::identified_robot() const {
-  RobotDescription r = robot;
-  r.extras = extras;
-  r.parameter_names = names;
-  r.parameters = values;
-  r.variances = covariance.diagonal();
-  return r;
-}
-
 std::string sha256_file(const std::string& path) {
   if (path == "-") return "stdin";
   check_input_file(path, false);

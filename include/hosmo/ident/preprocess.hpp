@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "hosmo/io/log.hpp"
+#include "hosmo/core/records.hpp"
 
 namespace hosmo {
 

@@ -7,24 +7,12 @@
 #include <string>
 #include <vector>
 
+#include "hosmo/core/records.hpp"
 #include "hosmo/core/robot.hpp"
 #include "hosmo/io/csv.hpp"
 #include "hosmo/sim/simulator.hpp"
 
 namespace hosmo {
-
-/// A log in this project's convention (SI units, q = 0 along +x).
-struct JointLog {
-  std::string source;
-  Eigen::VectorXd t;      ///< s, strictly increasing
-  Eigen::MatrixXd q;      ///< n × samples (rad)
-  Eigen::MatrixXd tau;    ///< commanded torque (N·m)
-  Eigen::MatrixXd dq;     ///< empty when the log has none
-  Eigen::MatrixXd ddq;    ///< empty when the log has none
-  Eigen::MatrixXd fault;  ///< true Δτ, empty when the log has none
-  long first_line = 2;    ///< file line of sample 0 (for messages)
-  [[nodiscard]] long samples() const { return t.size(); }
-};
 
 /// Extracts q, τ (and dq, ddq, fault when present) for `robot` through its
 /// column map, applying scale, sign and offset.  Errors name the file, line

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "hosmo/io/replay.hpp"
+#include "hosmo/core/records.hpp"
 #include "hosmo/sim/scenario.hpp"
 
 namespace hosmo {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "hosmo/io/replay.hpp"
+#include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/io/tuning_set.hpp"
 #include "hosmo/tune/run_set.hpp"
 #include "hosmo/tune/thread_pool.hpp"

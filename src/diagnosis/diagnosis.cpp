@@ -1,8 +1,6 @@
 /// @file
 /// Log replay through the runtime, and diagnosis scoring.
-#include "hosmo/io/replay.hpp"
-#include "hosmo/io/csv.hpp"
-#include "hosmo/io/log.hpp"
+#include "hosmo/diagnosis/diagnosis.hpp"
 
 #include <Eigen/LU>
 #include <cmath>
@@ -232,46 +230,6 @@ void calibrate_thresholds(ObserverConfig& c, const std::vector<JointLog>& logs, 
       if (d.t(k) - d.t(0) >= warmup) peak = peak.cwiseMax(d.fault_estimate.col(k).cwiseAbs());
   }
   c.threshold = (margin * peak).cwiseMax(1e-6);
-}
-
-namespace {
-Diagnosis diagnosis_from(const CsvTable& dt) {
-  const std::string& path = dt.source;
-  int n = 0;
-  while (dt.find("alarm" + std::to_string(n + 1)) >= 0) ++n;
-  if (n < 1) throw InputError::at(path, 0, "alarm1", "not a diagnosis file (no alarm columns)");
-  if (dt.rows() < 1) throw InputError::at(path, 0, "", "the diagnosis has no rows");
-  Diagnosis d;
-  const long m = static_cast<long>(dt.rows());
-  d.t = Eigen::Map<const Eigen::VectorXd>(
-      dt.values[static_cast<std::size_t>(dt.require("t"))].data(), m);
-  for (long k = 1; k < m; ++k)
-    if (!(d.t(k) > d.t(k - 1)))
-      throw InputError::at(path, first_data_line(dt) + k, "t", "time is not strictly increasing");
-  d.alarm.resize(n, m);
-  d.fault_estimate.resize(n, m);
-  for (int i = 0; i < n; ++i) {
-    const auto& a =
-        dt.values[static_cast<std::size_t>(dt.require("alarm" + std::to_string(i + 1)))];
-    const auto& f =
-        dt.values[static_cast<std::size_t>(dt.require("fault_est" + std::to_string(i + 1)))];
-    for (long k = 0; k < m; ++k) {
-      const double alarm = a[static_cast<std::size_t>(k)];
-      if (alarm != 0.0 && alarm != 1.0)
-        throw InputError::at(path, first_data_line(dt) + k, "alarm" + std::to_string(i + 1),
-                             "an alarm is 0 or 1");
-      d.alarm(i, k) = alarm != 0.0;
-      d.fault_estimate(i, k) = f[static_cast<std::size_t>(k)];
-    }
-  }
-  return d;
-}
-}  // namespace
-
-Diagnosis read_diagnosis(const std::string& path) { return diagnosis_from(read_csv(path)); }
-
-Diagnosis parse_diagnosis(std::string_view text, const std::string& source) {
-  return diagnosis_from(parse_csv(text, source));
 }
 
 }  // namespace hosmo

@@ -1,6 +1,8 @@
 /// @file
-/// Running a deployable observer over a whole log (for `observe`, threshold
-/// calibration and tuning), and scoring a diagnosis against the true faults.
+/// The diagnosis layer (hosmo_diagnosis, core only): running a deployable
+/// observer over a whole log (for `observe`, threshold calibration and
+/// tuning), scoring a diagnosis against the true faults, the rule-based
+/// export and threshold calibration.
 #pragma once
 
 #include <Eigen/Core>
@@ -8,30 +10,14 @@
 #include <vector>
 
 #include "hosmo/core/diagnoser.hpp"
-#include "hosmo/io/log.hpp"
-#include "hosmo/io/model.hpp"
+#include "hosmo/core/model.hpp"
+#include "hosmo/core/records.hpp"
 
 namespace hosmo {
-
-/// Δτ̂ and alarms per sample (n × samples).
-struct Diagnosis {
-  Eigen::VectorXd t;
-  Eigen::MatrixXd fault_estimate;
-  Eigen::MatrixXi alarm;
-  long diverged_at =
-      -1;  ///< first sample whose step reported `diverged` (the observer is reset there)
-};
 
 /// Replays the log through a fresh Diagnoser (started at the first sample's
 /// q, zero velocity).  Precondition: config valid, log of config.robot.joints.
 Diagnosis replay(const ObserverConfig& config, const JointLog& log);
-
-/// Reads a diagnosis CSV (observe's output: t, alarm1..n of 0/1,
-/// fault_est1..n); errors name the file, the line and the column.
-Diagnosis read_diagnosis(const std::string& path);
-
-/// The same from text already in memory (`source` names it in messages).
-Diagnosis parse_diagnosis(std::string_view text, const std::string& source);
 
 /// Replays the log for Δτ̂ only (thresholds play no part in it): `estimate`
 /// (n × samples, resized only when its shape differs) and the samples where
@@ -48,14 +34,6 @@ struct FaultEvent {
   bool isolated = false;        ///< detected, and no joint without a fault of its own raised an
                                 ///< alarm between the onset and the detection
   double nrmse = -1;  ///< of Δτ̂ − Δτ after the settling time, / peak |Δτ|; < 0: window too short
-};
-
-/// Scoring rules (ARCHITECTURE.md, Diagnosis metrics).
-struct EvaluationOptions {
-  double warmup = 1.0;        ///< s not scored at the start
-  double settle = 0.2;        ///< s after onset before the estimate is scored
-  double recovery = 0.2;      ///< s after a fault's end where its joint may still alarm
-  double cross_window = 0.1;  ///< s after another joint's onset or end counted as cross-alarm
 };
 
 struct Evaluation {

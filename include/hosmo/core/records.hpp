@@ -1,0 +1,42 @@
+/// @file
+/// Plain per-sample records that several layers share: a joint-space log in
+/// this project's convention, a diagnosis (observe's output) and the scoring
+/// rules of a diagnosis.  Eigen and std only.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+namespace hosmo {
+
+/// A log in this project's convention (SI units, q = 0 along +x).
+struct JointLog {
+  std::string source;
+  Eigen::VectorXd t;      ///< s, strictly increasing
+  Eigen::MatrixXd q;      ///< n × samples (rad)
+  Eigen::MatrixXd tau;    ///< commanded torque (N·m)
+  Eigen::MatrixXd dq;     ///< empty when the log has none
+  Eigen::MatrixXd ddq;    ///< empty when the log has none
+  Eigen::MatrixXd fault;  ///< true Δτ, empty when the log has none
+  long first_line = 2;    ///< file line of sample 0 (for messages)
+  [[nodiscard]] long samples() const { return t.size(); }
+};
+
+/// Δτ̂ and alarms per sample (n × samples).
+struct Diagnosis {
+  Eigen::VectorXd t;
+  Eigen::MatrixXd fault_estimate;
+  Eigen::MatrixXi alarm;
+  long diverged_at =
+      -1;  ///< first sample whose step reported `diverged` (the observer is reset there)
+};
+
+/// Scoring rules (ARCHITECTURE.md, Diagnosis metrics).
+struct EvaluationOptions {
+  double warmup = 1.0;        ///< s not scored at the start
+  double settle = 0.2;        ///< s after onset before the estimate is scored
+  double recovery = 0.2;      ///< s after a fault's end where its joint may still alarm
+  double cross_window = 0.1;  ///< s after another joint's onset or end counted as cross-alarm
+};
+
+}  // namespace hosmo
