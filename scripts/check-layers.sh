@@ -11,10 +11,8 @@
 #   io     core, io, and sim/scenario.hpp (plain scenario structs); no
 #          algorithm header
 #   tune   everything below it: core, diagnosis, sim, ident, io, tune
-# Known debts (the layers issue moves these; each is listed, so a new one
-# fails):
+# Known debts (each listed, so a new one fails; none today):
 known_debt=(
-  "include/hosmo/io/log.hpp:hosmo/sim/simulator.hpp"        # SimulationResult -> log table
 )
 set -euo pipefail
 root=${1:-$(cd "$(dirname "$0")/.." && pwd)}
@@ -51,7 +49,7 @@ for layer in core diagnosis sim ident io tune; do
       while IFS= read -r inc; do
         allowed "$layer" "$inc" && continue
         debt=0
-        for d in "${known_debt[@]}"; do [ "$d" = "$f:$inc" ] && debt=1; done
+        for d in "${known_debt[@]+"${known_debt[@]}"}"; do [ "$d" = "$f:$inc" ] && debt=1; done
         if [ "$debt" = 1 ]; then
           echo "check-layers: known debt: $f includes $inc"
         else

@@ -120,21 +120,7 @@ FaultSpec load_fault(detail::YamlMap m, long n, const Eigen::VectorXd& torque_li
   f.end = m.number("end", std::numeric_limits<double>::infinity());
   if (!(f.end > f.start)) throw m.error("end", "must be after 'start'");
   if (f.kind != K::stuck) f.magnitude = m.number("magnitude");
-  if (f.kind == K::sinusoidal) {
-    f.frequency = m.number("frequency");
-    if (!(f.frequency > 0)) throw m.error("frequency", "must be positive (Hz)");
-    f.phase = m.number("phase", 0.0);
-  }
-  if (f.kind == K::ramp) {
-    f.ramp_time = m.number("ramp_time");
-    if (!(f.ramp_time > 0)) throw m.error("ramp_time", "must be positive (s)");
-  }
-  if (f.kind == K::intermittent) {
-    f.period = m.number("period");
-    f.duty = m.number("duty", 0.5);
-    if (!(f.period > 0)) throw m.error("period", "must be positive (s)");
-    if (!(f.duty > 0 && f.duty <= 1)) throw m.error("duty", "must be in (0, 1]");
-  }
+  detail::fault_shape(m, f.kind, f.frequency, f.phase, f.ramp_time, f.period, f.duty);
   if (f.kind == K::loss_of_effectiveness && !(f.magnitude >= 0 && f.magnitude <= 1))
     throw m.error("magnitude", "loss of effectiveness is a fraction in [0, 1]");
   if (f.kind != K::loss_of_effectiveness && f.kind != K::stuck) {

@@ -54,20 +54,7 @@ FaultTemplate load_template(detail::YamlMap m, long n) {
                   "below any torque noise)");
   if (f.kind == K::loss_of_effectiveness && !(f.magnitude.array() <= 1).all())
     throw m.error("magnitude", "loss of effectiveness is a fraction in (0, 1]");
-  if (f.kind == K::sinusoidal) {
-    f.frequency = m.number("frequency");
-    if (!(f.frequency > 0)) throw m.error("frequency", "must be positive (Hz)");
-  }
-  if (f.kind == K::ramp) {
-    f.ramp_time = m.number("ramp_time");
-    if (!(f.ramp_time > 0)) throw m.error("ramp_time", "must be positive (s)");
-  }
-  if (f.kind == K::intermittent) {
-    f.period = m.number("period");
-    f.duty = m.number("duty", 0.5);
-    if (!(f.period > 0)) throw m.error("period", "must be positive (s)");
-    if (!(f.duty > 0 && f.duty < 1)) throw m.error("duty", "must be in (0, 1)");
-  }
+  detail::fault_shape(m, f.kind, f.frequency, f.phase, f.ramp_time, f.period, f.duty);
   m.finish();
   return f;
 }

@@ -264,3 +264,27 @@ FaultSpec::Kind fault_kind(YamlMap& m, bool allow_stuck) {
 }
 
 }  // namespace hosmo::detail
+
+namespace hosmo::detail {
+
+void fault_shape(YamlMap& m, FaultSpec::Kind kind, double& frequency, double& phase,
+                 double& ramp_time, double& period, double& duty) {
+  using K = FaultSpec::Kind;
+  if (kind == K::sinusoidal) {
+    frequency = m.number("frequency");
+    if (!(frequency > 0)) throw m.error("frequency", "must be positive (Hz)");
+    phase = m.number("phase", 0.0);
+  }
+  if (kind == K::ramp) {
+    ramp_time = m.number("ramp_time");
+    if (!(ramp_time > 0)) throw m.error("ramp_time", "must be positive (s)");
+  }
+  if (kind == K::intermittent) {
+    period = m.number("period");
+    duty = m.number("duty", 0.5);
+    if (!(period > 0)) throw m.error("period", "must be positive (s)");
+    if (!(duty > 0 && duty <= 1)) throw m.error("duty", "must be in (0, 1]");
+  }
+}
+
+}  // namespace hosmo::detail

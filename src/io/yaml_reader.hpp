@@ -78,6 +78,13 @@ std::string resolve_relative(const std::string& base_file, const std::string& re
 /// loss_of_effectiveness and, when allowed, stuck); the error lists them.
 FaultSpec::Kind fault_kind(YamlMap& m, bool allow_stuck);
 
+/// The shape parameters of a fault of `kind`, read by one set of rules for
+/// scenarios and tuning sets: `frequency` (> 0 Hz) and `phase` (rad, default
+/// 0) for sinusoidal, `ramp_time` (> 0 s) for ramp, `period` (> 0 s) and
+/// `duty` (in (0, 1], default 0.5) for intermittent.
+void fault_shape(YamlMap& m, FaultSpec::Kind kind, double& frequency, double& phase,
+                 double& ramp_time, double& period, double& duty);
+
 /// Robot description from a mapping (a robot file's top level, or the
 /// `robot:` entry of a model or observer file).
 RobotDescription parse_robot(YamlMap& map);

@@ -96,6 +96,7 @@ std::vector<TuningRun> expand_group(const TuningSet& set, const RunGroup& g,
         else
           f.magnitude = sign * t.magnitude(j) * limit;
         f.frequency = t.frequency;
+        f.phase = t.phase;
         f.ramp_time = t.ramp_time;
         f.period = t.period;
         f.duty = t.duty;

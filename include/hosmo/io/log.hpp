@@ -10,7 +10,7 @@
 #include "hosmo/core/records.hpp"
 #include "hosmo/core/robot.hpp"
 #include "hosmo/io/csv.hpp"
-#include "hosmo/sim/simulator.hpp"
+#include "hosmo/sim/scenario.hpp"
 
 namespace hosmo {
 

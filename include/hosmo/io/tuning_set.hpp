@@ -20,7 +20,7 @@ struct FaultTemplate {
   std::vector<int> joints;    ///< zero-based; every joint by default
   Eigen::VectorXd magnitude;  ///< per joint: fraction of the torque limit (of τ for loss of
                               ///< effectiveness)
-  double frequency = 1.0, ramp_time = 0.5, period = 0.5, duty = 0.5;
+  double frequency = 1.0, phase = 0.0, ramp_time = 0.5, period = 0.5, duty = 0.5;
 };
 
 /// One group of runs: a base scenario (robot, trajectory, controller,

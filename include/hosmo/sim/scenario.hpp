@@ -113,4 +113,21 @@ struct Scenario {
   std::vector<FaultSpec> faults;
 };
 
+/// A simulated run, one column per sample (n × samples matrices).
+struct SimulationResult {
+  int joints = 0;
+  double sample_time = 0.001;
+  Eigen::VectorXd t;            ///< sample instants t_k = k·h (s)
+  Eigen::MatrixXd q;            ///< measured (quantised) joint positions (rad)
+  Eigen::MatrixXd q_true;       ///< true joint positions (rad)
+  Eigen::MatrixXd dq;           ///< true joint velocities at t_k (rad/s)
+  Eigen::MatrixXd ddq;          ///< true accelerations over [t_k, t_k+h) start (rad/s²)
+  Eigen::MatrixXd tau;          ///< logged torque: the command after saturation and D/A
+                                ///< (plus w when the noise site is `measurement`) (N·m)
+  Eigen::MatrixXd fault;        ///< Δτ: applied − commanded, without noise (N·m)
+  Eigen::MatrixXd tau_applied;  ///< τ̄ = τ + Δτ (+ w on `input`) (N·m), held over the period
+  Eigen::VectorXd plant_theta;  ///< θ of the truth plant (robot's extras order)
+  Eigen::VectorXd plant_coulomb;  ///< truth Coulomb friction (N·m)
+};
+
 }  // namespace hosmo
