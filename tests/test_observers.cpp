@@ -12,8 +12,10 @@
 
 #include "eigen_matchers.hpp"
 #include "hosmo/core/diagnoser.hpp"
+#include "hosmo/core/dispatch.hpp"
 #include "hosmo/core/filters.hpp"
 #include "hosmo/core/linalg.hpp"
+#include "hosmo/core/model_interface.hpp"
 #include "hosmo/core/residual.hpp"
 #include "hosmo/core/super_twisting.hpp"
 #include "hosmo/io/scenario.hpp"
@@ -243,6 +245,89 @@ TEST(Diagnoser, EveryObserverStepsWithoutAllocating) {
   }
   static_assert(noexcept(std::declval<Diagnoser<3>&>().step(std::declval<const Vec3&>(),
                                                             std::declval<const Vec3&>())));
+}
+
+/// A second model of the interface, written apart from PlanarArm: B, n and
+/// the dynamics of the same arm computed through its Christoffel form
+/// (coriolis_matrix) and its separate gravity and friction terms, not the
+/// fused fast paths.  The observers take it without any change.
+struct ChristoffelArm {
+  using Base = PlanarArm<double, 3>;
+  using scalar_type = double;
+  using Vec = Base::Vec;
+  using Mat = Base::Mat;
+  using Regressor = Base::Regressor;
+  static constexpr int kJoints = 3;
+  Base arm;
+  Mat inertia(const Vec& q) const noexcept { return arm.inertia(q); }
+  Vec bias(const Vec& q, const Vec& dq) const noexcept {
+    return arm.coriolis_matrix(q, dq) * dq + arm.gravity(q) + arm.friction(dq);
+  }
+  Vec inverse_dynamics(const Vec& q, const Vec& dq, const Vec& ddq) const noexcept {
+    return inertia(q) * ddq + bias(q, dq);
+  }
+  Vec forward_dynamics(const Vec& q, const Vec& dq, const Vec& tau) const noexcept {
+    return inertia(q).llt().solve(tau - bias(q, dq));
+  }
+  void regressor(const Vec& q, const Vec& dq, const Vec& ddq, Regressor& phi) const noexcept {
+    arm.regressor(q, dq, ddq, phi);
+  }
+  int parameter_count() const noexcept { return arm.parameter_count(); }
+  std::vector<std::string> parameter_names() const { return arm.parameter_names(); }
+  void inertia_and_bias(const Vec& q, const Vec& dq, Mat& B, Vec& n) const noexcept {
+    B = inertia(q);
+    n = bias(q, dq);
+  }
+  void inertia_bias_and_rate(const Vec& q, const Vec& dq, Mat& B, Vec& n,
+                             Mat& Bdot) const noexcept {
+    inertia_and_bias(q, dq, B, n);
+    Bdot = arm.inertia_rate(q, dq);
+  }
+};
+static_assert(RuntimeModel<ChristoffelArm>);
+static_assert(!ArmModel<Eigen::Vector3d>);
+
+TEST(ModelInterface, ASecondModelRunsInTheUnchangedObservers) {
+  const RobotDescription robot = load_scenario(config("configs/scenarios/paper_exp.yaml")).robot;
+  ObserverConfig c;
+  c.robot = robot;
+  const Vec3 L(5, 17, 80);
+  c.lambda = 1.5 * L.cwiseSqrt();
+  c.alpha = 1.1 * L;
+  c.gain = 100 * L;
+  c.alpha_star = Vec3::Constant(0.6);
+  c.beta = Vec3::Constant(30);
+  c.differentiator_bound = 5 * L;
+  c.momentum_gain = Vec3::Constant(50);
+  c.p = Vec3::Constant(0.02);
+  c.a = Vec3::Constant(0.15);
+  c.threshold = Vec3(16, 6, 1.8);
+  const PlanarArm<double, 3> planar = ModelFactory<PlanarArm<double, 3>>::make(robot);
+  EXPECT_EQ(planar.parameter_count(), 9);
+  EXPECT_EQ(planar.parameter_names(), parameter_names(3, robot.extras));
+  const ChristoffelArm other{planar};
+  for (ObserverKind k :
+       {ObserverKind::super_twisting, ObserverKind::sub_optimal, ObserverKind::momentum}) {
+    c.kind = k;
+    Diagnoser<3> a(c);
+    DiagnoserFor<ChristoffelArm> b(c, other);
+    Vec3 q(0.3, -0.6, 0.5);
+    a.reset(q);
+    b.reset(q);
+    for (int i = 0; i < 3000; ++i) {
+      const double t = 1e-3 * i;
+      q = Vec3(0.3 + 0.2 * std::sin(t), -0.6 + 0.1 * std::cos(2 * t), 0.5 + 0.3 * std::sin(3 * t));
+      const Vec3 tau(600 + 50 * std::sin(t) - (t > 1.5 ? 40 : 0), 50, 3);
+      (void)a.step(q, tau);
+      (void)b.step(q, tau);
+      // Two derivations of the same dynamics: equal to round-off.
+      ASSERT_LT((a.fault_estimate() - b.fault_estimate()).cwiseAbs().maxCoeff(),
+                1e-6 * (1 + a.fault_estimate().cwiseAbs().maxCoeff()))
+          << observer_kind_name(k) << " at t = " << t;
+      ASSERT_EQ(a.alarms(), b.alarms()) << observer_kind_name(k) << " at t = " << t;
+    }
+    EXPECT_GT(a.fault_estimate().cwiseAbs().maxCoeff(), 1.0);  // the fault was seen
+  }
 }
 
 TEST(FaultEstimator, DebounceAndHold) {

@@ -48,27 +48,34 @@ struct ObserverConfig {
   bool is_valid(std::string* error, std::string* field = nullptr) const;
 };
 
-template <int N>
-class Diagnoser {
+/// The runtime for any model of the shared interface (model_interface.hpp).
+template <RuntimeModel M>
+class DiagnoserFor {
  public:
+  static constexpr int N = M::kJoints;
+  using Model = M;
   using Vec = Eigen::Matrix<double, N, 1>;
   using Alarms = Eigen::Matrix<bool, N, 1>;
 
-  /// Precondition: config.is_valid() and config.robot.joints == N.
-  explicit Diagnoser(const ObserverConfig& c) : kind_(c.kind), fe_(settings(c), c.sample_time) {
-    const PlanarArm<double, N> model(c.robot.template geometry<N>(),
-                                     c.robot.template arm_parameters<N>());
+  /// Precondition: config.is_valid() and config.robot.joints == N.  The
+  /// model is built from the config's robot by ModelFactory<M>.
+  explicit DiagnoserFor(const ObserverConfig& c)
+      : DiagnoserFor(c, ModelFactory<M>::make(c.robot)) {}
+
+  /// The same with a model built by the caller.
+  DiagnoserFor(const ObserverConfig& c, const M& model)
+      : kind_(c.kind), fe_(settings(c), c.sample_time) {
     switch (kind_) {
       case ObserverKind::super_twisting:
-        st_ = SuperTwistingObserver<N>(model, c.lambda, c.alpha, c.sample_time, c.discretization,
-                                       c.divergence_bound);
+        st_ = SuperTwistingObserverFor<M>(model, c.lambda, c.alpha, c.sample_time, c.discretization,
+                                          c.divergence_bound);
         break;
       case ObserverKind::sub_optimal:
-        so_ = SubOptimalObserver<N>(model, c.gain, c.alpha_star, c.beta, c.differentiator_bound,
-                                    c.sample_time, c.divergence_bound);
+        so_ = SubOptimalObserverFor<M>(model, c.gain, c.alpha_star, c.beta, c.differentiator_bound,
+                                       c.sample_time, c.divergence_bound);
         break;
       case ObserverKind::momentum:
-        mo_ = MomentumObserver<N>(model, c.momentum_gain, c.sample_time);
+        mo_ = MomentumObserverFor<M>(model, c.momentum_gain, c.sample_time);
         break;
     }
   }
@@ -114,10 +121,14 @@ class Diagnoser {
     return s;
   }
   ObserverKind kind_;
-  SuperTwistingObserver<N> st_{};
-  SubOptimalObserver<N> so_{};
-  MomentumObserver<N> mo_{};
+  SuperTwistingObserverFor<M> st_{};
+  SubOptimalObserverFor<M> so_{};
+  MomentumObserverFor<M> mo_{};
   FaultEstimator<N> fe_;
 };
+
+/// The planar arm's runtime (N = 2..6, dispatched by dispatch_joints).
+template <int N>
+using Diagnoser = DiagnoserFor<PlanarArm<double, N>>;
 
 }  // namespace hosmo

@@ -34,20 +34,9 @@ decltype(auto) dispatch_joints(int n, F&& f) {
   }
 }
 
-/// Names of θ's entries in order: gamma1..gamma{3n} (Table I generalised),
-/// then fc1..fcn (Coulomb), ia2..ian (armature; joint 1's is part of Γ1),
-/// off1..offn (offset).
+/// Names of θ's entries for a planar arm (see planar_parameter_names).
 inline std::vector<std::string> parameter_names(int n, const RegressorExtras& extras) {
-  std::vector<std::string> names;
-  for (int i = 1; i <= 3 * n; ++i) names.push_back("gamma" + std::to_string(i));
-  auto block = [&](bool on, const char* prefix, int first) {
-    if (on)
-      for (int i = first; i <= n; ++i) names.push_back(prefix + std::to_string(i));
-  };
-  block(extras.coulomb, "fc", 1);
-  block(extras.armature, "ia", 2);
-  block(extras.offset, "off", 1);
-  return names;
+  return planar_parameter_names(n, extras);
 }
 
 /// Names of the enabled extras in their fixed order ("coulomb", "armature", "offset").

@@ -9,21 +9,23 @@
 
 #include <Eigen/Core>
 
+#include "hosmo/core/model_interface.hpp"
 #include "hosmo/core/planar_arm.hpp"
 #include "hosmo/core/super_twisting.hpp"
 
 namespace hosmo {
 
-template <int N>
-class MomentumObserver {
+template <RuntimeModel M>
+class MomentumObserverFor {
  public:
+  static constexpr int N = M::kJoints;
   using Vec = Eigen::Matrix<double, N, 1>;
   using Mat = Eigen::Matrix<double, N, N>;
-  using Model = PlanarArm<double, N>;
+  using Model = M;
 
-  MomentumObserver() = default;
+  MomentumObserverFor() = default;
   /// Preconditions: K > 0 (1/s), h > 0.
-  MomentumObserver(const Model& model, const Vec& gain, double h) noexcept
+  MomentumObserverFor(const Model& model, const Vec& gain, double h) noexcept
       : model_(model), k_(gain), h_(h) {
     for (int i = 0; i < N; ++i) k_implicit_(i) = k_(i) / (1.0 + k_(i) * h_);
   }
@@ -67,5 +69,9 @@ class MomentumObserver {
       r_ = Vec::Zero();
   Mat B_ = Mat::Identity();
 };
+
+/// The planar arm's instantiation (the case study and every n = 2..6 planar arm).
+template <int N>
+using MomentumObserver = MomentumObserverFor<PlanarArm<double, N>>;
 
 }  // namespace hosmo

@@ -23,7 +23,9 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <string>
 #include <type_traits>
+#include <vector>
 
 namespace hosmo {
 
@@ -147,6 +149,22 @@ ArmParameters<double, N> base_parameters(const ArmGeometry<N>& geo,
   return p;
 }
 
+/// Names of θ's entries in order: gamma1..gamma{3n} (Table I generalised),
+/// then fc1..fcn (Coulomb), ia2..ian (armature; joint 1's is part of Γ1),
+/// off1..offn (offset).
+inline std::vector<std::string> planar_parameter_names(int n, const RegressorExtras& extras) {
+  std::vector<std::string> names;
+  for (int i = 1; i <= 3 * n; ++i) names.push_back("gamma" + std::to_string(i));
+  auto block = [&](bool on, const char* prefix, int first) {
+    if (on)
+      for (int i = first; i <= n; ++i) names.push_back(prefix + std::to_string(i));
+  };
+  block(extras.coulomb, "fc", 1);
+  block(extras.armature, "ia", 2);
+  block(extras.offset, "off", 1);
+  return names;
+}
+
 /// Planar n-link arm model, templated on the scalar so that autodiff types
 /// (ceres::Jet) pass through.  All member functions are allocation-free for
 /// fixed N; none throws.
@@ -157,12 +175,26 @@ class PlanarArm {
   using Vec = Eigen::Matrix<Scalar, N, 1>;
   using Mat = Eigen::Matrix<Scalar, N, N>;
   using Params = ArmParameters<Scalar, N>;
+  using scalar_type = Scalar;
   static constexpr int kJoints = N;
   /// Regressor type: n rows, up to 6n columns, no heap allocation.
   using Regressor = Eigen::Matrix<Scalar, N, Eigen::Dynamic, Eigen::ColMajor, N, 6 * N>;
 
   PlanarArm() = default;
-  PlanarArm(const ArmGeometry<N>& geometry, const Params& params) : geo_(geometry), p_(params) {}
+  PlanarArm(const ArmGeometry<N>& geometry, const Params& params,
+            const RegressorExtras& extras = {})
+      : geo_(geometry), p_(params), extras_(extras) {}
+
+  /// Which extra regressor columns θ has (the model interface's parameter set).
+  [[nodiscard]] const RegressorExtras& extras() const noexcept { return extras_; }
+  [[nodiscard]] int parameter_count() const noexcept { return Params::size(extras_); }
+  [[nodiscard]] std::vector<std::string> parameter_names() const {
+    return planar_parameter_names(N, extras_);
+  }
+  /// Φ(q, q̇, q̈) for this model's extras (see the static form below).
+  void regressor(const Vec& q, const Vec& dq, const Vec& ddq, Regressor& Phi) const noexcept {
+    regressor(geo_, extras_, q, dq, ddq, Phi);
+  }
 
   [[nodiscard]] const ArmGeometry<N>& geometry() const noexcept { return geo_; }
   [[nodiscard]] const Params& parameters() const noexcept { return p_; }
@@ -434,6 +466,7 @@ class PlanarArm {
 
   ArmGeometry<N> geo_{};
   Params p_{};
+  RegressorExtras extras_{};
 };
 
 }  // namespace hosmo

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "hosmo/core/model_interface.hpp"
 #include "hosmo/core/planar_arm.hpp"
 
 namespace hosmo {
@@ -71,5 +72,15 @@ inline double configuration_sample(int s, int j) {
 /// Smallest eigenvalue of B(q) over a deterministic sample of configurations
 /// (all of q2..qn's range); positive means positive definite there.
 double min_inertia_eigenvalue(const RobotDescription& robot, const Eigen::VectorXd& theta);
+
+/// The planar arm of a robot description: its geometry, θ and extras.
+template <int N>
+struct ModelFactory<PlanarArm<double, N>> {
+  static PlanarArm<double, N> make(const RobotDescription& r) {
+    return PlanarArm<double, N>(r.template geometry<N>(), r.template arm_parameters<N>(), r.extras);
+  }
+};
+
+static_assert(RuntimeModel<PlanarArm<double, 3>>, "PlanarArm models the runtime interface");
 
 }  // namespace hosmo

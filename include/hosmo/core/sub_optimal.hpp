@@ -13,24 +13,26 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "hosmo/core/model_interface.hpp"
 #include "hosmo/core/planar_arm.hpp"
 #include "hosmo/core/super_twisting.hpp"
 
 namespace hosmo {
 
-template <int N>
-class SubOptimalObserver {
+template <RuntimeModel M>
+class SubOptimalObserverFor {
  public:
+  static constexpr int N = M::kJoints;
   using Vec = Eigen::Matrix<double, N, 1>;
   using Mat = Eigen::Matrix<double, N, N>;
-  using Model = PlanarArm<double, N>;
+  using Model = M;
 
-  SubOptimalObserver() = default;
+  SubOptimalObserverFor() = default;
   /// Preconditions: W_MAX·α' (`gain`) > 0, 0 < α* ≤ 1, β > 0, differentiator
   /// bound L > 0 (on |ë1|), h > 0.
-  SubOptimalObserver(const Model& model, const Vec& gain, const Vec& alpha_star, const Vec& beta,
-                     const Vec& differentiator_bound, double h,
-                     double divergence_bound = 1.0) noexcept
+  SubOptimalObserverFor(const Model& model, const Vec& gain, const Vec& alpha_star, const Vec& beta,
+                        const Vec& differentiator_bound, double h,
+                        double divergence_bound = 1.0) noexcept
       : model_(model),
         gain_(gain),
         astar_(alpha_star),
@@ -121,5 +123,9 @@ class SubOptimalObserver {
   bool started_ = false;
   Mat B_ = Mat::Identity();
 };
+
+/// The planar arm's instantiation (the case study and every n = 2..6 planar arm).
+template <int N>
+using SubOptimalObserver = SubOptimalObserverFor<PlanarArm<double, N>>;
 
 }  // namespace hosmo

@@ -12,6 +12,7 @@
 #include <cmath>
 
 #include "hosmo/core/linalg.hpp"
+#include "hosmo/core/model_interface.hpp"
 #include "hosmo/core/planar_arm.hpp"
 
 namespace hosmo {
@@ -30,18 +31,19 @@ enum class Discretization {
                    ///< the injection becomes the discrete equivalent control, no chattering
 };
 
-template <int N>
-class SuperTwistingObserver {
+template <RuntimeModel M>
+class SuperTwistingObserverFor {
  public:
+  static constexpr int N = M::kJoints;
   using Vec = Eigen::Matrix<double, N, 1>;
   using Mat = Eigen::Matrix<double, N, N>;
-  using Model = PlanarArm<double, N>;
+  using Model = M;
 
-  SuperTwistingObserver() = default;
+  SuperTwistingObserverFor() = default;
   /// Preconditions (validate once, before the loop): λ, α > 0, h > 0.
-  SuperTwistingObserver(const Model& model, const Vec& lambda, const Vec& alpha, double h,
-                        Discretization d = Discretization::implicit,
-                        double divergence_bound = 1.0) noexcept
+  SuperTwistingObserverFor(const Model& model, const Vec& lambda, const Vec& alpha, double h,
+                           Discretization d = Discretization::implicit,
+                           double divergence_bound = 1.0) noexcept
       : model_(model), lambda_(lambda), alpha_(alpha), h_(h), d_(d), bound_(divergence_bound) {}
 
   /// Starts at the measured position with the given velocity estimate.
@@ -112,5 +114,9 @@ class SuperTwistingObserver {
   Vec x1_ = Vec::Zero(), x2_ = Vec::Zero(), z2_ = Vec::Zero(), e1_ = Vec::Zero();
   Mat B_ = Mat::Identity();
 };
+
+/// The planar arm's instantiation (the case study and every n = 2..6 planar arm).
+template <int N>
+using SuperTwistingObserver = SuperTwistingObserverFor<PlanarArm<double, N>>;
 
 }  // namespace hosmo
