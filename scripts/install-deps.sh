@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config
           libeigen3-dev libyaml-cpp-dev libcli11-dev
-          libceres-dev libsuitesparse-dev libnlopt-cxx-dev
+          libceres-dev libgoogle-glog-dev libsuitesparse-dev libnlopt-cxx-dev
           libgtest-dev libgmock-dev libbenchmark-dev libssl-dev gnuplot-nox
           clang libclang-rt-14-dev)  # clang: the libFuzzer targets (scripts/fuzz.sh)
 missing=()

@@ -215,10 +215,10 @@ TEST(SuperTwistingObserver, StepIsAllocationFreeAndRejectsNonFiniteInput) {
       std::declval<const Eigen::Matrix3d&>(), std::declval<const Vec3&>())));
 }
 
-TEST(Diagnoser, EveryObserverStepsWithoutAllocating) {
-  const RobotDescription robot = load_scenario(config("configs/scenarios/paper_exp.yaml")).robot;
+/// The §VII robot with rule-sized gains for every observer kind (kind set by the caller).
+ObserverConfig paper_exp_config() {
   ObserverConfig c;
-  c.robot = robot;
+  c.robot = load_scenario(config("configs/scenarios/paper_exp.yaml")).robot;
   const Vec3 L(5, 17, 80);
   c.lambda = 1.5 * L.cwiseSqrt();
   c.alpha = 1.1 * L;
@@ -230,6 +230,11 @@ TEST(Diagnoser, EveryObserverStepsWithoutAllocating) {
   c.p = Vec3::Constant(0.02);
   c.a = Vec3::Constant(0.15);
   c.threshold = Vec3(16, 6, 1.8);
+  return c;
+}
+
+TEST(Diagnoser, EveryObserverStepsWithoutAllocating) {
+  ObserverConfig c = paper_exp_config();
   for (ObserverKind k :
        {ObserverKind::super_twisting, ObserverKind::sub_optimal, ObserverKind::momentum}) {
     c.kind = k;
@@ -288,20 +293,8 @@ static_assert(RuntimeModel<ChristoffelArm>);
 static_assert(!ArmModel<Eigen::Vector3d>);
 
 TEST(ModelInterface, ASecondModelRunsInTheUnchangedObservers) {
-  const RobotDescription robot = load_scenario(config("configs/scenarios/paper_exp.yaml")).robot;
-  ObserverConfig c;
-  c.robot = robot;
-  const Vec3 L(5, 17, 80);
-  c.lambda = 1.5 * L.cwiseSqrt();
-  c.alpha = 1.1 * L;
-  c.gain = 100 * L;
-  c.alpha_star = Vec3::Constant(0.6);
-  c.beta = Vec3::Constant(30);
-  c.differentiator_bound = 5 * L;
-  c.momentum_gain = Vec3::Constant(50);
-  c.p = Vec3::Constant(0.02);
-  c.a = Vec3::Constant(0.15);
-  c.threshold = Vec3(16, 6, 1.8);
+  ObserverConfig c = paper_exp_config();
+  const RobotDescription& robot = c.robot;
   const PlanarArm<double, 3> planar = ModelFactory<PlanarArm<double, 3>>::make(robot);
   EXPECT_EQ(planar.parameter_count(), 9);
   EXPECT_EQ(planar.parameter_names(), parameter_names(3, robot.extras));

@@ -126,9 +126,9 @@ struct Staging {
   fs::path final_dir, dir;
   int slot = -1;
   bool done = false;
-  explicit Staging(const fs::path& out) : final_dir(out) {
-    const fs::path clean = out.filename().empty() ? out.parent_path() : out;
-    final_dir = clean;
+  explicit Staging(const fs::path& out)
+      : final_dir(out.filename().empty() ? out.parent_path() : out) {
+    const fs::path& clean = final_dir;
     const fs::path parent = clean.has_parent_path() ? clean.parent_path() : fs::path(".");
     clean_stale_temps(clean.string());
     std::string name(".");

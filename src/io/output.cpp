@@ -302,8 +302,6 @@ void OutputFile::write(std::string_view bytes) {
   }
 }
 
-void OutputFile::flush() {}
-
 void OutputFile::commit() {
   if (committed_) return;
   if (in_place_) {

@@ -53,7 +53,6 @@ class OutputFile {
   OutputFile& operator=(const OutputFile&) = delete;
 
   void write(std::string_view bytes);
-  void flush();
   void commit();
   [[nodiscard]] const std::string& path() const { return path_; }
 
