@@ -7,7 +7,7 @@
 #          yaml-cpp, Ceres, NLopt, urdfdom, glog)
 #   diagnosis  core, diagnosis (replay, evaluation, export rule, calibration)
 #   sim    core, sim
-#   ident  core, sim, ident (+ Ceres, NLopt, glog)
+#   ident  core, ident (+ Ceres, NLopt, glog)
 #   io     core, io, and sim/scenario.hpp (plain scenario structs); no
 #          algorithm header
 #   tune   everything below it: core, diagnosis, sim, ident, io, tune
@@ -33,7 +33,7 @@ allowed() {  # layer header -> 0 if allowed
     core:core) return 0 ;;
     diagnosis:core|diagnosis:diagnosis) return 0 ;;
     sim:core|sim:sim) return 0 ;;
-    ident:core|ident:sim|ident:ident) return 0 ;;
+    ident:core|ident:ident) return 0 ;;
     io:core|io:io) return 0 ;;
     io:sim) [ "$inc" = hosmo/sim/scenario.hpp ] && return 0 || return 1 ;;
     tune:core|tune:diagnosis|tune:sim|tune:ident|tune:io|tune:tune) return 0 ;;

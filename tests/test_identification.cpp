@@ -19,7 +19,7 @@
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
-#include "hosmo/sim/random.hpp"
+#include "hosmo/core/random.hpp"
 #include "hosmo/sim/simulator.hpp"
 
 namespace {

@@ -20,7 +20,7 @@
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/io/tuning_set.hpp"
-#include "hosmo/sim/random.hpp"
+#include "hosmo/core/random.hpp"
 #include "hosmo/sim/simulator.hpp"
 #include "hosmo/tune/objective.hpp"
 #include "hosmo/tune/run_set.hpp"

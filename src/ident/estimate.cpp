@@ -14,7 +14,7 @@
 
 #include "hosmo/core/dispatch.hpp"
 #include "hosmo/core/error.hpp"
-#include "hosmo/sim/random.hpp"
+#include "hosmo/core/random.hpp"
 
 namespace hosmo {
 

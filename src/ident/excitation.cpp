@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "hosmo/core/dispatch.hpp"
-#include "hosmo/sim/simulator.hpp"
+#include "hosmo/core/trajectory.hpp"
 
 namespace hosmo {
 

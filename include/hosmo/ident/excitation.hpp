@@ -9,7 +9,7 @@
 #include <cstdint>
 
 #include "hosmo/core/robot.hpp"
-#include "hosmo/sim/scenario.hpp"
+#include "hosmo/core/trajectory.hpp"
 
 namespace hosmo {
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "hosmo/core/robot.hpp"
+#include "hosmo/core/trajectory.hpp"
 
 namespace hosmo {
 
@@ -33,21 +34,6 @@ struct FaultSpec {
   double ramp_time = 1.0;  ///< s (ramp)
   double period = 1.0;     ///< s (intermittent)
   double duty = 0.5;       ///< fraction on (intermittent)
-};
-
-/// Reference trajectory q_r(t) with q̇_r, q̈_r.
-struct TrajectorySpec {
-  enum class Kind { fourier, quintic, csv };
-  Kind kind = Kind::fourier;
-  // fourier (Swevers): q_i = q0_i + Σ_l a_il/(ω l) sin(ω l t) − b_il/(ω l) cos(ω l t)
-  double base_frequency = 0.1;  ///< ω_f / 2π (Hz)
-  Eigen::VectorXd q0;           ///< offsets (rad)
-  Eigen::MatrixXd a, b;         ///< n × harmonics (rad/s)
-  // quintic: rest-to-rest segments through waypoints at the given times
-  std::vector<double> times;               ///< strictly increasing, first 0
-  std::vector<Eigen::VectorXd> waypoints;  ///< one per time
-  // csv: columns t, q1..qn (dq, ddq by central differences when absent)
-  std::string file;
 };
 
 /// Computed-torque controller on the nominal model, PD outer loop, optional

@@ -6,13 +6,10 @@
 #include <Eigen/Core>
 #include <functional>
 
+#include "hosmo/core/trajectory.hpp"
 #include "hosmo/sim/scenario.hpp"
 
 namespace hosmo {
-
-/// Reference trajectory sampled at t (q_r, q̇_r, q̈_r).
-void evaluate_reference(const TrajectorySpec& traj, int joints, double t, Eigen::VectorXd& q,
-                        Eigen::VectorXd& dq, Eigen::VectorXd& ddq);
 
 /// Fault torque on every joint at time t for commanded torque τ; `stuck`
 /// holds, per fault, the commanded torque at its onset (NaN before it).
