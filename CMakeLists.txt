@@ -67,10 +67,10 @@ set_target_properties(hosmo_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CO
 find_package(Ceres REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(NLopt REQUIRED)
-add_library(hosmo_ident src/ident/filter.cpp src/ident/preprocess.cpp src/ident/estimate.cpp
+add_library(hosmo_ident src/ident/filter.cpp src/ident/preprocess.cpp src/ident/estimate.cpp src/ident/identify.cpp
                         src/ident/excitation.cpp)
 add_library(hosmo::ident ALIAS hosmo_ident)
-target_link_libraries(hosmo_ident PUBLIC hosmo_core hosmo_io PRIVATE Ceres::ceres NLopt::nlopt $<BUILD_INTERFACE:hosmo_warnings>)
+target_link_libraries(hosmo_ident PUBLIC hosmo_core PRIVATE Ceres::ceres NLopt::nlopt $<BUILD_INTERFACE:hosmo_warnings>)
 set_target_properties(hosmo_ident PROPERTIES EXPORT_NAME ident POSITION_INDEPENDENT_CODE ON)
 
 # --- hosmo_tune: scenario sets, objective, parallel evaluation, NLopt driver --

@@ -12,14 +12,15 @@
 #include "eigen_matchers.hpp"
 #include "hosmo/core/dispatch.hpp"
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/random.hpp"
 #include "hosmo/ident/estimate.hpp"
 #include "hosmo/ident/excitation.hpp"
 #include "hosmo/ident/filter.hpp"
+#include "hosmo/ident/identify.hpp"
 #include "hosmo/ident/preprocess.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
-#include "hosmo/core/random.hpp"
 #include "hosmo/sim/simulator.hpp"
 
 namespace {
@@ -256,6 +257,91 @@ TEST(Identification, RecoversViscousAndCoulombFriction) {
   for (int i = 6; i < 12; ++i)
     EXPECT_LT(std::abs(e.theta(i) - truth(i)) / truth(i), 0.03)
         << i << ": " << e.theta(i) << " vs " << truth(i);
+}
+
+JointLog as_log(const SimulationResult& r, const std::string& source) {
+  JointLog log;
+  log.source = source;
+  log.t = r.t, log.q = r.q, log.tau = r.tau;
+  return log;
+}
+
+// The pipeline as a library call, without the binary: known truth, provenance
+// carried through, and a Monte Carlo whose spread matches the covariance.
+TEST(IdentifyPipeline, LibraryCallRecoversTheTruthWithProvenanceAndMonteCarlo) {
+  Eigen::VectorXd truth;
+  Scenario sc = fresh_excitation(901, truth, false);
+  sc.duration = 30;
+  const JointLog fit = as_log(simulate(sc), "fit.csv");
+  Scenario other = sc;
+  other.seed = 902;
+  const JointLog held = as_log(simulate(other), "held.csv");
+  IdentifyOptions o;
+  o.monte_carlo = 12;
+  o.seed = 5000;
+  int calls = 0;
+  o.simulate = [&](std::uint64_t seed) {
+    Scenario s = sc;
+    s.seed = seed;
+    return as_log(simulate(s), "mc.csv");
+  };
+  o.progress = [&](int done, int total) {
+    ++calls;
+    EXPECT_EQ(total, 12);
+    EXPECT_EQ(done, calls);
+  };
+  const IdentifySummary s =
+      identify(sc.robot, {{fit, "fit.csv", "abc"}}, {{held, "held.csv", "def"}}, o);
+  const ModelFile& m = s.model;
+  ASSERT_EQ(m.values.size(), 9);
+  for (int i = 0; i < 9; ++i)
+    EXPECT_LT(std::abs(m.values(i) - truth(i)) / truth(i), i == 0 ? 0.05 : 0.02) << m.names[i];
+  ASSERT_EQ(m.inputs.size(), 1u);
+  EXPECT_EQ(m.inputs[0].path, "fit.csv");
+  EXPECT_EQ(m.inputs[0].sha256, "abc");
+  ASSERT_EQ(m.validation.size(), 1u);
+  EXPECT_EQ(m.validation[0].file.sha256, "def");
+  EXPECT_LT(m.validation[0].relative_error_total, 0.05);
+  EXPECT_EQ(m.method, "ml");
+  EXPECT_EQ(m.monte_carlo_kind, "simulation");
+  EXPECT_EQ(calls, 12);
+  ASSERT_EQ(s.runs.cols(), 12);
+  // Var over 12 runs has 11 degrees of freedom: its ratio to the predicted
+  // variance lies in [0.25, 2.4] with 99 % probability per parameter.
+  int agree = 0;
+  for (int i = 0; i < 9; ++i) {
+    const double ratio = m.monte_carlo_variance(i) / m.covariance(i, i);
+    agree += ratio > 0.25 && ratio < 2.4;
+    EXPECT_LT(std::abs(m.monte_carlo_mean(i) - truth(i)),
+              4 * std::sqrt(m.covariance(i, i) / 12 + m.covariance(i, i)))
+        << m.names[i];
+  }
+  EXPECT_GE(agree, 8);
+  // The same call with the same seed gives the same bytes of θ.
+  IdentifyOptions once = o;
+  once.progress = {};
+  EXPECT_EQ(identify(sc.robot, {{fit, "fit.csv", "abc"}}, {}, once).model.monte_carlo_mean,
+            m.monte_carlo_mean);
+}
+
+TEST(IdentifyPipeline, PredictWithTheTrueParametersReproducesTheTorques) {
+  Eigen::VectorXd truth;
+  Scenario sc = fresh_excitation(903, truth, false);
+  sc.duration = 20;
+  sc.sensors.torque_noise_variance = 0;
+  ModelFile m;
+  m.robot = sc.robot;
+  m.names = parameter_names(3, {});
+  m.values = truth;
+  m.covariance = Eigen::MatrixXd::Zero(9, 9);
+  m.cutoff_hz = 5;
+  const Prediction p = predict(m, as_log(simulate(sc), "x.csv"), {});
+  ASSERT_GT(p.samples(), 1000);
+  EXPECT_EQ(p.tau.cols(), 3);
+  EXPECT_LT(p.validation.relative_error_total, 0.01);
+  // A wrong model predicts worse: the check can fail.
+  m.values *= 1.1;
+  EXPECT_GT(predict(m, as_log(simulate(sc), "x.csv"), {}).validation.relative_error_total, 0.05);
 }
 
 }  // namespace

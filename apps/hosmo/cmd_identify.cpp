@@ -6,10 +6,8 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "hosmo/core/dispatch.hpp"
 #include "hosmo/core/error.hpp"
-#include "hosmo/ident/estimate.hpp"
-#include "hosmo/ident/preprocess.hpp"
+#include "hosmo/ident/identify.hpp"
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
@@ -22,7 +20,7 @@ namespace hosmo::cli {
 
 namespace {
 
-struct IdentifyOptions {
+struct IdentifyFlags {
   std::string robot, out, method = "ml", extras;
   std::vector<std::string> logs, validate;
   PreprocessOptions pre;
@@ -33,20 +31,6 @@ struct IdentifyOptions {
   std::string scenario;
   long seed = 1;
 };
-
-PreprocessedLog load_and_preprocess(const std::string& path, const RobotDescription& robot,
-                                    const PreprocessOptions& pre) {
-  return preprocess(read_log(path, robot, 16), pre);
-}
-
-ValidationRecord record(const std::string& path, const PreprocessedLog& log, const Validation& v) {
-  ValidationRecord r;
-  r.file = {path, sha256_file(path), log.samples()};
-  r.relative_error = v.relative_error;
-  r.relative_error_total = v.relative_error_total;
-  r.nrmse = v.nrmse;
-  return r;
-}
 
 void add_preprocess_options(CLI::App* sub, PreprocessOptions& pre) {
   sub->add_option("--cutoff", pre.cutoff_hz, "Butterworth cut-off (Hz); default min(5 Hz, fs/10)")
@@ -76,7 +60,7 @@ void add_preprocess_options(CLI::App* sub, PreprocessOptions& pre) {
 }  // namespace
 
 void add_identify(CLI::App& app, Action& action) {
-  auto o = std::make_shared<IdentifyOptions>();
+  auto o = std::make_shared<IdentifyFlags>();
   CLI::App* sub = app.add_subcommand(
       "identify",
       "Fits θ of τ = Φ(q, q̇, q̈)θ and its covariance from fault-free logs (paper §V-B).\n"
@@ -118,144 +102,60 @@ void add_identify(CLI::App& app, Action& action) {
       plan.output(o->out, "--out");
       plan.check();
       const RobotDescription robot = load_robot(o->robot);
-      const RegressorExtras extras = parse_extras(split_commas(o->extras), "--extras");
-      o->pre.filter_torque = !o->no_filter_torque;
-      std::vector<PreprocessedLog> logs;
-      for (const auto& p : o->logs) logs.push_back(load_and_preprocess(p, robot, o->pre));
-      const auto names = parameter_names(robot.joints, extras);
-      const Regression reg = build_regression(robot, extras, logs);
-      EstimateOptions eo;
-      eo.method = o->method == "ols"   ? Method::ols
+      hosmo::IdentifyOptions io;
+      io.extras = parse_extras(split_commas(o->extras), "--extras");
+      io.method = o->method == "ols"   ? Method::ols
                   : o->method == "wls" ? Method::wls
                   : o->method == "eiv" ? Method::eiv
                                        : Method::ml;
-      if (o->pre.period_s > 0) {
-        // Noise of the averaged torques from the spread between periods: σ²/M per log, pooled.
-        Eigen::VectorXd inv = Eigen::VectorXd::Zero(robot.joints);
-        for (const auto& l : logs) inv += (l.noise_variance / l.periods).cwiseInverse();
-        eo.known_noise_variance = inv.cwiseInverse() * static_cast<double>(logs.size());
+      io.preprocess = o->pre;
+      io.preprocess.filter_torque = !o->no_filter_torque;
+      if (!o->position_noise.empty())
+        io.position_noise = Eigen::Map<const Eigen::VectorXd>(
+            o->position_noise.data(), static_cast<long>(o->position_noise.size()));
+      io.monte_carlo = o->monte_carlo;
+      io.seed = static_cast<std::uint64_t>(o->seed);
+      io.tool_version = HOSMO_VERSION;
+      const bool tty = stderr_is_terminal() && !o->quiet;
+      if (tty)
+        io.progress = [](int done, int total) {
+          std::fprintf(stderr, "\rmonte carlo: %d/%d", done, total);
+        };
+      if (o->monte_carlo > 0 && !o->scenario.empty()) {
+        auto sc = std::make_shared<Scenario>(load_scenario(o->scenario));
+        if (sc->robot.joints != robot.joints)
+          throw InputError(o->scenario + ": scenario robot has " +
+                           std::to_string(sc->robot.joints) + " joints, the robot file " +
+                           std::to_string(robot.joints));
+        io.simulate = [sc, path = o->scenario](std::uint64_t seed) {
+          sc->seed = seed;
+          const SimulationResult sim = simulate(*sc);
+          JointLog jl;
+          jl.source = path;
+          jl.t = sim.t, jl.q = sim.q, jl.tau = sim.tau;
+          return jl;
+        };
       }
-      Eigen::VectorXd position_noise;
-      if (eo.method == Method::eiv) {
-        if (!o->position_noise.empty()) {
-          if (static_cast<int>(o->position_noise.size()) != robot.joints)
-            throw InputError("--position-noise: expected " + std::to_string(robot.joints) +
-                             " variances (one per joint)");
-          position_noise =
-              Eigen::Map<const Eigen::VectorXd>(o->position_noise.data(), robot.joints);
-        } else if (o->pre.period_s > 0) {
-          position_noise = Eigen::VectorXd::Zero(robot.joints);
-          for (const auto& l : logs)
-            position_noise += l.position_noise_variance / static_cast<double>(logs.size());
-        } else {
-          throw InputError(
-              "--method eiv needs the position noise: give --position-noise or --period");
-        }
-      }
-      const Estimate est =
-          eo.method == Method::eiv
-              ? estimate_errors_in_variables(robot, extras, logs, names, eo, position_noise)
-              : estimate(reg, names, eo);
-
-      ModelFile m;
-      m.robot = robot;
-      m.extras = extras;
-      m.names = names;
-      m.values = est.theta;
-      m.covariance = est.covariance;
-      m.noise_variance = est.noise_variance;
-      if (o->pre.period_s > 0) {
-        Eigen::VectorXd v = Eigen::VectorXd::Zero(robot.joints);
-        for (const auto& l : logs) v += l.noise_variance / static_cast<double>(logs.size());
-        m.noise_variance = v;  // per-sample torque noise from the periods, not the fit residual
-        m.warnings.clear();
-      }
-      m.method = method_name(est.method);
-      m.samples = reg.samples();
-      m.condition_number = est.identifiability.condition_number;
-      m.rank = est.identifiability.rank;
-      m.correlation_lag = est.correlation_lag;
-      m.cutoff_hz = logs.front().cutoff_hz;
-      m.filter_order = o->pre.order;
-      m.decimate = logs.front().decimate;
-      m.tool_version = HOSMO_VERSION;
-      RobotDescription ident = m.identified_robot();
-      m.min_inertia_eigenvalue = min_inertia_eigenvalue(ident, est.theta);
-      if (!(m.min_inertia_eigenvalue > 0))
-        m.warnings.push_back(
-            "identified B(q) is not positive definite somewhere (smallest eigenvalue " +
-            std::to_string(m.min_inertia_eigenvalue) + "): excite the inertias better");
-      for (int i = 0; i < robot.joints; ++i)
-        if (est.theta(2 * robot.joints + i) < 0)
-          m.warnings.push_back(names[static_cast<std::size_t>(2 * robot.joints + i)] +
-                               " (viscous friction) is negative");
-      if (est.identifiability.condition_number > 1e4)
-        m.warnings.push_back("condition number " +
-                             std::to_string(est.identifiability.condition_number) +
-                             " is high: the excitation is poor");
-      for (std::size_t i = 0; i < logs.size(); ++i) {
-        const Regression r1 = build_regression(robot, extras, {logs[i]});
-        m.inputs.push_back({o->logs[i], sha256_file(o->logs[i]), logs[i].samples()});
-        m.fit.push_back(record(o->logs[i], logs[i], validate(r1, est.theta)));
-      }
-      for (const auto& p : o->validate) {
-        PreprocessOptions pv = o->pre;
-        pv.cutoff_hz = m.cutoff_hz;
-        const PreprocessedLog l = load_and_preprocess(p, robot, pv);
-        m.validation.push_back(
-            record(p, l, validate(build_regression(robot, extras, {l}), est.theta)));
-      }
-      if (o->monte_carlo > 0) {
-        Eigen::MatrixXd runs(est.theta.size(), o->monte_carlo);
-        const bool tty = stderr_is_terminal() && !o->quiet;
-        if (!o->scenario.empty()) {
-          Scenario sc = load_scenario(o->scenario);
-          if (sc.robot.joints != robot.joints)
-            throw InputError(o->scenario + ": scenario robot has " +
-                             std::to_string(sc.robot.joints) + " joints, the robot file " +
-                             std::to_string(robot.joints));
-          for (int r = 0; r < o->monte_carlo; ++r) {
-            sc.seed = static_cast<std::uint64_t>(o->seed) + static_cast<std::uint64_t>(r);
-            const SimulationResult sim = simulate(sc);
-            JointLog jl;
-            jl.source = o->scenario;
-            jl.t = sim.t, jl.q = sim.q, jl.tau = sim.tau;
-            const PreprocessedLog pl = preprocess(jl, o->pre);
-            runs.col(r) =
-                eo.method == Method::eiv
-                    ? estimate_errors_in_variables(robot, extras, {pl}, names, eo, position_noise)
-                          .theta
-                    : hosmo::estimate(build_regression(robot, extras, {pl}), names, eo).theta;
-            if (tty) std::fprintf(stderr, "\rmonte carlo: %d/%d", r + 1, o->monte_carlo);
-          }
-          m.monte_carlo_kind = "simulation";
-        } else {
-          if (eo.method == Method::eiv)
-            throw InputError(
-                "--monte-carlo with --method eiv needs --scenario (no bootstrap for eiv)");
-          runs = bootstrap(reg, names, eo, o->monte_carlo,
-                           std::max<long>(50, 4L * est.correlation_lag),
-                           static_cast<std::uint64_t>(o->seed));
-          m.monte_carlo_kind = "bootstrap";
-        }
-        if (tty) std::fprintf(stderr, "\n");
-        m.monte_carlo_runs = o->monte_carlo;
-        m.monte_carlo_mean = runs.rowwise().mean();
-        m.monte_carlo_variance =
-            ((runs.colwise() - m.monte_carlo_mean).array().square().rowwise().sum() /
-             (o->monte_carlo - 1))
-                .matrix();
-        {  // the Table II report is data: stdout, also with --quiet
-          std::printf("Monte Carlo (%s, %d runs): E and Var of the estimates\n",
-                      m.monte_carlo_kind.c_str(), o->monte_carlo);
-          std::printf("%-10s", "theta");
-          for (const auto& nm : names) std::printf(" %11s", nm.c_str());
-          std::printf("\n%-10s", "E[theta]");
-          for (long i = 0; i < runs.rows(); ++i) std::printf(" %11.5g", m.monte_carlo_mean(i));
-          std::printf("\n%-10s", "Var[theta]");
-          for (long i = 0; i < runs.rows(); ++i) std::printf(" %11.3g", m.monte_carlo_variance(i));
-          std::printf("\n");
-        }
+      std::vector<LogInput> fit, held_out;
+      for (const auto& p : o->logs) fit.push_back({read_log(p, robot, 16), p, sha256_file(p)});
+      for (const auto& p : o->validate)
+        held_out.push_back({read_log(p, robot, 16), p, sha256_file(p)});
+      const IdentifySummary summary = identify(robot, fit, held_out, io);
+      if (tty && o->monte_carlo > 0 && io.simulate) std::fprintf(stderr, "\n");
+      const ModelFile& m = summary.model;
+      const std::vector<std::string>& names = m.names;
+      if (o->monte_carlo > 0) {  // the Table II report is data: stdout, also with --quiet
+        std::printf("Monte Carlo (%s, %d runs): E and Var of the estimates\n",
+                    m.monte_carlo_kind.c_str(), o->monte_carlo);
+        std::printf("%-10s", "theta");
+        for (const auto& nm : names) std::printf(" %11s", nm.c_str());
+        std::printf("\n%-10s", "E[theta]");
+        for (long i = 0; i < m.monte_carlo_mean.size(); ++i)
+          std::printf(" %11.5g", m.monte_carlo_mean(i));
+        std::printf("\n%-10s", "Var[theta]");
+        for (long i = 0; i < m.monte_carlo_variance.size(); ++i)
+          std::printf(" %11.3g", m.monte_carlo_variance(i));
+        std::printf("\n");
       }
       std::vector<std::string> inputs = o->logs;
       inputs.insert(inputs.end(), o->validate.begin(), o->validate.end());
@@ -282,7 +182,8 @@ void add_identify(CLI::App& app, Action& action) {
       if (!o->quiet) {
         std::fprintf(stderr,
                      "identify: %s, %ld samples from %zu log(s), cond(Φ) = %.3g, cut-off %.3g Hz\n",
-                     m.method.c_str(), m.samples, logs.size(), m.condition_number, m.cutoff_hz);
+                     m.method.c_str(), m.samples, static_cast<std::size_t>(summary.logs),
+                     m.condition_number, m.cutoff_hz);
         std::fprintf(stderr, "  %-8s %14s %12s\n", "param", "value", "std");
         for (std::size_t i = 0; i < names.size(); ++i)
           std::fprintf(stderr, "  %-8s %14.6g %12.3g\n", names[i].c_str(),
@@ -345,31 +246,25 @@ void add_predict(CLI::App& app, Action& action) {
         m.covariance = m.robot.variances.asDiagonal();
       }
       const RobotDescription robot = m.identified_robot();
-      PreprocessOptions pre = o->pre;
-      if (pre.cutoff_hz <= 0) pre.cutoff_hz = m.cutoff_hz;
-      if (pre.decimate <= 0) pre.decimate = 1;
-      const PreprocessedLog l = load_and_preprocess(o->log, robot, pre);
-      const Regression reg = build_regression(robot, m.extras, {l});
-      const Eigen::VectorXd pred = reg.A * m.values;
+      const Prediction pr = predict(m, read_log(o->log, robot, 16), o->pre);
       CsvTable t;
       t.comments = {"format: hosmo-prediction/1", "model: " + o->model, "log: " + o->log};
-      t.add("t", std::vector<double>(l.t.data(), l.t.data() + l.t.size()));
+      t.add("t", std::vector<double>(pr.t.data(), pr.t.data() + pr.t.size()));
       const int n = robot.joints;
       for (int i = 0; i < n; ++i) {
-        std::vector<double> c(static_cast<std::size_t>(l.samples()));
-        for (long k = 0; k < l.samples(); ++k) c[static_cast<std::size_t>(k)] = reg.y(k * n + i);
-        t.add("tau" + std::to_string(i + 1), c);
+        const Eigen::VectorXd c = pr.tau.col(i);
+        t.add("tau" + std::to_string(i + 1), std::vector<double>(c.data(), c.data() + c.size()));
       }
       for (int i = 0; i < n; ++i) {
-        std::vector<double> c(static_cast<std::size_t>(l.samples()));
-        for (long k = 0; k < l.samples(); ++k) c[static_cast<std::size_t>(k)] = pred(k * n + i);
-        t.add("tau_pred" + std::to_string(i + 1), c);
+        const Eigen::VectorXd c = pr.tau_pred.col(i);
+        t.add("tau_pred" + std::to_string(i + 1),
+              std::vector<double>(c.data(), c.data() + c.size()));
       }
       write_output(o->out, format_csv(t));
       if (o->quiet) return 0;
-      const Validation v = validate(reg, m.values);
+      const Validation& v = pr.validation;
       std::fprintf(stderr,
-                   "predict: %ld samples, relative torque error %.4f (per joint:", l.samples(),
+                   "predict: %ld samples, relative torque error %.4f (per joint:", pr.samples(),
                    v.relative_error_total);
       for (long i = 0; i < v.relative_error.size(); ++i)
         std::fprintf(stderr, " %.4f", v.relative_error(i));

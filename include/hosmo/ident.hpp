@@ -5,4 +5,5 @@
 #include "hosmo/ident/estimate.hpp"
 #include "hosmo/ident/excitation.hpp"
 #include "hosmo/ident/filter.hpp"
+#include "hosmo/ident/identify.hpp"
 #include "hosmo/ident/preprocess.hpp"

@@ -1,0 +1,76 @@
+/// @file
+/// The identification pipeline as library calls (Ceres-style Options and
+/// Summary): preprocessing of every log, the stacked regression, the chosen
+/// estimator, noise pooling over periodic logs, errors-in-variables ML,
+/// Monte Carlo repetitions (Table II) and the Estimate → ModelFile
+/// conversion with its warnings.  `hosmo identify` and `hosmo predict` only
+/// read the files, call these and print (docs/identification.md).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hosmo/core/model.hpp"
+#include "hosmo/core/records.hpp"
+#include "hosmo/core/robot.hpp"
+#include "hosmo/ident/estimate.hpp"
+#include "hosmo/ident/preprocess.hpp"
+
+namespace hosmo {
+
+/// One logged file: its samples and where they came from (path and SHA-256
+/// go into the model file's provenance).
+struct LogInput {
+  JointLog log;
+  std::string path;
+  std::string sha256;
+};
+
+struct IdentifyOptions {
+  Method method = Method::ml;
+  RegressorExtras extras;        ///< columns of θ beyond the paper's nine-style base
+  PreprocessOptions preprocess;  ///< shared by every log; validation logs reuse the cut-off
+  /// eiv: variance of the noise on each logged position (rad²).  Empty: from
+  /// the spread between periods (needs preprocess.period_s > 0).
+  Eigen::VectorXd position_noise;
+  /// Monte Carlo repetitions of the fit (0: none; otherwise ≥ 2).
+  int monte_carlo = 0;
+  std::uint64_t seed = 1;  ///< of the Monte Carlo runs: run r uses seed + r
+  /// Monte Carlo by re-simulation: a fault-free log for a seed.  Empty: a
+  /// moving-block bootstrap of the logs (not available for eiv).
+  std::function<JointLog(std::uint64_t seed)> simulate;
+  /// Called after each Monte Carlo run with (done, total), if given.
+  std::function<void(int, int)> progress;
+  std::string tool_version;  ///< written into the model file
+};
+
+struct IdentifySummary {
+  ModelFile model;       ///< everything a model.yaml holds
+  Estimate estimate;     ///< the estimator's own output (covariances, diagnostics)
+  Eigen::MatrixXd runs;  ///< Monte Carlo: one θ per column (empty without)
+  int logs = 0;          ///< fitted logs
+};
+
+/// Identifies θ of `robot` from fault-free logs and scores it on held-out
+/// ones.  Throws InputError for bad input (rank-deficient excitation, a
+/// missing EIV noise level, a log too short for the filter, ...).
+IdentifySummary identify(const RobotDescription& robot, const std::vector<LogInput>& logs,
+                         const std::vector<LogInput>& validation, const IdentifyOptions& options);
+
+/// A model's inverse dynamics along a log's motion, after the same
+/// preprocessing as identification.
+struct Prediction {
+  Eigen::VectorXd t;
+  Eigen::MatrixXd tau;       ///< the log's torques after preprocessing (samples × joints)
+  Eigen::MatrixXd tau_pred;  ///< Φ θ (samples × joints)
+  Validation validation;     ///< errors of tau_pred against tau
+  [[nodiscard]] long samples() const { return t.size(); }
+};
+
+/// `options.cutoff_hz` ≤ 0 takes the model's; `options.decimate` ≤ 0 keeps every sample.
+Prediction predict(const ModelFile& model, const JointLog& log, PreprocessOptions options);
+
+}  // namespace hosmo
