@@ -65,7 +65,6 @@ set_target_properties(hosmo_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CO
 
 # --- hosmo_ident: preprocessing, estimators, covariance, excitation design ---
 find_package(Ceres REQUIRED)
-find_package(OpenSSL REQUIRED)
 find_package(NLopt REQUIRED)
 add_library(hosmo_ident src/ident/filter.cpp src/ident/preprocess.cpp src/ident/estimate.cpp src/ident/identify.cpp
                         src/ident/excitation.cpp)
@@ -78,7 +77,7 @@ find_package(Threads REQUIRED)
 add_library(hosmo_tune src/tune/thread_pool.cpp src/tune/run_set.cpp src/tune/objective.cpp
                        src/tune/tuner.cpp)
 add_library(hosmo::tune ALIAS hosmo_tune)
-target_link_libraries(hosmo_tune PUBLIC hosmo_core hosmo_diagnosis hosmo_sim hosmo_io Threads::Threads
+target_link_libraries(hosmo_tune PUBLIC hosmo_core hosmo_diagnosis hosmo_sim Threads::Threads
                       PRIVATE NLopt::nlopt $<BUILD_INTERFACE:hosmo_warnings>)
 set_target_properties(hosmo_tune PROPERTIES EXPORT_NAME tune POSITION_INDEPENDENT_CODE ON)
 

@@ -6,3 +6,4 @@
 #include "hosmo/tune/run_set.hpp"
 #include "hosmo/tune/thread_pool.hpp"
 #include "hosmo/tune/tuner.hpp"
+#include "hosmo/tune/tuning_set.hpp"

@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "hosmo/diagnosis/diagnosis.hpp"
-#include "hosmo/io/tuning_set.hpp"
 #include "hosmo/tune/run_set.hpp"
 #include "hosmo/tune/thread_pool.hpp"
+#include "hosmo/tune/tuning_set.hpp"
 
 namespace hosmo {
 

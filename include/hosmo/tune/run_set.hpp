@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "hosmo/io/log.hpp"
-#include "hosmo/io/model.hpp"
-#include "hosmo/io/tuning_set.hpp"
+#include "hosmo/core/model.hpp"
+#include "hosmo/core/records.hpp"
 #include "hosmo/tune/thread_pool.hpp"
+#include "hosmo/tune/tuning_set.hpp"
 
 namespace hosmo {
 

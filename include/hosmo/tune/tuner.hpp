@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "hosmo/io/model.hpp"
-#include "hosmo/io/tuning_set.hpp"
+#include "hosmo/core/model.hpp"
 #include "hosmo/tune/objective.hpp"
+#include "hosmo/tune/tuning_set.hpp"
 
 namespace hosmo {
 
