@@ -16,6 +16,7 @@
 #include "hosmo/core/filters.hpp"
 #include "hosmo/core/linalg.hpp"
 #include "hosmo/core/model_interface.hpp"
+#include "hosmo/core/models.hpp"
 #include "hosmo/core/residual.hpp"
 #include "hosmo/core/super_twisting.hpp"
 #include "hosmo/io/scenario.hpp"
@@ -291,6 +292,39 @@ struct ChristoffelArm {
 };
 static_assert(RuntimeModel<ChristoffelArm>);
 static_assert(!ArmModel<Eigen::Vector3d>);
+
+// with_model is the one run-time → compile-time step: it builds the model
+// with the θ and extras it is given (a regressor-only model from an empty θ)
+// and refuses a θ that does not fit the extras.
+TEST(ModelInterface, WithModelBuildsTheRobotsModelAndRefusesAMismatchedTheta) {
+  const RobotDescription robot = paper_exp_config().robot;
+  const Eigen::VectorXd q = Eigen::Vector3d(0.1, -0.7, 1.2), dq = Eigen::Vector3d(0.3, -0.2, 0.5),
+                        ddq = Eigen::Vector3d(-1.0, 2.0, 0.4);
+  const Eigen::VectorXd tau = with_model(robot, [&](const auto& arm) -> Eigen::VectorXd {
+    using Vec = typename std::decay_t<decltype(arm)>::Vec;
+    EXPECT_EQ(std::decay_t<decltype(arm)>::kJoints, 3);
+    return arm.inverse_dynamics(Vec(q), Vec(dq), Vec(ddq));
+  });
+  RegressorExtras coulomb;
+  coulomb.coulomb = true;
+  const Eigen::VectorXd phi_theta =
+      with_model(robot, Eigen::VectorXd(), coulomb, [&](const auto& arm) -> Eigen::VectorXd {
+        using Arm = std::decay_t<decltype(arm)>;
+        EXPECT_EQ(arm.parameter_count(), 12);
+        typename Arm::Regressor Phi;
+        arm.regressor(typename Arm::Vec(q), typename Arm::Vec(dq), typename Arm::Vec(ddq), Phi);
+        Eigen::VectorXd theta = Eigen::VectorXd::Zero(12);
+        theta.head(9) = robot.parameters;  // no Coulomb friction: the same torque
+        return Phi * theta;
+      });
+  EXPECT_LT((phi_theta - tau).norm(), 1e-9 * tau.norm());
+  EXPECT_THROW(
+      with_model(robot, Eigen::VectorXd::Ones(10), robot.extras, [](const auto&) { return 0; }),
+      std::invalid_argument);
+  RobotDescription eight = robot;
+  eight.joints = 8;
+  EXPECT_THROW(with_model(eight, [](const auto&) { return 0; }), std::invalid_argument);
+}
 
 TEST(ModelInterface, ASecondModelRunsInTheUnchangedObservers) {
   ObserverConfig c = paper_exp_config();

@@ -7,10 +7,11 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <type_traits>
 
 #include "commands.hpp"
-#include "hosmo/core/dispatch.hpp"
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/models.hpp"
 #include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/diagnosis_file.hpp"
@@ -237,10 +238,11 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
     h += '\n';
     out.write(h);
   }
-  return dispatch_joints(n, [&](auto nc) -> int {
-    constexpr int N = decltype(nc)::value;
-    using Vec = Eigen::Matrix<double, N, 1>;
-    Diagnoser<N> dg(c);
+  return with_model(c.robot, [&](const auto& arm) -> int {
+    using Arm = std::decay_t<decltype(arm)>;
+    constexpr int N = Arm::kJoints;
+    using Vec = typename Arm::Vec;
+    DiagnoserFor<Arm> dg(c, arm);
     bool started = false;
     std::string buf;
     while (std::getline(std::cin, line)) {

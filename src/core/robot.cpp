@@ -5,16 +5,15 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
-#include "hosmo/core/dispatch.hpp"
+#include "hosmo/core/models.hpp"
 
 namespace hosmo {
 
 double min_inertia_eigenvalue(const RobotDescription& robot, const Eigen::VectorXd& theta) {
-  return dispatch_joints(robot.joints, [&](auto nc) {
-    constexpr int N = decltype(nc)::value;
-    const PlanarArm<double, N> arm(robot.geometry<N>(),
-                                   ArmParameters<double, N>::from_theta(theta, robot.extras));
+  return with_model(robot, theta, robot.extras, [&](const auto& arm) {
+    constexpr int N = std::decay_t<decltype(arm)>::kJoints;
     // B depends on q2..qn only.  Deterministic sample: a coarse grid plus
     // quasi-random points (additive recurrence with irrational steps).
     double lo = std::numeric_limits<double>::infinity();

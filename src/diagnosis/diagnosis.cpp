@@ -4,9 +4,10 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <type_traits>
 
-#include "hosmo/core/dispatch.hpp"
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/models.hpp"
 
 namespace hosmo {
 
@@ -16,10 +17,10 @@ Diagnosis replay(const ObserverConfig& c, const JointLog& log) {
   d.t = log.t;
   d.fault_estimate.resize(c.robot.joints, m);
   d.alarm.resize(c.robot.joints, m);
-  dispatch_joints(c.robot.joints, [&](auto nc) {
-    constexpr int N = decltype(nc)::value;
-    using Vec = Eigen::Matrix<double, N, 1>;
-    Diagnoser<N> dg(c);
+  with_model(c.robot, [&](const auto& arm) {
+    using Arm = std::decay_t<decltype(arm)>;
+    using Vec = typename Arm::Vec;
+    DiagnoserFor<Arm> dg(c, arm);
     dg.reset(Vec(log.q.col(0)));
     for (long k = 0; k < m; ++k) {
       const Vec q = log.q.col(k), tau = log.tau.col(k);
@@ -39,12 +40,13 @@ void replay_estimates(const ObserverConfig& c, const JointLog& log, Eigen::Matri
   const long m = log.samples();
   if (est.rows() != c.robot.joints || est.cols() != m) est.resize(c.robot.joints, m);
   resets.clear();
-  dispatch_joints(c.robot.joints, [&](auto nc) {
-    constexpr int N = decltype(nc)::value;
-    using Vec = Eigen::Matrix<double, N, 1>;
+  with_model(c.robot, [&](const auto& arm) {
+    using Arm = std::decay_t<decltype(arm)>;
+    constexpr int N = Arm::kJoints;
+    using Vec = typename Arm::Vec;
     ObserverConfig probe = c;
     probe.threshold = Eigen::VectorXd::Constant(c.robot.joints, 1e300);
-    Diagnoser<N> dg(probe);
+    DiagnoserFor<Arm> dg(probe, arm);
     dg.reset(Vec(log.q.col(0)));
     const double* q = log.q.data();
     const double* tau = log.tau.data();
@@ -178,9 +180,8 @@ Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationO
 }
 
 Eigen::VectorXd worst_inverse_inertia(const RobotDescription& r) {
-  return dispatch_joints(r.joints, [&](auto nc) -> Eigen::VectorXd {
-    constexpr int N = decltype(nc)::value;
-    const PlanarArm<double, N> arm(r.geometry<N>(), r.arm_parameters<N>());
+  return with_model(r, [&](const auto& arm) -> Eigen::VectorXd {
+    constexpr int N = std::decay_t<decltype(arm)>::kJoints;
     Eigen::Matrix<double, N, 1> q = Eigen::Matrix<double, N, 1>::Zero(), worst = q;
     for (int s = 0; s <= 256; ++s) {
       for (int j = 1; j < N; ++j) q(j) = configuration_sample(s, j);

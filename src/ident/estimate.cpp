@@ -12,8 +12,8 @@
 #include <cmath>
 #include <set>
 
-#include "hosmo/core/dispatch.hpp"
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/models.hpp"
 #include "hosmo/core/random.hpp"
 
 namespace hosmo {
@@ -45,18 +45,16 @@ Regression build_regression(const RobotDescription& robot, const RegressorExtras
     reg.log_start.push_back(total);
     total += l.samples();
   }
-  dispatch_joints(robot.joints, [&](auto nc) {
-    constexpr int N = decltype(nc)::value;
-    using Arm = PlanarArm<double, N>;
-    const auto geo = robot.geometry<N>();
-    const int p = ArmParameters<double, N>::size(extras);
-    reg.A.resize(total * N, p);
+  with_model(robot, Eigen::VectorXd(), extras, [&](const auto& arm) {
+    using Arm = std::decay_t<decltype(arm)>;
+    constexpr int N = Arm::kJoints;
+    reg.A.resize(total * N, arm.parameter_count());
     reg.y.resize(total * N);
     typename Arm::Regressor Phi;
     long row = 0;
     for (const auto& l : logs)
       for (long k = 0; k < l.samples(); ++k, row += N) {
-        Arm::regressor(geo, extras, l.q.col(k), l.dq.col(k), l.ddq.col(k), Phi);
+        arm.regressor(l.q.col(k), l.dq.col(k), l.ddq.col(k), Phi);
         reg.A.middleRows(row, N) = Phi;
         reg.y.segment(row, N) = l.tau.col(k);
       }
@@ -354,6 +352,14 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names,
   return est;
 }
 
+namespace {
+/// Scalar of the EIV Jacobians: ∂τ/∂(q, q̇, q̈), 3N derivatives.
+template <int N>
+struct JetFor {
+  using type = ceres::Jet<double, 3 * N>;
+};
+}  // namespace
+
 Estimate estimate_errors_in_variables(const RobotDescription& robot, const RegressorExtras& extras,
                                       const std::vector<PreprocessedLog>& logs,
                                       const std::vector<std::string>& names,
@@ -369,14 +375,13 @@ Estimate estimate_errors_in_variables(const RobotDescription& robot, const Regre
   const bool known = options.known_noise_variance.size() == n;
   Eigen::VectorXd ctau = known ? options.known_noise_variance : est.noise_variance;
   Regression white = reg;
-  dispatch_joints(n, [&](auto nc) {
-    constexpr int N = decltype(nc)::value;
-    using J = ceres::Jet<double, 3 * N>;
+  with_model_scalar<JetFor>(robot, Eigen::VectorXd(), extras, [&](const auto& arm0) {
+    using Arm = std::decay_t<decltype(arm0)>;
+    constexpr int N = Arm::kJoints;
+    using J = typename Arm::scalar_type;
     using VJ = Eigen::Matrix<J, N, 1>;
-    const auto geo = robot.geometry<N>();
     for (int it = 0; it < 20; ++it) {
-      const PlanarArm<J, N> arm(
-          geo, ArmParameters<double, N>::from_theta(est.theta, extras).template cast<J>());
+      const Arm arm = ModelFactory<Arm>::make(robot, est.theta, extras);
       Eigen::VectorXd extra_var = Eigen::VectorXd::Zero(N);  // mean of diag(J C_x Jᵀ)
       long row = 0;
       for (const auto& l : logs) {

@@ -6,8 +6,9 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <type_traits>
 
-#include "hosmo/core/dispatch.hpp"
+#include "hosmo/core/models.hpp"
 #include "hosmo/core/trajectory.hpp"
 
 namespace hosmo {
@@ -46,13 +47,13 @@ TrajectorySpec unpack(const Context& c, const double* x) {
 /// Φ over one period and the worst relative violation of each limit kind per joint.
 void assess(const Context& c, const TrajectorySpec& t, ExcitationResult& r, double* violations) {
   const RobotDescription& rb = *c.robot;
-  const int n = c.n, S = c.o->samples;
-  dispatch_joints(n, [&](auto nc) {
-    constexpr int N = decltype(nc)::value;
-    using Arm = PlanarArm<double, N>;
-    const auto geo = rb.geometry<N>();
-    const Arm arm(geo, rb.arm_parameters<N>());
-    const int p = ArmParameters<double, N>::size(c.o->extras);
+  const int S = c.o->samples;
+  with_model(rb, [&](const auto& arm) {
+    using Arm = std::decay_t<decltype(arm)>;
+    constexpr int N = Arm::kJoints;
+    // Φ's columns are those of the design's extras, not the robot file's.
+    const Arm columns = ModelFactory<Arm>::make(rb, Eigen::VectorXd(), c.o->extras);
+    const int p = columns.parameter_count();
     Eigen::MatrixXd A(S * N, p);
     typename Arm::Regressor Phi;
     Eigen::VectorXd q, dq, ddq;
@@ -60,7 +61,7 @@ void assess(const Context& c, const TrajectorySpec& t, ExcitationResult& r, doub
     const double T = 1.0 / t.base_frequency;
     for (int k = 0; k < S; ++k) {
       evaluate_reference(t, N, T * k / S, q, dq, ddq);
-      Arm::regressor(geo, c.o->extras, q, dq, ddq, Phi);
+      columns.regressor(q, dq, ddq, Phi);
       A.middleRows(k * N, N) = Phi;
       const auto tau = arm.inverse_dynamics(q, dq, ddq);
       for (int i = 0; i < N; ++i) {

@@ -8,7 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "hosmo/core/dispatch.hpp"
+#include "hosmo/core/models.hpp"
 #include "hosmo/core/random.hpp"
 
 namespace hosmo {
@@ -56,15 +56,39 @@ Eigen::VectorXd evaluate_faults(const std::vector<FaultSpec>& faults, double t,
 
 namespace {
 
+/// The truth plant of a planar arm: θ, plus the scenario's unmodelled
+/// Coulomb friction and a tip payload (a point mass m at the end of link n:
+/// μ_k += m l_k and I_k += m l_k² for all k).  `coulomb` gets the plant's
+/// Coulomb levels.  A model family brings its own overload.
 template <int N>
-SimulationResult run(const Scenario& sc, const std::function<void(long, long)>& progress) {
-  using Vec = Eigen::Matrix<double, N, 1>;
-  using Arm = PlanarArm<double, N>;
+PlanarArm<double, N> make_plant(const PlanarArm<double, N>& /*nominal*/,
+                                const RobotDescription& robot, const Eigen::VectorXd& theta,
+                                const PlantSpec& plant, Eigen::VectorXd& coulomb) {
+  const ArmGeometry<N> geo = robot.geometry<N>();
+  ArmParameters<double, N> pp = ArmParameters<double, N>::from_theta(theta, robot.extras);
+  if (plant.coulomb.size() == N) pp.coulomb += plant.coulomb;
+  if (plant.payload > 0) {
+    double acc = 0.0;
+    for (int k = N - 1; k >= 0; --k) {
+      pp.first_moment(k) += plant.payload * geo.length(k);
+      acc += plant.payload * geo.length(k) * geo.length(k);
+      pp.inertia_sum(k) += acc;
+    }
+  }
+  coulomb = pp.coulomb;
+  return PlanarArm<double, N>(geo, pp);
+}
+
+/// The closed loop on any runtime model: the controller uses `nominal`,
+/// the truth plant is drawn around it; only the model interface is called.
+template <RuntimeModel Arm>
+SimulationResult run(const Scenario& sc, const Arm& nominal,
+                     const std::function<void(long, long)>& progress) {
+  constexpr int N = Arm::kJoints;
+  using Vec = typename Arm::Vec;
   const RobotDescription& robot = sc.robot;
   const double h = robot.sample_time;
   const long samples = static_cast<long>(std::floor(sc.duration / h + 1e-9)) + 1;
-  const ArmGeometry<N> geo = robot.geometry<N>();
-  const Arm nominal(geo, robot.arm_parameters<N>());
 
   Rng rng(sc.seed);
   Rng plant_rng = rng.split(), noise_rng = rng.split();
@@ -100,18 +124,8 @@ SimulationResult run(const Scenario& sc, const std::function<void(long, long)>& 
       if (attempt > 100) throw std::runtime_error("could not draw a physically valid plant");
     }
   }
-  ArmParameters<double, N> pp = ArmParameters<double, N>::from_theta(theta, robot.extras);
-  if (sc.plant.coulomb.size() == N) pp.coulomb += sc.plant.coulomb;
-  if (sc.plant.payload > 0) {
-    // A point mass m at the tip of link n: μ_k += m l_k and I_k += m l_k² for all k.
-    double acc = 0.0;
-    for (int k = N - 1; k >= 0; --k) {
-      pp.first_moment(k) += sc.plant.payload * geo.length(k);
-      acc += sc.plant.payload * geo.length(k) * geo.length(k);
-      pp.inertia_sum(k) += acc;
-    }
-  }
-  const Arm plant(geo, pp);
+  Eigen::VectorXd plant_coulomb;
+  const Arm plant = make_plant(nominal, robot, theta, sc.plant, plant_coulomb);
 
   SimulationResult out;
   out.joints = N;
@@ -120,7 +134,7 @@ SimulationResult run(const Scenario& sc, const std::function<void(long, long)>& 
   for (auto* m : {&out.q, &out.q_true, &out.dq, &out.ddq, &out.tau, &out.fault, &out.tau_applied})
     m->resize(N, samples);
   out.plant_theta = theta;
-  out.plant_coulomb = pp.coulomb;
+  out.plant_coulomb = plant_coulomb;
 
   Vec qstep = Vec::Zero(), tstep = Vec::Zero(), limit;
   for (int i = 0; i < N; ++i) {
@@ -224,8 +238,8 @@ SimulationResult run(const Scenario& sc, const std::function<void(long, long)>& 
 
 SimulationResult simulate(const Scenario& scenario,
                           const std::function<void(long, long)>& progress) {
-  return dispatch_joints(scenario.robot.joints,
-                         [&](auto nc) { return run<decltype(nc)::value>(scenario, progress); });
+  return with_model(scenario.robot,
+                    [&](const auto& nominal) { return run(scenario, nominal, progress); });
 }
 
 }  // namespace hosmo

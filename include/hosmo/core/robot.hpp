@@ -7,7 +7,9 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "hosmo/core/model_interface.hpp"
@@ -73,11 +75,26 @@ inline double configuration_sample(int s, int j) {
 /// (all of q2..qn's range); positive means positive definite there.
 double min_inertia_eigenvalue(const RobotDescription& robot, const Eigen::VectorXd& theta);
 
-/// The planar arm of a robot description: its geometry, θ and extras.
-template <int N>
-struct ModelFactory<PlanarArm<double, N>> {
-  static PlanarArm<double, N> make(const RobotDescription& r) {
-    return PlanarArm<double, N>(r.template geometry<N>(), r.template arm_parameters<N>(), r.extras);
+/// The planar arm of a robot description: its geometry, θ and extras, with
+/// scalar T (double for the runtime, ceres::Jet for autodiff).
+template <class T, int N>
+struct ModelFactory<PlanarArm<T, N>> {
+  using Model = PlanarArm<T, N>;
+  static Model make(const RobotDescription& r) { return make(r, r.parameters, r.extras); }
+  /// With θ and extras of its own (θ empty: zero parameters, for a model of
+  /// which only the regressor is used).  θ's size must match the extras.
+  static Model make(const RobotDescription& r, const Eigen::VectorXd& theta,
+                    const RegressorExtras& extras) {
+    using P = ArmParameters<double, N>;
+    const int count = P::size(extras);
+    if (theta.size() != 0 && theta.size() != count)
+      throw std::invalid_argument("model: θ has " + std::to_string(theta.size()) +
+                                  " entries, its extras need " + std::to_string(count));
+    const P p = theta.size() ? P::from_theta(theta, extras) : P{};
+    if constexpr (std::is_same_v<T, double>)
+      return Model(r.template geometry<N>(), p, extras);
+    else
+      return Model(r.template geometry<N>(), p.template cast<T>(), extras);
   }
 };
 
