@@ -9,6 +9,7 @@
 
 #include "hosmo/core/dispatch.hpp"
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/metrics.hpp"
 #include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/ident/estimate.hpp"
 #include "hosmo/io/log.hpp"
@@ -126,6 +127,33 @@ TEST(ObserverConfig, RoundTripAndValidation) {
   bad("momentum_gain: [50, 50, 50]", "momentum_gain: [50, 50]", "momentum_gain");
   bad("thresholds: [", "thresholds: [1, ", "thresholds");
   std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+
+namespace {
+
+// The one NRMSE: RMS error over the reference's peak, by hand on small data.
+TEST(Metrics, NrmseIsTheRmsErrorOverThePeakOfTheReference) {
+  hosmo::Nrmse a;
+  const double ref[] = {0.0, 2.0, -4.0, 1.0};
+  const double est[] = {1.0, 2.0, -2.0, 0.0};  // errors 1, 0, 2, −1: MSE 6/4
+  for (int k = 0; k < 4; ++k) a.add(est[k], ref[k]);
+  EXPECT_DOUBLE_EQ(a.value(), std::sqrt(6.0 / 4.0) / 4.0);
+  // A constant reference (an abrupt fault) stays defined: error 0.5 on 3.
+  hosmo::Nrmse b;
+  for (int k = 0; k < 10; ++k) b.add(3.5, 3.0);
+  EXPECT_DOUBLE_EQ(b.value(), 0.5 / 3.0);
+  // The peak may come from samples that are not scored (the settling time).
+  hosmo::Nrmse c;
+  c.add_reference(-8.0);
+  c.add_error(1.0, 0.0);
+  EXPECT_DOUBLE_EQ(c.value(), 1.0 / 8.0);
+  // Undefined: no sample, or a zero peak.
+  EXPECT_TRUE(std::isnan(hosmo::Nrmse{}.value()));
+  hosmo::Nrmse z;
+  z.add(1.0, 0.0);
+  EXPECT_TRUE(std::isnan(z.value()));
 }
 
 }  // namespace

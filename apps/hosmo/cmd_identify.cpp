@@ -189,9 +189,13 @@ void add_identify(CLI::App& app, Action& action) {
           std::fprintf(stderr, "  %-8s %14.6g %12.3g\n", names[i].c_str(),
                        m.values(static_cast<long>(i)),
                        std::sqrt(m.covariance(static_cast<long>(i), static_cast<long>(i))));
-        for (const auto& v : m.validation)
-          std::fprintf(stderr, "  validation %s: relative torque error %.4f\n", v.file.path.c_str(),
-                       v.relative_error_total);
+        for (const auto& v : m.validation) {
+          std::fprintf(stderr,
+                       "  validation %s: relative torque error %.4f, NRMSE (RMSE / peak |τ|)",
+                       v.file.path.c_str(), v.relative_error_total);
+          for (long i = 0; i < v.nrmse.size(); ++i) std::fprintf(stderr, " %.4f", v.nrmse(i));
+          std::fprintf(stderr, "\n");
+        }
         for (const auto& w : m.warnings) std::fprintf(stderr, "  warning: %s\n", w.c_str());
         std::fprintf(stderr, "identify: wrote %s\n", o->out.c_str());
       }
@@ -268,7 +272,9 @@ void add_predict(CLI::App& app, Action& action) {
                    v.relative_error_total);
       for (long i = 0; i < v.relative_error.size(); ++i)
         std::fprintf(stderr, " %.4f", v.relative_error(i));
-      std::fprintf(stderr, ") -> %s\n", o->out.c_str());
+      std::fprintf(stderr, "), NRMSE (RMSE / peak |τ|) per joint:");
+      for (long i = 0; i < v.nrmse.size(); ++i) std::fprintf(stderr, " %.4f", v.nrmse(i));
+      std::fprintf(stderr, " -> %s\n", o->out.c_str());
       return 0;
     };
   });

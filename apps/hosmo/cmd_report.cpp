@@ -19,6 +19,7 @@
 
 #include "commands.hpp"
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/metrics.hpp"
 #include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/diagnosis_file.hpp"
@@ -312,7 +313,8 @@ void add_report(CLI::App& app, Action& action) {
           if (plot.enabled) html += "<img src='fig/" + name + ".svg' alt='" + name + "'>\n";
           html +=
               "<table><tr><th>joint</th><th>onset (s)</th><th>end (s)</th><th>peak "
-              "(N·m)</th><th>delay (ms)</th><th>isolated</th><th>NRMSE</th></tr>\n";
+              "(N·m)</th><th>delay (ms)</th><th>isolated</th><th>NRMSE (RMSE / peak "
+              "|Δτ|)</th></tr>\n";
           for (const auto& e : ev.events)
             html += "<tr><td>" + std::to_string(e.joint + 1) + "</td><td>" + fmt(e.onset) +
                     "</td><td>" + fmt(e.end) + "</td><td>" + fmt(e.peak) + "</td><td>" +
@@ -349,7 +351,7 @@ void add_report(CLI::App& app, Action& action) {
             "'\nset xlabel 't (s)'\n";
         html += "<h3>" + html_escape(o->prediction[p]) +
                 "</h3>\n<table><tr><th>joint</th>"
-                "<th>RMS error (N·m)</th><th>NRMSE</th></tr>\n";
+                "<th>RMS error (N·m)</th><th>NRMSE (RMSE / peak |τ|)</th></tr>\n";
         const auto& tt = t.values[static_cast<std::size_t>(t.require("t"))];
         (void)tt;
         for (int i = 1; i <= n; ++i) {
@@ -357,15 +359,12 @@ void add_report(CLI::App& app, Action& action) {
               t.values[static_cast<std::size_t>(t.require("tau" + std::to_string(i)))];
           const auto& pred =
               t.values[static_cast<std::size_t>(t.require("tau_pred" + std::to_string(i)))];
-          double se = 0, ss = 0, mean = 0;
-          for (double v : meas) mean += v / static_cast<double>(meas.size());
-          for (std::size_t k = 0; k < meas.size(); ++k) {
-            se += (meas[k] - pred[k]) * (meas[k] - pred[k]);
-            ss += (meas[k] - mean) * (meas[k] - mean);
-          }
+          Nrmse err;
+          for (std::size_t k = 0; k < meas.size(); ++k) err.add(pred[k], meas[k]);
+          const double nrmse = err.value();
           html += "<tr><td>" + std::to_string(i) + "</td><td>" +
-                  fmt(std::sqrt(se / static_cast<double>(meas.size()))) + "</td><td>" +
-                  fmt(ss > 0 ? std::sqrt(se / ss) : NAN, "%.3f") + "</td></tr>\n";
+                  fmt(std::sqrt(err.sum_squared_error / static_cast<double>(meas.size()))) +
+                  "</td><td>" + (std::isfinite(nrmse) ? fmt(nrmse, "%.3f") : "–") + "</td></tr>\n";
           body += "set ylabel 'τ" + std::to_string(i) + " (N·m)'\nplot '" + csvf + "' u 't':'tau" +
                   std::to_string(i) + "' w l lc rgb '#888888' t 'measured', '' u 't':'tau_pred" +
                   std::to_string(i) + "' w l lc rgb '#1f77b4' t 'predicted'\n";

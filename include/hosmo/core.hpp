@@ -7,6 +7,7 @@
 #include "hosmo/core/error.hpp"
 #include "hosmo/core/filters.hpp"
 #include "hosmo/core/linalg.hpp"
+#include "hosmo/core/metrics.hpp"
 #include "hosmo/core/model.hpp"
 #include "hosmo/core/momentum.hpp"
 #include "hosmo/core/planar_arm.hpp"

@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/metrics.hpp"
 #include "hosmo/core/models.hpp"
 
 namespace hosmo {
@@ -123,8 +124,8 @@ Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationO
     return false;
   };
   for (auto& e : ev.events) {
-    double se = 0;
-    long ns = 0;
+    Nrmse err;
+    err.peak = e.peak;
     bool wrong_first = false;  // another, fault-free joint raised an alarm first
     for (long k = 0; k < m; ++k) {
       const double t = d.t(k);
@@ -139,16 +140,12 @@ Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationO
         }
       }
       if (t >= e.onset + o.settle && t <= e.end) {
-        se += std::pow(d.fault_estimate(e.joint, k) - truth.fault(e.joint, k), 2);
-        ++ns;
+        err.add_error(d.fault_estimate(e.joint, k), truth.fault(e.joint, k));
       }
     }
     e.isolated = e.detection_delay >= 0 && !wrong_first;
-    if (ns > 0 && e.peak > 0) {
-      // A fault too small to normalise by (a subnormal peak) has no NRMSE.
-      const double v = std::sqrt(se / static_cast<double>(ns)) / e.peak;
-      if (std::isfinite(v)) e.nrmse = v;
-    }
+    // NaN (a window too short, a subnormal peak): no NRMSE, recorded as −1.
+    if (const double v = err.value(); std::isfinite(v)) e.nrmse = v;
   }
   ev.false_alarms = Eigen::VectorXi::Zero(n);
   ev.false_alarm_time = Eigen::VectorXd::Zero(n);

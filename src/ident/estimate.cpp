@@ -13,6 +13,7 @@
 #include <set>
 
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/metrics.hpp"
 #include "hosmo/core/models.hpp"
 #include "hosmo/core/random.hpp"
 
@@ -464,22 +465,20 @@ Eigen::MatrixXd bootstrap(const Regression& reg, const std::vector<std::string>&
 
 Validation validate(const Regression& reg, const Eigen::VectorXd& theta) {
   const int n = reg.joints;
-  const long m = reg.samples();
   Validation v;
   const Eigen::VectorXd pred = reg.A * theta;
   Eigen::VectorXd num = Eigen::VectorXd::Zero(n), den = Eigen::VectorXd::Zero(n);
-  Eigen::VectorXd lo = Eigen::VectorXd::Constant(n, INFINITY),
-                  hi = Eigen::VectorXd::Constant(n, -INFINITY);
+  std::vector<Nrmse> err(static_cast<std::size_t>(n));
   for (long r = 0; r < reg.y.size(); ++r) {
     const int i = static_cast<int>(r % n);
     num(i) += (reg.y(r) - pred(r)) * (reg.y(r) - pred(r));
     den(i) += reg.y(r) * reg.y(r);
-    lo(i) = std::min(lo(i), reg.y(r));
-    hi(i) = std::max(hi(i), reg.y(r));
+    err[static_cast<std::size_t>(i)].add(pred(r), reg.y(r));
   }
   v.relative_error = (num.array() / den.array()).sqrt();
   v.relative_error_total = std::sqrt(num.sum() / den.sum());
-  v.nrmse = (num.array() / static_cast<double>(m)).sqrt() / (hi - lo).array();
+  v.nrmse.resize(n);
+  for (int i = 0; i < n; ++i) v.nrmse(i) = err[static_cast<std::size_t>(i)].value();
   return v;
 }
 

@@ -33,7 +33,8 @@ struct FaultEvent {
   double detection_delay = -1;  ///< s; < 0: missed
   bool isolated = false;        ///< detected, and no joint without a fault of its own raised an
                                 ///< alarm between the onset and the detection
-  double nrmse = -1;  ///< of Δτ̂ − Δτ after the settling time, / peak |Δτ|; < 0: window too short
+  double nrmse = -1;  ///< RMSE of Δτ̂ − Δτ after the settling time / peak |Δτ| of the event
+                      ///< (core/metrics.hpp); < 0: undefined
 };
 
 struct Evaluation {

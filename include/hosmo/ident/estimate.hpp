@@ -99,7 +99,7 @@ struct Validation {
   std::string source;
   Eigen::VectorXd relative_error;   ///< ‖τ_i − Φ_iθ‖ / ‖τ_i‖ per joint
   double relative_error_total = 0;  ///< ‖τ − Φθ‖ / ‖τ‖
-  Eigen::VectorXd nrmse;            ///< RMSE_i / (max τ_i − min τ_i)
+  Eigen::VectorXd nrmse;  ///< RMSE_i / max |τ_i| (hosmo/core/metrics.hpp); NaN if τ_i ≡ 0
 };
 Validation validate(const Regression& reg, const Eigen::VectorXd& theta);
 
