@@ -75,7 +75,7 @@ set_target_properties(hosmo_ident PROPERTIES EXPORT_NAME ident POSITION_INDEPEND
 # --- hosmo_tune: scenario sets, objective, parallel evaluation, NLopt driver --
 find_package(Threads REQUIRED)
 add_library(hosmo_tune src/tune/thread_pool.cpp src/tune/run_set.cpp src/tune/objective.cpp
-                       src/tune/tuner.cpp)
+                       src/tune/tuner.cpp src/tune/session.cpp)
 add_library(hosmo::tune ALIAS hosmo_tune)
 target_link_libraries(hosmo_tune PUBLIC hosmo_core hosmo_diagnosis hosmo_sim Threads::Threads
                       PRIVATE NLopt::nlopt $<BUILD_INTERFACE:hosmo_warnings>)

@@ -17,6 +17,7 @@
 #include "hosmo/io/tuning_set.hpp"
 #include "hosmo/tune/objective.hpp"
 #include "hosmo/tune/run_set.hpp"
+#include "hosmo/tune/session.hpp"
 #include "hosmo/tune/tuner.hpp"
 
 namespace hosmo::cli {
@@ -208,51 +209,38 @@ void add_tune(CLI::App& app, Action& action) {
                                    set.holdout.scenario_file, set.holdout.calibration_file})
         plan.input(f);
       plan.check();
-      check_model_matches(set, model);
       const RobotDescription robot = model.identified_robot();
-      std::vector<TuningRun> tuning_runs = expand_group(set, set.tuning, "tuning", model);
-      std::vector<TuningRun> holdout_runs = expand_group(set, set.holdout, "holdout", model);
+      TuningSessionOptions so;
       std::vector<FileDigest> calibration;
       for (const auto& f : o->calibrate) {
         JointLog l = read_log(f, robot, 16, /*motion_only=*/true);
         check_time_step(l.t, robot.sample_time, f, l.first_line);
         calibration.push_back({f, sha256_file(f), l.samples()});
-        tuning_runs.push_back(calibration_run("calibration/" + f, std::move(l)));
+        so.calibration.push_back(calibration_run("calibration/" + f, std::move(l)));
       }
-      bool fault_free = false;
-      for (const auto& r : tuning_runs) fault_free = fault_free || r.fault_free;
-      if (!fault_free)
-        throw InputError::at(o->scenarios, 1, "sets.tuning.fault_free",
-                             "the tuning set has no fault-free run, so thresholds cannot be "
-                             "calibrated: set fault_free ≥ 1 or give --calibrate LOG.csv");
       ThreadPool pool(o->threads);
       if (tty)
-        std::fprintf(stderr, "tune: simulating %zu tuning and %zu hold-out runs on %d thread(s)\n",
-                     tuning_runs.size() - calibration.size(), holdout_runs.size(), pool.size());
-      {
-        // Calibration logs are measured: only the runs before them are simulated.
-        simulate_runs(holdout_runs, pool);
-        std::vector<TuningRun> simulated(tuning_runs.begin(),
-                                         tuning_runs.end() - static_cast<long>(calibration.size()));
-        simulate_runs(simulated, pool);
-        for (std::size_t i = 0; i < simulated.size(); ++i) tuning_runs[i] = std::move(simulated[i]);
-      }
-      if (!o->write_logs.empty()) {
-        std::filesystem::create_directories(o->write_logs);
-        for (const auto* group : {&tuning_runs, &holdout_runs})
-          for (const auto& r : *group) {
-            if (r.scenario.name.empty()) continue;  // a calibration log
-            std::string file = r.name;
-            for (char& ch : file)
-              if (ch == '/') ch = '_';
-            write_output(o->write_logs + "/" + file + ".csv", log_csv(r.log, r.name));
-          }
-      }
+        so.before_simulation = [&pool](std::size_t tuning, std::size_t holdout) {
+          std::fprintf(stderr,
+                       "tune: simulating %zu tuning and %zu hold-out runs on %d thread(s)\n",
+                       tuning, holdout, pool.size());
+        };
+      if (!o->write_logs.empty())
+        so.after_simulation = [&](const std::vector<TuningRun>& tuning_runs,
+                                  const std::vector<TuningRun>& holdout_runs) {
+          std::filesystem::create_directories(o->write_logs);
+          for (const auto* group : {&tuning_runs, &holdout_runs})
+            for (const auto& r : *group) {
+              if (r.scenario.name.empty()) continue;  // a calibration log
+              std::string file = r.name;
+              for (char& ch : file)
+                if (ch == '/') ch = '_';
+              write_output(o->write_logs + "/" + file + ".csv", log_csv(r.log, r.name));
+            }
+        };
       const ObserverKind kind = observer_kind_from(o->rule.observer);
       const ObserverConfig start = rule_start(model, o->rule);
-      Evaluator tuning(tuning_runs, set.objective, set.scoring, pool);
-      Evaluator holdout(holdout_runs, set.objective, set.scoring, pool);
-      TuneOptions to;
+      TuneOptions& to = so.tune;
       to.max_evals = o->max_evals;
       to.seed = static_cast<std::uint64_t>(o->seed);
       to.global_algorithm = o->global;
@@ -268,11 +256,12 @@ void add_tune(CLI::App& app, Action& action) {
                        o->max_evals, best, t);
           std::fflush(stderr);
         };
-      const TuneResult r = tune(start, Eigen::VectorXd::Constant(robot.joints, o->margin),
-                                noise_acceleration(model), set.bounds, tuning, to);
+      so.start_margin = Eigen::VectorXd::Constant(robot.joints, o->margin);
+      const TuningSessionSummary session = run_tuning_session(model, set, start, so, pool);
       if (tty && o->max_evals > 0) std::fprintf(stderr, "\n");
-      const SetScore start_holdout = holdout.score(r.start);
-      const SetScore best_holdout = holdout.score(r.best);
+      const TuneResult& r = session.result;
+      const SetScore& start_holdout = session.start_holdout;
+      const SetScore& best_holdout = session.best_holdout;
 
       ObserverProvenance p;
       p.tool_version = HOSMO_VERSION;

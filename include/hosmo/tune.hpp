@@ -4,6 +4,7 @@
 
 #include "hosmo/tune/objective.hpp"
 #include "hosmo/tune/run_set.hpp"
+#include "hosmo/tune/session.hpp"
 #include "hosmo/tune/thread_pool.hpp"
 #include "hosmo/tune/tuner.hpp"
 #include "hosmo/tune/tuning_set.hpp"

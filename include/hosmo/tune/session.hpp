@@ -1,0 +1,51 @@
+/// @file
+/// One tuning as a library call: what `hosmo tune` does between reading its
+/// files and writing its outputs.  Expands the set's tuning and hold-out
+/// groups around the model, simulates them, appends measured calibration
+/// logs, tunes from the rule-based start and scores start and optimum on the
+/// hold-out runs.  A campaign runs many of these (docs/tuning.md).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+#include "hosmo/core/model.hpp"
+#include "hosmo/core/records.hpp"
+#include "hosmo/tune/objective.hpp"
+#include "hosmo/tune/run_set.hpp"
+#include "hosmo/tune/thread_pool.hpp"
+#include "hosmo/tune/tuner.hpp"
+#include "hosmo/tune/tuning_set.hpp"
+
+namespace hosmo {
+
+struct TuningSessionOptions {
+  TuneOptions tune;              ///< evaluations, algorithms, seed, progress
+  Eigen::VectorXd start_margin;  ///< thresholds of the start = margin × peak fault-free |Δτ̂|
+  /// Measured fault-free logs (named) appended to the tuning runs for the
+  /// thresholds; they are not simulated.
+  std::vector<TuningRun> calibration;
+  /// Called before the simulation with (simulated tuning runs, hold-out runs).
+  std::function<void(std::size_t, std::size_t)> before_simulation;
+  /// Called once every run is simulated (for example to write their logs).
+  std::function<void(const std::vector<TuningRun>&, const std::vector<TuningRun>&)>
+      after_simulation;
+};
+
+struct TuningSessionSummary {
+  TuneResult result;                              ///< start and optimum, scored on the tuning runs
+  SetScore start_holdout, best_holdout;           ///< the same configs on the hold-out runs
+  std::size_t tuning_runs = 0, holdout_runs = 0;  ///< tuning_runs includes calibration logs
+};
+
+/// Tunes `start` (rule_based_config of `model`) on `set`.  Throws InputError
+/// when the model was not identified for the set's robot or when no
+/// fault-free run calibrates the thresholds.  Deterministic for a seed, for
+/// any thread count of `pool`.
+TuningSessionSummary run_tuning_session(const ModelFile& model, const TuningSet& set,
+                                        const ObserverConfig& start, TuningSessionOptions options,
+                                        ThreadPool& pool);
+
+}  // namespace hosmo

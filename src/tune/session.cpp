@@ -1,0 +1,49 @@
+/// @file
+/// One tuning session (see session.hpp), moved out of `hosmo tune` unchanged.
+#include "hosmo/tune/session.hpp"
+
+#include <utility>
+
+#include "hosmo/core/error.hpp"
+
+namespace hosmo {
+
+TuningSessionSummary run_tuning_session(const ModelFile& model, const TuningSet& set,
+                                        const ObserverConfig& start, TuningSessionOptions options,
+                                        ThreadPool& pool) {
+  check_model_matches(set, model);
+  std::vector<TuningRun> tuning_runs = expand_group(set, set.tuning, "tuning", model);
+  std::vector<TuningRun> holdout_runs = expand_group(set, set.holdout, "holdout", model);
+  const std::size_t measured = options.calibration.size();
+  for (auto& r : options.calibration) tuning_runs.push_back(std::move(r));
+  bool fault_free = false;
+  for (const auto& r : tuning_runs) fault_free = fault_free || r.fault_free;
+  if (!fault_free)
+    throw InputError::at(set.source, 1, "sets.tuning.fault_free",
+                         "the tuning set has no fault-free run, so thresholds cannot be "
+                         "calibrated: set fault_free ≥ 1 or give --calibrate LOG.csv");
+  if (options.before_simulation)
+    options.before_simulation(tuning_runs.size() - measured, holdout_runs.size());
+  {
+    // Calibration logs are measured: only the runs before them are simulated.
+    simulate_runs(holdout_runs, pool);
+    std::vector<TuningRun> simulated(
+        std::make_move_iterator(tuning_runs.begin()),
+        std::make_move_iterator(tuning_runs.end() - static_cast<long>(measured)));
+    simulate_runs(simulated, pool);
+    for (std::size_t i = 0; i < simulated.size(); ++i) tuning_runs[i] = std::move(simulated[i]);
+  }
+  if (options.after_simulation) options.after_simulation(tuning_runs, holdout_runs);
+  Evaluator tuning(tuning_runs, set.objective, set.scoring, pool);
+  Evaluator holdout(holdout_runs, set.objective, set.scoring, pool);
+  TuningSessionSummary s;
+  s.tuning_runs = tuning_runs.size();
+  s.holdout_runs = holdout_runs.size();
+  s.result = tune(start, options.start_margin, noise_acceleration(model), set.bounds, tuning,
+                  options.tune);
+  s.start_holdout = holdout.score(s.result.start);
+  s.best_holdout = holdout.score(s.result.best);
+  return s;
+}
+
+}  // namespace hosmo
