@@ -33,7 +33,8 @@ if(HOSMO_SANITIZE)
 endif()
 
 # --- hosmo_core: the embeddable runtime, Eigen only -------------------------
-add_library(hosmo_core src/core/robot.cpp src/core/diagnoser.cpp src/core/trajectory.cpp)
+add_library(hosmo_core src/core/robot.cpp src/core/diagnoser.cpp src/core/trajectory.cpp
+                       src/core/spatial_chain.cpp)
 add_library(hosmo::core ALIAS hosmo_core)
 target_compile_features(hosmo_core PUBLIC cxx_std_20)
 target_include_directories(hosmo_core PUBLIC

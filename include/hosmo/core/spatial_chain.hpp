@@ -1,0 +1,466 @@
+/// @file
+/// Spatial serial chain of revolute and prismatic joints (modified DH,
+/// Craig's convention), a second model family of the model interface
+/// (hosmo/core/model_interface.hpp):
+/// - inverse dynamics by the recursive Newton–Euler algorithm;
+/// - B(q) by the composite rigid body algorithm;
+/// - n(q, q̇) = C(q, q̇) q̇ + g(q) + friction by Newton–Euler with q̈ = 0;
+/// - forward dynamics by an LDLᵀ of B;
+/// - the regressor Φ(q, q̇, q̈) of the standard parameters, from the same
+///   recursion written linear in them.
+///
+/// Frames (Craig): frame i is attached to link i, its z axis is joint i's
+/// axis, and T_{i−1,i} = Rx(α_i) Tx(a_i) Rz(θ_i) Tz(d_i) with θ_i = q_i + θ0_i
+/// (revolute) or d_i = q_i + d0_i (prismatic).  Gravity is a vector in the
+/// base frame (for an upright base (0, 0, −9.81) m/s²).
+///
+/// Standard parameters of link i, in its own frame, in Khalil's order:
+///   XX_i XY_i XZ_i YY_i YZ_i ZZ_i  (inertia about the frame's origin, kg·m²)
+///   MX_i MY_i MZ_i                 (first moment m_i c_i, kg·m)
+///   M_i                            (mass, kg)
+/// then per joint: viscous friction fv_i, and the extras in the planar
+/// arm's order: Coulomb fc_i (smooth sign tanh(q̇/v_c)), armature ia_i
+/// (rotor inertia × gear ratio², added to B_ii), offset off_i.
+///
+/// Templated on the scalar (ceres::Jet passes); every member function is
+/// allocation-free for fixed N and noexcept.
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "hosmo/core/planar_arm.hpp"  // RegressorExtras
+
+namespace hosmo {
+
+enum class JointType { revolute, prismatic };
+
+/// One joint of a modified DH table (Craig).
+struct DhJoint {
+  double a = 0.0;      ///< m, along x_{i−1}
+  double alpha = 0.0;  ///< rad, about x_{i−1}
+  double d = 0.0;      ///< m, along z_i (the offset d0 for a prismatic joint)
+  double theta = 0.0;  ///< rad, about z_i (the offset θ0 for a revolute joint)
+  JointType type = JointType::revolute;
+};
+
+/// Kinematics of a spatial chain.
+template <int N>
+struct ChainGeometry {
+  std::array<DhJoint, N> joints{};
+  Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);  ///< in the base frame (m/s²)
+  double coulomb_velocity = 0.01;  ///< v_c of the smooth sign tanh(q̇/v_c) (rad/s or m/s)
+};
+
+/// Inertial parameters of one link about its frame's origin, in its frame.
+template <typename Scalar>
+struct LinkParameters {
+  using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
+  using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
+  Scalar mass = Scalar(0);
+  Vec3 first_moment = Vec3::Zero();  ///< m c (kg·m)
+  Mat3 inertia = Mat3::Zero();       ///< about the frame's origin (kg·m²)
+
+  /// From the mass, the centre of mass c and the inertia about the centre
+  /// of mass (all in the link frame): I_o = I_c − m S(c) S(c) (Steiner).
+  static LinkParameters from_com(double m, const Eigen::Vector3d& c, const Eigen::Matrix3d& Ic) {
+    LinkParameters p;
+    Eigen::Matrix3d S;
+    S << 0, -c.z(), c.y(), c.z(), 0, -c.x(), -c.y(), c.x(), 0;
+    p.mass = Scalar(m);
+    p.first_moment = (m * c).template cast<Scalar>();
+    p.inertia = (Ic - m * S * S).template cast<Scalar>();
+    return p;
+  }
+};
+
+/// Names of a spatial chain's standard parameters, in θ's order.
+inline std::vector<std::string> spatial_parameter_names(int n, const RegressorExtras& extras) {
+  static const char* const link[] = {"XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M"};
+  std::vector<std::string> names;
+  for (int i = 1; i <= n; ++i)
+    for (const char* p : link) names.push_back(p + std::to_string(i));
+  auto block = [&](bool on, const char* prefix) {
+    if (on)
+      for (int i = 1; i <= n; ++i) names.push_back(prefix + std::to_string(i));
+  };
+  block(true, "fv");
+  block(extras.coulomb, "fc");
+  block(extras.armature, "ia");
+  block(extras.offset, "off");
+  return names;
+}
+
+/// Number of standard parameters: 10 per link, viscous friction per joint, extras.
+constexpr int spatial_parameter_count(int n, const RegressorExtras& extras) noexcept {
+  return 11 * n + n * extras.blocks();
+}
+
+/// Every parameter of a spatial chain.
+template <typename Scalar, int N>
+struct ChainParameters {
+  using Vec = Eigen::Matrix<Scalar, N, 1>;
+  std::array<LinkParameters<Scalar>, N> links{};
+  Vec viscous = Vec::Zero();
+  Vec coulomb = Vec::Zero();
+  Vec armature = Vec::Zero();
+  Vec offset = Vec::Zero();
+
+  /// θ in the order of spatial_parameter_names (disabled extras omitted).
+  [[nodiscard]] Eigen::Matrix<Scalar, Eigen::Dynamic, 1> to_theta(
+      const RegressorExtras& extras) const {
+    Eigen::Matrix<Scalar, Eigen::Dynamic, 1> t(spatial_parameter_count(N, extras));
+    for (int i = 0; i < N; ++i) {
+      const auto& l = links[static_cast<std::size_t>(i)];
+      t.template segment<10>(10 * i) << l.inertia(0, 0), l.inertia(0, 1), l.inertia(0, 2),
+          l.inertia(1, 1), l.inertia(1, 2), l.inertia(2, 2), l.first_moment(0), l.first_moment(1),
+          l.first_moment(2), l.mass;
+    }
+    int at = 10 * N;
+    t.segment(at, N) = viscous, at += N;
+    if (extras.coulomb) t.segment(at, N) = coulomb, at += N;
+    if (extras.armature) t.segment(at, N) = armature, at += N;
+    if (extras.offset) t.segment(at, N) = offset, at += N;
+    return t;
+  }
+
+  /// Inverse of to_theta.  Precondition: theta.size() == spatial_parameter_count(N, extras).
+  template <typename Derived>
+  static ChainParameters from_theta(const Eigen::MatrixBase<Derived>& theta,
+                                    const RegressorExtras& extras) {
+    ChainParameters p;
+    for (int i = 0; i < N; ++i) {
+      auto& l = p.links[static_cast<std::size_t>(i)];
+      const int b = 10 * i;
+      l.inertia << theta(b), theta(b + 1), theta(b + 2), theta(b + 1), theta(b + 3), theta(b + 4),
+          theta(b + 2), theta(b + 4), theta(b + 5);
+      l.first_moment << theta(b + 6), theta(b + 7), theta(b + 8);
+      l.mass = theta(b + 9);
+    }
+    int at = 10 * N;
+    p.viscous = theta.segment(at, N), at += N;
+    if (extras.coulomb) p.coulomb = theta.segment(at, N), at += N;
+    if (extras.armature) p.armature = theta.segment(at, N), at += N;
+    if (extras.offset) p.offset = theta.segment(at, N), at += N;
+    return p;
+  }
+
+  template <typename Other>
+  [[nodiscard]] ChainParameters<Other, N> cast() const {
+    ChainParameters<Other, N> o;
+    for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) {
+      o.links[i].mass = Other(links[i].mass);
+      o.links[i].first_moment = links[i].first_moment.template cast<Other>();
+      o.links[i].inertia = links[i].inertia.template cast<Other>();
+    }
+    o.viscous = viscous.template cast<Other>();
+    o.coulomb = coulomb.template cast<Other>();
+    o.armature = armature.template cast<Other>();
+    o.offset = offset.template cast<Other>();
+    return o;
+  }
+};
+
+template <typename Scalar, int N>
+class SpatialChain {
+ public:
+  static_assert(N >= 1, "a chain has at least one joint");
+  using Vec = Eigen::Matrix<Scalar, N, 1>;
+  using Mat = Eigen::Matrix<Scalar, N, N>;
+  using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
+  using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
+  using Params = ChainParameters<Scalar, N>;
+  using scalar_type = Scalar;
+  static constexpr int kJoints = N;
+  static constexpr int kMaxParameters = 14 * N;
+  /// n rows, up to 14n columns, no heap allocation.
+  using Regressor = Eigen::Matrix<Scalar, N, Eigen::Dynamic, Eigen::ColMajor, N, kMaxParameters>;
+
+  SpatialChain() = default;
+  SpatialChain(const ChainGeometry<N>& geometry, const Params& params,
+               const RegressorExtras& extras = {})
+      : geo_(geometry), p_(params), extras_(extras) {}
+
+  [[nodiscard]] const ChainGeometry<N>& geometry() const noexcept { return geo_; }
+  [[nodiscard]] const Params& parameters() const noexcept { return p_; }
+  [[nodiscard]] const RegressorExtras& extras() const noexcept { return extras_; }
+  [[nodiscard]] int parameter_count() const noexcept { return spatial_parameter_count(N, extras_); }
+  [[nodiscard]] std::vector<std::string> parameter_names() const {
+    return spatial_parameter_names(N, extras_);
+  }
+
+  /// τ = B(q) q̈ + n(q, q̇) by recursive Newton–Euler.
+  [[nodiscard]] Vec inverse_dynamics(const Vec& q, const Vec& dq, const Vec& ddq) const noexcept {
+    Frames f;
+    frames(q, f);
+    Vec tau = newton_euler(f, dq, ddq, true);
+    return tau + friction(dq) + p_.armature.cwiseProduct(ddq);
+  }
+
+  /// n = C(q, q̇) q̇ + g(q) + friction(q̇) (+ offset).
+  [[nodiscard]] Vec bias(const Vec& q, const Vec& dq) const noexcept {
+    Frames f;
+    frames(q, f);
+    return newton_euler(f, dq, Vec::Zero(), true) + friction(dq);
+  }
+
+  /// g(q) alone.
+  [[nodiscard]] Vec gravity(const Vec& q) const noexcept {
+    Frames f;
+    frames(q, f);
+    return newton_euler(f, Vec::Zero(), Vec::Zero(), true);
+  }
+
+  /// B(q) by the composite rigid body algorithm (armature on the diagonal).
+  [[nodiscard]] Mat inertia(const Vec& q) const noexcept {
+    Frames f;
+    frames(q, f);
+    Mat B;
+    composite_inertia(f, B);
+    return B;
+  }
+
+  /// B and n sharing the kinematics (the observer steps' fused form).
+  void inertia_and_bias(const Vec& q, const Vec& dq, Mat& B, Vec& n) const noexcept {
+    Frames f;
+    frames(q, f);
+    composite_inertia(f, B);
+    n = newton_euler(f, dq, Vec::Zero(), true) + friction(dq);
+  }
+
+  /// q̈ = B⁻¹ (τ − n), by an LDLᵀ of B.
+  [[nodiscard]] Vec forward_dynamics(const Vec& q, const Vec& dq, const Vec& tau) const noexcept {
+    Mat B;
+    Vec n;
+    inertia_and_bias(q, dq, B, n);
+    return Eigen::LDLT<Mat>(B).solve(tau - n);
+  }
+
+  /// Φ with Φ θ = inverse_dynamics for θ = parameters().to_theta(extras()).
+  void regressor(const Vec& q, const Vec& dq, const Vec& ddq, Regressor& Phi) const noexcept {
+    using std::tanh;
+    Frames f;
+    frames(q, f);
+    Kinematics k;
+    kinematics(f, dq, ddq, true, k);
+    Phi.setZero(N, parameter_count());
+    for (int i = 0; i < N; ++i) {
+      // Wrench at frame i's origin per unit of each of link i's parameters.
+      Eigen::Matrix<Scalar, 3, 10> F = Eigen::Matrix<Scalar, 3, 10>::Zero();
+      Eigen::Matrix<Scalar, 3, 10> M = Eigen::Matrix<Scalar, 3, 10>::Zero();
+      const Vec3& w = k.w[i];
+      const Vec3& dw = k.dw[i];
+      const Vec3& a = k.a[i];
+      // n = I ω̇ + ω × (I ω) + h × a ;  f = m a + ω̇ × h + ω × (ω × h)
+      const Eigen::Matrix<Scalar, 3, 6> Kdw = lin(dw), Kw = lin(w);
+      M.template leftCols<6>() = Kdw + skew(w) * Kw;
+      M.template middleCols<3>(6) = -skew(a);
+      F.template middleCols<3>(6) = skew(dw) + skew(w) * skew(w);
+      F.col(9) = a;
+      // Carry it inward to every joint j ≤ i and project on its axis.
+      for (int j = i; j >= 0; --j) {
+        for (int c = 0; c < 10; ++c)
+          Phi(j, 10 * i + c) = geo_.joints[static_cast<std::size_t>(j)].type == JointType::revolute
+                                   ? M(2, c)
+                                   : F(2, c);
+        if (j == 0) break;
+        // From frame j to frame j−1: F' = R F, M' = R M + p × (R F).
+        const Mat3& R = f.R[j];
+        const Vec3& p = f.p[j];
+        F = R * F;
+        M = R * M + skew(p) * F;
+      }
+    }
+    int at = 10 * N;
+    for (int i = 0; i < N; ++i) Phi(i, at + i) = dq(i);
+    at += N;
+    if (extras_.coulomb) {
+      for (int i = 0; i < N; ++i) Phi(i, at + i) = tanh(dq(i) / Scalar(geo_.coulomb_velocity));
+      at += N;
+    }
+    if (extras_.armature) {
+      for (int i = 0; i < N; ++i) Phi(i, at + i) = ddq(i);
+      at += N;
+    }
+    if (extras_.offset) {
+      for (int i = 0; i < N; ++i) Phi(i, at + i) = Scalar(1);
+      at += N;
+    }
+  }
+
+  /// Position of frame N's origin and its rotation in the base frame (forward kinematics).
+  void flange(const Vec& q, Mat3& R, Vec3& p) const noexcept {
+    Frames f;
+    frames(q, f);
+    R = Mat3::Identity();
+    p = Vec3::Zero();
+    for (int i = 0; i < N; ++i) {
+      p += R * f.p[i];
+      R = R * f.R[i];
+    }
+  }
+
+ private:
+  /// R[i]: rotation of frame i in frame i−1; p[i]: origin of frame i in frame i−1.
+  struct Frames {
+    std::array<Mat3, N> R;
+    std::array<Vec3, N> p;
+  };
+  /// Angular velocity, angular and linear acceleration of each frame, in it.
+  struct Kinematics {
+    std::array<Vec3, N> w, dw, a;
+  };
+
+  static Mat3 skew(const Vec3& v) noexcept {
+    Mat3 S;
+    S << Scalar(0), -v(2), v(1), v(2), Scalar(0), -v(0), -v(1), v(0), Scalar(0);
+    return S;
+  }
+  /// I(params) w = lin(w) · (XX, XY, XZ, YY, YZ, ZZ).
+  static Eigen::Matrix<Scalar, 3, 6> lin(const Vec3& w) noexcept {
+    Eigen::Matrix<Scalar, 3, 6> K = Eigen::Matrix<Scalar, 3, 6>::Zero();
+    K(0, 0) = w(0), K(0, 1) = w(1), K(0, 2) = w(2);
+    K(1, 1) = w(0), K(1, 3) = w(1), K(1, 4) = w(2);
+    K(2, 2) = w(0), K(2, 4) = w(1), K(2, 5) = w(2);
+    return K;
+  }
+
+  void frames(const Vec& q, Frames& f) const noexcept {
+    using std::cos;
+    using std::sin;
+    for (int i = 0; i < N; ++i) {
+      const DhJoint& j = geo_.joints[static_cast<std::size_t>(i)];
+      const bool rev = j.type == JointType::revolute;
+      const Scalar th = rev ? Scalar(q(i) + j.theta) : Scalar(j.theta);
+      const Scalar d = rev ? Scalar(j.d) : Scalar(q(i) + j.d);
+      const Scalar ct = cos(th), st = sin(th);
+      const double ca = std::cos(j.alpha), sa = std::sin(j.alpha);
+      Mat3& R = f.R[static_cast<std::size_t>(i)];
+      R << ct, -st, Scalar(0), st * ca, ct * ca, Scalar(-sa), st * sa, ct * sa, Scalar(ca);
+      f.p[static_cast<std::size_t>(i)] << Scalar(j.a), Scalar(-sa) * d, Scalar(ca) * d;
+    }
+  }
+
+  void kinematics(const Frames& f, const Vec& dq, const Vec& ddq, bool with_gravity,
+                  Kinematics& k) const noexcept {
+    Vec3 w = Vec3::Zero(), dw = Vec3::Zero();
+    Vec3 a = with_gravity ? Vec3((-geo_.gravity).template cast<Scalar>()) : Vec3::Zero();
+    const Vec3 z(Scalar(0), Scalar(0), Scalar(1));
+    for (int i = 0; i < N; ++i) {
+      const auto s = static_cast<std::size_t>(i);
+      const Mat3 Rt = f.R[s].transpose();
+      const Vec3 a_i = Rt * (a + dw.cross(f.p[s]) + w.cross(w.cross(f.p[s])));
+      if (geo_.joints[s].type == JointType::revolute) {
+        const Vec3 w_in = Rt * w;
+        w = w_in + dq(i) * z;
+        dw = Rt * dw + w_in.cross(dq(i) * z) + ddq(i) * z;
+        a = a_i;
+      } else {
+        w = Rt * w;
+        dw = Rt * dw;
+        a = a_i + Scalar(2) * w.cross(dq(i) * z) + ddq(i) * z;
+      }
+      k.w[s] = w, k.dw[s] = dw, k.a[s] = a;
+    }
+  }
+
+  /// Rigid-body joint torques (no friction, no armature).
+  Vec newton_euler(const Frames& f, const Vec& dq, const Vec& ddq,
+                   bool with_gravity) const noexcept {
+    Kinematics k;
+    kinematics(f, dq, ddq, with_gravity, k);
+    Vec tau;
+    Vec3 F = Vec3::Zero(), M = Vec3::Zero();
+    for (int i = N - 1; i >= 0; --i) {
+      const auto s = static_cast<std::size_t>(i);
+      const LinkParameters<Scalar>& l = p_.links[s];
+      const Vec3& w = k.w[s];
+      const Vec3& dw = k.dw[s];
+      const Vec3& a = k.a[s];
+      const Vec3& h = l.first_moment;
+      const Vec3 f_i = l.mass * a + dw.cross(h) + w.cross(w.cross(h));
+      const Vec3 n_i = l.inertia * dw + w.cross(l.inertia * w) + h.cross(a);
+      if (i + 1 < N) {  // the child's wrench, carried into this frame
+        const Vec3 RF = f.R[s + 1] * F;
+        M = n_i + f.R[s + 1] * M + f.p[s + 1].cross(RF);
+        F = f_i + RF;
+      } else {
+        F = f_i, M = n_i;
+      }
+      tau(i) = geo_.joints[s].type == JointType::revolute ? M(2) : F(2);
+    }
+    return tau;
+  }
+
+  /// CRBA: composite (m, h, I) of links i..N in frame i; column i of B from
+  /// the wrench that a unit q̈_i needs, carried to every joint j ≤ i.
+  void composite_inertia(const Frames& f, Mat& B) const noexcept {
+    std::array<LinkParameters<Scalar>, N> c = p_.links;
+    for (int i = N - 1; i >= 1; --i) {
+      // Link i's composite, expressed in frame i−1 about its origin.
+      const auto s = static_cast<std::size_t>(i);
+      const Mat3& R = f.R[s];
+      const Vec3& p = f.p[s];
+      const Scalar m = c[s].mass;
+      const Vec3 h = R * c[s].first_moment;
+      const Mat3 I = R * c[s].inertia * R.transpose();
+      const Mat3 P = skew(p), H = skew(h);
+      auto& parent = c[s - 1];
+      parent.mass += m;
+      parent.first_moment += h + m * p;
+      parent.inertia += I - H * P - P * H - m * P * P;
+    }
+    const Vec3 z(Scalar(0), Scalar(0), Scalar(1));
+    for (int i = 0; i < N; ++i) {
+      const auto s = static_cast<std::size_t>(i);
+      Vec3 F, M;
+      if (geo_.joints[s].type == JointType::revolute) {
+        F = z.cross(c[s].first_moment);
+        M = c[s].inertia * z;
+      } else {
+        F = c[s].mass * z;
+        M = c[s].first_moment.cross(z);
+      }
+      for (int j = i; j >= 0; --j) {
+        B(j, i) =
+            geo_.joints[static_cast<std::size_t>(j)].type == JointType::revolute ? M(2) : F(2);
+        B(i, j) = B(j, i);
+        if (j == 0) break;
+        const auto t = static_cast<std::size_t>(j);
+        F = f.R[t] * F;
+        M = f.R[t] * M + f.p[t].cross(F);
+      }
+    }
+    B.diagonal() += p_.armature;
+  }
+
+  Vec friction(const Vec& dq) const noexcept {
+    using std::tanh;
+    Vec out = p_.viscous.cwiseProduct(dq) + p_.offset;
+    for (int i = 0; i < N; ++i)
+      if (p_.coulomb(i) != Scalar(0))
+        out(i) += p_.coulomb(i) * tanh(dq(i) / Scalar(geo_.coulomb_velocity));
+    return out;
+  }
+
+  ChainGeometry<N> geo_{};
+  Params p_{};
+  RegressorExtras extras_{};
+};
+
+// Instantiated once, in src/core/spatial_chain.cpp, for double and 1..7
+// joints: users of these do not compile the recursions again.
+extern template class SpatialChain<double, 1>;
+extern template class SpatialChain<double, 2>;
+extern template class SpatialChain<double, 3>;
+extern template class SpatialChain<double, 4>;
+extern template class SpatialChain<double, 5>;
+extern template class SpatialChain<double, 6>;
+extern template class SpatialChain<double, 7>;
+
+}  // namespace hosmo

@@ -1,0 +1,271 @@
+/// @file
+/// The spatial chain (hosmo/core/spatial_chain.hpp) against independent
+/// oracles: the planar model it must reduce to, B by Newton–Euler columns
+/// against the composite rigid body algorithm, C q̇ against the Lagrangian
+/// form from numerically differentiated B, g against the gradient of a
+/// potential energy computed by a separately written forward kinematics, a
+/// prismatic joint with a known answer, the regressor, and forward dynamics.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+#include <type_traits>
+
+#include "hosmo/core/model_interface.hpp"
+#include "hosmo/core/planar_arm.hpp"
+#include "hosmo/core/spatial_chain.hpp"
+
+namespace {
+
+using hosmo::ChainGeometry;
+using hosmo::ChainParameters;
+using hosmo::DhJoint;
+using hosmo::JointType;
+using hosmo::LinkParameters;
+using hosmo::SpatialChain;
+
+static_assert(hosmo::ArmModel<SpatialChain<double, 7>>, "the spatial chain models the interface");
+
+/// Franka Panda's published modified DH (a, d, α), with made-up but
+/// physical inertias (masses of the published order, CoMs off-axis,
+/// full inertia tensors) and friction.
+ChainGeometry<7> panda_geometry() {
+  ChainGeometry<7> g;
+  const double a[] = {0, 0, 0, 0.0825, -0.0825, 0, 0.088};
+  const double d[] = {0.333, 0, 0.316, 0, 0.384, 0, 0};
+  const double al[] = {0, -M_PI / 2, M_PI / 2, M_PI / 2, -M_PI / 2, M_PI / 2, M_PI / 2};
+  for (int i = 0; i < 7; ++i) g.joints[static_cast<std::size_t>(i)] = {a[i], al[i], d[i], 0.0};
+  return g;
+}
+
+template <int N>
+ChainParameters<double, N> random_parameters(std::uint32_t seed) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  ChainParameters<double, N> p;
+  for (int i = 0; i < N; ++i) {
+    const double m = 1.0 + 2.0 * (u(gen) + 1.0);
+    const Eigen::Vector3d c(0.05 * u(gen), 0.05 * u(gen), 0.08 * u(gen));
+    Eigen::Matrix3d A;
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) A(r, k) = 0.1 * u(gen);
+    const Eigen::Matrix3d Ic = A * A.transpose() + 0.01 * Eigen::Matrix3d::Identity();
+    p.links[static_cast<std::size_t>(i)] = LinkParameters<double>::from_com(m, c, Ic);
+    p.viscous(i) = 0.5 + u(gen) * 0.2;
+    p.coulomb(i) = 1.0 + u(gen) * 0.5;
+    p.armature(i) = 0.1 + 0.05 * u(gen);
+    p.offset(i) = 0.2 * u(gen);
+  }
+  return p;
+}
+
+template <int N>
+Eigen::Matrix<double, N, 1> random_vector(std::uint32_t seed, double scale) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(-scale, scale);
+  Eigen::Matrix<double, N, 1> v;
+  for (int i = 0; i < N; ++i) v(i) = u(gen);
+  return v;
+}
+
+// A second forward kinematics, written from the DH definition with Eigen's
+// AngleAxis: the pose of every link frame in the base.
+template <int N>
+void link_poses(const ChainGeometry<N>& g, const Eigen::Matrix<double, N, 1>& q,
+                std::array<Eigen::Isometry3d, N>& T) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < N; ++i) {
+    const DhJoint& j = g.joints[static_cast<std::size_t>(i)];
+    const bool rev = j.type == JointType::revolute;
+    X = X * Eigen::AngleAxisd(j.alpha, Eigen::Vector3d::UnitX()) * Eigen::Translation3d(j.a, 0, 0) *
+        Eigen::AngleAxisd(rev ? q(i) + j.theta : j.theta, Eigen::Vector3d::UnitZ()) *
+        Eigen::Translation3d(0, 0, rev ? j.d : q(i) + j.d);
+    T[static_cast<std::size_t>(i)] = X;
+  }
+}
+
+template <int N>
+double potential_energy(const ChainGeometry<N>& g, const ChainParameters<double, N>& p,
+                        const Eigen::Matrix<double, N, 1>& q) {
+  std::array<Eigen::Isometry3d, N> T;
+  link_poses<N>(g, q, T);
+  double U = 0;
+  for (int i = 0; i < N; ++i) {
+    const auto& l = p.links[static_cast<std::size_t>(i)];
+    const Eigen::Isometry3d& X = T[static_cast<std::size_t>(i)];
+    // m g·(p + R c) with m c = h
+    U -= g.gravity.dot(l.mass * X.translation() + X.linear() * l.first_moment);
+  }
+  return U;
+}
+
+TEST(SpatialChain, PlanarConfigurationEqualsThePlanarArm) {
+  // Three parallel z axes, links along x, gravity along −y: the planar arm.
+  ChainGeometry<3> g;
+  const double l[] = {0.65, 0.6576, 0.34};
+  g.joints[0] = {0.0, 0.0, 0.0, 0.0};
+  g.joints[1] = {l[0], 0.0, 0.0, 0.0};
+  g.joints[2] = {l[1], 0.0, 0.0, 0.0};
+  g.gravity = Eigen::Vector3d(0, -9.81, 0);
+  const double m[] = {40.0, 25.0, 8.0}, b[] = {0.3, 0.35, 0.15}, J[] = {2.0, 1.2, 0.3};
+  ChainParameters<double, 3> p;
+  std::array<hosmo::LinkInertial, 3> links{};
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Matrix3d Ic = Eigen::Vector3d(0.5, 0.7, J[i]).asDiagonal();
+    p.links[static_cast<std::size_t>(i)] =
+        LinkParameters<double>::from_com(m[i], Eigen::Vector3d(b[i], 0, 0), Ic);
+    links[static_cast<std::size_t>(i)] = {m[i], b[i], J[i]};
+    p.viscous(i) = 3.0 + i;
+  }
+  hosmo::ArmGeometry<3> pg;
+  pg.length << l[0], l[1], l[2];
+  auto pp = hosmo::base_parameters<3>(pg, links);
+  pp.viscous = p.viscous;
+  const hosmo::PlanarArm<double, 3> planar(pg, pp);
+  const SpatialChain<double, 3> chain(g, p);
+  for (std::uint32_t s = 0; s < 20; ++s) {
+    const Eigen::Vector3d q = random_vector<3>(s, M_PI), dq = random_vector<3>(100 + s, 2.0),
+                          ddq = random_vector<3>(200 + s, 5.0);
+    const Eigen::Vector3d a = chain.inverse_dynamics(q, dq, ddq),
+                          e = planar.inverse_dynamics(q, dq, ddq);
+    EXPECT_LT((a - e).norm(), 1e-10 * (1 + e.norm())) << a.transpose() << " vs " << e.transpose();
+    EXPECT_LT((chain.inertia(q) - planar.inertia(q)).norm(), 1e-12 * planar.inertia(q).norm());
+  }
+}
+
+TEST(SpatialChain, CompositeInertiaEqualsNewtonEulerColumns) {
+  ChainGeometry<7> g = panda_geometry();
+  const auto p = random_parameters<7>(3);
+  const SpatialChain<double, 7> chain(g, p);
+  using Vec = SpatialChain<double, 7>::Vec;
+  for (std::uint32_t s = 0; s < 10; ++s) {
+    const Vec q = random_vector<7>(s, M_PI);
+    const auto B = chain.inertia(q);
+    const Vec tau0 = chain.inverse_dynamics(q, Vec::Zero(), Vec::Zero());
+    for (int j = 0; j < 7; ++j) {
+      const Vec col = chain.inverse_dynamics(q, Vec::Zero(), Vec::Unit(j)) - tau0;
+      EXPECT_LT((B.col(j) - col).norm(), 1e-12 * (1 + B.norm())) << "column " << j;
+    }
+    EXPECT_LT((B - B.transpose()).norm(), 1e-14 * B.norm());
+    using Solver = Eigen::SelfAdjointEigenSolver<SpatialChain<double, 7>::Mat>;
+    EXPECT_GT(Solver(B).eigenvalues()(0), 0.0);
+  }
+}
+
+TEST(SpatialChain, CoriolisEqualsTheLagrangianFormOfNumericallyDifferentiatedB) {
+  ChainGeometry<7> g = panda_geometry();
+  g.gravity.setZero();
+  auto p = random_parameters<7>(5);
+  p.viscous.setZero();
+  p.coulomb.setZero();
+  p.offset.setZero();
+  const SpatialChain<double, 7> chain(g, p);
+  using Vec = SpatialChain<double, 7>::Vec;
+  using Mat = SpatialChain<double, 7>::Mat;
+  const double h = 1e-6;
+  for (std::uint32_t s = 0; s < 5; ++s) {
+    const Vec q = random_vector<7>(10 + s, M_PI), dq = random_vector<7>(20 + s, 1.5);
+    // C q̇ = Ḃ q̇ − ½ ∂(q̇ᵀ B q̇)/∂q
+    Mat Bdot = Mat::Zero();
+    Vec grad;
+    for (int k = 0; k < 7; ++k) {
+      const Mat dB =
+          (chain.inertia(q + h * Vec::Unit(k)) - chain.inertia(q - h * Vec::Unit(k))) / (2 * h);
+      Bdot += dB * dq(k);
+      grad(k) = 0.5 * dq.dot(dB * dq);
+    }
+    const Vec expected = Bdot * dq - grad;
+    const Vec got = chain.bias(q, dq);
+    EXPECT_LT((got - expected).norm(), 1e-6 * (1 + expected.norm()))
+        << got.transpose() << "\n vs " << expected.transpose();
+  }
+}
+
+TEST(SpatialChain, GravityIsTheGradientOfThePotentialEnergy) {
+  ChainGeometry<7> g = panda_geometry();
+  g.gravity = Eigen::Vector3d(0.3, -0.2, -9.81);  // a tilted base too
+  const auto p = random_parameters<7>(7);
+  const SpatialChain<double, 7> chain(g, p);
+  using Vec = SpatialChain<double, 7>::Vec;
+  const double h = 1e-6;
+  for (std::uint32_t s = 0; s < 5; ++s) {
+    const Vec q = random_vector<7>(30 + s, M_PI);
+    Vec grad;
+    for (int k = 0; k < 7; ++k)
+      grad(k) = (potential_energy(g, p, Vec(q + h * Vec::Unit(k))) -
+                 potential_energy(g, p, Vec(q - h * Vec::Unit(k)))) /
+                (2 * h);
+    const Vec got = chain.gravity(q);
+    EXPECT_LT((got - grad).norm(), 1e-6 * (1 + grad.norm()))
+        << got.transpose() << "\n vs " << grad.transpose();
+  }
+  // and the flange agrees with the second forward kinematics
+  const Vec q = random_vector<7>(99, M_PI);
+  std::array<Eigen::Isometry3d, 7> T;
+  link_poses<7>(g, q, T);
+  Eigen::Matrix3d R;
+  Eigen::Vector3d pos;
+  chain.flange(q, R, pos);
+  EXPECT_LT((pos - T[6].translation()).norm(), 1e-12);
+  EXPECT_LT((R - T[6].linear()).norm(), 1e-12);
+}
+
+TEST(SpatialChain, APrismaticJointLiftsItsMassAgainstGravity) {
+  // A vertical slide carrying a revolute joint whose link is balanced
+  // (CoM on its axis): the slide needs (m1 + m2)(q̈1 + g) + fv q̇1.
+  ChainGeometry<2> g;
+  g.joints[0] = {0.0, 0.0, 0.0, 0.0, JointType::prismatic};
+  g.joints[1] = {0.0, 0.0, 0.1, 0.0, JointType::revolute};
+  ChainParameters<double, 2> p;
+  p.links[0] = LinkParameters<double>::from_com(3.0, Eigen::Vector3d(0.1, 0, 0),
+                                                Eigen::Matrix3d::Identity() * 0.01);
+  p.links[1] = LinkParameters<double>::from_com(2.0, Eigen::Vector3d::Zero(),
+                                                Eigen::Vector3d(0.1, 0.1, 0.05).asDiagonal());
+  p.viscous << 4.0, 0.0;
+  const SpatialChain<double, 2> chain(g, p);
+  const Eigen::Vector2d q(0.4, 1.0), dq(0.5, 3.0), ddq(2.0, -1.0);
+  const Eigen::Vector2d tau = chain.inverse_dynamics(q, dq, ddq);
+  EXPECT_NEAR(tau(0), 5.0 * (2.0 + 9.81) + 4.0 * 0.5, 1e-12);
+  EXPECT_NEAR(tau(1), 0.05 * -1.0, 1e-12);  // ZZ2 q̈2, nothing else about a vertical axis
+}
+
+TEST(SpatialChain, RegressorTimesThetaIsTheInverseDynamics) {
+  ChainGeometry<7> g = panda_geometry();
+  g.joints[3].type = JointType::prismatic;  // and one prismatic joint in the chain
+  const auto p = random_parameters<7>(11);
+  hosmo::RegressorExtras extras;
+  extras.coulomb = extras.armature = extras.offset = true;
+  const SpatialChain<double, 7> chain(g, p, extras);
+  using Vec = SpatialChain<double, 7>::Vec;
+  const Eigen::VectorXd theta = p.to_theta(extras);
+  ASSERT_EQ(theta.size(), chain.parameter_count());
+  ASSERT_EQ(chain.parameter_names().size(), static_cast<std::size_t>(theta.size()));
+  EXPECT_EQ(chain.parameter_names()[9], "M1");
+  EXPECT_EQ(chain.parameter_names()[70], "fv1");
+  const auto back = ChainParameters<double, 7>::from_theta(theta, extras);
+  EXPECT_EQ(back.to_theta(extras), theta);
+  SpatialChain<double, 7>::Regressor Phi;
+  for (std::uint32_t s = 0; s < 10; ++s) {
+    const Vec q = random_vector<7>(40 + s, M_PI), dq = random_vector<7>(50 + s, 2.0),
+              ddq = random_vector<7>(60 + s, 4.0);
+    chain.regressor(q, dq, ddq, Phi);
+    const Vec tau = chain.inverse_dynamics(q, dq, ddq);
+    EXPECT_LT((Phi * theta - tau).norm(), 1e-10 * (1 + tau.norm()));
+  }
+}
+
+TEST(SpatialChain, ForwardDynamicsInvertsInverseDynamicsAndIsNoexcept) {
+  const SpatialChain<double, 7> chain(panda_geometry(), random_parameters<7>(13));
+  using Vec = SpatialChain<double, 7>::Vec;
+  const Vec q = random_vector<7>(70, M_PI), dq = random_vector<7>(71, 2.0),
+            ddq = random_vector<7>(72, 4.0);
+  const Vec tau = chain.inverse_dynamics(q, dq, ddq);
+  EXPECT_LT((chain.forward_dynamics(q, dq, tau) - ddq).norm(), 1e-9 * (1 + ddq.norm()));
+  static_assert(noexcept(chain.inverse_dynamics(q, dq, ddq)));
+  static_assert(noexcept(chain.inertia(q)));
+  static_assert(noexcept(chain.forward_dynamics(q, dq, tau)));
+}
+
+}  // namespace
