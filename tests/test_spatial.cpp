@@ -16,6 +16,7 @@
 #include "hosmo/core/model_interface.hpp"
 #include "hosmo/core/planar_arm.hpp"
 #include "hosmo/core/spatial_chain.hpp"
+#include "hosmo/ident/base_parameters.hpp"
 
 namespace {
 
@@ -266,6 +267,55 @@ TEST(SpatialChain, ForwardDynamicsInvertsInverseDynamicsAndIsNoexcept) {
   static_assert(noexcept(chain.inverse_dynamics(q, dq, ddq)));
   static_assert(noexcept(chain.inertia(q)));
   static_assert(noexcept(chain.forward_dynamics(q, dq, tau)));
+}
+
+// Base parameters: the count the structure implies, and Φ₁ β = Φ θ on
+// states the factorisation never saw.
+template <int N>
+void expect_base_parameters_reproduce_the_torques(const SpatialChain<double, N>& chain,
+                                                  const hosmo::BaseParameters& b) {
+  using Vec = typename SpatialChain<double, N>::Vec;
+  const Eigen::VectorXd theta = chain.parameters().to_theta(chain.extras());
+  const Eigen::VectorXd beta = b.combination * theta;
+  typename SpatialChain<double, N>::Regressor Phi;
+  for (std::uint32_t s = 0; s < 10; ++s) {
+    const Vec q = random_vector<N>(500 + s, M_PI), dq = random_vector<N>(600 + s, 2.0),
+              ddq = random_vector<N>(700 + s, 4.0);
+    chain.regressor(q, dq, ddq, Phi);
+    Eigen::VectorXd via_base = Eigen::VectorXd::Zero(N);
+    for (int i = 0; i < b.rank; ++i)
+      via_base += Phi.col(b.independent[static_cast<std::size_t>(i)]) * beta(i);
+    const Vec tau = Phi * theta;
+    EXPECT_LT((via_base - tau).norm(), 1e-8 * (1 + tau.norm()));
+  }
+}
+
+TEST(BaseParameters, APlanarChainHasThreePerLinkPlusFriction) {
+  ChainGeometry<3> g;
+  g.joints[1].a = 0.65;
+  g.joints[2].a = 0.6576;
+  g.gravity = Eigen::Vector3d(0, -9.81, 0);
+  const SpatialChain<double, 3> chain(g, random_parameters<3>(21));
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(3, -M_PI), hi = -lo;
+  const hosmo::BaseParameters b = hosmo::base_parameters(chain, lo, hi, 2.0, 5.0);
+  EXPECT_EQ(b.rank, 12);  // ZZ_iR, MX_iR, MY_iR per link, fv_i
+  expect_base_parameters_reproduce_the_torques(chain, b);
+  // Without gravity, link 1's first moments leave: 10.
+  g.gravity.setZero();
+  EXPECT_EQ(
+      hosmo::base_parameters(SpatialChain<double, 3>(g, random_parameters<3>(21)), lo, hi, 2.0, 5.0)
+          .rank,
+      10);
+}
+
+TEST(BaseParameters, ThePandaHas43InertialBaseParameters) {
+  // Gaz, Cognetti, Oliva, Robuffo Giordano, De Luca (RA-L 2019) report 43
+  // base inertial parameters for the Panda; with viscous friction per joint 50.
+  const SpatialChain<double, 7> chain(panda_geometry(), random_parameters<7>(23));
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(7, -M_PI), hi = -lo;
+  const hosmo::BaseParameters b = hosmo::base_parameters(chain, lo, hi, 2.0, 5.0, 300);
+  EXPECT_EQ(b.rank, 50);
+  expect_base_parameters_reproduce_the_torques(chain, b);
 }
 
 }  // namespace

@@ -1,0 +1,58 @@
+/// @file
+/// Base (identifiable) parameters of any model of the interface, found
+/// numerically (Gautier 1990): the regressor stacked over random states is
+/// factored by QR with column pivoting, W Π = Q R.  Its rank r is the number
+/// of base parameters; the first r pivoted columns are kept, and every
+/// other standard parameter is folded into them: β = θ₁ + R₁₁⁻¹ R₁₂ θ₂, so
+/// that Φ θ = Φ₁ β for every state.  β = P θ with P = combination.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hosmo/core/model_interface.hpp"
+#include "hosmo/core/random.hpp"
+
+namespace hosmo {
+
+struct BaseParameters {
+  int rank = 0;                    ///< number of base parameters
+  std::vector<int> independent;    ///< standard-parameter index of each base parameter
+  Eigen::MatrixXd combination;     ///< P (rank × standard): β = P θ
+  std::vector<std::string> names;  ///< e.g. "ZZ2 + 0.0064 M3 + ..." (the regrouping)
+  std::vector<std::string> standard_names;
+  double condition_number = 0;  ///< of the stacked, column-scaled regressor's base columns
+};
+
+/// From a stacked regressor W (rows: samples × joints; columns: standard
+/// parameters named `names`).  `tolerance` is relative to the largest |R_ii|.
+BaseParameters base_parameters_from(const Eigen::MatrixXd& W, const std::vector<std::string>& names,
+                                    double tolerance = 1e-8);
+
+/// Samples the model at `samples` states, q uniform in [lo, hi] per joint,
+/// q̇ and q̈ uniform in ±velocity and ±acceleration, seeded.
+template <ArmModel M>
+BaseParameters base_parameters(const M& model, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
+                               double velocity, double acceleration, int samples = 200,
+                               std::uint64_t seed = 1, double tolerance = 1e-8) {
+  constexpr int N = M::kJoints;
+  const int p = model.parameter_count();
+  Eigen::MatrixXd W(static_cast<long>(samples) * N, p);
+  Rng rng(seed);
+  typename M::Regressor Phi;
+  typename M::Vec q, dq, ddq;
+  for (int s = 0; s < samples; ++s) {
+    for (int i = 0; i < N; ++i) {
+      q(i) = lo(i) + (hi(i) - lo(i)) * rng.uniform();
+      dq(i) = velocity * (2 * rng.uniform() - 1);
+      ddq(i) = acceleration * (2 * rng.uniform() - 1);
+    }
+    model.regressor(q, dq, ddq, Phi);
+    W.middleRows(static_cast<long>(s) * N, N) = Phi;
+  }
+  return base_parameters_from(W, model.parameter_names(), tolerance);
+}
+
+}  // namespace hosmo

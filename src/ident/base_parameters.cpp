@@ -1,0 +1,68 @@
+/// @file
+/// Numerical base parameters (see base_parameters.hpp).
+#include "hosmo/ident/base_parameters.hpp"
+
+#include <Eigen/QR>
+#include <cmath>
+#include <cstdio>
+
+#include "hosmo/core/error.hpp"
+
+namespace hosmo {
+
+BaseParameters base_parameters_from(const Eigen::MatrixXd& W, const std::vector<std::string>& names,
+                                    double tolerance) {
+  const long p = W.cols();
+  if (static_cast<long>(names.size()) != p)
+    throw InputError("base parameters: " + std::to_string(names.size()) + " names for " +
+                     std::to_string(p) + " regressor columns");
+  // Scale the columns to unit norm so that the rank decision does not depend
+  // on units; a zero column (a parameter with no effect) stays zero.
+  Eigen::VectorXd norms = W.colwise().norm().transpose();
+  const double top = norms.maxCoeff();
+  Eigen::VectorXd scale(p);
+  for (long j = 0; j < p; ++j) scale(j) = norms(j) > 1e-12 * top ? 1.0 / norms(j) : 0.0;
+  const Eigen::MatrixXd Ws = W * scale.asDiagonal();
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Ws);
+  const Eigen::MatrixXd R =
+      qr.matrixR().topLeftCorner(std::min(W.rows(), p), p).template triangularView<Eigen::Upper>();
+  const double r0 = std::abs(R(0, 0));
+  int r = 0;
+  while (r < std::min<long>(W.rows(), p) && std::abs(R(r, r)) > tolerance * r0) ++r;
+  BaseParameters b;
+  b.rank = r;
+  b.standard_names = names;
+  const auto perm = qr.colsPermutation().indices();
+  // K in scaled units: R11⁻¹ R12 (W_dep s_dep = W_ind s_ind K); in standard
+  // units the coefficient of θ_dep in β_ind is K_ij · s_ind / s_dep.
+  const Eigen::MatrixXd K =
+      R.topLeftCorner(r, r).triangularView<Eigen::Upper>().solve(R.block(0, r, r, p - r));
+  b.combination = Eigen::MatrixXd::Zero(r, p);
+  for (int i = 0; i < r; ++i) {
+    const int ind = perm(i);
+    b.independent.push_back(ind);
+    b.combination(i, ind) = 1.0;
+    for (long j = 0; j < p - r; ++j) {
+      const int dep = perm(r + j);
+      if (scale(dep) == 0.0) continue;  // no effect at all: not part of any base parameter
+      const double k = K(i, j) * scale(ind) / scale(dep);
+      if (std::abs(K(i, j)) > 1e-9) b.combination(i, dep) = k;
+    }
+  }
+  for (int i = 0; i < r; ++i) {
+    std::string s = names[static_cast<std::size_t>(b.independent[static_cast<std::size_t>(i)])];
+    for (long j = 0; j < p; ++j) {
+      const double k = b.combination(i, j);
+      if (j == b.independent[static_cast<std::size_t>(i)] || k == 0.0) continue;
+      char buf[48];
+      std::snprintf(buf, sizeof buf, " %s %.6g ", k < 0 ? "-" : "+", std::abs(k));
+      s += buf + names[static_cast<std::size_t>(j)];
+    }
+    b.names.push_back(s);
+  }
+  const Eigen::VectorXd d = R.diagonal().head(r).cwiseAbs();
+  b.condition_number = r > 0 ? d.maxCoeff() / d.minCoeff() : 0.0;
+  return b;
+}
+
+}  // namespace hosmo
