@@ -14,6 +14,7 @@
 #include <type_traits>
 
 #include "hosmo/core/model_interface.hpp"
+#include "hosmo/core/momentum.hpp"
 #include "hosmo/core/planar_arm.hpp"
 #include "hosmo/core/spatial_chain.hpp"
 #include "hosmo/ident/base_parameters.hpp"
@@ -28,6 +29,7 @@ using hosmo::LinkParameters;
 using hosmo::SpatialChain;
 
 static_assert(hosmo::ArmModel<SpatialChain<double, 7>>, "the spatial chain models the interface");
+static_assert(hosmo::RuntimeModel<SpatialChain<double, 7>>, "and the runtime's fused forms");
 
 /// Franka Panda's published modified DH (a, d, α), with made-up but
 /// physical inertias (masses of the published order, CoMs off-axis,
@@ -316,6 +318,76 @@ TEST(BaseParameters, ThePandaHas43InertialBaseParameters) {
   const hosmo::BaseParameters b = hosmo::base_parameters(chain, lo, hi, 2.0, 5.0, 300);
   EXPECT_EQ(b.rank, 50);
   expect_base_parameters_reproduce_the_torques(chain, b);
+}
+
+TEST(SpatialChain, InertiaRateIsTheDerivativeOfBAlongTheVelocity) {
+  const SpatialChain<double, 7> chain(panda_geometry(), random_parameters<7>(31));
+  using Vec = SpatialChain<double, 7>::Vec;
+  using Mat = SpatialChain<double, 7>::Mat;
+  const double h = 1e-6;
+  for (std::uint32_t s = 0; s < 5; ++s) {
+    const Vec q = random_vector<7>(80 + s, M_PI), dq = random_vector<7>(90 + s, 2.0);
+    Mat B, Bdot;
+    Vec n;
+    chain.inertia_bias_and_rate(q, dq, B, n, Bdot);
+    const Mat numeric = (chain.inertia(q + h * dq) - chain.inertia(q - h * dq)) / (2 * h);
+    EXPECT_LT((Bdot - numeric).norm(), 1e-7 * (1 + numeric.norm()));
+    EXPECT_LT((B - chain.inertia(q)).norm(), 1e-14 * B.norm());
+    EXPECT_LT((n - chain.bias(q, dq)).norm(), 1e-12 * (1 + n.norm()));
+  }
+}
+
+// The unchanged momentum observer on a 7-joint spatial arm: a Panda-DH chain
+// follows a moving reference under computed torque, and a 5 N·m fault on
+// joint 4 from t = 0.6 s appears in its residual, and on no other joint.
+TEST(SpatialChain, TheMomentumObserverRunsOnASevenJointChain) {
+  using Chain = SpatialChain<double, 7>;
+  using Vec = Chain::Vec;
+  auto p = random_parameters<7>(41);
+  p.coulomb.setZero();
+  const Chain chain(panda_geometry(), p);
+  const double h = 0.001;
+  hosmo::MomentumObserverFor<Chain> obs(chain, Vec::Constant(80.0), h);
+  Vec q = Vec::Constant(0.3), dq = Vec::Zero();
+  obs.reset(q);
+  double worst_quiet = 0, worst_cross = 0;
+  Vec r_end = Vec::Zero();
+  for (int k = 0; k <= 1200; ++k) {
+    const double t = k * h;
+    Vec qr, dqr, ddqr;
+    for (int i = 0; i < 7; ++i) {
+      const double w = 2.0 + 0.3 * i;
+      qr(i) = 0.3 + 0.4 * std::sin(w * t);
+      dqr(i) = 0.4 * w * std::cos(w * t);
+      ddqr(i) = -0.4 * w * w * std::sin(w * t);
+    }
+    const Vec acc = ddqr + 40.0 * (dqr - dq) + 400.0 * (qr - q);
+    const Vec tau = chain.inertia(q) * acc + chain.bias(q, dq);
+    obs.step(q, tau);
+    const Vec& r = obs.residual();
+    if (t > 0.2 && t < 0.6) worst_quiet = std::max(worst_quiet, r.cwiseAbs().maxCoeff());
+    if (t > 0.8) {
+      Vec others = r;
+      others(3) = 0;
+      worst_cross = std::max(worst_cross, others.cwiseAbs().maxCoeff());
+      r_end = r;
+    }
+    Vec fault = Vec::Zero();
+    if (t >= 0.6) fault(3) = 5.0;
+    // RK4 over the period, torque held.
+    auto f = [&](const Vec& qq, const Vec& vv) {
+      return chain.forward_dynamics(qq, vv, tau + fault);
+    };
+    const Vec k1v = f(q, dq), k1q = dq;
+    const Vec k2v = f(q + 0.5 * h * k1q, dq + 0.5 * h * k1v), k2q = dq + 0.5 * h * k1v;
+    const Vec k3v = f(q + 0.5 * h * k2q, dq + 0.5 * h * k2v), k3q = dq + 0.5 * h * k2v;
+    const Vec k4v = f(q + h * k3q, dq + h * k3v), k4q = dq + h * k3v;
+    q += h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q);
+    dq += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+  }
+  EXPECT_LT(worst_quiet, 0.25) << "fault-free residual while moving";
+  EXPECT_NEAR(r_end(3), 5.0, 0.25);
+  EXPECT_LT(worst_cross, 0.25);
 }
 
 }  // namespace

@@ -32,8 +32,10 @@
 #include <array>
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <vector>
 
+#include "hosmo/core/dual.hpp"
 #include "hosmo/core/planar_arm.hpp"  // RegressorExtras
 
 namespace hosmo {
@@ -231,6 +233,20 @@ class SpatialChain {
     frames(q, f);
     composite_inertia(f, B);
     n = newton_euler(f, dq, Vec::Zero(), true) + friction(dq);
+  }
+
+  /// B, n and Ḃ = Σ_k ∂B/∂q_k q̇_k (the momentum observer's form): Ḃ by one
+  /// composite-rigid-body pass in dual numbers seeded with q̇ (exact, not a
+  /// finite difference).
+  void inertia_bias_and_rate(const Vec& q, const Vec& dq, Mat& B, Vec& n,
+                             Mat& Bdot) const noexcept requires std::is_same_v<Scalar, double> {
+    inertia_and_bias(q, dq, B, n);
+    const SpatialChain<Dual, N> dual(geo_, p_.template cast<Dual>());
+    Eigen::Matrix<Dual, N, 1> qd;
+    for (int i = 0; i < N; ++i) qd(i) = Dual(q(i), dq(i));
+    const Eigen::Matrix<Dual, N, N> Bd = dual.inertia(qd);
+    for (int r = 0; r < N; ++r)
+      for (int c = 0; c < N; ++c) Bdot(r, c) = Bd(r, c).d;
   }
 
   /// q̈ = B⁻¹ (τ − n), by an LDLᵀ of B.
