@@ -565,6 +565,15 @@ TEST(Cli, BadInputTableEveryVerb) {
            file("r_grav.yaml", edited(slurp(comau), "gravity: 9.81", "gravity: -9.81")),
        "r_grav.yaml:" + std::to_string(line_of(slurp(comau), "gravity:")) + ": field 'gravity'"},
       {"identify --out OUT " + good_log + " --robot " + (dir / "adir").string(), "directory"},
+      // every missing input at once, in hosmo's voice
+      {"identify --out OUT --robot " + (dir / "no_robot.yaml").string() + " " +
+           (dir / "no_log1.csv").string() + " " + (dir / "no_log2.csv").string(),
+       "hosmo: error: 3 input file(s) missing:\n  " + (dir / "no_robot.yaml").string() +
+           ": no such file\n  " + (dir / "no_log1.csv").string() + ": no such file\n  " +
+           (dir / "no_log2.csv").string() + ": no such file"},
+      {"identify --out OUT " + good_log, "hosmo: error: identify: --robot is required"},
+      {"identfy --out OUT", "unknown verb 'identfy'; did you mean 'identify'?"},
+      {"frobnicate", "unknown verb 'frobnicate'; the closest verb is"},
   };
   // Every input before and after: the same bytes (and no leftover file).
   const auto before = snapshot(dir);

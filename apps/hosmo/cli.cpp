@@ -1,12 +1,16 @@
 /// @file
 /// hosmo's command line as a library call (run_main), so that tests drive
 /// every verb in-process.  Exit codes: 0 ok, 2 bad input or usage, 1 failure.
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "hosmo/core/error.hpp"
@@ -24,11 +28,51 @@ std::vector<std::string> split_commas(const std::string& s) {
     p = q + 1;
   }
 }
+
+namespace {
+
+std::vector<std::string>& missing_inputs() {
+  static std::vector<std::string> v;
+  return v;
+}
+
+/// Edit distance (insertions, deletions, substitutions) for "did you mean".
+std::size_t distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+}  // namespace
+
+CLI::Validator existing_input() {
+  return CLI::Validator(
+      [](std::string& path) -> std::string {
+        struct stat st {};
+        if (::stat(path.c_str(), &st) != 0)
+          missing_inputs().push_back(path + ": no such file");
+        else if (S_ISDIR(st.st_mode))
+          missing_inputs().push_back(path + ": is a directory, not a file");
+        return {};  // reported together once parsing is done
+      },
+      "FILE");
+}
+
 }  // namespace hosmo::cli
 
 namespace hosmo::cli {
 
 int run_main(int argc, char** argv) {
+  missing_inputs().clear();
   CLI::App app{
       "hosmo: actuator fault diagnosis of robot manipulators with higher-order sliding-mode "
       "observers.\nStages: identify (model.yaml) -> tune/export (observer.yaml) -> observe.\n"
@@ -47,6 +91,29 @@ int run_main(int argc, char** argv) {
   add_evaluate(app, action);
   add_report(app, action);
   install_cleanup_handlers();
+  // An unknown verb: name it and the closest real one.
+  if (argc >= 2 && argv[1][0] != '-') {
+    const std::string verb = argv[1];
+    bool known = false;
+    std::string closest;
+    std::size_t best = std::string::npos;
+    std::string all;
+    for (const CLI::App* s : app.get_subcommands({})) {
+      known = known || s->get_name() == verb;
+      const std::size_t d = distance(verb, s->get_name());
+      if (d < best) best = d, closest = s->get_name();
+      all += (all.empty() ? "" : ", ") + s->get_name();
+    }
+    if (!known) {
+      std::cerr << "hosmo: error: unknown verb '" << verb << "'";
+      if (best <= std::max<std::size_t>(2, verb.size() / 2))
+        std::cerr << "; did you mean '" << closest << "'?";
+      else
+        std::cerr << "; the closest verb is '" << closest << "'";
+      std::cerr << "\nverbs: " << all << " (hosmo --help)\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -56,7 +123,16 @@ int run_main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    // One voice: hosmo's error prefix, the verb, CLI11's rule, and where to look.
+    std::string verb;
+    for (const CLI::App* s : app.get_subcommands()) verb = s->get_name();
+    std::cerr << "hosmo: error: " << (verb.empty() ? "" : verb + ": ") << e.what() << "\n"
+              << "run 'hosmo " << (verb.empty() ? "" : verb + " ") << "--help' for the options\n";
+    return 2;
+  }
+  if (!missing_inputs().empty()) {
+    std::cerr << "hosmo: error: " << missing_inputs().size() << " input file(s) missing:\n";
+    for (const auto& m : missing_inputs()) std::cerr << "  " << m << "\n";
     return 2;
   }
   try {

@@ -28,7 +28,7 @@ void add_excite(CLI::App& app, Action& action) {
       "acceleration and torque limits (NLopt: ISRES, then COBYLA).\n"
       "Example: hosmo excite --robot configs/robots/comau_smart3.yaml --out traj.yaml\n"
       "Use it in a scenario with  trajectory: {kind: file, file: traj.yaml}");
-  sub->add_option("--robot", o->robot, "robot file")->required()->check(CLI::ExistingFile);
+  sub->add_option("--robot", o->robot, "robot file")->required()->check(existing_input());
   sub->add_option("--out,-o", o->out, "trajectory file to write (hosmo-trajectory/1)")->required();
   sub->add_option("--harmonics", o->ex.harmonics, "harmonics per joint")
       ->capture_default_str()

@@ -68,7 +68,7 @@ void add_identify(CLI::App& app, Action& action) {
       "datasets/comau/excitation.csv");
   sub->add_option("--robot", o->robot, "robot file (hosmo-robot/1)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_option("--out,-o", o->out, "model file to write (hosmo-model/1)")->required();
   sub->add_option("--method", o->method,
                   "ols | wls | ml | eiv (errors-in-variables ML: noise on the positions too)")
@@ -79,7 +79,7 @@ void add_identify(CLI::App& app, Action& action) {
                   "spread between periods (--period)");
   sub->add_option("--extras", o->extras, "extra regressor columns: any of coulomb,armature,offset");
   sub->add_option("--validate", o->validate, "held-out logs to report prediction errors on")
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   add_preprocess_options(sub, o->pre);
   sub->add_flag("--no-filter-torque", o->no_filter_torque, "do not low-pass the torques");
   sub->add_option("--monte-carlo", o->monte_carlo,
@@ -87,11 +87,11 @@ void add_identify(CLI::App& app, Action& action) {
                   "--scenario, or a block bootstrap of the logs without it")
       ->check(CLI::Range(2, 100000));
   sub->add_option("--scenario", o->scenario, "scenario to re-simulate for --monte-carlo")
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_option("--seed", o->seed, "seed of the Monte Carlo runs")->capture_default_str();
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->add_flag("--json", o->json, "print the result as JSON on stdout");
-  sub->add_option("logs", o->logs, "fault-free logs (CSV)")->required()->check(CLI::ExistingFile);
+  sub->add_option("logs", o->logs, "fault-free logs (CSV)")->required()->check(existing_input());
   sub->callback([&action, o] {
     action = [o]() -> int {
       OutputPlan plan;
@@ -218,16 +218,16 @@ void add_predict(CLI::App& app, Action& action) {
       "the same preprocessing) and tau_pred1..n.\n"
       "Example: hosmo predict --model model.yaml --out pred.csv datasets/comau/paper_exp.csv");
   auto* model =
-      sub->add_option("--model", o->model, "model file (hosmo-model/1)")->check(CLI::ExistingFile);
+      sub->add_option("--model", o->model, "model file (hosmo-model/1)")->check(existing_input());
   auto* robot =
       sub->add_option("--robot", o->robot,
                       "use a robot file's nominal parameters instead of a model (to compare "
                       "with published parameters)")
-          ->check(CLI::ExistingFile);
+          ->check(existing_input());
   model->excludes(robot);
   sub->add_option("--out,-o", o->out, "output CSV; '-' for standard output")->required();
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
-  sub->add_option("log", o->log, "log (CSV)")->required()->check(CLI::ExistingFile);
+  sub->add_option("log", o->log, "log (CSV)")->required()->check(existing_input());
   add_preprocess_options(sub, o->pre);
   sub->callback([&action, o] {
     action = [o]() -> int {

@@ -75,7 +75,7 @@ ObserverKind observer_kind_from(const std::string& name) {
 void add_rule_options(CLI::App* sub, RuleOptions& o) {
   sub->add_option("--model", o.model, "model file (hosmo-model/1)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_option("--out,-o", o.out, "observer config to write (hosmo-observer/1)")->required();
   sub->add_option("--observer", o.observer, "super_twisting | sub_optimal | momentum")
       ->capture_default_str()
@@ -114,7 +114,7 @@ void add_export(CLI::App& app, Action& action) {
       "datasets/comau/excitation.csv");
   add_rule_options(sub, o->rule);
   sub->add_option("--calibrate", o->calibrate, "fault-free logs for the thresholds")
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_option("--margin", o->margin, "thresholds = margin × peak fault-free |Δτ̂|")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 100.0));
@@ -178,7 +178,7 @@ void add_observe(CLI::App& app, Action& action) {
       "Stream:  controller | hosmo observe --config observer.yaml --out - -");
   sub->add_option("--config", o->config, "observer config (hosmo-observer/1)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_option("--out,-o", o->out, "diagnosis CSV; '-' for standard output")->required();
   sub->add_option("--on-nonfinite", o->on_nonfinite,
                   "stream: a sample with NaN/inf is reported on stderr with its line; 'stop' ends "
@@ -298,10 +298,10 @@ void add_evaluate(CLI::App& app, Action& action) {
       "Example: hosmo evaluate --diag diag.csv --truth datasets/comau/paper_exp.csv --json");
   sub->add_option("--diag", o->diag, "diagnosis CSV from observe")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_option("--truth", o->truth, "log with fault1..n columns")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_option("--warmup", o->eo.warmup, "seconds not scored at the start")
       ->capture_default_str();
   sub->add_option("--settle", o->eo.settle, "seconds after onset before the estimate is scored")

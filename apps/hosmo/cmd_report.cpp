@@ -183,18 +183,18 @@ void add_report(CLI::App& app, Action& action) {
       "--config observer.yaml --model model.yaml --prediction pred.csv --history history.csv");
   sub->add_option("--out,-o", o->out, "output folder (index.html, fig/, data/)")->required();
   sub->add_option("--diag", o->diag, "diagnosis CSV (observe's output); repeatable")
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_option("--truth", o->truth, "the log each --diag was observed on, in the same order")
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_option("--config", o->config,
                   "the observer config of each --diag, in the same order (for ±T_i)")
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_option("--prediction", o->prediction, "predict's output CSV; repeatable")
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_option("--model", o->model, "model file: Table II with error bars")
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_option("--history", o->history, "tune --history CSV; repeatable")
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_flag("--no-plots", o->no_plots, "tables only, even when gnuplot is installed");
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->callback([&action, o] {

@@ -32,7 +32,7 @@ void add_simulate(CLI::App& app, Action& action) {
       "Example: hosmo simulate configs/scenarios/paper_exp.yaml --out paper_exp.csv");
   sub->add_option("scenario", opt->scenario, "scenario file (hosmo-scenario/1)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_option("--out,-o", opt->out, "output log (CSV); '-' for standard output")->required();
   sub->add_option("--seed", opt->seed, "override the scenario's seed (noise and plant mismatch)")
       ->check(CLI::NonNegativeNumber);

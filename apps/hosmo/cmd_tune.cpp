@@ -156,11 +156,11 @@ void add_tune(CLI::App& app, Action& action) {
   add_rule_options(sub, o->rule);
   sub->add_option("--scenarios", o->scenarios, "tuning scenario set (hosmo-tuning/1)")
       ->capture_default_str()
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_option("--calibrate", o->calibrate,
                   "measured fault-free logs: join the threshold calibration and false-alarm "
                   "checks")
-      ->check(CLI::ExistingFile);
+      ->check(existing_input());
   sub->add_option("--max-evals", o->max_evals, "objective evaluations (0: the rule-based start)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));

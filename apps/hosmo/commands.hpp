@@ -22,6 +22,11 @@ int run_main(int argc, char** argv);
 using Action = std::function<int()>;
 
 /// Each verb adds its subcommand to `app` and sets `action` when chosen.
+/// Validator of an input file that must exist.  Unlike CLI::ExistingFile it
+/// does not stop at the first missing file: run_main reports every missing
+/// input together, in hosmo's own error voice.
+CLI::Validator existing_input();
+
 void add_simulate(CLI::App& app, Action& action);
 void add_identify(CLI::App& app, Action& action);
 void add_predict(CLI::App& app, Action& action);
