@@ -266,19 +266,34 @@ TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
   EXPECT_NE(slurp(dir / "s.csv").find("holdout,optimum,holdout/s9/ramp/j3,3,"), std::string::npos);
 
   // --max-evals 0 writes the rule-based start: export on the same fault-free
-  // runs writes the same observer.
-  ASSERT_EQ(run(common + " --max-evals 0 --out " + (dir / "start.yaml").string() +
-                " --write-logs " + (dir / "logs").string())
-                .code,
-            0);
-  ASSERT_TRUE(fs::exists(dir / "logs" / "tuning_s1_fault_free1.csv"));
-  ASSERT_EQ(run("export --model " + model + " --out " + (dir / "export.yaml").string() +
-                " --calibrate " + (dir / "logs" / "tuning_s1_fault_free1.csv").string())
-                .code,
-            0);
-  EXPECT_FALSE(observer_section(dir / "start.yaml").empty());
-  EXPECT_EQ(observer_section(dir / "start.yaml"), observer_section(dir / "export.yaml"));
-  EXPECT_NE(observer_section(dir / "start.yaml"), observer_section(dir / "t1.yaml"));
+  // runs plus the same measured log writes the same observer, for every kind.
+  for (const std::string kind : {"super_twisting", "sub_optimal", "momentum"}) {
+    const fs::path logs = dir / ("logs_" + kind);
+    const std::string measured = " " + config("datasets/comau/excitation_exact.csv");
+    ASSERT_EQ(run(common + " --observer " + kind + " --max-evals 0 --out " +
+                  (dir / "start.yaml").string() + " --write-logs " + logs.string() +
+                  " --calibrate" + measured)
+                  .code,
+              0);
+    ASSERT_TRUE(fs::exists(logs / "tuning_s1_fault_free1.csv"));
+    ASSERT_EQ(run("export --model " + model + " --observer " + kind + " --out " +
+                  (dir / "export.yaml").string() + " --calibrate" + measured + " " +
+                  (logs / "tuning_s1_fault_free1.csv").string())
+                  .code,
+              0);
+    EXPECT_FALSE(observer_section(dir / "start.yaml").empty());
+    EXPECT_EQ(observer_section(dir / "start.yaml"), observer_section(dir / "export.yaml")) << kind;
+    // The exact-plant log differs from the identified model more than the
+    // simulated runs do, so its peak sets thresholds that miss every event:
+    // the mean delay over no detected event is written as null (it used to
+    // be a NaN that failed the write).
+    if (kind == "super_twisting") {
+      EXPECT_NE(slurp(dir / "start.yaml").find("mean_delay_s: ~"), std::string::npos);
+    }
+    if (kind == "super_twisting") {
+      EXPECT_NE(observer_section(dir / "start.yaml"), observer_section(dir / "t1.yaml"));
+    }
+  }
 
   // Bad input: exit 2, a message that names the rule, no output file.
   auto bad = [&](const std::string& text, const std::string& extra, const std::string& expect) {

@@ -3,6 +3,7 @@
 #include "hosmo/io/observer.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "hosmo/core/error.hpp"
 #include "hosmo/io/csv.hpp"
@@ -76,9 +77,17 @@ void save_observer(const std::string& path, const ObserverConfig& c, const Obser
       e << YAML::Key << "missed" << YAML::Value << m.missed;
       e << YAML::Key << "not_isolated" << YAML::Value << m.not_isolated;
       e << YAML::Key << "diverged" << YAML::Value << m.diverged;
-      e << YAML::Key << "mean_delay_s" << YAML::Value, emit_number(e, m.mean_delay);
-      e << YAML::Key << "max_delay_s" << YAML::Value, emit_number(e, m.max_delay);
-      e << YAML::Key << "mean_nrmse" << YAML::Value, emit_number(e, m.mean_nrmse);
+      // A mean over no event (every event missed, none scored) is undefined:
+      // null, on purpose, never a silent NaN.
+      auto maybe = [&](double v) {
+        if (std::isnan(v))
+          e << YAML::Null;
+        else
+          emit_number(e, v);
+      };
+      e << YAML::Key << "mean_delay_s" << YAML::Value, maybe(m.mean_delay);
+      e << YAML::Key << "max_delay_s" << YAML::Value, maybe(m.max_delay);
+      e << YAML::Key << "mean_nrmse" << YAML::Value, maybe(m.mean_nrmse);
       e << YAML::EndMap;
     };
     e << YAML::Key << "tuning" << YAML::Value << YAML::BeginMap;
