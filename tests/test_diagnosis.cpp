@@ -157,3 +157,29 @@ TEST(Metrics, NrmseIsTheRmsErrorOverThePeakOfTheReference) {
 }
 
 }  // namespace
+
+namespace {
+
+// One start-up transient for every tool: onsets inside it are marked.
+TEST(Diagnosis, AlarmOnsetsAreRisingEdgesMarkedInTheStartupTransient) {
+  hosmo::Diagnosis d;
+  const int m = 3000;
+  d.t = Eigen::VectorXd::LinSpaced(m, 10.0, 10.0 + 0.001 * (m - 1));
+  d.alarm = Eigen::MatrixXi::Zero(2, m);
+  d.alarm.block(0, 2, 1, 10).setOnes();    // joint 1 at t0 + 0.002 s: start-up
+  d.alarm.block(1, 1500, 1, 5).setOnes();  // joint 2 at t0 + 1.5 s
+  d.alarm.block(0, 2000, 1, 1).setOnes();  // joint 1 again at t0 + 2 s
+  const auto on = hosmo::alarm_onsets(d);
+  ASSERT_EQ(on.size(), 3u);
+  EXPECT_EQ(on[0].joint, 0);
+  EXPECT_NEAR(on[0].t, 10.002, 1e-12);
+  EXPECT_TRUE(on[0].startup);
+  EXPECT_EQ(on[1].joint, 1);
+  EXPECT_FALSE(on[1].startup);
+  EXPECT_NEAR(on[2].t, 12.0, 1e-12);
+  EXPECT_FALSE(on[2].startup);
+  EXPECT_EQ(hosmo::EvaluationOptions{}.warmup, hosmo::kStartupTransient);
+  EXPECT_TRUE(hosmo::alarm_onsets(d, 3.0)[2].startup);
+}
+
+}  // namespace

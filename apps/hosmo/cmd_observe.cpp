@@ -101,7 +101,7 @@ void add_export(CLI::App& app, Action& action) {
   struct Options {
     RuleOptions rule;
     std::vector<std::string> calibrate;
-    double margin = 1.2, warmup = 1.0;
+    double margin = 1.2, warmup = kStartupTransient;
     bool quiet = false;
   };
   auto o = std::make_shared<Options>();
@@ -118,7 +118,8 @@ void add_export(CLI::App& app, Action& action) {
   sub->add_option("--margin", o->margin, "thresholds = margin × peak fault-free |Δτ̂|")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 100.0));
-  sub->add_option("--warmup", o->warmup, "seconds of each calibration log not used")
+  sub->add_option("--warmup", o->warmup,
+                  "seconds of each calibration log not used (the start-up transient)")
       ->capture_default_str();
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->callback([&action, o] {
@@ -203,12 +204,26 @@ void add_observe(CLI::App& app, Action& action) {
         write_output(o->out,
                      format_csv(diagnosis_table(d, {"format: hosmo-diagnosis/1",
                                                     "config: " + o->config, "log: " + o->log})));
-        long alarms = 0;
-        for (long i = 0; i < d.alarm.rows(); ++i)
-          for (long k = 1; k < d.alarm.cols(); ++k) alarms += d.alarm(i, k) && !d.alarm(i, k - 1);
-        if (!o->quiet)
-          std::fprintf(stderr, "observe: %ld samples, %ld alarm onsets -> %s\n",
-                       static_cast<long>(d.t.size()), alarms, o->out.c_str());
+        const std::vector<AlarmOnset> onsets = alarm_onsets(d);
+        if (!o->quiet) {
+          std::string startup;
+          long in_startup = 0;
+          for (const AlarmOnset& a : onsets)
+            if (a.startup) {
+              ++in_startup;
+              char buf[64];
+              std::snprintf(buf, sizeof buf, "%sjoint %d at %.3f s", startup.empty() ? "" : ", ",
+                            a.joint + 1, a.t - d.t(0));
+              startup += buf;
+            }
+          std::fprintf(stderr, "observe: %ld samples, %zu alarm onsets -> %s\n",
+                       static_cast<long>(d.t.size()), onsets.size(), o->out.c_str());
+          if (in_startup > 0)
+            std::fprintf(stderr,
+                         "observe: %ld of them in the start-up transient (the first %g s, which "
+                         "evaluate does not score): %s\n",
+                         in_startup, kStartupTransient, startup.c_str());
+        }
         if (d.diverged_at >= 0)
           std::fprintf(stderr,
                        "observe: warning: the observer diverged at t = %g s and was reset\n",

@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
   // --- the 1 kHz loop ---------------------------------------------------------
   // The observer starts from rest: its first second is a transient whose
   // alarms mean nothing (`hosmo evaluate` does not score it either).
-  constexpr double warmup_s = 1.0;
+  constexpr double warmup_s = hosmo::kStartupTransient;
   const auto period = std::chrono::duration<double>(config.sample_time);
   auto next = std::chrono::steady_clock::now();
   Eigen::Matrix<bool, N, 1> was = Eigen::Matrix<bool, N, 1>::Constant(false);
@@ -79,7 +79,9 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_until(next);
     }
   }
-  std::printf("control_loop: %ld cycles, %ld alarm onsets, slowest step %.1f µs\n", robot.samples(),
-              onsets, worst_us);
+  std::printf(
+      "control_loop: %ld cycles, %ld alarm onsets after the %g s start-up transient, slowest "
+      "step %.1f µs\n",
+      robot.samples(), onsets, warmup_s, worst_us);
   return 0;
 }

@@ -31,11 +31,17 @@ struct Diagnosis {
       -1;  ///< first sample whose step reported `diverged` (the observer is reset there)
 };
 
+/// The observer's start-up transient (s): it starts from rest, so alarms in
+/// its first second say nothing about faults.  The one value that
+/// `evaluate` (warm-up), `export`/`tune` (threshold calibration), `observe`
+/// (which onsets it reports as start-up) and the control-loop example use.
+inline constexpr double kStartupTransient = 1.0;
+
 /// Scoring rules (ARCHITECTURE.md, Diagnosis metrics).
 struct EvaluationOptions {
-  double warmup = 1.0;        ///< s not scored at the start
-  double settle = 0.2;        ///< s after onset before the estimate is scored
-  double recovery = 0.2;      ///< s after a fault's end where its joint may still alarm
+  double warmup = kStartupTransient;  ///< s not scored at the start
+  double settle = 0.2;                ///< s after onset before the estimate is scored
+  double recovery = 0.2;              ///< s after a fault's end where its joint may still alarm
   double cross_window = 0.1;  ///< s after another joint's onset or end counted as cross-alarm
 };
 

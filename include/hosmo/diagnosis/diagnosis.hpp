@@ -50,6 +50,17 @@ struct Evaluation {
 /// Scores a diagnosis against the true faults (truth.fault must be present).
 Evaluation evaluate(const Diagnosis& diag, const JointLog& truth, const EvaluationOptions& o);
 
+/// A rising edge of a joint's alarm (eq. 19).
+struct AlarmOnset {
+  int joint = 0;         ///< zero-based
+  double t = 0;          ///< s
+  bool startup = false;  ///< within `startup` s of the first sample (the transient)
+};
+
+/// Every alarm onset of a diagnosis, in time order, each marked when it falls
+/// in the start-up transient.
+std::vector<AlarmOnset> alarm_onsets(const Diagnosis& d, double startup = kStartupTransient);
+
 /// max over configurations of (B(q)⁻¹)_ii: how much acceleration a torque
 /// buys (configuration_sample() sweep of q2..qn).
 Eigen::VectorXd worst_inverse_inertia(const RobotDescription& robot);
