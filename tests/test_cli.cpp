@@ -262,7 +262,11 @@ TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
   EXPECT_EQ(slurp(dir / "t1.yaml"), slurp(dir / "t2.yaml"));
   EXPECT_NE(two.output.find("\"holdout\": {\"start\""), std::string::npos);
   EXPECT_NE(slurp(dir / "t2.yaml").find("optimum_holdout:"), std::string::npos);
-  EXPECT_NE(slurp(dir / "h.csv").find("evaluation,objective,best\n1,"), std::string::npos);
+  // The history starts at the start: row 0 is the summary's starting J.
+  EXPECT_NE(slurp(dir / "h.csv").find("# format: hosmo-tune-history/1\n"), std::string::npos);
+  EXPECT_NE(slurp(dir / "h.csv").find("evaluation,objective,best\n0,"), std::string::npos);
+  EXPECT_NE(slurp(dir / "h.csv").find("\n1,"), std::string::npos);
+  EXPECT_EQ(slurp(dir / "s.csv").rfind("# format: hosmo-tune-scores/1\n", 0), 0u);
   EXPECT_NE(slurp(dir / "s.csv").find("holdout,optimum,holdout/s9/ramp/j3,3,"), std::string::npos);
 
   // --max-evals 0 writes the rule-based start: export on the same fault-free

@@ -105,9 +105,9 @@ void add_excite(CLI::App& app, Action& action) {
                       {o->robot});
       if (!o->quiet)
         std::fprintf(stderr,
-                     "excite: cond(Φ) = %.4g, log det = %.4g, worst limit use %+.1f%% after %d "
-                     "evaluations -> %s\n",
-                     r.condition_number, r.log_det, 100 * r.max_violation, r.evaluations,
+                     "excite: cond(Φ) = %.4g, log det = %.4g, closest limit reached to %.1f %% "
+                     "of its bound (over 100 %%: a limit is exceeded) after %d evaluations -> %s\n",
+                     r.condition_number, r.log_det, 100 * (1 + r.max_violation), r.evaluations,
                      o->out.c_str());
       return 0;
     };

@@ -52,9 +52,10 @@ void add_preprocess_options(CLI::App* sub, PreprocessOptions& pre) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--skip-periods", pre.skip_periods, "with --period: periods dropped at the start")
       ->check(CLI::NonNegativeNumber);
-  sub->add_flag("--torque-sampled{false}", pre.torque_held,
-                "the torques are sampled measurements, not commands held over each period "
-                "(default: held, re-centred by half a sample)");
+  sub->add_flag_callback(
+      "--torque-sampled", [&pre] { pre.torque_held = false; },
+      "the torques are sampled measurements, not commands held over each period "
+      "(default: held, re-centred by half a sample)");
 }
 
 }  // namespace

@@ -301,7 +301,14 @@ void add_tune(CLI::App& app, Action& action) {
 
       if (!o->history.empty()) {
         std::string& csv = history_csv;
-        csv = "evaluation,objective,best\n";
+        csv =
+            "# format: hosmo-tune-history/1\n"
+            "# evaluation 0 is the rule-based start; then every objective evaluation in order\n"
+            "evaluation,objective,best\n0,";
+        append_number(csv, r.start_score.objective);
+        csv += ",";
+        append_number(csv, r.start_score.objective);
+        csv += "\n";
         double best = r.start_score.objective;
         for (std::size_t i = 0; i < r.history.size(); ++i) {
           best = std::min(best, r.history[i]);
@@ -314,7 +321,9 @@ void add_tune(CLI::App& app, Action& action) {
       }
       if (!o->scores.empty()) {
         std::string& csv = scores_csv;
-        csv = "set,stage,run,joint,onset_s,delay_ms,isolated,nrmse,false_alarms\n";
+        csv =
+            "# format: hosmo-tune-scores/1\n"
+            "set,stage,run,joint,onset_s,delay_ms,isolated,nrmse,false_alarms\n";
         add_score_rows(csv, "tuning", "start", r.start_score);
         add_score_rows(csv, "tuning", "optimum", r.best_score);
         add_score_rows(csv, "holdout", "start", start_holdout);
