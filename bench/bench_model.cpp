@@ -7,23 +7,14 @@
 #include <vector>
 
 #include "hosmo/core/planar_arm.hpp"
+#include "states.hpp"
 
 namespace {
 
 using Arm = hosmo::PlanarArm<double, 3>;
 using Vec = Arm::Vec;
 
-struct States {
-  std::vector<Vec> q, dq, ddq;
-  States() {
-    std::srand(1);
-    for (int i = 0; i < 1024; ++i) {
-      q.push_back(Vec::Random() * 3);
-      dq.push_back(Vec::Random() * 2);
-      ddq.push_back(Vec::Random() * 5);
-    }
-  }
-};
+using States = hosmo::bench::States<Vec>;
 
 Arm comau() {
   hosmo::ArmGeometry<3> g;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hosmo/core/spatial_chain.hpp"
+#include "states.hpp"
 
 namespace {
 
@@ -22,17 +23,7 @@ const double kD[] = {0.333, 0, 0.316, 0, 0.384, 0, 0};
 const double kAlpha[] = {0, -M_PI / 2, M_PI / 2, M_PI / 2, -M_PI / 2, M_PI / 2, M_PI / 2};
 const double kMass[] = {4.97, 0.65, 3.23, 3.59, 1.23, 1.67, 0.74};
 
-struct States {
-  std::vector<Vec> q, dq, ddq;
-  States() {
-    std::srand(1);
-    for (int i = 0; i < 1024; ++i) {
-      q.push_back(Vec::Random() * 3);
-      dq.push_back(Vec::Random() * 2);
-      ddq.push_back(Vec::Random() * 5);
-    }
-  }
-};
+using States = hosmo::bench::States<Vec>;
 
 Eigen::Vector3d com(int i) { return Eigen::Vector3d(0.01 * i, -0.02, 0.03 - 0.005 * i); }
 Eigen::Matrix3d inertia(int i) {

@@ -18,6 +18,7 @@
 #include "hosmo/core/planar_arm.hpp"
 #include "hosmo/core/spatial_chain.hpp"
 #include "hosmo/ident/base_parameters.hpp"
+#include "spatial_fixtures.hpp"
 
 namespace {
 
@@ -31,17 +32,7 @@ using hosmo::SpatialChain;
 static_assert(hosmo::ArmModel<SpatialChain<double, 7>>, "the spatial chain models the interface");
 static_assert(hosmo::RuntimeModel<SpatialChain<double, 7>>, "and the runtime's fused forms");
 
-/// Franka Panda's published modified DH (a, d, α), with made-up but
-/// physical inertias (masses of the published order, CoMs off-axis,
-/// full inertia tensors) and friction.
-ChainGeometry<7> panda_geometry() {
-  ChainGeometry<7> g;
-  const double a[] = {0, 0, 0, 0.0825, -0.0825, 0, 0.088};
-  const double d[] = {0.333, 0, 0.316, 0, 0.384, 0, 0};
-  const double al[] = {0, -M_PI / 2, M_PI / 2, M_PI / 2, -M_PI / 2, M_PI / 2, M_PI / 2};
-  for (int i = 0; i < 7; ++i) g.joints[static_cast<std::size_t>(i)] = {a[i], al[i], d[i], 0.0};
-  return g;
-}
+using hosmo::test::panda_geometry;
 
 template <int N>
 ChainParameters<double, N> random_parameters(std::uint32_t seed) {
@@ -49,13 +40,9 @@ ChainParameters<double, N> random_parameters(std::uint32_t seed) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   ChainParameters<double, N> p;
   for (int i = 0; i < N; ++i) {
-    const double m = 1.0 + 2.0 * (u(gen) + 1.0);
-    const Eigen::Vector3d c(0.05 * u(gen), 0.05 * u(gen), 0.08 * u(gen));
-    Eigen::Matrix3d A;
-    for (int r = 0; r < 3; ++r)
-      for (int k = 0; k < 3; ++k) A(r, k) = 0.1 * u(gen);
-    const Eigen::Matrix3d Ic = A * A.transpose() + 0.01 * Eigen::Matrix3d::Identity();
-    p.links[static_cast<std::size_t>(i)] = LinkParameters<double>::from_com(m, c, Ic);
+    const hosmo::test::RandomLink l = hosmo::test::random_link(gen);
+    p.links[static_cast<std::size_t>(i)] =
+        LinkParameters<double>::from_com(l.mass, l.com, l.inertia_com);
     p.viscous(i) = 0.5 + u(gen) * 0.2;
     p.coulomb(i) = 1.0 + u(gen) * 0.5;
     p.armature(i) = 0.1 + 0.05 * u(gen);

@@ -12,6 +12,7 @@
 #include <random>
 
 #include "hosmo/core/spatial_chain.hpp"
+#include "spatial_fixtures.hpp"
 
 namespace {
 
@@ -31,21 +32,18 @@ KDL::Frame alpha_a(double alpha, double a) {
 
 Fixture make(std::uint32_t seed) {
   Fixture f;
-  const double a[] = {0, 0, 0, 0.0825, -0.0825, 0, 0.088};
-  const double d[] = {0.333, 0, 0.316, 0, 0.384, 0, 0};
-  const double al[] = {0, -M_PI / 2, M_PI / 2, M_PI / 2, -M_PI / 2, M_PI / 2, M_PI / 2};
+  const double* a = hosmo::test::kPandaA;
+  const double* d = hosmo::test::kPandaD;
+  const double* al = hosmo::test::kPandaAlpha;
   std::mt19937 gen(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  f.geo = hosmo::test::panda_geometry();
   f.geo.gravity = Eigen::Vector3d(0, 0, -9.81);
   f.kdl.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), alpha_a(al[0], a[0])));
   for (int i = 0; i < N; ++i) {
-    f.geo.joints[static_cast<std::size_t>(i)] = {a[i], al[i], d[i], 0.0};
-    const double m = 1.0 + 3.0 * (u(gen) + 1.0);
-    const Eigen::Vector3d c(0.06 * u(gen), 0.06 * u(gen), 0.1 * u(gen));
-    Eigen::Matrix3d A;
-    for (int r = 0; r < 3; ++r)
-      for (int k = 0; k < 3; ++k) A(r, k) = 0.1 * u(gen);
-    const Eigen::Matrix3d Ic = A * A.transpose() + 0.01 * Eigen::Matrix3d::Identity();
+    const hosmo::test::RandomLink l = hosmo::test::random_link(gen);
+    const double m = l.mass;
+    const Eigen::Vector3d& c = l.com;
+    const Eigen::Matrix3d& Ic = l.inertia_com;
     f.params.links[static_cast<std::size_t>(i)] = hosmo::LinkParameters<double>::from_com(m, c, Ic);
     // KDL: the segment's tip frame is frame i followed by the next joint's
     // fixed Rx(α) Tx(a), and its inertia is expressed in that tip frame.

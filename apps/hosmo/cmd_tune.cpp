@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "commands.hpp"
 #include "hosmo/core/error.hpp"
@@ -257,7 +258,8 @@ void add_tune(CLI::App& app, Action& action) {
           std::fflush(stderr);
         };
       so.start_margin = Eigen::VectorXd::Constant(robot.joints, o->margin);
-      const TuningSessionSummary session = run_tuning_session(model, set, start, so, pool);
+      const TuningSessionSummary session =
+          run_tuning_session(model, set, start, std::move(so), pool);
       if (tty && o->max_evals > 0) std::fprintf(stderr, "\n");
       const TuneResult& r = session.result;
       const SetScore& start_holdout = session.start_holdout;

@@ -467,18 +467,21 @@ Validation validate(const Regression& reg, const Eigen::VectorXd& theta) {
   const int n = reg.joints;
   Validation v;
   const Eigen::VectorXd pred = reg.A * theta;
-  Eigen::VectorXd num = Eigen::VectorXd::Zero(n), den = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd den = Eigen::VectorXd::Zero(n);
   std::vector<Nrmse> err(static_cast<std::size_t>(n));
   for (long r = 0; r < reg.y.size(); ++r) {
     const int i = static_cast<int>(r % n);
-    num(i) += (reg.y(r) - pred(r)) * (reg.y(r) - pred(r));
     den(i) += reg.y(r) * reg.y(r);
     err[static_cast<std::size_t>(i)].add(pred(r), reg.y(r));
   }
+  Eigen::VectorXd num(n);  // Σ (τ_i − Φ_iθ)², the same sums the NRMSE uses
+  v.nrmse.resize(n);
+  for (int i = 0; i < n; ++i) {
+    num(i) = err[static_cast<std::size_t>(i)].sum_squared_error;
+    v.nrmse(i) = err[static_cast<std::size_t>(i)].value();
+  }
   v.relative_error = (num.array() / den.array()).sqrt();
   v.relative_error_total = std::sqrt(num.sum() / den.sum());
-  v.nrmse.resize(n);
-  for (int i = 0; i < n; ++i) v.nrmse(i) = err[static_cast<std::size_t>(i)].value();
   return v;
 }
 

@@ -32,23 +32,8 @@ inline Dual operator*(Dual a, const Dual& b) { return a *= b; }
 inline Dual operator/(Dual a, const Dual& b) { return a /= b; }
 inline Dual operator-(const Dual& a) { return {-a.v, -a.d}; }
 inline Dual operator+(const Dual& a) { return a; }
-inline bool operator==(const Dual& a, const Dual& b) { return a.v == b.v; }
-inline bool operator!=(const Dual& a, const Dual& b) { return a.v != b.v; }
-inline bool operator<(const Dual& a, const Dual& b) { return a.v < b.v; }
-inline bool operator>(const Dual& a, const Dual& b) { return a.v > b.v; }
-inline bool operator<=(const Dual& a, const Dual& b) { return a.v <= b.v; }
-inline bool operator>=(const Dual& a, const Dual& b) { return a.v >= b.v; }
 inline Dual sin(const Dual& a) { return {std::sin(a.v), std::cos(a.v) * a.d}; }
 inline Dual cos(const Dual& a) { return {std::cos(a.v), -std::sin(a.v) * a.d}; }
-inline Dual tanh(const Dual& a) {
-  const double t = std::tanh(a.v);
-  return {t, (1 - t * t) * a.d};
-}
-inline Dual sqrt(const Dual& a) {
-  const double s = std::sqrt(a.v);
-  return {s, a.d / (2 * s)};
-}
-inline Dual abs(const Dual& a) { return a.v < 0 ? -a : a; }
 
 }  // namespace hosmo
 

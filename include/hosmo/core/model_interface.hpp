@@ -11,7 +11,6 @@
 #include <string>
 #include <vector>
 
-
 namespace hosmo {
 
 /// Any fully actuated arm with a parameter-linear model τ = Φ(q, q̇, q̈) θ:
@@ -44,11 +43,13 @@ concept ArmModel = requires(const M& m, const typename M::Vec& v, typename M::Re
 /// the kinematics for B and n, and for B, n and Ḃ).
 template <class M>
 concept RuntimeModel = ArmModel<M> && std::same_as<typename M::scalar_type, double> &&
-                       requires(const M& m, const typename M::Vec& v, typename M::Mat& B,
-                                typename M::Vec& n, typename M::Mat& Bdot) {
-                         { m.inertia_and_bias(v, v, B, n) } noexcept;
-                         { m.inertia_bias_and_rate(v, v, B, n, Bdot) } noexcept;
-                       };
+    requires(const M& m, const typename M::Vec& v, typename M::Mat& B, typename M::Vec& n,
+             typename M::Mat& Bdot) {
+  { m.inertia_and_bias(v, v, B, n) }
+  noexcept;
+  { m.inertia_bias_and_rate(v, v, B, n, Bdot) }
+  noexcept;
+};
 
 /// How a model is built from a robot description with identified
 /// parameters (an `observer.yaml`'s model section): a specialisation per

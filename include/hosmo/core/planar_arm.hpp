@@ -152,16 +152,25 @@ ArmParameters<double, N> base_parameters(const ArmGeometry<N>& geo,
 /// Names of θ's entries in order: gamma1..gamma{3n} (Table I generalised),
 /// then fc1..fcn (Coulomb), ia2..ian (armature; joint 1's is part of Γ1),
 /// off1..offn (offset).
+/// Appends PREFIXfirst..PREFIXn (one name per joint).
+inline void append_joint_names(std::vector<std::string>& names, const char* prefix, int first,
+                               int n) {
+  for (int i = first; i <= n; ++i) names.push_back(prefix + std::to_string(i));
+}
+
+/// Appends the enabled extras' names in their fixed order: fc*, ia* (from
+/// joint `first_armature`), off*.  Shared by every model family.
+inline void append_extra_names(std::vector<std::string>& names, const RegressorExtras& extras,
+                               int first_armature, int n) {
+  if (extras.coulomb) append_joint_names(names, "fc", 1, n);
+  if (extras.armature) append_joint_names(names, "ia", first_armature, n);
+  if (extras.offset) append_joint_names(names, "off", 1, n);
+}
+
 inline std::vector<std::string> planar_parameter_names(int n, const RegressorExtras& extras) {
   std::vector<std::string> names;
-  for (int i = 1; i <= 3 * n; ++i) names.push_back("gamma" + std::to_string(i));
-  auto block = [&](bool on, const char* prefix, int first) {
-    if (on)
-      for (int i = first; i <= n; ++i) names.push_back(prefix + std::to_string(i));
-  };
-  block(extras.coulomb, "fc", 1);
-  block(extras.armature, "ia", 2);
-  block(extras.offset, "off", 1);
+  append_joint_names(names, "gamma", 1, 3 * n);
+  append_extra_names(names, extras, 2, n);
   return names;
 }
 

@@ -87,14 +87,8 @@ inline std::vector<std::string> spatial_parameter_names(int n, const RegressorEx
   std::vector<std::string> names;
   for (int i = 1; i <= n; ++i)
     for (const char* p : link) names.push_back(p + std::to_string(i));
-  auto block = [&](bool on, const char* prefix) {
-    if (on)
-      for (int i = 1; i <= n; ++i) names.push_back(prefix + std::to_string(i));
-  };
-  block(true, "fv");
-  block(extras.coulomb, "fc");
-  block(extras.armature, "ia");
-  block(extras.offset, "off");
+  append_joint_names(names, "fv", 1, n);
+  append_extra_names(names, extras, 1, n);
   return names;
 }
 
@@ -240,13 +234,16 @@ class SpatialChain {
   /// finite difference).
   void inertia_bias_and_rate(const Vec& q, const Vec& dq, Mat& B, Vec& n,
                              Mat& Bdot) const noexcept requires std::is_same_v<Scalar, double> {
-    inertia_and_bias(q, dq, B, n);
+    Frames f;
+    frames(q, f);
+    n = newton_euler(f, dq, Vec::Zero(), true) + friction(dq);
+    // One CRBA pass in dual numbers gives B (the values) and Ḃ (the derivatives).
     const SpatialChain<Dual, N> dual(geo_, p_.template cast<Dual>());
     Eigen::Matrix<Dual, N, 1> qd;
     for (int i = 0; i < N; ++i) qd(i) = Dual(q(i), dq(i));
     const Eigen::Matrix<Dual, N, N> Bd = dual.inertia(qd);
     for (int r = 0; r < N; ++r)
-      for (int c = 0; c < N; ++c) Bdot(r, c) = Bd(r, c).d;
+      for (int c = 0; c < N; ++c) B(r, c) = Bd(r, c).v, Bdot(r, c) = Bd(r, c).d;
   }
 
   /// q̈ = B⁻¹ (τ − n), by an LDLᵀ of B.

@@ -23,7 +23,9 @@ struct BaseParameters {
   Eigen::MatrixXd combination;     ///< P (rank × standard): β = P θ
   std::vector<std::string> names;  ///< e.g. "ZZ2 + 0.0064 M3 + ..." (the regrouping)
   std::vector<std::string> standard_names;
-  double condition_number = 0;  ///< of the stacked, column-scaled regressor's base columns
+  /// max |R_ii| / min |R_ii| over the base columns of the column-scaled,
+  /// pivoted QR: a cheap lower bound of their condition number.
+  double condition_number = 0;
 };
 
 /// From a stacked regressor W (rows: samples × joints; columns: standard
