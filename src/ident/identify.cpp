@@ -7,8 +7,8 @@
 #include <cmath>
 #include <string>
 
-#include "hosmo/core/dispatch.hpp"
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/models.hpp"
 
 namespace hosmo {
 
@@ -32,7 +32,8 @@ IdentifySummary identify(const RobotDescription& robot, const std::vector<LogInp
   const PreprocessOptions& pre = o.preprocess;
   std::vector<PreprocessedLog> logs;
   for (const auto& in : inputs) logs.push_back(preprocess(in.log, pre));
-  const auto names = parameter_names(robot.joints, extras);
+  const std::vector<std::string> names = with_model(
+      robot, Eigen::VectorXd(), extras, [](const auto& model) { return model.parameter_names(); });
   const Regression reg = build_regression(robot, extras, logs);
   EstimateOptions eo;
   eo.method = o.method;
