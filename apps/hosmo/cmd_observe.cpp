@@ -143,7 +143,7 @@ void add_export(CLI::App& app, Action& action) {
         std::vector<JointLog> logs;
         for (const auto& f : o->calibrate) {
           logs.push_back(read_log(f, c.robot, 16));
-          check_time_step(logs.back().t, c.sample_time, f, logs.back().first_line);
+          check_sample_times(logs.back(), c.robot, c.sample_time);
           p.calibration.push_back({f, sha256_file(f), logs.back().samples()});
         }
         calibrate_thresholds(c, logs, o->margin, o->warmup);
@@ -198,8 +198,8 @@ void add_observe(CLI::App& app, Action& action) {
       if (o->log != "-") check_input_file(o->log);
       const ObserverConfig c = load_observer(o->config);
       if (o->log != "-") {
-        const JointLog log = read_log(o->log, c.robot, 2, /*motion_only=*/true);
-        check_time_step(log.t, c.sample_time, o->log, log.first_line);
+        JointLog log = read_log(o->log, c.robot, 2, /*motion_only=*/true);
+        check_sample_times(log, c.robot, c.sample_time);
         const Diagnosis d = replay(c, log);
         write_output(o->out,
                      format_csv(diagnosis_table(d, {"format: hosmo-diagnosis/1",
@@ -259,6 +259,7 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
     using Vec = typename Arm::Vec;
     DiagnoserFor<Arm> dg(c, arm);
     bool started = false;
+    Vec q_prev = Vec::Zero(), tau_prev = Vec::Zero();
     std::string buf;
     while (std::getline(std::cin, line)) {
       const LogStream::Line kind = stream.feed(line, ++line_no);
@@ -275,6 +276,16 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
         dg.reset(q);
         started = true;
       }
+      // Lost samples (a jittered-stamp robot): the missing periods, q and τ
+      // interpolated from the previous sample, as in file mode.
+      for (int s = 1; s < stream.steps(); ++s) {
+        const double w = static_cast<double>(s) / stream.steps();
+        if (dg.step(Vec((1 - w) * q_prev + w * q), Vec((1 - w) * tau_prev + w * tau)) ==
+            ObserverStatus::diverged)
+          dg.reset(q);
+      }
+      q_prev = q;
+      tau_prev = tau;
       if (dg.step(q, tau) == ObserverStatus::diverged) {
         std::fprintf(stderr, "observe: <stdin>:%ld: observer diverged, reset\n", line_no);
         dg.reset(q);

@@ -215,7 +215,7 @@ void add_tune(CLI::App& app, Action& action) {
       std::vector<FileDigest> calibration;
       for (const auto& f : o->calibrate) {
         JointLog l = read_log(f, robot, 16, /*motion_only=*/true);
-        check_time_step(l.t, robot.sample_time, f, l.first_line);
+        check_sample_times(l, robot, robot.sample_time);
         calibration.push_back({f, sha256_file(f), l.samples()});
         so.calibration.push_back(calibration_run("calibration/" + f, std::move(l)));
       }

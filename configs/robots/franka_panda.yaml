@@ -40,6 +40,7 @@ links:                                 # mass (kg), com (m), inertia about the c
 sensors:
   torque: measured                     # tau_J: sampled link-side torques, not held commands
   velocity: measured                   # dq: used instead of differentiating q
+  stamps: jittered                     # host stamps around the 1 kHz grid, lost packets allowed
 nominal_relative_variance: 0.1        # Var of each nominal standard parameter: 0.1 · value²
 viscous: [0, 0, 0, 0, 0, 0, 0]         # N·m·s/rad: unknown beforehand, identified
 # Logs in libfranka's layout: t (s), q1..q7 = RobotState::q (rad),

@@ -4,6 +4,8 @@
 
 #include <cstdio>
 
+#include "hosmo/core/dispatch.hpp"
+
 namespace hosmo {
 
 const char* observer_kind_name(ObserverKind k) noexcept {
@@ -42,7 +44,11 @@ bool ObserverConfig::is_valid(std::string* error, std::string* field_out) const 
                                shortest(lo) + (std::isfinite(hi) ? " and < " + shortest(hi) : ""));
     return true;
   };
-  if (n < 2 || n > 6) return fail("model.robot.joints", "must be 2..6");
+  const int most = robot.is_spatial() ? kMaxChainJoints : kMaxJoints;
+  if (n < 2 || n > most)
+    return fail("model.robot.joints",
+                std::string("must be 2..") + std::to_string(most) +
+                    (robot.is_spatial() ? " for a spatial arm" : " for a planar arm"));
   if (!(sample_time > 0)) return fail("observer.sample_time", "must be positive");
   switch (kind) {
     case ObserverKind::super_twisting:

@@ -12,6 +12,23 @@
 
 namespace hosmo {
 
+namespace {
+/// Before sample k of a log with lost samples (JointLog::steps): the
+/// missing periods, q and τ interpolated linearly from sample k − 1 to k.
+template <class D>
+void bridge_gap(D& dg, const JointLog& log, long k) {
+  if (log.steps.empty() || k == 0) return;
+  const int g = log.steps[static_cast<std::size_t>(k)];
+  using Vec = typename D::Vec;
+  for (int s = 1; s < g; ++s) {
+    const double w = static_cast<double>(s) / g;
+    const Vec q = (1 - w) * log.q.col(k - 1) + w * log.q.col(k);
+    const Vec tau = (1 - w) * log.tau.col(k - 1) + w * log.tau.col(k);
+    if (dg.step(q, tau) == ObserverStatus::diverged) dg.reset(q);
+  }
+}
+}  // namespace
+
 Diagnosis replay(const ObserverConfig& c, const JointLog& log) {
   Diagnosis d;
   const long m = log.samples();
@@ -25,6 +42,7 @@ Diagnosis replay(const ObserverConfig& c, const JointLog& log) {
     dg.reset(Vec(log.q.col(0)));
     for (long k = 0; k < m; ++k) {
       const Vec q = log.q.col(k), tau = log.tau.col(k);
+      bridge_gap(dg, log, k);
       if (dg.step(q, tau) == ObserverStatus::diverged) {
         if (d.diverged_at < 0) d.diverged_at = k;
         dg.reset(q);
@@ -54,6 +72,7 @@ void replay_estimates(const ObserverConfig& c, const JointLog& log, Eigen::Matri
     double* out = est.data();
     for (long k = 0; k < m; ++k) {
       const Eigen::Map<const Vec> qk(q + k * N), tk(tau + k * N);
+      bridge_gap(dg, log, k);
       if (dg.step(qk, tk) == ObserverStatus::diverged) {
         resets.push_back(k);
         dg.reset(qk);

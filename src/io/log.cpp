@@ -102,6 +102,69 @@ void check_time_step(const Eigen::VectorXd& t, double sample_time, const std::st
     check_step(t(k) - t(k - 1), sample_time, source, first_line + k, "t", tolerance);
 }
 
+int StampGrid::advance(double t, const std::string& source, long line, const std::string& column) {
+  auto ms = [](double s) { return g(s * 1e3) + " ms"; };
+  if (!started_) {
+    started_ = true;
+    t0_ = prev_t_ = t;
+    c_ = 1.0;
+    return 0;
+  }
+  const double x = (t - t0_) / h_;
+  const double frac = x - std::round(x);
+  c_ += std::cos(2 * M_PI * frac);
+  s_ += std::sin(2 * M_PI * frac);
+  const double phase = std::atan2(s_, c_) / (2 * M_PI);
+  const long slot = std::lround(x - phase);
+  const double off = x - phase - static_cast<double>(slot);
+  if (std::abs(off) > 0.45)
+    throw InputError::at(source, line, column,
+                         "stamp " + g(t) + " s is " + ms(std::abs(off) * h_) + " off the " +
+                             ms(h_) + " grid of the earlier samples (jittered stamps may be off " +
+                             "by up to 0.45 periods)");
+  const long step = slot - last_;
+  if (step < 1)
+    throw InputError::at(source, line, column,
+                         "two samples in one " + ms(h_) + " period (" + g(prev_t_) + " and " +
+                             g(t) + " s): the log is faster than the config's sample_time");
+  if (step > kMaxGap)
+    throw InputError::at(source, line, column,
+                         "a gap of " + ms(t - prev_t_) + " (" + std::to_string(step - 1) +
+                             " lost samples, at most " + std::to_string(kMaxGap - 1) +
+                             " are bridged): split the log there");
+  if (step > 1) {
+    if (run_++ == 0) run_line_ = line;
+    if (run_ >= 10)
+      throw InputError::at(source, run_line_, column,
+                           "time step " + ms(t - prev_t_) + " differs from the config's " +
+                               "sample_time " + ms(h_) +
+                               ": ten steps in a row skip a period, so the log is at another "
+                               "rate; resample it, or export/tune a config for its rate");
+  } else {
+    run_ = 0;
+  }
+  last_ = slot;
+  prev_t_ = t;
+  return static_cast<int>(step);
+}
+
+void check_sample_times(JointLog& log, const RobotDescription& robot, double sample_time) {
+  log.steps.clear();
+  if (!robot.jittered_stamps) {
+    check_time_step(log.t, sample_time, log.source, log.first_line);
+    return;
+  }
+  StampGrid grid(sample_time);
+  std::vector<int> steps(static_cast<std::size_t>(log.samples()));
+  bool gaps = false;
+  for (long k = 0; k < log.samples(); ++k) {
+    steps[static_cast<std::size_t>(k)] =
+        grid.advance(log.t(k), log.source, log.first_line + k, robot.columns.t);
+    gaps = gaps || steps[static_cast<std::size_t>(k)] > 1;
+  }
+  if (gaps) log.steps = std::move(steps);
+}
+
 JointLog to_joint_log(const CsvTable& table, const RobotDescription& robot, long min_samples) {
   const ColumnMap& cm = robot.columns;
   const int n = robot.joints;
@@ -164,7 +227,10 @@ JointLog read_log(const std::string& path, const RobotDescription& robot, long m
 }
 
 LogStream::LogStream(const RobotDescription& robot, double sample_time, std::string source)
-    : robot_(robot), sample_time_(sample_time), source_(std::move(source)) {
+    : robot_(robot),
+      sample_time_(sample_time),
+      source_(std::move(source)),
+      grid_(sample_time > 0 ? sample_time : 1.0) {
   q_.resize(robot.joints);
   tau_.resize(robot.joints);
 }
@@ -212,8 +278,11 @@ LogStream::Line LogStream::feed(std::string_view line, long line_no) {
       throw InputError::at(
           source_, line_no, cm.t,
           "time is not strictly increasing (" + g(t) + " after " + g(t_prev_) + ")");
-    if (sample_time_ > 0) check_step(t - t_prev_, sample_time_, source_, line_no, cm.t, 0.1);
+    if (sample_time_ > 0 && !robot_.jittered_stamps)
+      check_step(t - t_prev_, sample_time_, source_, line_no, cm.t, 0.1);
   }
+  steps_ = robot_.jittered_stamps && sample_time_ > 0 ? grid_.advance(t, source_, line_no, cm.t)
+                                                      : (started_ ? 1 : 0);
   started_ = true;
   t_prev_ = t;
   t_ = t;

@@ -96,7 +96,7 @@ RobotDescription detail::parse_robot(detail::YamlMap& top) {
       if (!(r.lengths(i) > 0)) throw top.error("lengths", "link lengths must be positive");
     r.gravity = top.number("gravity", 9.81);
   } else {
-    for (const char* planar : {"lengths", "gravity", "parameters"})
+    for (const char* planar : {"lengths", "gravity"})
       if (top.has(planar))
         throw top.error(planar,
                         std::string("a spatial arm (with 'kinematics') has no '") + planar + "': " +
@@ -126,6 +126,14 @@ RobotDescription detail::parse_robot(detail::YamlMap& top) {
                     "columns), got '" +
                         velocity + "'");
     r.measured_velocity = velocity == "measured";
+    const std::string stamps = s.string("stamps", "regular");
+    if (stamps != "regular" && stamps != "jittered")
+      throw s.error("stamps",
+                    "must be 'regular' (every step within 10 % of sample_time) or 'jittered' "
+                    "(stamps around the controller's grid, lost samples allowed, as libfranka "
+                    "logs), got '" +
+                        stamps + "'");
+    r.jittered_stamps = stamps == "jittered";
     s.finish();
   }
   const bool has_params = top.has("parameters"), has_links = top.has("links");
@@ -265,6 +273,7 @@ void detail::emit_robot(YAML::Emitter& e, const RobotDescription& r) {
     << YAML::Value << r.resolver_bits << YAML::Key << "dac_bits" << YAML::Value << r.dac_bits;
   if (r.measured_torque) e << YAML::Key << "torque" << YAML::Value << "measured";
   if (r.measured_velocity) e << YAML::Key << "velocity" << YAML::Value << "measured";
+  if (r.jittered_stamps) e << YAML::Key << "stamps" << YAML::Value << "jittered";
   e << YAML::EndMap;
   if (r.is_spatial()) {
     detail::emit_spatial(e, r);

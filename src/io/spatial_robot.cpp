@@ -391,8 +391,28 @@ void parse_spatial(YamlMap& top, RobotDescription& r, bool has_torque_limits) {
   }
   if (s->velocity_limits.size() != n) s->velocity_limits = Eigen::VectorXd::Constant(n, kInf);
   r.extras = extras;
+  const bool frames = s->kinematics == "frames";
   r.spatial = std::move(s);
   set_nominal_base_parameters(r);
+  // θ = β: the nominal base parameters, or in the self-contained form hosmo
+  // writes (frames), the identified ones under `parameters`.
+  if (top.has("parameters")) {
+    if (!frames)
+      throw top.error("parameters",
+                      "a spatial arm given by a DH table or a URDF has no 'parameters': its θ is "
+                      "the base set of its links' parameters");
+    auto p = top.map("parameters");
+    if (p.strings("names") != r.parameter_names) {
+      std::string expect;
+      for (const auto& name : r.parameter_names) expect += (expect.empty() ? "" : ", ") + name;
+      throw p.error("names", "must be the base set of these frames and extras, [" + expect + "]");
+    }
+    const long np = static_cast<long>(r.parameter_names.size());
+    r.parameters = sized(p, "values", np);
+    r.variances = sized(p, "variances", np, 0.0);
+    if ((r.variances.array() < 0).any()) throw p.error("variances", "must be non-negative");
+    p.finish();
+  }
 }
 
 void emit_spatial(YAML::Emitter& e, const RobotDescription& r) {
@@ -427,6 +447,13 @@ void emit_spatial(YAML::Emitter& e, const RobotDescription& r) {
   }
   if (s.velocity_limits.allFinite())
     e << YAML::Key << "velocity_limits" << YAML::Value, emit_numbers(e, s.velocity_limits);
+  // θ (the base set β for the extras), which may be identified rather than
+  // the nominal standard parameters' P π: a reader restores it as it is.
+  e << YAML::Key << "parameters" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "names" << YAML::Value, emit_names(e, r.parameter_names);
+  e << YAML::Key << "values" << YAML::Value, emit_numbers(e, r.parameters);
+  e << YAML::Key << "variances" << YAML::Value, emit_numbers(e, r.variances);
+  e << YAML::EndMap;
 }
 
 }  // namespace hosmo::detail

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 namespace hosmo {
 
@@ -19,6 +20,12 @@ struct JointLog {
   Eigen::MatrixXd ddq;    ///< empty when the log has none
   Eigen::MatrixXd fault;  ///< true Δτ, empty when the log has none
   long first_line = 2;    ///< file line of sample 0 (for messages)
+  /// Controller periods from the previous sample to this one, per sample
+  /// (steps[0] = 0), for a log with lost samples (robot sensors.stamps:
+  /// jittered); empty when every sample is one period after the last.
+  /// The observer replays a gap of g periods as g steps, the g − 1 missing
+  /// samples interpolated linearly between their neighbours.
+  std::vector<int> steps;
   [[nodiscard]] long samples() const { return t.size(); }
 };
 

@@ -51,6 +51,11 @@ struct RobotDescription {
   /// The logs carry measured joint velocities dq (libfranka's dq):
   /// identification uses them instead of differentiating q by default.
   bool measured_velocity = false;
+  /// The logs' time stamps jitter around the controller's grid and samples
+  /// may be lost (sensors.stamps: jittered, libfranka): each stamp is put on
+  /// its grid period, gaps are bridged (JointLog::steps).  Otherwise every
+  /// step must be within 10 % of sample_time.
+  bool jittered_stamps = false;
   RegressorExtras extras;                    ///< which extra columns `parameters` include
   std::vector<std::string> parameter_names;  ///< parameter_names(n, extras)
   Eigen::VectorXd parameters;                ///< nominal θ in that order

@@ -35,6 +35,32 @@ void check_log_ranges(const JointLog& log, const RobotDescription& robot, long f
 void check_time_step(const Eigen::VectorXd& t, double sample_time, const std::string& source,
                      long first_line, double tolerance = 0.1);
 
+/// Puts jittered time stamps on the controller's grid of period h (robot
+/// sensors.stamps: jittered, as libfranka logs).  The grid's phase is the
+/// circular mean of the stamps' offsets so far; each stamp must lie within
+/// ±0.45 h of its grid instant, in a later period than the previous one,
+/// at most kMaxGap periods after it, and no 10 steps in a row may skip a
+/// period (that is a log at another rate).  Errors name the line and say
+/// which rule broke.
+class StampGrid {
+ public:
+  static constexpr int kMaxGap = 50;  ///< largest gap bridged (periods)
+  explicit StampGrid(double h) : h_(h) {}
+  /// Periods from the previous stamp to `t` (0 for the first stamp).
+  int advance(double t, const std::string& source, long line, const std::string& column);
+
+ private:
+  double h_, t0_ = 0.0, c_ = 0.0, s_ = 0.0, prev_t_ = 0.0;
+  long last_ = 0, run_line_ = 0;
+  int run_ = 0;
+  bool started_ = false;
+};
+
+/// The sample-time rule of a log for `robot`'s observer at `sample_time`:
+/// check_time_step() for regular stamps; for jittered stamps, StampGrid
+/// over the whole log, which sets log.steps when a sample was lost.
+void check_sample_times(JointLog& log, const RobotDescription& robot, double sample_time);
+
 /// The columns read_log() parses for `robot` (t, q, tau; with dq, ddq and
 /// fault unless `motion_only`).
 std::vector<std::string> log_columns(const RobotDescription& robot, bool motion_only);
@@ -70,6 +96,9 @@ class LogStream {
   [[nodiscard]] const Eigen::VectorXd& q() const { return q_; }
   [[nodiscard]] const Eigen::VectorXd& tau() const { return tau_; }
   [[nodiscard]] const std::string& bad_field() const { return bad_field_; }
+  /// Controller periods since the previous sample (1, or more after lost
+  /// samples of a jittered-stamp robot; 0 for the first sample).
+  [[nodiscard]] int steps() const { return steps_; }
 
  private:
   RobotDescription robot_;
@@ -81,6 +110,8 @@ class LogStream {
   Eigen::VectorXd q_, tau_;
   double t_ = 0.0, t_prev_ = 0.0;
   bool started_ = false;
+  int steps_ = 0;
+  StampGrid grid_;
 };
 
 /// The metadata lines a simulated log starts with (format, scenario, seed, ...).

@@ -1,0 +1,239 @@
+/// @file
+/// The runtime on a 7-joint spatial arm: the observers step without
+/// allocating, observer.yaml keeps the identified base parameters, and logs
+/// with libfranka's stamps (jitter, lost samples) are put on the
+/// controller's grid and replayed with their gaps bridged.
+#define EIGEN_RUNTIME_NO_MALLOC
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "hosmo/core/diagnoser.hpp"
+#include "hosmo/core/error.hpp"
+#include "hosmo/core/models.hpp"
+#include "hosmo/diagnosis/diagnosis.hpp"
+#include "hosmo/io/log.hpp"
+#include "hosmo/io/observer.hpp"
+#include "hosmo/io/robot.hpp"
+#include "hosmo/io/scenario.hpp"
+#include "hosmo/sim/simulator.hpp"
+
+namespace {
+
+using namespace hosmo;
+namespace fs = std::filesystem;
+using Vec7 = Eigen::Matrix<double, 7, 1>;
+
+std::string config(const std::string& rel) { return std::string(HOSMO_SOURCE_DIR) + "/" + rel; }
+
+/// A Super-Twisting config of the nominal Panda (gains of the order the
+/// export rule gives it).
+ObserverConfig panda_config(ObserverKind kind) {
+  ObserverConfig c;
+  c.robot = load_robot(config("configs/robots/franka_panda.yaml"));
+  c.kind = kind;
+  c.sample_time = c.robot.sample_time;
+  const Eigen::VectorXd one = Eigen::VectorXd::Ones(7);
+  c.lambda = 25 * one;
+  c.alpha = 400 * one;
+  c.gain = 2000 * one;
+  c.alpha_star = 0.5 * one;
+  c.beta = 20 * one;
+  c.differentiator_bound = 50 * one;
+  c.momentum_gain = 50 * one;
+  c.p = 0.02 * one;
+  c.a = 0.15 * one;
+  c.threshold = one;
+  return c;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SpatialDiagnoser, EverySevenJointObserverStepsWithoutAllocating) {
+  using Dg = DiagnoserFor<SpatialModel<double, 7>>;
+  for (ObserverKind k :
+       {ObserverKind::super_twisting, ObserverKind::sub_optimal, ObserverKind::momentum}) {
+    const ObserverConfig c = panda_config(k);
+    std::string err;
+    ASSERT_TRUE(c.is_valid(&err)) << err;
+    Dg dg(c);
+    const Vec7 q = (Vec7() << 0.1, -0.3, 0.2, -1.8, 0.1, 1.6, 0.3).finished();
+    const auto arm = ModelFactory<SpatialModel<double, 7>>::make(c.robot);
+    const Vec7 tau = arm.inverse_dynamics(q, Vec7::Zero(), Vec7::Zero());  // holds q still
+    dg.reset(q);
+    Eigen::internal::set_is_malloc_allowed(false);
+    for (int i = 0; i < 2000; ++i) (void)dg.step(q, tau);
+    Eigen::internal::set_is_malloc_allowed(true);
+    // At rest under its own gravity torque the estimate settles at zero.
+    EXPECT_LT(dg.fault_estimate().cwiseAbs().maxCoeff(), 1e-6) << observer_kind_name(k);
+  }
+  static_assert(
+      noexcept(std::declval<Dg&>().step(std::declval<const Vec7&>(), std::declval<const Vec7&>())));
+}
+
+TEST(SpatialDiagnoser, AConfigOfEightJointsIsRefused) {
+  ObserverConfig c = panda_config(ObserverKind::super_twisting);
+  c.robot.joints = 8;
+  std::string err;
+  EXPECT_FALSE(c.is_valid(&err));
+  EXPECT_NE(err.find("2..7 for a spatial arm"), std::string::npos) << err;
+}
+
+class SpatialObserverFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("hosmo_spobs_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+// The deployed config must carry the identified θ: a model built from it
+// that fell back to the robot's nominal parameters would see the nominal
+// model's error as a fault.
+TEST_F(SpatialObserverFile, KeepsTheIdentifiedBaseParameters) {
+  ObserverConfig c = panda_config(ObserverKind::super_twisting);
+  const Eigen::VectorXd nominal = c.robot.parameters;
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> u(0.9, 1.1);
+  for (long i = 0; i < c.robot.parameters.size(); ++i) c.robot.parameters(i) *= u(gen);
+  c.robot.variances = 1e-4 * c.robot.parameters.cwiseAbs2();
+  const std::string f = (dir_ / "observer.yaml").string();
+  save_observer(f, c, ObserverProvenance{}, {});
+  const ObserverConfig back = load_observer(f);
+  EXPECT_EQ(back.robot.parameter_names, c.robot.parameter_names);
+  EXPECT_EQ(back.robot.parameters, c.robot.parameters);  // shortest round-trip numbers
+  EXPECT_EQ(back.robot.variances, c.robot.variances);
+  EXPECT_NE(back.robot.parameters, nominal);
+
+  // A file whose names are not the frames' base set is refused, naming them.
+  std::ifstream in(f);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string from = "names: [" + c.robot.parameter_names[0];
+  const auto at = text.find(from);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, from.size(), "names: [XX1");
+  const std::string g = (dir_ / "renamed.yaml").string();
+  std::ofstream(g) << text;
+  const std::string err = error_of([&] { (void)load_observer(g); });
+  EXPECT_NE(err.find("parameters.names"), std::string::npos) << err;
+  EXPECT_NE(err.find("base set of these frames"), std::string::npos) << err;
+}
+
+// --- stamps ---------------------------------------------------------------
+
+TEST(StampGrid, PutsJitteredStampsOnTheGridAndCountsLostSamples) {
+  const double h = 0.001;
+  std::mt19937 gen(3);
+  std::uniform_real_distribution<double> jitter(-0.35 * h, 0.35 * h), u(0.0, 1.0);
+  StampGrid grid(h);
+  long slot = 0, last = 0;
+  int checked = 0;
+  EXPECT_EQ(grid.advance(0.25 * h + jitter(gen), "x.csv", 2, "t"), 0);  // a shifted grid
+  for (int k = 1; k < 20000; ++k) {
+    ++slot;
+    if (u(gen) < 0.1) continue;  // lost
+    const double t = (static_cast<double>(slot) + 0.25) * h + jitter(gen);
+    ASSERT_EQ(grid.advance(t, "x.csv", 2 + k, "t"), slot - last) << "at slot " << slot;
+    last = slot;
+    ++checked;
+  }
+  EXPECT_GT(checked, 17000);
+}
+
+TEST(StampGrid, RefusesStampsOffTheGridInOnePeriodOrBeyondAGapOrAtAnotherRate) {
+  const double h = 0.001;
+  auto run = [&](const std::vector<double>& t) {
+    return error_of([&] {
+      StampGrid grid(h);
+      for (std::size_t k = 0; k < t.size(); ++k)
+        (void)grid.advance(t[k], "x.csv", 2 + static_cast<long>(k), "t");
+    });
+  };
+  std::vector<double> t;
+  for (int k = 0; k < 40; ++k) t.push_back(k * h);
+  EXPECT_EQ(run(t), "");
+  auto off = t;
+  off.push_back(39.5 * h);
+  EXPECT_NE(run(off).find("x.csv:42: field 't': stamp 0.0395 s is 0.5 ms off the 1 ms grid"),
+            std::string::npos)
+      << run(off);
+  auto two = t;
+  two.push_back(40 * h), two.push_back(40.3 * h);
+  EXPECT_NE(run(two).find("two samples in one 1 ms period"), std::string::npos) << run(two);
+  auto gap = t;
+  gap.push_back(100 * h);
+  EXPECT_NE(run(gap).find("x.csv:42: field 't': a gap of 61 ms (60 lost samples"),
+            std::string::npos)
+      << run(gap);
+  std::vector<double> slow;
+  for (int k = 0; k < 40; ++k) slow.push_back(2 * k * h);
+  EXPECT_NE(run(slow).find("x.csv:3: field 't': time step 2 ms differs from the config's "
+                           "sample_time 1 ms: ten steps in a row skip a period"),
+            std::string::npos)
+      << run(slow);
+}
+
+// A robot with regular stamps keeps the 10 % rule: the same jittered log is
+// refused for it.
+TEST(StampGrid, OnlyARobotWithJitteredStampsGetsThem) {
+  RobotDescription r = load_robot(config("configs/robots/franka_panda.yaml"));
+  ASSERT_TRUE(r.jittered_stamps);
+  JointLog log = read_log(config("datasets/panda/faults.csv"), r, 2, true);
+  check_sample_times(log, r, r.sample_time);
+  ASSERT_EQ(log.steps.size(), static_cast<std::size_t>(log.samples()));
+  long periods = 0;
+  for (int s : log.steps) periods += s;
+  EXPECT_EQ(periods, 12000);  // 12 s at 1 kHz, whichever samples were lost
+  r.jittered_stamps = false;
+  const std::string err = error_of([&] { check_sample_times(log, r, r.sample_time); });
+  EXPECT_NE(err.find("differs from the config's sample_time"), std::string::npos) << err;
+}
+
+// Replaying the libfranka-like log (jittered stamps, 10 % of the samples
+// lost) gives at its samples the estimates the full regular log of the same
+// simulation gives: the bridged gaps cost little.
+TEST(SpatialReplay, BridgedGapsGiveTheEstimatesOfTheFullLog) {
+  const Scenario sc = load_scenario(config("configs/scenarios/panda_faults.yaml"));
+  const SimulationResult sim = simulate(sc);
+  LogSpec regular = sc.log;
+  regular.stamp_jitter = 0;
+  regular.drop_probability = 0;
+  const std::vector<std::string> comments = simulation_comments(sc);
+  JointLog full = to_joint_log(simulation_table(sim, regular, comments, sc.seed), sc.robot);
+  JointLog lossy = to_joint_log(simulation_table(sim, sc.log, comments, sc.seed), sc.robot);
+  check_sample_times(full, sc.robot, sc.robot.sample_time);
+  check_sample_times(lossy, sc.robot, sc.robot.sample_time);
+  ASSERT_TRUE(full.steps.empty());
+  ASSERT_FALSE(lossy.steps.empty());
+  const ObserverConfig c = panda_config(ObserverKind::super_twisting);
+  const Diagnosis a = replay(c, full), b = replay(c, lossy);
+  double worst = 0, peak = 0;
+  long slot = 0;
+  for (long k = 0; k < lossy.samples(); ++k) {
+    slot += lossy.steps[static_cast<std::size_t>(k)];
+    if (full.t(slot) < 1.0) continue;  // the start-up transient
+    worst = std::max(worst,
+                     (b.fault_estimate.col(k) - a.fault_estimate.col(slot)).cwiseAbs().maxCoeff());
+    peak = std::max(peak, a.fault_estimate.col(slot).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(peak, 8.0);           // the 8.7 N·m faults are seen
+  EXPECT_LT(worst, 0.02 * peak);  // within 2 % of the largest estimate
+  std::printf("bridged gaps: largest difference %.4f N·m (largest estimate %.2f N·m)\n", worst,
+              peak);
+}
+
+}  // namespace
