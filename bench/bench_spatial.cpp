@@ -6,12 +6,21 @@
 /// spatial runtime is measured against (docs/benchmarks.md).
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Cholesky>
+#include <algorithm>
 #include <array>
+#include <chrono>
+#include <cmath>
 #include <kdl/chain.hpp>
 #include <kdl/chaindynparam.hpp>
+#include <memory>
+#include <string>
 #include <vector>
 
+#include "hosmo/core/diagnoser.hpp"
 #include "hosmo/core/spatial_chain.hpp"
+#include "hosmo/core/spatial_model.hpp"
+#include "hosmo/io/robot.hpp"
 #include "states.hpp"
 
 namespace {
@@ -139,5 +148,207 @@ void BM_KdlInertiaAndBias(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_KdlInertiaAndBias)->Arg(7);
+
+// --- the 7-joint runtime step ----------------------------------------------
+
+namespace runtime {
+
+using K = hosmo::ObserverKind;
+using Vec7 = Eigen::Matrix<double, 7, 1>;
+
+/// The bundled Panda as it is deployed: the robot file's nominal base
+/// parameters, gains of the order the export rule gives it.
+hosmo::ObserverConfig panda_config(K kind) {
+  hosmo::ObserverConfig c;
+  c.robot = hosmo::load_robot(std::string(HOSMO_SOURCE_DIR) + "/configs/robots/franka_panda.yaml");
+  c.kind = kind;
+  c.sample_time = c.robot.sample_time;
+  const Eigen::VectorXd one = Eigen::VectorXd::Ones(7);
+  c.lambda = 25 * one;
+  c.alpha = 400 * one;
+  c.gain = 2000 * one;
+  c.alpha_star = 0.5 * one;
+  c.beta = 20 * one;
+  c.differentiator_bound = 50 * one;
+  c.momentum_gain = 50 * one;
+  c.p = 0.02 * one;
+  c.a = 0.15 * one;
+  c.threshold = one;
+  return c;
+}
+
+/// B and n of a 7-joint chain from Orocos KDL (ChainDynParam: JntToMass,
+/// JntToCoriolis, JntToGravity), as a model of the runtime interface so
+/// that the same observer steps on it.  Ḃ (the momentum observer's) by a
+/// forward difference of JntToMass along q̇.  Benchmark anchor only.
+class KdlArm {
+ public:
+  using scalar_type = double;
+  using Vec = Vec7;
+  using Mat = Eigen::Matrix<double, 7, 7>;
+  using Regressor = Eigen::Matrix<double, 7, Eigen::Dynamic>;
+  static constexpr int kJoints = 7;
+
+  KdlArm() : KdlArm(panda_kdl()) {}  // the observers it does not run hold one too
+  explicit KdlArm(const KDL::Chain& c) : s_(std::make_shared<State>(c)) {}
+
+  void inertia_and_bias(const Vec& q, const Vec& dq, Mat& B, Vec& n) const noexcept {
+    s_->q.data = q;
+    s_->dq.data = dq;
+    s_->dyn.JntToMass(s_->q, s_->M);
+    s_->dyn.JntToCoriolis(s_->q, s_->dq, s_->c);
+    s_->dyn.JntToGravity(s_->q, s_->g);
+    B = s_->M.data;
+    n = s_->c.data + s_->g.data;
+  }
+  void inertia_bias_and_rate(const Vec& q, const Vec& dq, Mat& B, Vec& n,
+                             Mat& Bdot) const noexcept {
+    inertia_and_bias(q, dq, B, n);
+    constexpr double eps = 1e-6;
+    s_->q.data = q + eps * dq;
+    s_->dyn.JntToMass(s_->q, s_->M);
+    Bdot = (s_->M.data - B) / eps;
+  }
+  [[nodiscard]] Mat inertia(const Vec& q) const noexcept {
+    Mat B;
+    Vec n;
+    inertia_and_bias(q, Vec::Zero(), B, n);
+    return B;
+  }
+  [[nodiscard]] Vec bias(const Vec& q, const Vec& dq) const noexcept {
+    Mat B;
+    Vec n;
+    inertia_and_bias(q, dq, B, n);
+    return n;
+  }
+  [[nodiscard]] Vec inverse_dynamics(const Vec& q, const Vec& dq, const Vec& ddq) const noexcept {
+    Mat B;
+    Vec n;
+    inertia_and_bias(q, dq, B, n);
+    return B * ddq + n;
+  }
+  [[nodiscard]] Vec forward_dynamics(const Vec& q, const Vec& dq, const Vec& tau) const noexcept {
+    Mat B;
+    Vec n;
+    inertia_and_bias(q, dq, B, n);
+    return B.ldlt().solve(tau - n);
+  }
+  void regressor(const Vec&, const Vec&, const Vec&, Regressor& Phi) const noexcept {
+    Phi.resize(7, 0);  // not parameter-linear here: the step does not use it
+  }
+  [[nodiscard]] int parameter_count() const noexcept { return 0; }
+  [[nodiscard]] std::vector<std::string> parameter_names() const { return {}; }
+
+ private:
+  struct State {
+    explicit State(const KDL::Chain& ch)
+        : chain(ch), dyn(chain, KDL::Vector(0, 0, -9.81)), q(7), dq(7), c(7), g(7), M(7) {}
+    KDL::Chain chain;  // ChainDynParam keeps a reference to it
+    KDL::ChainDynParam dyn;
+    KDL::JntArray q, dq, c, g;
+    KDL::JntSpaceInertiaMatrix M;
+  };
+  std::shared_ptr<State> s_;
+};
+static_assert(hosmo::RuntimeModel<KdlArm>);
+
+/// A slow, smooth Panda motion around a reachable pose, with the torques
+/// that hold it (so the observer works as it does on a real run).
+struct Inputs {
+  std::vector<Vec7> q, tau;
+  explicit Inputs(const hosmo::ObserverConfig& c) {
+    const auto arm = hosmo::ModelFactory<hosmo::SpatialModel<double, 7>>::make(c.robot);
+    const Vec7 q0 = (Vec7() << 0.1, -0.3, 0.2, -1.8, 0.1, 1.6, 0.3).finished();
+    for (int k = 0; k < 4096; ++k) {
+      const double t = k * 1e-3;
+      Vec7 qk, dqk, ddqk;
+      for (int i = 0; i < 7; ++i) {
+        const double w = 1.0 + 0.3 * i;
+        qk(i) = q0(i) + 0.2 * std::sin(w * t);
+        dqk(i) = 0.2 * w * std::cos(w * t);
+        ddqk(i) = -0.2 * w * w * std::sin(w * t);
+      }
+      q.push_back(qk);
+      tau.push_back(arm.inverse_dynamics(qk, dqk, ddqk));
+    }
+  }
+};
+
+template <class Dg>
+void step_mean(benchmark::State& st, Dg& dg, const Inputs& in) {
+  dg.reset(in.q[0]);
+  std::size_t k = 0;
+  for (auto _ : st) {
+    const auto s = dg.step(in.q[k & 4095], in.tau[k & 4095]);
+    benchmark::DoNotOptimize(s);
+    benchmark::DoNotOptimize(dg.fault_estimate().data());
+    if (++k % 4096 == 0) dg.reset(in.q[0]);
+  }
+}
+
+/// 2·10⁵ steps timed one by one: mean, p99.9 and max (the clock reads add
+/// about 20-40 ns to each).
+template <class Dg>
+void step_worst(benchmark::State& st, Dg& dg, const Inputs& in) {
+  std::vector<double> ns(200000);
+  for (auto _ : st) {
+    for (std::size_t k = 0; k < ns.size(); ++k) {
+      if (k % 4096 == 0) dg.reset(in.q[0]);
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto s = dg.step(in.q[k & 4095], in.tau[k & 4095]);
+      const auto t1 = std::chrono::steady_clock::now();
+      benchmark::DoNotOptimize(s);
+      ns[k] = std::chrono::duration<double, std::nano>(t1 - t0).count();
+    }
+  }
+  double mean = 0;
+  for (double v : ns) mean += v / static_cast<double>(ns.size());
+  std::sort(ns.begin(), ns.end());
+  st.counters["mean_ns"] = mean;
+  st.counters["p99.9_ns"] = ns[static_cast<std::size_t>(0.999 * static_cast<double>(ns.size()))];
+  st.counters["max_ns"] = ns.back();
+}
+
+using Deployed = hosmo::DiagnoserFor<hosmo::SpatialModel<double, 7>>;
+using WithKdl = hosmo::DiagnoserFor<KdlArm>;
+
+/// The deployed runtime: DiagnoserFor<SpatialModel<double, 7>> of the
+/// bundled Panda (model terms, observer, fault estimate, alarms).
+void BM_SpatialStep(benchmark::State& st, K kind) {
+  const hosmo::ObserverConfig c = panda_config(kind);
+  Deployed dg(c);
+  step_mean(st, dg, Inputs(c));
+}
+/// The same observer with its B and n from KDL.
+void BM_SpatialStepKdl(benchmark::State& st, K kind) {
+  const hosmo::ObserverConfig c = panda_config(kind);
+  WithKdl dg(c, KdlArm(panda_kdl()));
+  step_mean(st, dg, Inputs(c));
+}
+void BM_SpatialStepWorst(benchmark::State& st, K kind) {
+  const hosmo::ObserverConfig c = panda_config(kind);
+  Deployed dg(c);
+  step_worst(st, dg, Inputs(c));
+}
+BENCHMARK_CAPTURE(BM_SpatialStep, super_twisting, K::super_twisting)->Arg(7);
+BENCHMARK_CAPTURE(BM_SpatialStep, sub_optimal, K::sub_optimal)->Arg(7);
+BENCHMARK_CAPTURE(BM_SpatialStep, momentum, K::momentum)->Arg(7);
+BENCHMARK_CAPTURE(BM_SpatialStepKdl, super_twisting, K::super_twisting)->Arg(7);
+BENCHMARK_CAPTURE(BM_SpatialStepKdl, sub_optimal, K::sub_optimal)->Arg(7);
+BENCHMARK_CAPTURE(BM_SpatialStepKdl, momentum, K::momentum)->Arg(7);
+BENCHMARK_CAPTURE(BM_SpatialStepWorst, super_twisting, K::super_twisting)
+    ->Arg(7)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SpatialStepWorst, sub_optimal, K::sub_optimal)
+    ->Arg(7)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SpatialStepWorst, momentum, K::momentum)
+    ->Arg(7)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace runtime
 
 }  // namespace
