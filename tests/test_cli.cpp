@@ -212,6 +212,10 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
   std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::string body = file.substr(file.find("t,alarm1"));
   EXPECT_EQ(r.output.substr(r.output.find("t,alarm1")), body);
+  // ...under the file form's format tag.
+  EXPECT_EQ(r.output.rfind("# format: hosmo-diagnosis/1\n# config: " + obs + "\n# log: -\nt,", 0),
+            0u)
+      << r.output.substr(0, 200);
   // A non-finite sample in a stream is reported with its line and stops it.
   std::ofstream(dir / "bad.csv")
       << "t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,600,50,3\n0.001,0,nan,0,600,50,3\n";

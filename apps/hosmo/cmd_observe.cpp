@@ -230,12 +230,13 @@ void add_observe(CLI::App& app, Action& action) {
                        d.t(d.diverged_at));
         return 0;
       }
-      return stream_observe(c, o->out, o->on_nonfinite == "stop");
+      return stream_observe(c, o->out, o->on_nonfinite == "stop", o->config);
     };
   });
 }
 
-int stream_observe(const ObserverConfig& c, const std::string& out_path, bool stop_on_bad) {
+int stream_observe(const ObserverConfig& c, const std::string& out_path, bool stop_on_bad,
+                   const std::string& config_path) {
   // Regular files are written atomically (in place when the stream ends
   // cleanly); '-', FIFOs and devices in place, one flushed row per sample.
   OutputFile out(out_path);
@@ -247,7 +248,8 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
   if (!stream.has_header())
     throw InputError::at("<stdin>", 0, "", "no header row: the stream is empty");
   {
-    std::string h = "t";
+    // The file form's tag, so that a saved stream reads back as a diagnosis.
+    std::string h = "# format: hosmo-diagnosis/1\n# config: " + config_path + "\n# log: -\nt";
     for (int i = 1; i <= n; ++i) h += ",alarm" + std::to_string(i);
     for (int i = 1; i <= n; ++i) h += ",fault_est" + std::to_string(i);
     h += '\n';

@@ -38,7 +38,8 @@ void add_tune(CLI::App& app, Action& action);
 void add_report(CLI::App& app, Action& action);
 
 /// `observe` on standard input: one row in, one row out, flushed.
-int stream_observe(const ObserverConfig& c, const std::string& out, bool stop_on_bad);
+int stream_observe(const ObserverConfig& c, const std::string& out, bool stop_on_bad,
+                   const std::string& config_path);
 
 /// A `hosmo-log/1` truth log with default column names for n joints.
 JointLog read_truth_log(const std::string& path, int n);
