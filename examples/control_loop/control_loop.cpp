@@ -8,6 +8,9 @@
 ///
 /// The "robot" here is a recorded log (t, q, tau columns) replayed at 1 kHz:
 /// replace read_sensors() and the torque command with your robot's I/O.
+/// A controller is built for its arm's joint count: this one has two
+/// builds, the 3-joint planar COMAU arm and a 7-joint spatial arm (a Franka
+/// Panda), and takes the config that matches one of them.
 ///
 ///   control_loop OBSERVER.yaml LOG.csv [--realtime]
 #include <algorithm>
@@ -18,34 +21,19 @@
 #include <thread>
 
 #include "hosmo/core/diagnoser.hpp"
+#include "hosmo/core/spatial_model.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/observer.hpp"
 
-int main(int argc, char** argv) {
-  if (argc < 3) {
-    std::fprintf(stderr, "usage: control_loop OBSERVER.yaml LOG.csv [--realtime]\n");
-    return 2;
-  }
-  const bool realtime = argc > 3 && std::string(argv[3]) == "--realtime";
-  constexpr int N = 3;  // the joints this controller was built for
-  using Vec = Eigen::Matrix<double, N, 1>;
+namespace {
 
-  // --- start-up: the only place that reads files or allocates -------------
-  hosmo::ObserverConfig config;
-  hosmo::JointLog robot;
-  try {
-    config = hosmo::load_observer(argv[1]);
-    if (config.robot.joints != N) {
-      std::fprintf(stderr, "%s: a %ld-joint config, this controller has %d joints\n", argv[1],
-                   static_cast<long>(config.robot.joints), N);
-      return 2;
-    }
-    robot = hosmo::read_log(argv[2], config.robot, 2, /*motion_only=*/true);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "control_loop: %s\n", e.what());
-    return 2;
-  }
-  hosmo::Diagnoser<N> diagnoser(config);
+/// The loop for one compiled arm: Model is PlanarArm<double, 3> or
+/// SpatialModel<double, 7>.
+template <class Model>
+int run(const hosmo::ObserverConfig& config, const hosmo::JointLog& robot, bool realtime) {
+  constexpr int N = Model::kJoints;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  hosmo::DiagnoserFor<Model> diagnoser(config);
   diagnoser.reset(Vec(robot.q.col(0)));
 
   // --- the 1 kHz loop ---------------------------------------------------------
@@ -56,15 +44,26 @@ int main(int argc, char** argv) {
   auto next = std::chrono::steady_clock::now();
   Eigen::Matrix<bool, N, 1> was = Eigen::Matrix<bool, N, 1>::Constant(false);
   double worst_us = 0;
-  long onsets = 0;
+  long onsets = 0, steps = 0;
+  Vec q_last = robot.q.col(0), tau_last = robot.tau.col(0), dq_last = Vec::Zero();
   for (long k = 0; k < robot.samples(); ++k) {
     const Vec q = robot.q.col(k);      // read_sensors()
     const Vec tau = robot.tau.col(k);  // the torque the controller commands this cycle
+    // A lost packet (libfranka): a loop that must not wait steps the periods
+    // without a sample on q extrapolated from the last two samples, and on
+    // the last torque.
+    const int periods =
+        robot.steps.empty() || k == 0 ? 1 : robot.steps[static_cast<std::size_t>(k)];
+    for (int s = 1; s < periods; ++s)
+      (void)diagnoser.step(Vec(q_last + s * dq_last), tau_last), ++steps;
     const auto t0 = std::chrono::steady_clock::now();
-    const hosmo::ObserverStatus s = diagnoser.step(q, tau);
+    const hosmo::ObserverStatus st = diagnoser.step(q, tau);
     const auto t1 = std::chrono::steady_clock::now();
+    ++steps;
     worst_us = std::max(worst_us, std::chrono::duration<double, std::micro>(t1 - t0).count());
-    if (s == hosmo::ObserverStatus::diverged) diagnoser.reset(q);  // as `hosmo observe` does
+    if (st == hosmo::ObserverStatus::diverged) diagnoser.reset(q);  // as `hosmo observe` does
+    if (k > 0) dq_last = (q - q_last) / periods;                    // per period
+    q_last = q, tau_last = tau;
     const auto& alarm = diagnoser.alarms();
     for (int i = 0; i < N; ++i) {
       if (alarm(i) && !was(i) && robot.t(k) - robot.t(0) >= warmup_s) {
@@ -75,13 +74,47 @@ int main(int argc, char** argv) {
       was(i) = alarm(i);
     }
     if (realtime) {
-      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period * periods);
       std::this_thread::sleep_until(next);
     }
   }
   std::printf(
-      "control_loop: %ld cycles, %ld alarm onsets after the %g s start-up transient, slowest "
-      "step %.1f µs\n",
-      robot.samples(), onsets, warmup_s, worst_us);
+      "control_loop: %d joints, %ld cycles (%ld samples), %ld alarm onsets after the %g s "
+      "start-up transient, slowest step %.1f µs\n",
+      N, steps, robot.samples(), onsets, warmup_s, worst_us);
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: control_loop OBSERVER.yaml LOG.csv [--realtime]\n");
+    return 2;
+  }
+  const bool realtime = argc > 3 && std::string(argv[3]) == "--realtime";
+
+  // --- start-up: the only place that reads files or allocates -------------
+  hosmo::ObserverConfig config;
+  hosmo::JointLog robot;
+  try {
+    config = hosmo::load_observer(argv[1]);
+    const long n = config.robot.joints;
+    const bool spatial = config.robot.is_spatial();
+    if (!(n == 3 && !spatial) && !(n == 7 && spatial)) {
+      std::fprintf(stderr,
+                   "%s: a %ld-joint %s config; this controller is built for the 3-joint planar "
+                   "arm and for a 7-joint spatial arm\n",
+                   argv[1], n, spatial ? "spatial" : "planar");
+      return 2;
+    }
+    robot = hosmo::read_log(argv[2], config.robot, 2, /*motion_only=*/true);
+    hosmo::check_sample_times(robot, config.robot, config.sample_time);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "control_loop: %s\n", e.what());
+    return 2;
+  }
+  if (config.robot.is_spatial())
+    return run<hosmo::SpatialModel<double, 7>>(config, robot, realtime);
+  return run<hosmo::PlanarArm<double, 3>>(config, robot, realtime);
 }
