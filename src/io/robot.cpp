@@ -112,28 +112,17 @@ RobotDescription detail::parse_robot(detail::YamlMap& top) {
     auto s = top.map("sensors");
     r.resolver_bits = static_cast<int>(s.integer("resolver_bits", 0));
     r.dac_bits = static_cast<int>(s.integer("dac_bits", 0));
-    const std::string torque = s.string("torque", "commanded");
-    if (torque != "commanded" && torque != "measured")
-      throw s.error("torque",
-                    "must be 'commanded' (held over each period) or 'measured' "
-                    "(sampled, as libfranka's tau_J), got '" +
-                        torque + "'");
-    r.measured_torque = torque == "measured";
-    const std::string velocity = s.string("velocity", "none");
-    if (velocity != "none" && velocity != "measured")
-      throw s.error("velocity",
-                    "must be 'none' (differentiate q) or 'measured' (the log's dq "
-                    "columns), got '" +
-                        velocity + "'");
-    r.measured_velocity = velocity == "measured";
-    const std::string stamps = s.string("stamps", "regular");
-    if (stamps != "regular" && stamps != "jittered")
-      throw s.error("stamps",
-                    "must be 'regular' (every step within 10 % of sample_time) or 'jittered' "
-                    "(stamps around the controller's grid, lost samples allowed, as libfranka "
-                    "logs), got '" +
-                        stamps + "'");
-    r.jittered_stamps = stamps == "jittered";
+    r.measured_torque =
+        s.one_of("torque", {{"commanded", "held over each period"},
+                            {"measured", "sampled, as libfranka's tau_J"}}) == "measured";
+    r.measured_velocity =
+        s.one_of("velocity", {{"none", "differentiate q"}, {"measured", "the log's dq columns"}}) ==
+        "measured";
+    r.jittered_stamps =
+        s.one_of("stamps", {{"regular", "every step within 10 % of sample_time"},
+                            {"jittered",
+                             "stamps around the controller's grid, lost samples allowed, as "
+                             "libfranka logs"}}) == "jittered";
     s.finish();
   }
   const bool has_params = top.has("parameters"), has_links = top.has("links");

@@ -156,6 +156,16 @@ std::vector<std::vector<double>> YamlMap::matrix(const std::string& key) {
   return rows;
 }
 
+std::string YamlMap::one_of(const std::string& key, const std::vector<Choice>& choices) {
+  const std::string v = string(key, choices.front().value);
+  std::string list;
+  for (const Choice& c : choices) {
+    if (v == c.value) return v;
+    list += std::string(list.empty() ? "" : " or ") + "'" + c.value + "' (" + c.meaning + ")";
+  }
+  throw error(key, "must be " + list + ", got '" + v + "'");
+}
+
 YamlMap YamlMap::map(const std::string& key) { return YamlMap(raw(key), file_, field(key)); }
 
 std::vector<YamlMap> YamlMap::maps(const std::string& key) {

@@ -43,6 +43,13 @@ class YamlMap {
   bool boolean(const std::string& key, bool fallback);
   std::string string(const std::string& key);
   std::string string(const std::string& key, const std::string& fallback);
+  /// A string that must be one of `choices` (the first is the default when
+  /// the key is absent).  The error lists each choice with its meaning.
+  struct Choice {
+    const char* value;
+    const char* meaning;
+  };
+  std::string one_of(const std::string& key, const std::vector<Choice>& choices);
   std::vector<double> numbers(const std::string& key);
   std::vector<std::string> strings(const std::string& key);
   std::vector<std::string> strings(const std::string& key, std::vector<std::string> fallback);
