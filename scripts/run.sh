@@ -8,7 +8,8 @@
 #   identify a 7-joint Franka Panda on base parameters and predict a held-out motion ->
 #   tune deployable observers against fault-injected runs (and write the
 #   rule-based start for comparison) -> observe and evaluate the paper's fault
-#   runs -> compare rule-based and tuned observers -> report (figures and
+#   runs -> tune the Panda's Super-Twisting observer, observe and evaluate its fault
+#   run -> compare rule-based and tuned observers -> report (figures and
 #   out/report/index.html).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -70,6 +71,19 @@ for kind in super_twisting sub_optimal momentum; do
   "$hosmo" evaluate --diag "$out/diagnosis/paper_exp_$kind.csv" --truth datasets/comau/paper_exp.csv \
     | tee "$out/diagnosis/paper_exp_$kind.txt"
 done
+echo "== the Panda: tune the Super-Twisting observer on simulated runs around its identified model"
+echo "   (configs/tuning/panda_default.yaml, about 6 min), observe its bundled fault run (never used), evaluate"
+for kind in super_twisting; do
+  "$hosmo" tune --model "$out/identification/panda_model.yaml" --observer "$kind" --seed 1 \
+    --scenarios configs/tuning/panda_default.yaml --calibrate datasets/panda/excitation.csv \
+    --out "$out/diagnosis/panda_observer_$kind.yaml" \
+    --history "$out/diagnosis/panda_tune_${kind}_history.csv" --json > "$out/diagnosis/panda_tune_$kind.json"
+  "$hosmo" observe --config "$out/diagnosis/panda_observer_$kind.yaml" \
+    --out "$out/diagnosis/panda_faults_$kind.csv" datasets/panda/faults.csv
+  echo "-- tuned $kind on the Panda's fault run"
+  "$hosmo" evaluate --diag "$out/diagnosis/panda_faults_$kind.csv" --truth datasets/panda/faults.csv \
+    | tee "$out/diagnosis/panda_faults_$kind.txt"
+done
 echo "== rule-based start vs tuned (§VII and the tuning set's hold-out runs)"
 scripts/tune-comparison.sh "$out/diagnosis" | tee "$out/diagnosis/tuning.md"
 echo "== observer comparison on §VI and §VII"
@@ -81,6 +95,9 @@ for kind in super_twisting sub_optimal momentum; do
                 --config "$out/diagnosis/observer_$kind.yaml"
                 --history "$out/diagnosis/tune_${kind}_history.csv")
 done
+report_args+=(--diag "$out/diagnosis/panda_faults_super_twisting.csv" --truth datasets/panda/faults.csv
+              --config "$out/diagnosis/panda_observer_super_twisting.yaml"
+              --history "$out/diagnosis/panda_tune_super_twisting_history.csv")
 "$hosmo" report --out "$out/report" "${report_args[@]}" \
   --prediction "$out/identification/paper_exp_prediction.csv" \
   --prediction "$out/identification/double_pendulum_prediction.csv" \

@@ -203,6 +203,21 @@ TEST(StampGrid, OnlyARobotWithJitteredStampsGetsThem) {
   EXPECT_NE(err.find("differs from the config's sample_time"), std::string::npos) << err;
 }
 
+TEST(StampGrid, AnUnknownStampsValueIsRefusedWithTheChoices) {
+  std::ifstream in(config("configs/robots/franka_panda.yaml"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find("stamps: jittered");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 16, "stamps: wobbly");
+  const fs::path f = fs::temp_directory_path() / ("hosmo_stamps_" + std::to_string(::getpid()));
+  std::ofstream(f) << text;
+  const std::string err = error_of([&] { (void)load_robot(f.string()); });
+  fs::remove(f);
+  EXPECT_NE(err.find("field 'sensors.stamps': must be 'regular' ("), std::string::npos) << err;
+  EXPECT_NE(err.find("or 'jittered' ("), std::string::npos) << err;
+  EXPECT_NE(err.find("got 'wobbly'"), std::string::npos) << err;
+}
+
 // Replaying the libfranka-like log (jittered stamps, 10 % of the samples
 // lost) gives at its samples the estimates the full regular log of the same
 // simulation gives: the bridged gaps cost little.
@@ -237,3 +252,43 @@ TEST(SpatialReplay, BridgedGapsGiveTheEstimatesOfTheFullLog) {
 }
 
 }  // namespace
+
+// --- the bundled Panda's tuned observers on its fault run -------------------
+
+// configs/observers/panda_<kind>.yaml are what scripts/make-panda-observers.sh
+// makes: the Panda identified from datasets/panda/excitation.csv, each
+// observer tuned on configs/tuning/panda_default.yaml (simulated runs around
+// that model; the bundled fault run is never used).  Here they meet
+// datasets/panda/faults.csv, in libfranka's layout: three abrupt faults of
+// 10 % of their joint's torque limit.  Only the Super-Twisting observer is
+// bundled, because it is the one that meets these targets.  Tuned the same
+// way, the Sub-Optimal observer finds joint 6's fault after 39 ms and does
+// not isolate joint 4's, and the momentum observer raises two false alarms
+// (docs/spatial.md).  Tracker #12 stays open for them.
+class PandaFaultRun : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(PandaFaultRun, EveryAbruptFaultIsFoundOnItsJointWithin20msWithoutFalseAlarms) {
+  const std::string kind = GetParam();
+  const ObserverConfig c = load_observer(config("configs/observers/panda_" + kind + ".yaml"));
+  ASSERT_EQ(observer_kind_name(c.kind), kind);
+  ASSERT_EQ(c.robot.joints, 7);
+  JointLog log = read_log(config("datasets/panda/faults.csv"), c.robot);
+  check_sample_times(log, c.robot, c.sample_time);
+  ASSERT_FALSE(log.steps.empty());  // samples were lost
+  const Evaluation ev = evaluate(replay(c, log), log, EvaluationOptions{});
+  ASSERT_EQ(ev.events.size(), 3u);
+  for (const FaultEvent& e : ev.events) {
+    ASSERT_GE(e.peak, 0.05 * c.robot.torque_limits(e.joint));
+    EXPECT_GE(e.detection_delay, 0.0) << "joint " << e.joint + 1 << " missed";
+    EXPECT_LE(e.detection_delay, 0.020) << "joint " << e.joint + 1;
+    EXPECT_TRUE(e.isolated) << "joint " << e.joint + 1;
+    EXPECT_GE(e.nrmse, 0.0);
+    EXPECT_LE(e.nrmse, 0.15) << "joint " << e.joint + 1;
+    std::printf("%s: joint %d, delay %.1f ms, NRMSE %.3f\n", kind.c_str(), e.joint + 1,
+                1e3 * e.detection_delay, e.nrmse);
+  }
+  EXPECT_EQ(ev.false_alarms.sum(), 0) << ev.false_alarms.transpose();
+}
+
+INSTANTIATE_TEST_SUITE_P(Observers, PandaFaultRun,
+                         ::testing::Values("super_twisting"));
