@@ -26,6 +26,9 @@ build/release/hosmo identify --quiet --robot configs/robots/comau_smart3.yaml \
 build/release/hosmo export --model "$prefix/model.yaml" --out "$prefix/observer.yaml" \
   --calibrate datasets/comau/excitation.csv 2>/dev/null
 build/example/control_loop "$prefix/observer.yaml" datasets/comau/paper_exp.csv | tail -4
+# The same example with a 7-joint spatial config (the bundled tuned Panda).
+build/example/control_loop configs/observers/panda_super_twisting.yaml datasets/panda/faults.csv |
+  tail -4
 # hosmo::core alone, from the same install tree, with every other dependency
 # made unfindable: the runtime needs Eigen and nothing else.
 cmake -S examples/core_only -B build/core_only -G Ninja -DCMAKE_BUILD_TYPE=Release \
