@@ -8,6 +8,7 @@ packages=(build-essential cmake ninja-build pkg-config
           libgtest-dev libgmock-dev libbenchmark-dev libssl-dev gnuplot-nox
           liburdfdom-dev libconsole-bridge-dev  # URDF robot descriptions (the robot-file loader)
           liborocos-kdl-dev  # KDL: test oracle of the spatial chain only
+          git  # scripts/docs-test.sh runs the docs in a fresh clone
           clang libclang-rt-14-dev)  # clang: the libFuzzer targets (scripts/fuzz.sh)
 missing=()
 for p in "${packages[@]}"; do

@@ -3,8 +3,10 @@
 # the embedding example built against an install tree and run; the same
 # tests under AddressSanitizer + UndefinedBehaviorSanitizer; and each
 # libFuzzer target for HOSMO_FUZZ_SECONDS (default 30).  Installs the Debian
-# packages it needs when they are missing.  HOSMO_SKIP_SANITIZE=1 and
-# HOSMO_SKIP_FUZZ=1 skip those stages (for quick local runs only).
+# packages it needs when they are missing.  The README's and the tutorial's
+# shell blocks run as written in a fresh clone (scripts/docs-test.sh).
+# HOSMO_SKIP_SANITIZE=1, HOSMO_SKIP_FUZZ=1 and HOSMO_SKIP_DOCS=1 skip those
+# stages (for quick local runs only).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -13,6 +15,9 @@ jobs=$(nproc 2>/dev/null || echo 2)
 cmake --preset release -DHOSMO_BUILD_TESTS=ON -DHOSMO_BUILD_BENCHMARKS=ON >/dev/null
 cmake --build --preset release -j "$jobs"
 ctest --preset release -j "$jobs"
+if [ "${HOSMO_SKIP_DOCS:-0}" != "1" ]; then
+  scripts/docs-test.sh build/release/hosmo
+fi
 
 # The embedding example (examples/control_loop) against the *installed* package.
 prefix=$(mktemp -d)
