@@ -290,5 +290,27 @@ TEST_P(PandaFaultRun, EveryAbruptFaultIsFoundOnItsJointWithin20msWithoutFalseAla
   EXPECT_EQ(ev.false_alarms.sum(), 0) << ev.false_alarms.transpose();
 }
 
-INSTANTIATE_TEST_SUITE_P(Observers, PandaFaultRun,
-                         ::testing::Values("super_twisting"));
+INSTANTIATE_TEST_SUITE_P(Observers, PandaFaultRun, ::testing::Values("super_twisting"));
+
+// The momentum observer's O(N) terms (a dual Newton–Euler pass) against the
+// matrices of the dual composite-rigid-body pass: p = B q̇ and Ḃ q̇.
+TEST(SpatialMomentumTerms, MatchBAndBdotOfTheCompositeRigidBodyPass) {
+  RobotDescription r = load_robot(config("configs/robots/franka_panda.yaml"));
+  r.extras = RegressorExtras{true, true, true};
+  set_nominal_base_parameters(r);
+  const auto arm = ModelFactory<SpatialModel<double, 7>>::make(r);
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    Vec7 q, dq;
+    for (int i = 0; i < 7; ++i) q(i) = 2.5 * u(gen), dq(i) = 2.0 * u(gen);
+    Eigen::Matrix<double, 7, 7> B, Bdot;
+    Vec7 n_crba, n, p, Bdot_dq;
+    arm.inertia_bias_and_rate(q, dq, B, n_crba, Bdot);
+    arm.momentum_terms(q, dq, n, p, Bdot_dq);
+    const double scale = B.cwiseAbs().maxCoeff() * (1 + dq.cwiseAbs().maxCoeff());
+    EXPECT_LT((n - n_crba).cwiseAbs().maxCoeff(), 1e-12 * (1 + n.cwiseAbs().maxCoeff()));
+    EXPECT_LT((p - B * dq).cwiseAbs().maxCoeff(), 1e-12 * scale) << "trial " << trial;
+    EXPECT_LT((Bdot_dq - Bdot * dq).cwiseAbs().maxCoeff(), 1e-11 * scale) << "trial " << trial;
+  }
+}

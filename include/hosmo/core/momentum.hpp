@@ -43,15 +43,21 @@ class MomentumObserverFor {
     if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
     dq_ = (q - q_prev_) / h_;
     q_prev_ = q;
-    Vec n;
-    Mat Bdot;
-    model_.inertia_bias_and_rate(q, dq_, B_, n, Bdot);
     // ṗ = τ + Δτ + Cᵀq̇ − g − friction, and n = C q̇ + g + friction, so the
     // known part of ṗ is τ − n + (C + Cᵀ) q̇ = τ − n + Ḃ q̇.
-    const Vec beta = tau - n + Bdot * dq_;
+    Vec n, p, beta;
+    if constexpr (requires(const M& m, const Vec& a, Vec& b) { m.momentum_terms(a, a, b, b, b); }) {
+      Vec Bdot_dq;
+      model_.momentum_terms(q, dq_, n, p, Bdot_dq);  // n, B q̇, Ḃ q̇ without forming B or Ḃ
+      beta = tau - n + Bdot_dq;
+    } else {
+      Mat Bdot;
+      model_.inertia_bias_and_rate(q, dq_, B_, n, Bdot);
+      beta = tau - n + Bdot * dq_;
+      p = B_ * dq_;
+    }
     // I_k = I_{k−1} + h(β_k + r_k), r_k = K(p_k − I_k − p_0), solved for r_k.
     const Vec pre = integral_ + h_ * beta;
-    const Vec p = B_ * dq_;
     r_ = k_implicit_.cwiseProduct(p - pre - p0_);  // K/(1 + K h) (p − I_{k−1} − hβ − p0)
     integral_ = pre + h_ * r_;
     return r_.allFinite() ? ObserverStatus::ok : ObserverStatus::diverged;
@@ -59,6 +65,8 @@ class MomentumObserverFor {
 
   [[nodiscard]] const Vec& residual() const noexcept { return r_; }  ///< r ≈ Δτ (N·m)
   [[nodiscard]] const Vec& velocity_estimate() const noexcept { return dq_; }
+  /// B(q) of the last step; for a model with momentum_terms (the spatial
+  /// chain), which needs no B, B(q) at the last reset.
   [[nodiscard]] const Mat& inertia() const noexcept { return B_; }
 
  private:

@@ -277,6 +277,32 @@ class SpatialChain {
       for (int c = 0; c < N; ++c) B(r, c) = Bd(r, c).v, Bdot(r, c) = Bd(r, c).d;
   }
 
+  /// The momentum observer's terms without forming Ḃ: n, p = B(q) q̇ and
+  /// Ḃ q̇.  The last two come from one Newton–Euler pass in dual numbers,
+  /// with q̇ as the acceleration, no velocity and no gravity, at
+  /// q + ε q̇: it gives B(q + ε q̇) q̇ = B q̇ + ε Ḃ q̇ (exact, not a finite
+  /// difference; O(N) where the dual composite-rigid-body pass is O(N²)).
+  void momentum_terms(const Vec& q, const Vec& dq, Vec& n, Vec& p,
+                      Vec& Bdot_dq) const noexcept requires std::is_same_v<Scalar, double> {
+    Frames f;
+    frames(q, f);
+    n = newton_euler(f, dq, Vec::Zero(), true) + friction(dq);
+    const SpatialChain<Dual, N> dual(geo_, p_.template cast<Dual>());
+    Eigen::Matrix<Dual, N, 1> qd, rest, v;
+    for (int i = 0; i < N; ++i) {
+      qd(i) = Dual(q(i), dq(i));
+      rest(i) = Dual(0.0);
+      v(i) = Dual(dq(i));
+    }
+    typename SpatialChain<Dual, N>::Frames fd;
+    dual.frames(qd, fd);
+    const Eigen::Matrix<Dual, N, 1> Bv = dual.newton_euler(fd, rest, v, false);
+    for (int i = 0; i < N; ++i) {
+      p(i) = Bv(i).v + p_.armature(i) * dq(i);
+      Bdot_dq(i) = Bv(i).d;
+    }
+  }
+
   /// q̈ = B⁻¹ (τ − n), by an LDLᵀ of B.
   [[nodiscard]] Vec forward_dynamics(const Vec& q, const Vec& dq, const Vec& tau) const noexcept {
     Mat B;
@@ -352,6 +378,8 @@ class SpatialChain {
   }
 
  private:
+  template <typename, int>
+  friend class SpatialChain;  // the dual pass of momentum_terms
   /// R[i]: rotation of frame i in frame i−1; p[i]: origin of frame i in frame i−1.
   struct Frames {
     std::array<Mat3, N> R;

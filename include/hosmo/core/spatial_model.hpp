@@ -116,6 +116,13 @@ class ReducedModel {
                              Mat& Bdot) const noexcept {
     model_.inertia_bias_and_rate(q, dq, B, n, Bdot);
   }
+  /// n, B q̇ and Ḃ q̇ in one pass, when the full model has that form.
+  void momentum_terms(const Vec& q, const Vec& dq, Vec& n, Vec& p,
+                      Vec& Bdot_dq) const noexcept requires
+      requires(const M& m, const Vec& a, Vec& b) {
+    m.momentum_terms(a, a, b, b, b);
+  }
+  { model_.momentum_terms(q, dq, n, p, Bdot_dq); }
   /// Φ₁: the independent columns of the full regressor, in β's order.
   void regressor(const Vec& q, const Vec& dq, const Vec& ddq, Regressor& Phi) const noexcept {
     Regressor full;
