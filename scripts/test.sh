@@ -47,7 +47,10 @@ if [ "${HOSMO_SKIP_SANITIZE:-0}" != "1" ]; then
   cmake --preset sanitize >/dev/null
   cmake --build --preset sanitize -j "$jobs"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --preset sanitize -j "$jobs"
+    ctest --preset sanitize -j "$jobs" -E '^SpatialExcitation\.'
+  # (SpatialExcitation: a 7-joint excitation design, NLopt's loop over the
+  # model; about 5 min under ASan at -O1 and no memory path the other spatial
+  # tests do not take. It runs in the Release suite.)
 fi
 
 if [ "${HOSMO_SKIP_FUZZ:-0}" != "1" ]; then

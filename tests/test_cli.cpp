@@ -199,8 +199,14 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
             0);
   auto r = run("export --model " + m + " --out " + obs + " --calibrate " + exc);
   ASSERT_EQ(r.code, 0) << r.output;
+  // observe's summary lists the onsets of the start-up transient, as long as --warmup says.
+  r = run("observe --warmup 0 --config " + obs + " --out " + diag + " " + run_log);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("start-up transient"), std::string::npos) << r.output;
   r = run("observe --config " + obs + " --out " + diag + " " + run_log);
   ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("in the start-up transient (the first 1 s"), std::string::npos)
+      << r.output;
   r = run("evaluate --json --diag " + diag + " --truth " + run_log);
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("\"missed\": 0"), std::string::npos) << r.output;
@@ -272,6 +278,20 @@ TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
   EXPECT_NE(slurp(dir / "h.csv").find("\n1,"), std::string::npos);
   EXPECT_EQ(slurp(dir / "s.csv").rfind("# format: hosmo-tune-scores/1\n", 0), 0u);
   EXPECT_NE(slurp(dir / "s.csv").find("holdout,optimum,holdout/s9/ramp/j3,3,"), std::string::npos);
+  // On this small set 40 evaluations overfit the tuning runs: the optimum
+  // scores worse than the start on the hold-out runs, so the start is what
+  // is written (and said), never the worse config.
+  EXPECT_NE(two.output.find("\"chosen\": \"start\""), std::string::npos) << two.output;
+  EXPECT_NE(slurp(dir / "t2.yaml").find("chosen: start"), std::string::npos);
+  const RunResult rule = run(common + " --max-evals 0 --out " + (dir / "t0.yaml").string());
+  ASSERT_EQ(rule.code, 0) << rule.output;
+  EXPECT_EQ(observer_section(dir / "t2.yaml"), observer_section(dir / "t0.yaml"));
+  const RunResult said =
+      run("tune --model " + model + set + " --max-evals 40 --out " + (dir / "t3.yaml").string());
+  EXPECT_NE(said.output.find("tune: the start is kept: the optimum scored worse than it on the "
+                             "hold-out runs (J "),
+            std::string::npos)
+      << said.output;
 
   // --max-evals 0 writes the rule-based start: export on the same fault-free
   // runs plus the same measured log writes the same observer, for every kind.

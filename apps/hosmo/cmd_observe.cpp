@@ -168,6 +168,7 @@ void add_export(CLI::App& app, Action& action) {
 void add_observe(CLI::App& app, Action& action) {
   struct Options {
     std::string config, out, log, on_nonfinite = "stop";
+    double warmup = kStartupTransient;
     bool quiet = false;
   };
   auto o = std::make_shared<Options>();
@@ -187,6 +188,11 @@ void add_observe(CLI::App& app, Action& action) {
       ->capture_default_str()
       ->check(CLI::IsMember({"stop", "skip"}));
   sub->add_option("log", o->log, "log (CSV), or '-' for a stream on standard input")->required();
+  sub->add_option("--warmup", o->warmup,
+                  "seconds at the start whose alarm onsets the summary lists as the start-up "
+                  "transient (as export, tune and evaluate leave them out)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr (warnings still go there)");
   sub->callback([&action, o] {
     action = [o]() -> int {
@@ -204,7 +210,7 @@ void add_observe(CLI::App& app, Action& action) {
         write_output(o->out,
                      format_csv(diagnosis_table(d, {"format: hosmo-diagnosis/1",
                                                     "config: " + o->config, "log: " + o->log})));
-        const std::vector<AlarmOnset> onsets = alarm_onsets(d);
+        const std::vector<AlarmOnset> onsets = alarm_onsets(d, o->warmup);
         if (!o->quiet) {
           std::string startup;
           long in_startup = 0;
@@ -221,8 +227,8 @@ void add_observe(CLI::App& app, Action& action) {
           if (in_startup > 0)
             std::fprintf(stderr,
                          "observe: %ld of them in the start-up transient (the first %g s, which "
-                         "evaluate does not score): %s\n",
-                         in_startup, kStartupTransient, startup.c_str());
+                         "evaluate with the same --warmup does not score): %s\n",
+                         in_startup, o->warmup, startup.c_str());
         }
         if (d.diverged_at >= 0)
           std::fprintf(stderr,

@@ -258,6 +258,7 @@ void add_tune(CLI::App& app, Action& action) {
           std::fflush(stderr);
         };
       so.start_margin = Eigen::VectorXd::Constant(robot.joints, o->margin);
+      const Eigen::VectorXd so_margin = so.start_margin;
       const TuningSessionSummary session =
           run_tuning_session(model, set, start, std::move(so), pool);
       if (tty && o->max_evals > 0) std::fprintf(stderr, "\n");
@@ -290,7 +291,9 @@ void add_tune(CLI::App& app, Action& action) {
       p.tuning.seed = static_cast<std::uint64_t>(o->seed);
       p.tuning.algorithm = r.algorithm;
       p.tuning.evaluations = r.evaluations;
-      p.tuning.threshold_margin = r.best_margin;
+      p.tuning.threshold_margin =
+          session.start_kept ? Eigen::VectorXd(so_margin) : Eigen::VectorXd(r.best_margin);
+      p.tuning.chosen = session.start_kept || r.evaluations == 0 ? "start" : "optimum";
       p.tuning.start_tuning = metrics(r.start_score);
       p.tuning.best_tuning = metrics(r.best_score);
       p.tuning.start_holdout = metrics(start_holdout);
@@ -331,19 +334,19 @@ void add_tune(CLI::App& app, Action& action) {
         add_score_rows(csv, "holdout", "start", start_holdout);
         add_score_rows(csv, "holdout", "optimum", best_holdout);
       }
-      save_observer(o->rule.out, r.best, p, inputs);
+      save_observer(o->rule.out, session.chosen(), p, inputs);
       if (!o->history.empty()) write_output(o->history, history_csv);
       if (!o->scores.empty()) write_output(o->scores, scores_csv);
       if (o->json)
         std::printf(
             "{\"observer\": \"%s\", \"evaluations\": %d, \"algorithm\": \"%s\", \"seed\": %ld, "
-            "\"out\": \"%s\", \"tuning\": {\"start\": %s, \"optimum\": %s}, \"holdout\": "
-            "{\"start\": %s, \"optimum\": %s}}\n",
+            "\"out\": \"%s\", \"chosen\": \"%s\", \"tuning\": {\"start\": %s, \"optimum\": %s}, "
+            "\"holdout\": {\"start\": %s, \"optimum\": %s}}\n",
             observer_kind_name(kind), r.evaluations, r.algorithm.c_str(), o->seed,
-            o->rule.out.c_str(), json_score(r.start_score).c_str(),
+            o->rule.out.c_str(), p.tuning.chosen.c_str(), json_score(r.start_score).c_str(),
             json_score(r.best_score).c_str(), json_score(start_holdout).c_str(),
             json_score(best_holdout).c_str());
-      if (!o->quiet)
+      if (!o->quiet) {
         std::fprintf(stderr,
                      "tune: %s, %d evaluations in %.1f s; tuning: %s -> %s; hold-out: %s -> %s "
                      "-> %s\n",
@@ -351,6 +354,12 @@ void add_tune(CLI::App& app, Action& action) {
                      summary(r.start_score).c_str(), summary(r.best_score).c_str(),
                      summary(start_holdout).c_str(), summary(best_holdout).c_str(),
                      o->rule.out.c_str());
+        if (session.start_kept)
+          std::fprintf(stderr,
+                       "tune: the start is kept: the optimum scored worse than it on the hold-out "
+                       "runs (J %.4g against %.4g), so %s holds the rule-based start\n",
+                       best_holdout.objective, start_holdout.objective, o->rule.out.c_str());
+      }
       return 0;
     };
   });

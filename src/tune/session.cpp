@@ -43,6 +43,7 @@ TuningSessionSummary run_tuning_session(const ModelFile& model, const TuningSet&
                   options.tune);
   s.start_holdout = holdout.score(s.result.start);
   s.best_holdout = holdout.score(s.result.best);
+  s.start_kept = s.best_holdout.objective > s.start_holdout.objective;
   return s;
 }
 

@@ -29,6 +29,9 @@ struct TuningProvenance {
   int evaluations = 0;
   Eigen::VectorXd threshold_margin;  ///< T_i = margin_i × peak fault-free |Δτ̂_i|
   TuningMetrics start_tuning, best_tuning, start_holdout, best_holdout;
+  /// The config written: "optimum", or "start" when the optimum scored
+  /// worse than the start on the hold-out runs (or no evaluation ran).
+  std::string chosen = "optimum";
 };
 
 /// Where a config came from (written, not needed by the runtime).

@@ -35,8 +35,15 @@ struct TuningSessionOptions {
 };
 
 struct TuningSessionSummary {
-  TuneResult result;                              ///< start and optimum, scored on the tuning runs
-  SetScore start_holdout, best_holdout;           ///< the same configs on the hold-out runs
+  TuneResult result;                     ///< start and optimum, scored on the tuning runs
+  SetScore start_holdout, best_holdout;  ///< the same configs on the hold-out runs
+  /// The optimum scored worse than the start on the hold-out runs, so the
+  /// start is the session's result: tuning never returns a config worse
+  /// than its start where it is checked on runs it was not tuned on.
+  bool start_kept = false;
+  [[nodiscard]] const ObserverConfig& chosen() const {
+    return start_kept ? result.start : result.best;
+  }
   std::size_t tuning_runs = 0, holdout_runs = 0;  ///< tuning_runs includes calibration logs
 };
 
