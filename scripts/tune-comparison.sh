@@ -22,7 +22,9 @@ for kind in super_twisting sub_optimal momentum; do
 import json, sys
 ev = json.load(open(sys.argv[1]))
 tu = json.load(open(sys.argv[2]))
-stage = "start" if sys.argv[4] == "rule" else "optimum"
+# The tuned config is the start when tune kept it (the optimum was worse on
+# the hold-out runs).
+stage = "start" if sys.argv[4] == "rule" or tu.get("chosen") == "start" else "optimum"
 h = tu["holdout"][stage]
 d = "/".join("%.0f" % (1000 * e["detection_delay"]) if e["detected"] else "missed" for e in ev["events"])
 n = "/".join("%.3f" % e["nrmse"] for e in ev["events"])
