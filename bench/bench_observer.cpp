@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "hosmo/core/diagnoser.hpp"
+#include "states.hpp"
 
 namespace {
 
@@ -66,24 +67,7 @@ void step_mean(benchmark::State& st, hosmo::ObserverKind kind, hosmo::Discretiza
 void step_worst(benchmark::State& st, hosmo::ObserverKind kind, hosmo::Discretization d) {
   hosmo::Diagnoser<3> dg(config(kind, d));
   const Inputs in;
-  std::vector<double> ns(1000000);
-  for (auto _ : st) {
-    dg.reset(in.q[0]);
-    for (std::size_t k = 0; k < ns.size(); ++k) {
-      if (k % 4096 == 0) dg.reset(in.q[0]);
-      const auto t0 = std::chrono::steady_clock::now();
-      const auto s = dg.step(in.q[k & 4095], in.tau[k & 4095]);
-      const auto t1 = std::chrono::steady_clock::now();
-      benchmark::DoNotOptimize(s);
-      ns[k] = std::chrono::duration<double, std::nano>(t1 - t0).count();
-    }
-  }
-  double mean = 0;
-  for (double v : ns) mean += v / static_cast<double>(ns.size());
-  std::sort(ns.begin(), ns.end());
-  st.counters["mean_ns"] = mean;
-  st.counters["p99.9_ns"] = ns[static_cast<std::size_t>(0.999 * static_cast<double>(ns.size()))];
-  st.counters["max_ns"] = ns.back();
+  hosmo::bench::time_steps(st, dg, in.q, in.tau, 1000000);
 }
 
 using K = hosmo::ObserverKind;

@@ -286,29 +286,6 @@ void step_mean(benchmark::State& st, Dg& dg, const Inputs& in) {
   }
 }
 
-/// 2·10⁵ steps timed one by one: mean, p99.9 and max (the clock reads add
-/// about 20-40 ns to each).
-template <class Dg>
-void step_worst(benchmark::State& st, Dg& dg, const Inputs& in) {
-  std::vector<double> ns(200000);
-  for (auto _ : st) {
-    for (std::size_t k = 0; k < ns.size(); ++k) {
-      if (k % 4096 == 0) dg.reset(in.q[0]);
-      const auto t0 = std::chrono::steady_clock::now();
-      const auto s = dg.step(in.q[k & 4095], in.tau[k & 4095]);
-      const auto t1 = std::chrono::steady_clock::now();
-      benchmark::DoNotOptimize(s);
-      ns[k] = std::chrono::duration<double, std::nano>(t1 - t0).count();
-    }
-  }
-  double mean = 0;
-  for (double v : ns) mean += v / static_cast<double>(ns.size());
-  std::sort(ns.begin(), ns.end());
-  st.counters["mean_ns"] = mean;
-  st.counters["p99.9_ns"] = ns[static_cast<std::size_t>(0.999 * static_cast<double>(ns.size()))];
-  st.counters["max_ns"] = ns.back();
-}
-
 using Deployed = hosmo::DiagnoserFor<hosmo::SpatialModel<double, 7>>;
 using WithKdl = hosmo::DiagnoserFor<KdlArm>;
 
@@ -328,7 +305,8 @@ void BM_SpatialStepKdl(benchmark::State& st, K kind) {
 void BM_SpatialStepWorst(benchmark::State& st, K kind) {
   const hosmo::ObserverConfig c = panda_config(kind);
   Deployed dg(c);
-  step_worst(st, dg, Inputs(c));
+  const Inputs in(c);
+  hosmo::bench::time_steps(st, dg, in.q, in.tau, 200000);  // 2·10⁵ steps
 }
 BENCHMARK_CAPTURE(BM_SpatialStep, super_twisting, K::super_twisting)->Arg(7);
 BENCHMARK_CAPTURE(BM_SpatialStep, sub_optimal, K::sub_optimal)->Arg(7);
