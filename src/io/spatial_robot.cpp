@@ -35,8 +35,12 @@ struct Pose {
   Pose operator*(const Pose& o) const { return {R * o.R, R * o.p + p}; }
 };
 
-Pose rot_x(double a) { return {Eigen::AngleAxisd(a, Vector3d::UnitX()).toRotationMatrix(), {}}; }
-Pose rot_z(double a) { return {Eigen::AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix(), {}}; }
+Pose rot_x(double a) {
+  return {Eigen::AngleAxisd(a, Vector3d::UnitX()).toRotationMatrix(), Vector3d::Zero()};
+}
+Pose rot_z(double a) {
+  return {Eigen::AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix(), Vector3d::Zero()};
+}
 Pose trans(double x, double y, double z) { return {Matrix3d::Identity(), Vector3d(x, y, z)}; }
 Pose from_rpy(const Vector3d& xyz, const Vector3d& rpy) {
   // URDF: fixed-axis roll about x, then pitch about y, then yaw about z.
