@@ -35,7 +35,7 @@ endif()
 # --- hosmo_core: the embeddable runtime, Eigen only -------------------------
 add_library(hosmo_core src/core/robot.cpp src/core/diagnoser.cpp src/core/trajectory.cpp
                        src/core/spatial_chain.cpp src/core/base_parameters.cpp
-                       src/core/spatial_model.cpp)
+                       src/core/spatial_model.cpp src/core/number.cpp)
 add_library(hosmo::core ALIAS hosmo_core)
 target_compile_features(hosmo_core PUBLIC cxx_std_20)
 target_include_directories(hosmo_core PUBLIC
@@ -58,7 +58,7 @@ set_target_properties(hosmo_diagnosis PROPERTIES EXPORT_NAME diagnosis POSITION_
 
 find_package(OpenSSL REQUIRED)
 # --- hosmo_io: CSV logs, YAML files, atomic writes ---------------------------
-add_library(hosmo_io src/io/csv.cpp src/io/output.cpp src/io/yaml_reader.cpp src/io/robot.cpp
+add_library(hosmo_io src/io/json.cpp src/io/csv.cpp src/io/output.cpp src/io/yaml_reader.cpp src/io/robot.cpp
                      src/io/scenario.cpp src/io/log.cpp src/io/model.cpp src/io/observer.cpp src/io/diagnosis_file.cpp
                      src/io/tuning_set.cpp src/io/spatial_robot.cpp)
 add_library(hosmo::io ALIAS hosmo_io)

@@ -23,6 +23,13 @@ hosmo=build/release/hosmo
   echo "  renamed, devices and FIFOs in place (docs/formats.md, \"Inputs and"
   echo "  outputs\"). On an error nothing is written, and no verb overwrites one of"
   echo "  its inputs."
+  echo "- **One vocabulary**: an option means the same on every verb that has it."
+  echo "  \`-j/--threads N\` (0: every core) on the verbs with independent runs to"
+  echo "  spread (\`identify --monte-carlo\`, \`tune\`; the result never depends on"
+  echo "  it); \`--seed\`, \`--quiet/-q\`, \`--json\` (one object on stdout with its"
+  echo "  \`format\` key, docs/formats.md), \`--warmup S\` (the start-up transient"
+  echo "  of \`observe\`, \`export\`, \`evaluate\`), \`--out\`. The other verbs run one"
+  echo "  sequential computation (one simulation, one replay) and have no \`-j\`."
   echo
   echo '```'
   "$hosmo" --help

@@ -26,8 +26,8 @@ tu = json.load(open(sys.argv[2]))
 # the hold-out runs).
 stage = "start" if sys.argv[4] == "rule" or tu.get("chosen") == "start" else "optimum"
 h = tu["holdout"][stage]
-d = "/".join("%.0f" % (1000 * e["detection_delay"]) if e["detected"] else "missed" for e in ev["events"])
-n = "/".join("%.3f" % e["nrmse"] for e in ev["events"])
+d = "/".join("%.0f" % (1000 * e["detection_delay_s"]) if e["detected"] else "missed" for e in ev["events"])
+n = "/".join("%.3f" % e["nrmse"] if e["nrmse"] is not None else "-" for e in ev["events"])
 print("| %s | %s | %s | %s | %d | %.2f | %.1f %% | %d |" % (sys.argv[3], sys.argv[4], d, n,
       sum(ev["false_alarms"]), 1000 * h["mean_delay_s"], 100 * h["mean_nrmse"], h["violations"]))
 PY

@@ -32,6 +32,11 @@ RunResult run(const std::string& args) {
 
 std::string config(const std::string& rel) { return std::string(HOSMO_SOURCE_DIR) + "/" + rel; }
 
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
 TEST(Cli, HelpAndVersion) {
   const RunResult h = run("--help");
   EXPECT_EQ(h.code, 0);
@@ -67,6 +72,19 @@ TEST(Cli, SimulateWritesALog) {
   std::string first;
   std::getline(in, first);
   EXPECT_EQ(first, "# format: hosmo-log/1");
+  // Every stamp k·h at the resolution of the 1 ms grid: "0.009", never
+  // "0.009000000000000001" (k·h in binary), and at the right instant.
+  std::string line;
+  long k = -1, rows = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 't') continue;
+    const std::string t = line.substr(0, line.find(','));
+    ++k, ++rows;
+    const auto dot = t.find('.');
+    EXPECT_TRUE(dot == std::string::npos || t.size() - dot - 1 <= 3) << t;
+    EXPECT_EQ(std::stod(t), std::stod(std::to_string(k) + "e-3")) << t;
+  }
+  EXPECT_EQ(rows, 501);
   fs::remove(out);
   fs::remove(sc);
 }
@@ -134,6 +152,23 @@ TEST(Cli, IdentifyWritesAModelThatPredictReads) {
   std::getline(in, line);
   std::getline(in, line);
   EXPECT_EQ(line, "t,tau1,tau2,tau3,tau_pred1,tau_pred2,tau_pred3");
+  // The Monte Carlo runs (a block bootstrap here) give the same model, byte
+  // for byte, on one thread and on two; --json is one tagged object with
+  // the deviations in full.
+  const std::string mc = "identify --quiet --robot " + robot + " --monte-carlo 6 --json " +
+                         config("datasets/comau/excitation.csv") + " --out ";
+  const auto one = run(mc + (dir / "mc1.yaml").string() + " -j 1");
+  const auto two = run(mc + (dir / "mc2.yaml").string() + " -j 2");
+  ASSERT_EQ(one.code, 0) << one.output;
+  ASSERT_EQ(two.code, 0) << two.output;
+  EXPECT_EQ(slurp(dir / "mc1.yaml"), slurp(dir / "mc2.yaml"));
+  EXPECT_EQ(one.output, two.output);
+  EXPECT_EQ(one.output.rfind("{\"format\": \"hosmo-identify/1\", \"method\": \"ml\"", 0), 0u)
+      << one.output;
+  EXPECT_NE(one.output.find("\"noise_variance_Nm2\": ["), std::string::npos);
+  EXPECT_NE(one.output.find("\"monte_carlo\": {\"kind\": \"bootstrap\", \"runs\": 6"),
+            std::string::npos)
+      << one.output;
   fs::remove_all(dir);
 }
 
@@ -209,6 +244,13 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
       << r.output;
   r = run("evaluate --json --diag " + diag + " --truth " + run_log);
   ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.rfind("{\"format\": \"hosmo-evaluation/1\", \"events\": [{\"joint\": 1, "
+                           "\"onset_s\": ",
+                           0),
+            0u)
+      << r.output;
+  EXPECT_NE(r.output.find("\"detection_delay_s\": 0.0"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"false_alarm_time_s\": [0, 0, 0]"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\"missed\": 0"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\"false_alarms\": [0, 0, 0]"), std::string::npos) << r.output;
   // Stream: the same rows through stdin give the same estimates as the file run.
@@ -236,11 +278,6 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
   EXPECT_NE(r.output.find("expected 'hosmo-observer/1'"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "x.csv"));
   fs::remove_all(dir);
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 /// The `observer:` section of a config (gains, filters, thresholds).

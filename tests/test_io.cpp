@@ -15,6 +15,7 @@
 
 #include "hosmo/core/error.hpp"
 #include "hosmo/io/csv.hpp"
+#include "hosmo/io/json.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/output.hpp"
 #include "hosmo/io/robot.hpp"
@@ -467,4 +468,77 @@ TEST(InputPolicy, FifosDevicesAndFoldersAreNamedBeforeOpen) {
   expect_input_error([&] { (void)hosmo::read_csv("/dev/zero"); }, {"is a character device"});
   expect_input_error([&] { (void)hosmo::load_robot(dir.string()); }, {"is a folder"});
   fs::remove_all(dir);
+}
+
+TEST(Numbers, StampsOnAGridAtItsResolutionAndMeasuredStampsInFull) {
+  EXPECT_EQ(grid_decimals(0.001), 3);
+  EXPECT_EQ(grid_decimals(0.002), 3);
+  EXPECT_EQ(grid_decimals(0.0005), 4);
+  EXPECT_EQ(grid_decimals(1.0), 0);
+  EXPECT_EQ(grid_decimals(0.25), 2);
+  EXPECT_EQ(grid_decimals(1.0 / 3.0), 9);  // no finite decimal grid
+  // k·h is not the double nearest k/1000: shortest round trip shows it.
+  const double t = 43 * 0.001;
+  ASSERT_NE(format_number(t), "0.043");
+  std::string s;
+  append_stamp(s, t, grid_decimals(0.001));
+  EXPECT_EQ(s, "0.043");
+  for (long k = 0; k <= 20000; ++k) {  // every stamp of 20 s at 1 kHz
+    std::string o;
+    append_stamp(o, static_cast<double>(k) * 0.001, 3);
+    EXPECT_EQ(std::stod(o), std::stod(std::to_string(k) + "e-3")) << o;
+    if (o.find('.') != std::string::npos) {
+      EXPECT_NE(o.back(), '0') << o;
+    }
+  }
+  s.clear();
+  append_stamp(s, 6.0, 3);
+  EXPECT_EQ(s, "6");
+  s.clear();
+  append_stamp(s, -0.0, 3);
+  EXPECT_EQ(s, "0");
+  // A measured stamp off the grid keeps every digit: nothing is lost.
+  const double jittered = 0.0008953685040946069;
+  s.clear();
+  append_stamp(s, jittered, 3);
+  EXPECT_EQ(s, format_number(jittered));
+  EXPECT_EQ(std::stod(s), jittered);
+}
+
+TEST(Numbers, TablesShowTheDigitsTheDeviationSupports) {
+  Rounded r = round_to_deviation(12.34567, 0.0123);
+  EXPECT_EQ(r.value, "12.346");
+  EXPECT_EQ(r.deviation, "0.012");
+  r = round_to_deviation(0.546829, 0.0157);
+  EXPECT_EQ(r.value, "0.547");
+  EXPECT_EQ(r.deviation, "0.016");
+  r = round_to_deviation(87908.4, 2440);
+  EXPECT_EQ(r.value, "87900");
+  EXPECT_EQ(r.deviation, "2400");
+  r = round_to_deviation(-0.00012, 0.05);  // a value below its deviation's place
+  EXPECT_EQ(r.value, "0.000");
+  EXPECT_EQ(r.deviation, "0.050");
+  EXPECT_EQ(format_significant(0.000348939347228), "0.000349");
+}
+
+TEST(Json, KeysInOrderNumbersExactNullForWhatDoesNotExist) {
+  Json j;
+  j.begin_object()
+      .string("format", "x/1")
+      .number("onset_s", 3.0)
+      .number("delay_s", std::numeric_limits<double>::quiet_NaN())
+      .number("tiny", 1e-300)
+      .numbers("v", {0.1, 2})
+      .begin_array("events")
+      .begin_object()
+      .integer("joint", 1)
+      .boolean("ok", true)
+      .end_object()
+      .end_array()
+      .string("path", "a\"b\\c\n")
+      .end_object();
+  EXPECT_EQ(j.text(),
+            "{\"format\": \"x/1\", \"onset_s\": 3, \"delay_s\": null, \"tiny\": 1e-300, "
+            "\"v\": [0.1, 2], \"events\": [{\"joint\": 1, \"ok\": true}], "
+            "\"path\": \"a\\\"b\\\\c\\n\"}");
 }

@@ -54,9 +54,10 @@ std::size_t distance(const std::string& a, const std::string& b) {
 
 }  // namespace
 
-CLI::Validator existing_input() {
+CLI::Validator existing_input(bool allow_stdin) {
   return CLI::Validator(
-      [](std::string& path) -> std::string {
+      [allow_stdin](std::string& path) -> std::string {
+        if (allow_stdin && path == "-") return {};
         struct stat st {};
         if (::stat(path.c_str(), &st) != 0)
           missing_inputs().push_back(path + ": no such file");

@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/number.hpp"
 #include "hosmo/ident/excitation.hpp"
 #include "hosmo/io/output.hpp"
 #include "hosmo/io/robot.hpp"
@@ -90,16 +91,12 @@ void add_excite(CLI::App& app, Action& action) {
             100 * r.max_violation, r.evaluations);
         return 1;
       }
-      char cond[64], logdet[64], viol[64];
-      std::snprintf(cond, sizeof cond, "%.6g", r.condition_number);
-      std::snprintf(logdet, sizeof logdet, "%.6g", r.log_det);
-      std::snprintf(viol, sizeof viol, "%.3g", r.max_violation);
       save_trajectory(o->out, r.trajectory,
                       {{"robot", robot.name},
                        {"criterion", o->criterion},
-                       {"condition_number", cond},
-                       {"log_det", logdet},
-                       {"max_violation", viol},
+                       {"condition_number", format_number(r.condition_number)},
+                       {"log_det", format_number(r.log_det)},
+                       {"max_violation", format_number(r.max_violation)},
                        {"evaluations", std::to_string(r.evaluations)},
                        {"seed", std::to_string(o->seed)}},
                       {o->robot});

@@ -1,5 +1,7 @@
 /// @file
 /// `hosmo identify` and `hosmo predict`: the identification stage.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -9,12 +11,14 @@
 #include "hosmo/core/error.hpp"
 #include "hosmo/ident/identify.hpp"
 #include "hosmo/io/csv.hpp"
+#include "hosmo/io/json.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
 #include "hosmo/io/output.hpp"
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/sim/simulator.hpp"
+#include "hosmo/tune/thread_pool.hpp"
 
 namespace hosmo::cli {
 
@@ -26,7 +30,7 @@ struct IdentifyFlags {
   PreprocessOptions pre;
   bool no_filter_torque = false;
   bool quiet = false, json = false;
-  int monte_carlo = 0;
+  int monte_carlo = 0, threads = 0;
   std::vector<double> position_noise;
   std::string scenario;
   long seed = 1;
@@ -101,6 +105,10 @@ void add_identify(CLI::App& app, Action& action) {
   sub->add_option("--scenario", o->scenario, "scenario to re-simulate for --monte-carlo")
       ->check(existing_input());
   sub->add_option("--seed", o->seed, "seed of the Monte Carlo runs")->capture_default_str();
+  sub->add_option("--threads,-j", o->threads,
+                  "worker threads for the runs (0: every core); the result does not depend on it")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->add_flag("--json", o->json, "print the result as JSON on stdout");
   sub->add_option("logs", o->logs, "fault-free logs (CSV)")->required()->check(existing_input());
@@ -142,13 +150,21 @@ void add_identify(CLI::App& app, Action& action) {
                            std::to_string(sc->robot.joints) + " joints, the robot file " +
                            std::to_string(robot.joints));
         io.simulate = [sc, path = o->scenario](std::uint64_t seed) {
-          sc->seed = seed;
-          const SimulationResult sim = simulate(*sc);
+          Scenario run = *sc;  // one copy per run: runs go in parallel
+          run.seed = seed;
+          const SimulationResult sim = simulate(run);
           JointLog jl;
           jl.source = path;
           jl.t = sim.t, jl.q = sim.q, jl.tau = sim.tau;
           if (sc->log.velocities) jl.dq = sim.dq;  // a robot that logs dq (libfranka)
           return jl;
+        };
+      }
+      std::unique_ptr<ThreadPool> pool;
+      if (o->monte_carlo > 0) {
+        pool = std::make_unique<ThreadPool>(o->threads);
+        io.parallel_for = [&pool](long count, const std::function<void(long)>& f) {
+          pool->parallel_for(count, f);
         };
       }
       std::vector<LogInput> fit, held_out;
@@ -159,18 +175,29 @@ void add_identify(CLI::App& app, Action& action) {
       if (tty && o->monte_carlo > 0 && io.simulate) std::fprintf(stderr, "\n");
       const ModelFile& m = summary.model;
       const std::vector<std::string>& names = m.names;
-      if (o->monte_carlo > 0) {  // the Table II report is data: stdout, also with --quiet
-        std::printf("Monte Carlo (%s, %d runs): E and Var of the estimates\n",
-                    m.monte_carlo_kind.c_str(), o->monte_carlo);
-        std::printf("%-10s", "theta");
-        for (const auto& nm : names) std::printf(" %11s", nm.c_str());
-        std::printf("\n%-10s", "E[theta]");
+      // The Table II report is data: stdout, also with --quiet.  With --json,
+      // stdout is the one JSON object (which holds E and Var in full), and
+      // the table goes to stderr unless --quiet.
+      FILE* table = o->json ? (o->quiet ? nullptr : stderr) : stdout;
+      if (o->monte_carlo > 0 && table) {
+        std::fprintf(table, "Monte Carlo (%s, %d runs): E and Var of the estimates\n",
+                     m.monte_carlo_kind.c_str(), o->monte_carlo);
+        // One width for every column; E[θ] to the digits its spread
+        // supports (docs/formats.md, "Numbers written"), Var[θ] to two.
+        int w = 11;
+        for (const auto& nm : names) w = std::max(w, static_cast<int>(nm.size()) + 1);
+        std::fprintf(table, "%-10s", "theta");
+        for (const auto& nm : names) std::fprintf(table, " %*s", w, nm.c_str());
+        std::fprintf(table, "\n%-10s", "E[theta]");
         for (long i = 0; i < m.monte_carlo_mean.size(); ++i)
-          std::printf(" %11.5g", m.monte_carlo_mean(i));
-        std::printf("\n%-10s", "Var[theta]");
+          std::fprintf(table, " %*s", w,
+                       round_to_deviation(m.monte_carlo_mean(i),
+                                          std::sqrt(std::max(0.0, m.monte_carlo_variance(i))))
+                           .value.c_str());
+        std::fprintf(table, "\n%-10s", "Var[theta]");
         for (long i = 0; i < m.monte_carlo_variance.size(); ++i)
-          std::printf(" %11.3g", m.monte_carlo_variance(i));
-        std::printf("\n");
+          std::fprintf(table, " %*s", w, format_significant(m.monte_carlo_variance(i), 2).c_str());
+        std::fprintf(table, "\n");
       }
       std::vector<std::string> inputs = o->logs;
       inputs.insert(inputs.end(), o->validate.begin(), o->validate.end());
@@ -178,32 +205,61 @@ void add_identify(CLI::App& app, Action& action) {
       save_model(o->out, m, inputs);
 
       if (o->json) {
-        std::printf(
-            "{\"method\": \"%s\", \"samples\": %ld, \"condition_number\": %.6g, \"parameters\": {",
-            m.method.c_str(), m.samples, m.condition_number);
-        for (std::size_t i = 0; i < names.size(); ++i)
-          std::printf("%s\"%s\": {\"value\": %.17g, \"std\": %.6g}", i ? ", " : "",
-                      names[i].c_str(), m.values(static_cast<long>(i)),
-                      std::sqrt(m.covariance(static_cast<long>(i), static_cast<long>(i))));
-        std::printf("}, \"noise_variance\": [");
-        for (long i = 0; i < m.noise_variance.size(); ++i)
-          std::printf("%s%.6g", i ? ", " : "", m.noise_variance(i));
-        std::printf("], \"validation\": [");
-        for (std::size_t i = 0; i < m.validation.size(); ++i)
-          std::printf("%s{\"file\": \"%s\", \"relative_error_total\": %.6g}", i ? ", " : "",
-                      m.validation[i].file.path.c_str(), m.validation[i].relative_error_total);
-        std::printf("]}\n");
+        Json j;
+        j.begin_object()
+            .string("format", "hosmo-identify/1")
+            .string("method", m.method)
+            .integer("samples", m.samples)
+            .number("condition_number", m.condition_number)
+            .begin_object("parameters");
+        for (std::size_t i = 0; i < names.size(); ++i) {
+          const auto k = static_cast<long>(i);
+          j.begin_object(names[i])
+              .number("value", m.values(k))
+              .number("std", std::sqrt(m.covariance(k, k)))
+              .end_object();
+        }
+        j.end_object().begin_array("noise_variance_Nm2");
+        for (long i = 0; i < m.noise_variance.size(); ++i) j.number(m.noise_variance(i));
+        j.end_array().begin_array("validation");
+        for (const auto& v : m.validation) {
+          j.begin_object()
+              .string("file", v.file.path)
+              .number("relative_error_total", v.relative_error_total)
+              .begin_array("nrmse");
+          for (long i = 0; i < v.nrmse.size(); ++i) j.number(v.nrmse(i));
+          j.end_array().end_object();
+        }
+        j.end_array();
+        if (o->monte_carlo > 0) {
+          j.begin_object("monte_carlo")
+              .string("kind", m.monte_carlo_kind)
+              .integer("runs", o->monte_carlo)
+              .begin_array("mean");
+          for (long i = 0; i < m.monte_carlo_mean.size(); ++i) j.number(m.monte_carlo_mean(i));
+          j.end_array().begin_array("variance");
+          for (long i = 0; i < m.monte_carlo_variance.size(); ++i)
+            j.number(m.monte_carlo_variance(i));
+          j.end_array().end_object();
+        }
+        j.end_object();
+        std::printf("%s\n", j.text().c_str());
       }
       if (!o->quiet) {
         std::fprintf(stderr,
                      "identify: %s, %ld samples from %zu log(s), cond(Φ) = %.3g, cut-off %.3g Hz\n",
                      m.method.c_str(), m.samples, static_cast<std::size_t>(summary.logs),
                      m.condition_number, m.cutoff_hz);
-        std::fprintf(stderr, "  %-8s %14s %12s\n", "param", "value", "std");
-        for (std::size_t i = 0; i < names.size(); ++i)
-          std::fprintf(stderr, "  %-8s %14.6g %12.3g\n", names[i].c_str(),
-                       m.values(static_cast<long>(i)),
-                       std::sqrt(m.covariance(static_cast<long>(i), static_cast<long>(i))));
+        // Each value to the digits its standard deviation supports.
+        int w = 8;
+        for (const auto& nm : names) w = std::max(w, static_cast<int>(nm.size()));
+        std::fprintf(stderr, "  %-*s %14s %12s\n", w, "param", "value", "std");
+        for (std::size_t i = 0; i < names.size(); ++i) {
+          const auto k = static_cast<long>(i);
+          const Rounded r = round_to_deviation(m.values(k), std::sqrt(m.covariance(k, k)));
+          std::fprintf(stderr, "  %-*s %14s %12s\n", w, names[i].c_str(), r.value.c_str(),
+                       r.deviation.c_str());
+        }
         for (const auto& v : m.validation) {
           std::fprintf(stderr,
                        "  validation %s: relative torque error %.4f, NRMSE (RMSE / peak |τ|)",
@@ -270,6 +326,7 @@ void add_predict(CLI::App& app, Action& action) {
       const Prediction pr = predict(m, read_log(o->log, robot, 16), pre);
       CsvTable t;
       t.comments = {"format: hosmo-prediction/1", "model: " + o->model, "log: " + o->log};
+      t.time_decimals = grid_decimals(robot.sample_time);
       t.add("t", std::vector<double>(pr.t.data(), pr.t.data() + pr.t.size()));
       const int n = robot.joints;
       for (int i = 0; i < n; ++i) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <type_traits>
@@ -15,6 +16,7 @@
 #include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/diagnosis_file.hpp"
+#include "hosmo/io/json.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
 #include "hosmo/io/observer.hpp"
@@ -24,9 +26,11 @@ namespace hosmo::cli {
 
 namespace {
 
-CsvTable diagnosis_table(const Diagnosis& d, const std::vector<std::string>& comments) {
+CsvTable diagnosis_table(const Diagnosis& d, const std::vector<std::string>& comments,
+                         double sample_time) {
   CsvTable t;
   t.comments = comments;
+  t.time_decimals = grid_decimals(sample_time);
   const long m = d.t.size();
   t.add("t", std::vector<double>(d.t.data(), d.t.data() + m));
   for (long i = 0; i < d.alarm.rows(); ++i) {
@@ -187,7 +191,9 @@ void add_observe(CLI::App& app, Action& action) {
                   "the stream (exit 2), 'skip' leaves the observer untouched and writes no row")
       ->capture_default_str()
       ->check(CLI::IsMember({"stop", "skip"}));
-  sub->add_option("log", o->log, "log (CSV), or '-' for a stream on standard input")->required();
+  sub->add_option("log", o->log, "log (CSV), or '-' for a stream on standard input")
+      ->required()
+      ->check(existing_input(/*allow_stdin=*/true));
   sub->add_option("--warmup", o->warmup,
                   "seconds at the start whose alarm onsets the summary lists as the start-up "
                   "transient (as export, tune and evaluate leave them out)")
@@ -208,8 +214,9 @@ void add_observe(CLI::App& app, Action& action) {
         check_sample_times(log, c.robot, c.sample_time);
         const Diagnosis d = replay(c, log);
         write_output(o->out,
-                     format_csv(diagnosis_table(d, {"format: hosmo-diagnosis/1",
-                                                    "config: " + o->config, "log: " + o->log})));
+                     format_csv(diagnosis_table(
+                         d, {"format: hosmo-diagnosis/1", "config: " + o->config, "log: " + o->log},
+                         c.sample_time)));
         const std::vector<AlarmOnset> onsets = alarm_onsets(d, o->warmup);
         if (!o->quiet) {
           std::string startup;
@@ -248,6 +255,7 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
   OutputFile out(out_path);
   const int n = c.robot.joints;
   LogStream stream(c.robot, c.sample_time, "<stdin>");
+  const int decimals = grid_decimals(c.sample_time);
   std::string line;
   long line_no = 0;
   while (!stream.has_header() && std::getline(std::cin, line)) stream.feed(line, ++line_no);
@@ -299,7 +307,7 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
         dg.reset(q);
       }
       buf.clear();
-      append_number(buf, stream.t());
+      append_stamp(buf, stream.t(), decimals);
       for (int i = 0; i < N; ++i) buf += dg.alarms()(i) ? ",1" : ",0";
       for (int i = 0; i < N; ++i) {
         const double e = dg.fault_estimate()(i);
@@ -353,23 +361,30 @@ void add_evaluate(CLI::App& app, Action& action) {
       const JointLog truth = read_truth_log(o->truth, n);
       const Evaluation ev = evaluate(d, truth, o->eo);
       if (o->json) {
-        std::printf("{\"events\": [");
-        for (std::size_t i = 0; i < ev.events.size(); ++i) {
-          const auto& e = ev.events[i];
-          std::printf(
-              "%s{\"joint\": %d, \"onset\": %.6g, \"end\": %.6g, \"peak\": %.6g, \"detected\": %s, "
-              "\"detection_delay\": %.6g, \"isolated\": %s, \"nrmse\": %.6g}",
-              i ? ", " : "", e.joint + 1, e.onset, e.end, e.peak,
-              e.detection_delay >= 0 ? "true" : "false", e.detection_delay,
-              e.isolated ? "true" : "false", e.nrmse);
+        Json j;
+        j.begin_object().string("format", "hosmo-evaluation/1").begin_array("events");
+        for (const auto& e : ev.events) {
+          j.begin_object()
+              .integer("joint", e.joint + 1)
+              .number("onset_s", e.onset)
+              .number("end_s", e.end)
+              .number("peak_Nm", e.peak)
+              .boolean("detected", e.detection_delay >= 0);
+          // Not detected, not scored: null (a NaN is written as null).
+          const double none = std::numeric_limits<double>::quiet_NaN();
+          j.number("detection_delay_s", e.detection_delay >= 0 ? e.detection_delay : none)
+              .boolean("isolated", e.isolated)
+              .number("nrmse", e.nrmse >= 0 ? e.nrmse : none)
+              .end_object();
         }
-        std::printf("], \"false_alarms\": [");
-        for (int i = 0; i < n; ++i) std::printf("%s%d", i ? ", " : "", ev.false_alarms(i));
-        std::printf("], \"false_alarm_time\": [");
-        for (int i = 0; i < n; ++i) std::printf("%s%.6g", i ? ", " : "", ev.false_alarm_time(i));
-        std::printf("], \"cross_alarm_time\": [");
-        for (int i = 0; i < n; ++i) std::printf("%s%.6g", i ? ", " : "", ev.cross_alarm_time(i));
-        std::printf("], \"missed\": %d}\n", ev.missed());
+        j.end_array().begin_array("false_alarms");
+        for (int i = 0; i < n; ++i) j.integer(ev.false_alarms(i));
+        j.end_array().begin_array("false_alarm_time_s");
+        for (int i = 0; i < n; ++i) j.number(ev.false_alarm_time(i));
+        j.end_array().begin_array("cross_alarm_time_s");
+        for (int i = 0; i < n; ++i) j.number(ev.cross_alarm_time(i));
+        j.end_array().integer("missed", ev.missed()).end_object();
+        std::printf("%s\n", j.text().c_str());
       } else {
         std::printf("%-6s %9s %9s %9s %12s %9s %8s\n", "joint", "onset_s", "end_s", "peak_Nm",
                     "delay_ms", "isolated", "nrmse");

@@ -5,14 +5,17 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <utility>
 
 #include "commands.hpp"
 #include "hosmo/core/error.hpp"
 #include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/io/csv.hpp"
+#include "hosmo/io/json.hpp"
 #include "hosmo/io/observer.hpp"
 #include "hosmo/io/output.hpp"
 #include "hosmo/io/tuning_set.hpp"
@@ -40,53 +43,49 @@ TuningMetrics metrics(const SetScore& s) {
   return m;
 }
 
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::string s;
-  append_number(s, v);
-  return s;
-}
-
-std::string json_score(const SetScore& s) {
-  std::string o =
-      "{\"objective\": " + json_number(s.objective) + ", \"runs\": " + std::to_string(s.runs) +
-      ", \"events\": " + std::to_string(s.events) +
-      ", \"violations\": " + std::to_string(s.violations) +
-      ", \"false_alarms\": " + std::to_string(s.false_alarms) +
-      ", \"missed\": " + std::to_string(s.missed) +
-      ", \"not_isolated\": " + std::to_string(s.not_isolated) +
-      ", \"diverged\": " + std::to_string(s.diverged) +
-      ", \"mean_delay_s\": " + json_number(s.mean_delay) +
-      ", \"max_delay_s\": " + json_number(s.max_delay) +
-      ", \"mean_nrmse\": " + json_number(s.mean_nrmse) +
-      ", \"tail_score_ms\": " + json_number(s.tail_score) +
-      ", \"quiet_ratio\": " + json_number(s.quiet_ratio) +
-      ", \"clearance_excess\": " + json_number(s.clearance_excess) + ", \"thresholds\": [";
-  for (long i = 0; i < s.thresholds.size(); ++i)
-    o += (i ? ", " : "") + json_number(s.thresholds(i));
-  o += "], \"per_run\": [";
-  for (std::size_t r = 0; r < s.per_run.size(); ++r) {
-    const RunScore& x = s.per_run[r];
-    o += std::string(r ? ", " : "") + "{\"name\": \"" + x.name +
-         "\", \"fault_free\": " + (x.fault_free ? "true" : "false") +
-         ", \"diverged\": " + (x.diverged ? "true" : "false") +
-         ", \"false_alarms\": " + std::to_string(x.false_alarms) +
-         ", \"false_alarm_time_s\": " + json_number(x.false_alarm_time) +
-         ", \"missed\": " + std::to_string(x.missed) +
-         ", \"not_isolated\": " + std::to_string(x.not_isolated) +
-         ", \"quiet_ratio\": " + json_number(x.quiet_ratio) + ", \"events\": [";
-    for (std::size_t k = 0; k < x.evaluation.events.size(); ++k) {
-      const FaultEvent& e = x.evaluation.events[k];
-      o += std::string(k ? ", " : "") + "{\"joint\": " + std::to_string(e.joint + 1) +
-           ", \"onset\": " + json_number(e.onset) + ", \"peak\": " + json_number(e.peak) +
-           ", \"detection_delay_s\": " +
-           (e.detection_delay >= 0 ? json_number(e.detection_delay) : "null") +
-           ", \"isolated\": " + (e.isolated ? "true" : "false") +
-           ", \"nrmse\": " + (e.nrmse >= 0 ? json_number(e.nrmse) : "null") + "}";
-    }
-    o += "]}";
+void json_score(Json& j, std::string_view key, const SetScore& s) {
+  const double none = std::numeric_limits<double>::quiet_NaN();  // written as null
+  j.begin_object(key)
+      .number("objective", s.objective)
+      .integer("runs", s.runs)
+      .integer("events", s.events)
+      .integer("violations", s.violations)
+      .integer("false_alarms", s.false_alarms)
+      .integer("missed", s.missed)
+      .integer("not_isolated", s.not_isolated)
+      .integer("diverged", s.diverged)
+      .number("mean_delay_s", s.mean_delay)
+      .number("max_delay_s", s.max_delay)
+      .number("mean_nrmse", s.mean_nrmse)
+      .number("tail_score_ms", s.tail_score)
+      .number("quiet_ratio", s.quiet_ratio)
+      .number("clearance_excess", s.clearance_excess)
+      .begin_array("thresholds_Nm");
+  for (long i = 0; i < s.thresholds.size(); ++i) j.number(s.thresholds(i));
+  j.end_array().begin_array("per_run");
+  for (const RunScore& x : s.per_run) {
+    j.begin_object()
+        .string("name", x.name)
+        .boolean("fault_free", x.fault_free)
+        .boolean("diverged", x.diverged)
+        .integer("false_alarms", x.false_alarms)
+        .number("false_alarm_time_s", x.false_alarm_time)
+        .integer("missed", x.missed)
+        .integer("not_isolated", x.not_isolated)
+        .number("quiet_ratio", x.quiet_ratio)
+        .begin_array("events");
+    for (const FaultEvent& e : x.evaluation.events)
+      j.begin_object()
+          .integer("joint", e.joint + 1)
+          .number("onset_s", e.onset)
+          .number("peak_Nm", e.peak)
+          .number("detection_delay_s", e.detection_delay >= 0 ? e.detection_delay : none)
+          .boolean("isolated", e.isolated)
+          .number("nrmse", e.nrmse >= 0 ? e.nrmse : none)
+          .end_object();
+    j.end_array().end_object();
   }
-  return o + "]}";
+  j.end_array().end_object();
 }
 
 void add_score_rows(std::string& csv, const char* set, const char* stage, const SetScore& s) {
@@ -109,9 +108,10 @@ void add_score_rows(std::string& csv, const char* set, const char* stage, const 
   }
 }
 
-std::string log_csv(const JointLog& l, const std::string& name) {
+std::string log_csv(const JointLog& l, const std::string& name, double sample_time) {
   CsvTable t;
   t.comments = {"format: hosmo-log/1", "tuning run: " + name};
+  t.time_decimals = grid_decimals(sample_time);
   const long m = l.samples();
   auto row = [&](const Eigen::MatrixXd& M, long i) {
     std::vector<double> v(static_cast<std::size_t>(m));
@@ -165,7 +165,8 @@ void add_tune(CLI::App& app, Action& action) {
   sub->add_option("--max-evals", o->max_evals, "objective evaluations (0: the rule-based start)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
-  sub->add_option("--threads,-j", o->threads, "worker threads (0: every core)")
+  sub->add_option("--threads,-j", o->threads,
+                  "worker threads for the runs (0: every core); the result does not depend on it")
       ->capture_default_str()
       ->check(CLI::Range(0, 256));
   sub->add_option("--seed", o->seed, "seed of the stochastic global phase")
@@ -236,7 +237,8 @@ void add_tune(CLI::App& app, Action& action) {
               std::string file = r.name;
               for (char& ch : file)
                 if (ch == '/') ch = '_';
-              write_output(o->write_logs + "/" + file + ".csv", log_csv(r.log, r.name));
+              write_output(o->write_logs + "/" + file + ".csv",
+                           log_csv(r.log, r.name, r.scenario.robot.sample_time));
             }
         };
       const ObserverKind kind = observer_kind_from(o->rule.observer);
@@ -337,15 +339,25 @@ void add_tune(CLI::App& app, Action& action) {
       save_observer(o->rule.out, session.chosen(), p, inputs);
       if (!o->history.empty()) write_output(o->history, history_csv);
       if (!o->scores.empty()) write_output(o->scores, scores_csv);
-      if (o->json)
-        std::printf(
-            "{\"observer\": \"%s\", \"evaluations\": %d, \"algorithm\": \"%s\", \"seed\": %ld, "
-            "\"out\": \"%s\", \"chosen\": \"%s\", \"tuning\": {\"start\": %s, \"optimum\": %s}, "
-            "\"holdout\": {\"start\": %s, \"optimum\": %s}}\n",
-            observer_kind_name(kind), r.evaluations, r.algorithm.c_str(), o->seed,
-            o->rule.out.c_str(), p.tuning.chosen.c_str(), json_score(r.start_score).c_str(),
-            json_score(r.best_score).c_str(), json_score(start_holdout).c_str(),
-            json_score(best_holdout).c_str());
+      if (o->json) {
+        Json j;
+        j.begin_object()
+            .string("format", "hosmo-tune-summary/1")
+            .string("observer", observer_kind_name(kind))
+            .integer("evaluations", r.evaluations)
+            .string("algorithm", r.algorithm)
+            .integer("seed", o->seed)
+            .string("out", o->rule.out)
+            .string("chosen", p.tuning.chosen)
+            .begin_object("tuning");
+        json_score(j, "start", r.start_score);
+        json_score(j, "optimum", r.best_score);
+        j.end_object().begin_object("holdout");
+        json_score(j, "start", start_holdout);
+        json_score(j, "optimum", best_holdout);
+        j.end_object().end_object();
+        std::printf("%s\n", j.text().c_str());
+      }
       if (!o->quiet) {
         std::fprintf(stderr,
                      "tune: %s, %d evaluations in %.1f s; tuning: %s -> %s; hold-out: %s -> %s "

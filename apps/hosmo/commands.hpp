@@ -25,7 +25,8 @@ using Action = std::function<int()>;
 /// Validator of an input file that must exist.  Unlike CLI::ExistingFile it
 /// does not stop at the first missing file: run_main reports every missing
 /// input together, in hosmo's own error voice.
-CLI::Validator existing_input();
+/// With allow_stdin, "-" (standard input) passes.
+CLI::Validator existing_input(bool allow_stdin = false);
 
 void add_simulate(CLI::App& app, Action& action);
 void add_identify(CLI::App& app, Action& action);

@@ -9,6 +9,7 @@
 #include "hosmo/core/linalg.hpp"
 #include "hosmo/core/metrics.hpp"
 #include "hosmo/core/model.hpp"
+#include "hosmo/core/number.hpp"
 #include "hosmo/core/momentum.hpp"
 #include "hosmo/core/planar_arm.hpp"
 #include "hosmo/core/random.hpp"

@@ -5,6 +5,7 @@
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/diagnosis_file.hpp"
 #include "hosmo/io/error.hpp"
+#include "hosmo/io/json.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
 #include "hosmo/io/observer.hpp"

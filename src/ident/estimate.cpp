@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <vector>
 
 #include "hosmo/core/error.hpp"
 #include "hosmo/core/metrics.hpp"
@@ -516,27 +517,37 @@ Estimate estimate_errors_in_variables(const RobotDescription& robot, const Regre
 }
 
 Eigen::MatrixXd bootstrap(const Regression& reg, const std::vector<std::string>& names,
-                          const EstimateOptions& options, int runs, long block,
-                          std::uint64_t seed) {
+                          const EstimateOptions& options, int runs, long block, std::uint64_t seed,
+                          const ParallelFor& parallel_for) {
   const int n = reg.joints;
   const long m = reg.samples();
   block = std::clamp<long>(block, 1, std::max<long>(1, m / 4));
+  // Every block start of every run first, in order, from the one stream.
   Rng rng(seed);
+  std::vector<std::vector<long>> starts(static_cast<std::size_t>(runs));
+  for (auto& s : starts)
+    for (long k = 0; k < m; k += block)
+      s.push_back(static_cast<long>(rng.uniform() * static_cast<double>(m - block + 1)));
   Eigen::MatrixXd out(reg.A.cols(), runs);
-  for (int r = 0; r < runs; ++r) {
+  auto run = [&](long r) {
     Regression b;
     b.joints = n;
     b.A.resize(m * n, reg.A.cols());
     b.y.resize(m * n);
     b.log_start = {0};
-    for (long k = 0; k < m; k += block) {
-      const long start = static_cast<long>(rng.uniform() * static_cast<double>(m - block + 1));
+    const std::vector<long>& s = starts[static_cast<std::size_t>(r)];
+    for (long k = 0, i = 0; k < m; k += block, ++i) {
+      const long start = s[static_cast<std::size_t>(i)];
       const long len = std::min(block, m - k);
       b.A.middleRows(k * n, len * n) = reg.A.middleRows(start * n, len * n);
       b.y.segment(k * n, len * n) = reg.y.segment(start * n, len * n);
     }
-    out.col(r) = estimate(b, names, options).theta;
-  }
+    out.col(r) = estimate(b, names, options).theta;  // each run its own column
+  };
+  if (parallel_for)
+    parallel_for(runs, run);
+  else
+    for (long r = 0; r < runs; ++r) run(r);
   return out;
 }
 

@@ -11,6 +11,7 @@
 
 #include "hosmo/core/error.hpp"
 #include "hosmo/core/models.hpp"
+#include "hosmo/core/number.hpp"
 #include "hosmo/core/trajectory.hpp"
 
 namespace hosmo {
@@ -147,7 +148,7 @@ ExcitationOptions with_defaults(const RobotDescription& robot, ExcitationOptions
       const double lo = o.q0(i) - o.position_range(i), hi = o.q0(i) + o.position_range(i);
       if (!(o.position_range(i) > 0) || lo < s->position_min(i) || hi > s->position_max(i))
         throw InputError("excite: joint " + std::to_string(i + 1) + " would move over [" +
-                         std::to_string(lo) + ", " + std::to_string(hi) +
+                         format_number(lo) + ", " + format_number(hi) +
                          "] rad, outside its limits [" + std::to_string(s->position_min(i)) + ", " +
                          std::to_string(s->position_max(i)) + "] (" + robot.source +
                          "): change --q0 or --range");

@@ -7,13 +7,15 @@
 #include <stdexcept>
 #include <string>
 
+#include "hosmo/core/number.hpp"
+
 namespace hosmo {
 
 std::vector<Biquad> butterworth_lowpass(int order, double cutoff_hz, double fs_hz) {
   if (order < 1 || order > 12) throw std::invalid_argument("Butterworth order must be 1..12");
   if (!(fs_hz > 0)) throw std::invalid_argument("sampling rate must be positive");
   if (!(cutoff_hz > 0 && cutoff_hz < 0.5 * fs_hz))
-    throw std::invalid_argument("cut-off " + std::to_string(cutoff_hz) +
+    throw std::invalid_argument("cut-off " + format_number(cutoff_hz) +
                                 " Hz must lie between 0 and Nyquist (" +
                                 std::to_string(0.5 * fs_hz) + " Hz)");
   const double K = std::tan(M_PI * cutoff_hz / fs_hz);

@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <string>
 
 #include "hosmo/core/error.hpp"
 #include "hosmo/core/models.hpp"
+#include "hosmo/core/number.hpp"
 
 namespace hosmo {
 
@@ -122,7 +124,7 @@ IdentifySummary identify(const RobotDescription& robot, const std::vector<LogInp
   if (!(m.min_inertia_eigenvalue > 0))
     m.warnings.push_back(
         "identified B(q) is not positive definite somewhere (smallest eigenvalue " +
-        std::to_string(m.min_inertia_eigenvalue) + "): excite the inertias better");
+        format_significant(m.min_inertia_eigenvalue) + "): excite the inertias better");
   for (std::size_t i = 0; i < names.size(); ++i) {
     // planar: γ_{2n+1..3n}; spatial: fv_i (a base parameter of its own)
     const bool viscous = robot.is_spatial() ? names[i].rfind("fv", 0) == 0
@@ -139,7 +141,7 @@ IdentifySummary identify(const RobotDescription& robot, const std::vector<LogInp
   }
   if (est.identifiability.condition_number > 1e4)
     m.warnings.push_back("condition number " +
-                         std::to_string(est.identifiability.condition_number) +
+                         format_significant(est.identifiability.condition_number) +
                          " is high: the excitation is poor");
   for (std::size_t i = 0; i < logs.size(); ++i) {
     const Regression r1 = build_regression(robot, extras, {logs[i]});
@@ -157,21 +159,29 @@ IdentifySummary identify(const RobotDescription& robot, const std::vector<LogInp
     if (o.monte_carlo < 2) throw InputError("--monte-carlo: needs at least 2 runs");
     Eigen::MatrixXd runs(est.theta.size(), o.monte_carlo);
     if (o.simulate) {
-      for (int r = 0; r < o.monte_carlo; ++r) {
+      std::mutex progress_mutex;
+      int done = 0;
+      auto run = [&](long r) {
         const PreprocessedLog pl =
             preprocess(o.simulate(o.seed + static_cast<std::uint64_t>(r)), pre);
-        runs.col(r) =
+        runs.col(r) =  // each run its own column
             eo.method == Method::eiv
                 ? estimate_errors_in_variables(robot, extras, {pl}, names, eo, position_noise).theta
                 : hosmo::estimate(build_regression(robot, extras, {pl}), names, eo).theta;
-        if (o.progress) o.progress(r + 1, o.monte_carlo);
-      }
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        ++done;
+        if (o.progress) o.progress(done, o.monte_carlo);
+      };
+      if (o.parallel_for)
+        o.parallel_for(o.monte_carlo, run);
+      else
+        for (long r = 0; r < o.monte_carlo; ++r) run(r);
       m.monte_carlo_kind = "simulation";
     } else {
       if (eo.method == Method::eiv)
         throw InputError("--monte-carlo with --method eiv needs --scenario (no bootstrap for eiv)");
       runs = bootstrap(reg, names, eo, o.monte_carlo, std::max<long>(50, 4L * est.correlation_lag),
-                       o.seed);
+                       o.seed, o.parallel_for);
       m.monte_carlo_kind = "bootstrap";
     }
     m.monte_carlo_runs = o.monte_carlo;

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/number.hpp"
 #include "hosmo/ident/filter.hpp"
 
 namespace hosmo {
@@ -53,13 +54,13 @@ PreprocessedLog preprocess_periodic(PreprocessedLog out, const Eigen::VectorXd& 
   const long P = std::lround(ratio);
   if (P < 8 || std::abs(ratio - static_cast<double>(P)) > 1e-3)
     throw InputError::at(out.source, 0, "period",
-                         "period " + std::to_string(o.period_s) + " s is not a whole number of " +
+                         "period " + format_number(o.period_s) + " s is not a whole number of " +
                              std::to_string(h) + " s samples");
   const long start = static_cast<long>(o.skip_periods) * P;
   const long M = (t.size() - start) / P;
   if (M < 2)
     throw InputError::at(out.source, 0, "period",
-                         "needs at least 2 whole periods of " + std::to_string(o.period_s) +
+                         "needs at least 2 whole periods of " + format_number(o.period_s) +
                              " s after skipping " + std::to_string(o.skip_periods) +
                              "; the log has " +
                              std::to_string(static_cast<double>(t.size() - start) * h) + " s");
@@ -172,8 +173,9 @@ PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& o) {
   if (o.period_s > 0) return preprocess_periodic(out, t, q, tau, tau_raw, h, fc, o);
   if (!(fc < 0.5 * fs))
     throw InputError::at(log.source, 0, "cutoff",
-                         "filter cut-off " + std::to_string(fc) + " Hz is not below Nyquist (" +
-                             std::to_string(0.5 * fs) + " Hz) of this log");
+                         "filter cut-off " + format_significant(fc, 4) +
+                             " Hz is not below Nyquist (" + std::to_string(0.5 * fs) +
+                             " Hz) of this log");
   if (o.order < 1 || o.order > 12)
     throw InputError::at(log.source, 0, "order", "Butterworth order must be 1..12");
   const auto sos = butterworth_lowpass(o.order, fc, fs);
@@ -201,8 +203,9 @@ PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& o) {
   const long skip = std::max<long>(1, static_cast<long>(std::ceil(trim / h)));
   if (2 * skip + 2 >= mm)
     throw InputError::at(log.source, 0, "",
-                         "log of " + std::to_string(mm * h) + " s is too short for trimming " +
-                             std::to_string(trim) + " s at each end");
+                         "log of " + format_significant(mm * h, 4) +
+                             " s is too short for trimming " + format_number(trim) +
+                             " s at each end");
   std::vector<long> keep;
   for (long k = skip; k < mm - skip; k += dec) keep.push_back(k);
   const long mk = static_cast<long>(keep.size());

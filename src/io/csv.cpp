@@ -267,13 +267,6 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>* keep)
   return parse_csv(text, path, keep);
 }
 
-void append_number(std::string& out, double v) {
-  char buf[32];
-  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  (void)ec;
-  out.append(buf, ptr);
-}
-
 std::string format_csv(const CsvTable& table) {
   std::string out;
   out.reserve(table.rows() * table.columns.size() * 12 + 256);
@@ -284,6 +277,7 @@ std::string format_csv(const CsvTable& table) {
   }
   out += '\n';
   const std::size_t n = table.rows();
+  const bool stamped = !table.columns.empty() && table.columns[0] == "t";
   for (std::size_t r = 0; r < n; ++r) {
     for (std::size_t c = 0; c < table.columns.size(); ++c) {
       if (c) out += ',';
@@ -299,7 +293,10 @@ std::string format_csv(const CsvTable& table) {
                                  std::string(std::isnan(v) ? "NaN" : "infinity") + ") in " + at +
                                  ": the computation diverged on this input");
       }
-      append_number(out, v);
+      if (c == 0 && stamped)
+        append_stamp(out, v, table.time_decimals);
+      else
+        append_number(out, v);
     }
     out += '\n';
   }

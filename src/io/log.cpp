@@ -291,13 +291,14 @@ LogStream::Line LogStream::feed(std::string_view line, long line_no) {
 
 std::vector<std::string> simulation_comments(const Scenario& sc) {
   return {"format: hosmo-log/1", "scenario: " + sc.name, "seed: " + std::to_string(sc.seed),
-          "sample_time: " + std::to_string(sc.robot.sample_time), "robot: " + sc.robot.name};
+          "sample_time: " + format_number(sc.robot.sample_time), "robot: " + sc.robot.name};
 }
 
 CsvTable simulation_table(const SimulationResult& r, const LogSpec& spec,
                           const std::vector<std::string>& comments, std::uint64_t seed) {
   CsvTable t;
   t.comments = comments;
+  t.time_decimals = grid_decimals(r.sample_time);
   // The written samples and their stamps (every sample, at k·h, unless the
   // log emulates a real controller's stamps).
   std::vector<long> rows;

@@ -254,7 +254,7 @@ ModelFile load_model(const std::string& path) {
     for (long i = 0; i < np; ++i)
       if (variances(i) < 0)
         throw p.error("variances", "variance of " + m.names[static_cast<std::size_t>(i)] +
-                                       " is negative (" + std::to_string(variances(i)) + ")");
+                                       " is negative (" + format_significant(variances(i)) + ")");
     (void)p.numbers("std");
     const auto rows = p.matrix("covariance");
     if (static_cast<long>(rows.size()) != np)
@@ -286,7 +286,7 @@ ModelFile load_model(const std::string& path) {
       const double low = es.eigenvalues().minCoeff();
       if (low < -1e-9 * es.eigenvalues().cwiseAbs().maxCoeff())
         throw p.error("covariance", "is not positive semi-definite (smallest eigenvalue " +
-                                        std::to_string(low) + ")");
+                                        format_significant(low) + ")");
     }
     p.finish();
   }

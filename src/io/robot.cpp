@@ -67,7 +67,7 @@ void validate_robot(const RobotDescription& r,
   if (!(lo > 0))
     fail("parameters.values",
          "B(q) is not positive definite for these parameters (smallest eigenvalue " +
-             std::to_string(lo) + " kg·m²): check the inertia sums and first moments");
+             format_significant(lo) + " kg·m²): check the inertia sums and first moments");
 }
 
 RobotDescription load_robot(const std::string& path) {

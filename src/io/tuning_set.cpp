@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/number.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "yaml_reader.hpp"
 
@@ -23,8 +24,8 @@ void range(detail::YamlMap& m, const std::string& key, double& lo, double& hi) {
   const auto v = m.numbers(key);
   if (v.size() != 2) throw m.error(key, "expected [lower, upper]");
   if (!(v[0] <= v[1]))
-    throw m.error(key, "lower bound " + std::to_string(v[0]) + " is above the upper bound " +
-                           std::to_string(v[1]));
+    throw m.error(key, "lower bound " + format_number(v[0]) + " is above the upper bound " +
+                           format_number(v[1]));
   lo = v[0];
   hi = v[1];
 }
@@ -126,10 +127,10 @@ TuningSet load_tuning_set(const std::string& path) {
         if (!(t >= 0 && t + s.fault_duration <= g->base.duration))
           throw InputError::at(path, g == &s.tuning ? sets_line : holdout_line,
                                g == &s.tuning ? "sets.tuning.onsets" : "sets.holdout.onsets",
-                               "onset " + std::to_string(t) + " s + fault_duration " +
+                               "onset " + format_number(t) + " s + fault_duration " +
                                    std::to_string(s.fault_duration) +
                                    " s does not fit in the scenario's " +
-                                   std::to_string(g->base.duration) + " s");
+                                   format_number(g->base.duration) + " s");
     for (auto& f : top.maps("faults")) s.faults.push_back(load_template(std::move(f), n));
     if (s.faults.empty()) throw top.error("faults", "needs at least one fault shape");
   }
@@ -184,7 +185,7 @@ TuningSet load_tuning_set(const std::string& path) {
     for (double t : g->onsets)
       if (t < s.scoring.warmup)
         throw InputError::at(path, top.line_of("sets"), "sets",
-                             "onset " + std::to_string(t) + " s falls in the " +
+                             "onset " + format_number(t) + " s falls in the " +
                                  std::to_string(s.scoring.warmup) + " s warm-up");
   top.finish();
   return s;

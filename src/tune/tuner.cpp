@@ -10,14 +10,15 @@
 #include <stdexcept>
 
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/number.hpp"
 
 namespace hosmo {
 
 void DecisionSpace::add(const std::string& name, double lo, double hi, double start,
                         bool log_scale) {
   if (!(lo <= hi))
-    throw InputError("tuning bound of " + name + ": lower " + std::to_string(lo) +
-                     " is above upper " + std::to_string(hi));
+    throw InputError("tuning bound of " + name + ": lower " + format_number(lo) +
+                     " is above upper " + format_number(hi));
   vars_.push_back({name, lo, hi, std::clamp(start, lo, hi), log_scale});
 }
 

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -97,8 +98,13 @@ Estimate estimate_errors_in_variables(const RobotDescription& robot, const Regre
 /// Moving-block bootstrap of the stacked regression: `runs` re-fits on
 /// samples resampled in blocks of `block` consecutive samples (so residual
 /// correlation survives), seeded.  Returns one θ per run (columns).
+/// `parallel_for(count, f)` runs f(0..count-1), in any order or at once
+/// (empty: one after another); the result does not depend on it, since the
+/// resampling is drawn first, in order, from the one seeded stream.
+using ParallelFor = std::function<void(long, const std::function<void(long)>&)>;
 Eigen::MatrixXd bootstrap(const Regression& reg, const std::vector<std::string>& names,
-                          const EstimateOptions& options, int runs, long block, std::uint64_t seed);
+                          const EstimateOptions& options, int runs, long block, std::uint64_t seed,
+                          const ParallelFor& parallel_for = {});
 
 /// Prediction quality of θ on a regression.
 struct Validation {

@@ -42,8 +42,13 @@ struct IdentifyOptions {
   /// Monte Carlo by re-simulation: a fault-free log for a seed.  Empty: a
   /// moving-block bootstrap of the logs (not available for eiv).
   std::function<JointLog(std::uint64_t seed)> simulate;
-  /// Called after each Monte Carlo run with (done, total), if given.
+  /// Called after each Monte Carlo run with (done, total), if given; never
+  /// from two threads at once.
   std::function<void(int, int)> progress;
+  /// Runs the Monte Carlo fits (and simulations) in parallel, if given
+  /// (`identify -j`); `simulate` must then be callable from several threads.
+  /// The estimates do not depend on it: run r always uses seed + r.
+  ParallelFor parallel_for;
   std::string tool_version;  ///< written into the model file
   /// MAP with the robot file's nominal θ and variances as the prior
   /// (method ml), their precision multiplied by this weight; 0: no prior.

@@ -8,6 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "hosmo/core/number.hpp"
+
 namespace hosmo {
 
 /// A numeric table: named columns, stored column by column.
@@ -17,6 +19,10 @@ struct CsvTable {
   std::vector<std::string> header;          ///< every name of the file's header row
   std::vector<std::vector<double>> values;  ///< values[c][r]: column c, row r
   std::string source = "<memory>";          ///< file name used in error messages
+  /// Decimal places of a first column named "t" when written (append_stamp:
+  /// grid_decimals(h) of the sample time; a stamp off that grid keeps every
+  /// digit).  -1: shortest round trip.
+  int time_decimals = -1;
 
   [[nodiscard]] std::size_t rows() const { return values.empty() ? 0 : values[0].size(); }
   /// Index of a column by name, or -1.
@@ -79,8 +85,5 @@ std::string format_csv(const CsvTable& table);
 /// overwritten) or cannot be written.
 void write_file_atomic(const std::string& path, std::string_view content,
                        const std::vector<std::string>& inputs = {});
-
-/// Appends the shortest round-trip representation of `v` to `out`.
-void append_number(std::string& out, double v);
 
 }  // namespace hosmo
