@@ -81,12 +81,12 @@ observer:
 provenance:
   tool_version: 0.1.0
   model_file: configs/observers/panda_model.yaml
-  model_sha256: 0882c53fffeace6dd514716219e07a8df3151793e7213de057d048bbb9256889
+  model_sha256: 5a8c72e207326f379f61c213fbf6c13d861eade4d1258addf32988c7bf549925
   rule: tuned against fault-injected runs (docs/tuning.md), started from the rule-based config
   threshold_margin: 1.2
   calibration:
     - file: datasets/panda/excitation.csv
-      sha256: 4e88df44f5a51d3fd9f98845c5ed7f2133031d818a01b05d61508a53de77745e
+      sha256: 626e0dcfce9880fe63210077eb84de5c63fd614cc184b5e88270e539ae1589b3
       samples: 17914
   tuning:
     scenario_set: configs/tuning/panda_default.yaml
@@ -103,6 +103,7 @@ provenance:
     algorithm: GN_CRS2_LM (485) + LN_SBPLX (314)
     evaluations: 800
     threshold_margin: [1.1, 1.1, 1.1, 1.1, 1.5888881422265047, 2.090622890836276, 1.157428906013]
+    chosen: optimum
     start_tuning:
       objective: 726109.2764005987
       runs: 112
