@@ -291,11 +291,15 @@ TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
   const fs::path dir = fs::temp_directory_path() / "hosmo_cli_tune";
   fs::remove_all(dir);
   fs::create_directories(dir);
+  // The paper's nine-parameter model (--extras none): on this small set its
+  // 40-evaluation optimum overfits the tuning runs, which exercises the
+  // start being kept (with the Coulomb model that auto chooses, it does not).
   const std::string model = (dir / "model.yaml").string();
-  ASSERT_EQ(run("identify --quiet --robot " + config("configs/robots/comau_smart3.yaml") +
-                " --out " + model + " " + config("datasets/comau/excitation.csv"))
-                .code,
-            0);
+  ASSERT_EQ(
+      run("identify --quiet --extras none --robot " + config("configs/robots/comau_smart3.yaml") +
+          " --out " + model + " " + config("datasets/comau/excitation.csv"))
+          .code,
+      0);
   const std::string set = " --scenarios " + config("tests/data/tuning_small.yaml");
   const std::string common = "tune --quiet --model " + model + set;
   const RunResult one =

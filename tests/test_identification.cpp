@@ -266,6 +266,59 @@ JointLog as_log(const SimulationResult& r, const std::string& source) {
   return log;
 }
 
+// --extras auto on data with a known answer: BIC picks Coulomb friction where
+// the plant has it (and recovers it), and nothing where it has none; the
+// residual diagnostic shows the missing term only when it is missing.
+TEST(ModelStructure, BicChoosesCoulombExactlyWhereThePlantHasIt) {
+  const RegressorExtras none{}, coulomb{true, false, false};
+  for (const std::uint64_t seed : {4101u, 4102u})
+    for (const bool has_coulomb : {false, true}) {
+      Eigen::VectorXd truth;
+      Scenario sc = fresh_excitation(seed, truth, has_coulomb);
+      sc.duration = 30;
+      const JointLog log = as_log(simulate(sc), "fresh.csv");
+      IdentifyOptions o;
+      o.select_extras = true;
+      const IdentifySummary s = identify(sc.robot, {{log, "fresh.csv", "x"}}, {}, o);
+      ASSERT_TRUE(s.selection.has_value());
+      const ExtrasSelection& sel = *s.selection;
+      ASSERT_EQ(sel.candidates.size(), 8u);
+      EXPECT_EQ(extras_name(sel.candidates.front().extras), "none");
+      const ExtrasCandidate& chosen = sel.candidates[static_cast<std::size_t>(sel.chosen)];
+      EXPECT_TRUE(chosen.extras == (has_coulomb ? coulomb : none))
+          << "seed " << seed << ", plant " << (has_coulomb ? "with" : "without")
+          << " Coulomb: chose " << extras_name(chosen.extras) << "; " << sel.reason;
+      for (const ExtrasCandidate& c : sel.candidates)  // the choice is the least BIC
+        if (c.identifiable) {
+          EXPECT_GE(c.bic, chosen.bic);
+        }
+      EXPECT_TRUE(s.model.extras == chosen.extras);
+      EXPECT_GT(sel.effective_samples, 0);
+      EXPECT_LT(sel.effective_samples, static_cast<double>(s.model.samples));
+      if (has_coulomb) {
+        ASSERT_EQ(s.model.values.size(), 12);
+        for (int i = 9; i < 12; ++i)
+          EXPECT_LT(std::abs(s.model.values(i) - truth(i)) / truth(i), 0.05) << s.model.names[i];
+      }
+      // The fit with every term has no residual left that follows sign(q̇).
+      EXPECT_LT(s.residuals.sign_velocity.cwiseAbs().maxCoeff(), 0.1)
+          << s.residuals.sign_velocity.transpose();
+      if (has_coulomb) {
+        // Without the Coulomb columns, joint 1's residual is its friction.
+        IdentifyOptions plain;
+        const IdentifySummary p = identify(sc.robot, {{log, "fresh.csv", "x"}}, {}, plain);
+        EXPECT_GT(std::abs(p.residuals.sign_velocity(0)), 0.3)
+            << p.residuals.sign_velocity.transpose();
+      }
+    }
+  IdentifyOptions eiv;
+  eiv.select_extras = true;
+  eiv.method = Method::eiv;
+  Eigen::VectorXd truth;
+  const Scenario sc = fresh_excitation(4101, truth, false);
+  EXPECT_THROW((void)select_extras(sc.robot, {}, eiv), InputError);
+}
+
 // The pipeline as a library call, without the binary: known truth, provenance
 // carried through, and a Monte Carlo whose spread matches the covariance.
 TEST(IdentifyPipeline, LibraryCallRecoversTheTruthWithProvenanceAndMonteCarlo) {

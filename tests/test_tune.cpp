@@ -12,6 +12,7 @@
 
 #include "hosmo/core/dispatch.hpp"
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/random.hpp"
 #include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/ident/estimate.hpp"
 #include "hosmo/ident/preprocess.hpp"
@@ -20,7 +21,6 @@
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/io/tuning_set.hpp"
-#include "hosmo/core/random.hpp"
 #include "hosmo/sim/simulator.hpp"
 #include "hosmo/tune/objective.hpp"
 #include "hosmo/tune/run_set.hpp"
@@ -149,6 +149,20 @@ TEST(TuningSet, DefaultSetLoadsAndExpands) {
   EXPECT_EQ(names.size(), runs.size());
   // The fault-free runs use the calibration motion, the fault runs another.
   EXPECT_FALSE(runs.front().scenario.trajectory.a.isApprox(runs.back().scenario.trajectory.a));
+  // The base scenario's unmodelled Coulomb guess is added to a model
+  // without Coulomb columns, and never to one that identified its own.
+  EXPECT_GT(runs.front().scenario.plant.coulomb.norm(), 0);
+  ModelFile with = comau_model();
+  with.extras.coulomb = true;
+  with.names = parameter_names(3, with.extras);
+  with.values.conservativeResize(12);
+  with.values.tail(3) << 12, 4, 1;
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(12, 12);
+  cov.topLeftCorner(9, 9) = comau_model().covariance;
+  cov.diagonal().tail(3).setConstant(0.01);
+  with.covariance = cov;
+  for (const auto& r : expand_group(s, s.tuning, "tuning", with))
+    EXPECT_EQ(r.scenario.plant.coulomb.size(), 0) << r.name;
 }
 
 TEST(TuningSet, BadInputNamesTheFieldAndTheRule) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -25,7 +26,7 @@ namespace hosmo::cli {
 namespace {
 
 struct IdentifyFlags {
-  std::string robot, out, method = "ml", extras;
+  std::string robot, out, method = "ml", extras = "auto";
   std::vector<std::string> logs, validate;
   PreprocessOptions pre;
   bool no_filter_torque = false;
@@ -86,7 +87,10 @@ void add_identify(CLI::App& app, Action& action) {
   sub->add_option("--position-noise", o->position_noise,
                   "eiv: variance of the noise on each logged position (rad^2); default: from the "
                   "spread between periods (--period)");
-  sub->add_option("--extras", o->extras, "extra regressor columns: any of coulomb,armature,offset");
+  sub->add_option("--extras", o->extras,
+                  "extra regressor columns: 'auto' (chosen by BIC among every combination, "
+                  "printed with their scores), 'none', or a list of coulomb,armature,offset")
+      ->capture_default_str();
   sub->add_option("--validate", o->validate, "held-out logs to report prediction errors on")
       ->check(existing_input());
   add_preprocess_options(sub, o->pre);
@@ -123,7 +127,9 @@ void add_identify(CLI::App& app, Action& action) {
       plan.check();
       const RobotDescription robot = load_robot(o->robot);
       hosmo::IdentifyOptions io;
-      io.extras = parse_extras(split_commas(o->extras), "--extras");
+      io.select_extras = o->extras == "auto";
+      if (!io.select_extras && o->extras != "none")
+        io.extras = parse_extras(split_commas(o->extras), "--extras");
       io.method = o->method == "ols"   ? Method::ols
                   : o->method == "wls" ? Method::wls
                   : o->method == "eiv" ? Method::eiv
@@ -231,6 +237,30 @@ void add_identify(CLI::App& app, Action& action) {
           j.end_array().end_object();
         }
         j.end_array();
+        j.string("extras", extras_name(m.extras));
+        if (summary.selection) {
+          const ExtrasSelection& sel = *summary.selection;
+          j.begin_object("extras_selection").string("criterion", "bic").begin_array("candidates");
+          for (const ExtrasCandidate& c : sel.candidates)
+            j.begin_object()
+                .string("extras", extras_name(c.extras))
+                .integer("parameters", c.parameters)
+                .boolean("identifiable", c.identifiable)
+                .number("bic", c.identifiable ? c.bic : std::numeric_limits<double>::quiet_NaN())
+                .end_object();
+          j.end_array()
+              .string("chosen",
+                      extras_name(sel.candidates[static_cast<std::size_t>(sel.chosen)].extras))
+              .string("reason", sel.reason)
+              .end_object();
+        }
+        j.begin_object("residual_correlation").begin_array("sign_velocity");
+        for (long i = 0; i < summary.residuals.sign_velocity.size(); ++i)
+          j.number(summary.residuals.sign_velocity(i));
+        j.end_array().begin_array("acceleration");
+        for (long i = 0; i < summary.residuals.acceleration.size(); ++i)
+          j.number(summary.residuals.acceleration(i));
+        j.end_array().end_object();
         if (o->monte_carlo > 0) {
           j.begin_object("monte_carlo")
               .string("kind", m.monte_carlo_kind)
@@ -246,10 +276,26 @@ void add_identify(CLI::App& app, Action& action) {
         std::printf("%s\n", j.text().c_str());
       }
       if (!o->quiet) {
+        if (summary.selection) {
+          const ExtrasSelection& sel = *summary.selection;
+          std::fprintf(stderr, "identify: --extras auto, BIC of each model structure:\n");
+          for (std::size_t i = 0; i < sel.candidates.size(); ++i) {
+            const ExtrasCandidate& c = sel.candidates[i];
+            if (c.identifiable)
+              std::fprintf(stderr, "  %-24s %3d parameters  BIC %10.1f%s\n",
+                           extras_name(c.extras).c_str(), c.parameters, c.bic,
+                           static_cast<int>(i) == sel.chosen ? "  <- chosen" : "");
+            else
+              std::fprintf(stderr, "  %-24s %3d parameters  not identifiable from these logs\n",
+                           extras_name(c.extras).c_str(), c.parameters);
+          }
+          std::fprintf(stderr, "  %s\n", sel.reason.c_str());
+        }
         std::fprintf(stderr,
-                     "identify: %s, %ld samples from %zu log(s), cond(Φ) = %.3g, cut-off %.3g Hz\n",
+                     "identify: %s, %ld samples from %zu log(s), cond(Φ) = %.3g, cut-off %.3g Hz, "
+                     "extras %s\n",
                      m.method.c_str(), m.samples, static_cast<std::size_t>(summary.logs),
-                     m.condition_number, m.cutoff_hz);
+                     m.condition_number, m.cutoff_hz, extras_name(m.extras).c_str());
         // Each value to the digits its standard deviation supports.
         int w = 8;
         for (const auto& nm : names) w = std::max(w, static_cast<int>(nm.size()));
@@ -266,6 +312,27 @@ void add_identify(CLI::App& app, Action& action) {
                        v.file.path.c_str(), v.relative_error_total);
           for (long i = 0; i < v.nrmse.size(); ++i) std::fprintf(stderr, " %.4f", v.nrmse(i));
           std::fprintf(stderr, "\n");
+        }
+        // What the fit leaves unexplained (docs/identification.md, "Model structure").
+        const ResidualDiagnostic& rd = summary.residuals;
+        std::fprintf(stderr, "  residual correlation with sign(dq):");
+        for (long i = 0; i < rd.sign_velocity.size(); ++i)
+          std::fprintf(stderr, " %+.2f", rd.sign_velocity(i));
+        std::fprintf(stderr, "; with ddq:");
+        for (long i = 0; i < rd.acceleration.size(); ++i)
+          std::fprintf(stderr, " %+.2f", rd.acceleration(i));
+        std::fprintf(stderr, "\n");
+        for (long i = 0; i < rd.sign_velocity.size(); ++i) {
+          if (std::abs(rd.sign_velocity(i)) > 0.3 && !m.extras.coulomb)
+            std::fprintf(stderr,
+                         "  warning: joint %ld's residual follows sign(dq) (r = %+.2f): an "
+                         "unmodelled Coulomb friction; try --extras coulomb\n",
+                         i + 1, rd.sign_velocity(i));
+          if (std::abs(rd.acceleration(i)) > 0.3 && !m.extras.armature)
+            std::fprintf(stderr,
+                         "  warning: joint %ld's residual follows ddq (r = %+.2f): an unmodelled "
+                         "inertia; try --extras armature\n",
+                         i + 1, rd.acceleration(i));
         }
         for (const auto& w : m.warnings) std::fprintf(stderr, "  warning: %s\n", w.c_str());
         std::fprintf(stderr, "identify: wrote %s\n", o->out.c_str());

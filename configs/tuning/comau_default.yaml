@@ -1,7 +1,8 @@
 # Default tuning set of `hosmo tune` (docs/tuning.md): fault-injected
 # closed-loop runs of the COMAU arm around the identified model.
 #  - plant: θ ~ N(θ̂, Cov θ̂) from the model, one draw per seed, plus the base
-#    scenario's unmodelled Coulomb friction;
+#    scenario's unmodelled Coulomb friction when the model has no Coulomb
+#    columns (a model with them carries its own friction in θ̂);
 #  - five fault shapes on every joint, magnitudes a fraction of each joint's
 #    torque limit {1825, 528, 71} N·m (36, 16 and 7 N·m: the paper's §VII
 #    faults are 50, 20 and 10 N·m), signs alternating from run to run;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <string>
 
@@ -25,7 +26,156 @@ ValidationRecord record(const LogInput& in, const PreprocessedLog& log, const Va
   return r;
 }
 
+EstimateOptions estimate_options(const RobotDescription& robot, const RegressorExtras& extras,
+                                 const std::vector<std::string>& names,
+                                 const std::vector<PreprocessedLog>& logs,
+                                 const IdentifyOptions& o) {
+  EstimateOptions eo;
+  eo.method = o.method;
+  if (o.prior_weight > 0) {
+    nominal_prior(robot, extras, names, eo.prior_mean, eo.prior_variance);
+    if (!(eo.prior_variance.array() > 0).any())
+      throw InputError(robot.source +
+                       ": --prior needs nominal variances (parameters.variances, or "
+                       "nominal_relative_variance for a spatial arm); none is given");
+    eo.prior_variance /= o.prior_weight;
+  }
+  if (o.preprocess.period_s > 0) {
+    // Noise of the averaged torques from the spread between periods: σ²/M per log, pooled.
+    Eigen::VectorXd inv = Eigen::VectorXd::Zero(robot.joints);
+    for (const auto& l : logs) inv += (l.noise_variance / l.periods).cwiseInverse();
+    eo.known_noise_variance = inv.cwiseInverse() * static_cast<double>(logs.size());
+  }
+  return eo;
+}
+
+std::string extras_label(const RegressorExtras& e) {
+  std::string s;
+  for (auto [on, name] : {std::pair{e.coulomb, "coulomb"}, std::pair{e.armature, "armature"},
+                          std::pair{e.offset, "offset"}})
+    if (on) s += (s.empty() ? "" : ",") + std::string(name);
+  return s.empty() ? "none" : s;
+}
+
+double correlation(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  const Eigen::VectorXd x = a.array() - a.mean(), y = b.array() - b.mean();
+  const double d = std::sqrt(x.squaredNorm() * y.squaredNorm());
+  return d > 0 ? x.dot(y) / d : 0.0;
+}
+
 }  // namespace
+
+std::string extras_name(const RegressorExtras& e) { return extras_label(e); }
+
+ResidualDiagnostic residual_diagnostic(const Regression& reg, const Eigen::VectorXd& theta,
+                                       const std::vector<PreprocessedLog>& logs) {
+  const int n = reg.joints;
+  const long m = reg.samples();
+  const Eigen::VectorXd r = reg.y - reg.A * theta;
+  ResidualDiagnostic d;
+  d.sign_velocity.resize(n);
+  d.acceleration.resize(n);
+  for (int i = 0; i < n; ++i) {
+    Eigen::VectorXd ri(m), sv(m), ac(m);
+    long k = 0;
+    for (const auto& l : logs)
+      for (long j = 0; j < l.samples(); ++j, ++k) {
+        ri(k) = r(k * n + i);
+        sv(k) = l.dq(i, j) > 0 ? 1.0 : (l.dq(i, j) < 0 ? -1.0 : 0.0);
+        ac(k) = l.ddq(i, j);
+      }
+    d.sign_velocity(i) = correlation(ri, sv);
+    d.acceleration(i) = correlation(ri, ac);
+  }
+  return d;
+}
+
+ExtrasSelection select_extras(const RobotDescription& robot,
+                              const std::vector<PreprocessedLog>& logs, const IdentifyOptions& o) {
+  if (o.method == Method::eiv)
+    throw InputError(
+        "--extras auto needs --method ml, wls or ols (the selection refits every candidate); "
+        "with eiv give --extras LIST");
+  ExtrasSelection sel;
+  for (int mask : {0, 1, 2, 4, 3, 5, 6, 7}) {  // none, c, a, o, ca, co, ao, cao
+    ExtrasCandidate c;
+    c.extras.coulomb = (mask & 1) != 0;
+    c.extras.armature = (mask & 2) != 0;
+    c.extras.offset = (mask & 4) != 0;
+    const std::vector<std::string> names =
+        with_model(robot, Eigen::VectorXd(), c.extras,
+                   [](const auto& model) { return model.parameter_names(); });
+    c.parameters = static_cast<int>(names.size());
+    const Regression reg = build_regression(robot, c.extras, logs);
+    try {
+      const Estimate est = estimate(reg, names, estimate_options(robot, c.extras, names, logs, o));
+      const int n = reg.joints;
+      const long m = reg.samples();
+      const Eigen::VectorXd r = reg.y - reg.A * est.theta;
+      c.residual_variance.resize(n);
+      for (int i = 0; i < n; ++i) {
+        double ss = 0;
+        for (long k = 0; k < m; ++k) ss += r(k * n + i) * r(k * n + i);
+        c.residual_variance(i) = ss / static_cast<double>(m);
+      }
+      c.correlation_lag = est.correlation_lag;
+      c.identifiable = true;
+    } catch (const InputError& e) {
+      c.note = e.what();
+    }
+    sel.candidates.push_back(std::move(c));
+  }
+  // The filtered, decimated residual is correlated over `lag` samples, so
+  // the log holds about m / lag independent samples: BIC with m (the
+  // textbook form) would reward a term that only fits that correlation.
+  // The lag is the richest identifiable candidate's (its residual is the
+  // closest to the noise alone), one m_eff for every candidate.
+  const long m = static_cast<long>(logs.empty() ? 0 : build_regression(robot, {}, logs).samples());
+  const int n = robot.joints;
+  int lag = 1;
+  for (auto it = sel.candidates.rbegin(); it != sel.candidates.rend(); ++it)
+    if (it->identifiable) {
+      lag = std::max(1, it->correlation_lag);
+      break;
+    }
+  sel.effective_samples = static_cast<double>(m) / lag;
+  for (ExtrasCandidate& c : sel.candidates) {
+    if (!c.identifiable) continue;
+    double fit = 0;
+    for (int i = 0; i < n; ++i)
+      fit += sel.effective_samples * std::log(std::max(c.residual_variance(i), 1e-300));
+    c.bic = fit + c.parameters * std::log(sel.effective_samples * n);
+  }
+  for (std::size_t i = 0; i < sel.candidates.size(); ++i)
+    if (sel.candidates[i].identifiable &&
+        (sel.chosen < 0 ||
+         sel.candidates[i].bic < sel.candidates[static_cast<std::size_t>(sel.chosen)].bic))
+      sel.chosen = static_cast<int>(i);
+  if (sel.chosen < 0)
+    throw InputError(
+        "--extras auto: no candidate model is identifiable from these logs (the paper's base set "
+        "is not either): " +
+        sel.candidates.front().note);
+  const ExtrasCandidate& best = sel.candidates[static_cast<std::size_t>(sel.chosen)];
+  const ExtrasCandidate& none = sel.candidates.front();
+  // The runner-up, to say by how much the choice won.
+  double second = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < sel.candidates.size(); ++i)
+    if (static_cast<int>(i) != sel.chosen && sel.candidates[i].identifiable)
+      second = std::min(second, sel.candidates[i].bic);
+  sel.reason = "chose '" + extras_label(best.extras) + "' (" + std::to_string(best.parameters) +
+               " parameters): the least BIC";
+  if (std::isfinite(second))
+    sel.reason += ", " + format_significant(second - best.bic) + " below the next candidate";
+  if (sel.chosen != 0 && none.identifiable)
+    sel.reason += "; its residual variance is " +
+                  format_significant(
+                      100 * (1 - best.residual_variance.sum() / none.residual_variance.sum())) +
+                  " % below the base set's";
+  else if (sel.chosen == 0)
+    sel.reason += ": no extra term lowers the residual enough to pay for its parameters";
+  return sel;
+}
 
 void nominal_prior(const RobotDescription& robot, const RegressorExtras& extras,
                    const std::vector<std::string>& names, Eigen::VectorXd& mean,
@@ -51,29 +201,18 @@ void nominal_prior(const RobotDescription& robot, const RegressorExtras& extras,
 IdentifySummary identify(const RobotDescription& robot, const std::vector<LogInput>& inputs,
                          const std::vector<LogInput>& validation, const IdentifyOptions& o) {
   if (inputs.empty()) throw InputError("identify: no log to fit");
-  const RegressorExtras& extras = o.extras;
   const PreprocessOptions& pre = o.preprocess;
   std::vector<PreprocessedLog> logs;
   for (const auto& in : inputs) logs.push_back(preprocess(in.log, pre));
+  std::optional<ExtrasSelection> selection;
+  if (o.select_extras) selection = select_extras(robot, logs, o);
+  const RegressorExtras extras =
+      selection ? selection->candidates[static_cast<std::size_t>(selection->chosen)].extras
+                : o.extras;
   const std::vector<std::string> names = with_model(
       robot, Eigen::VectorXd(), extras, [](const auto& model) { return model.parameter_names(); });
   const Regression reg = build_regression(robot, extras, logs);
-  EstimateOptions eo;
-  eo.method = o.method;
-  if (o.prior_weight > 0) {
-    nominal_prior(robot, extras, names, eo.prior_mean, eo.prior_variance);
-    if (!(eo.prior_variance.array() > 0).any())
-      throw InputError(robot.source +
-                       ": --prior needs nominal variances (parameters.variances, or "
-                       "nominal_relative_variance for a spatial arm); none is given");
-    eo.prior_variance /= o.prior_weight;
-  }
-  if (pre.period_s > 0) {
-    // Noise of the averaged torques from the spread between periods: σ²/M per log, pooled.
-    Eigen::VectorXd inv = Eigen::VectorXd::Zero(robot.joints);
-    for (const auto& l : logs) inv += (l.noise_variance / l.periods).cwiseInverse();
-    eo.known_noise_variance = inv.cwiseInverse() * static_cast<double>(logs.size());
-  }
+  const EstimateOptions eo = estimate_options(robot, extras, names, logs, o);
   Eigen::VectorXd position_noise;
   if (eo.method == Method::eiv) {
     if (o.position_noise.size() > 0) {
@@ -90,11 +229,13 @@ IdentifySummary identify(const RobotDescription& robot, const std::vector<LogInp
     }
   }
   IdentifySummary s;
+  s.selection = std::move(selection);
   s.logs = static_cast<int>(logs.size());
   s.estimate = eo.method == Method::eiv
                    ? estimate_errors_in_variables(robot, extras, logs, names, eo, position_noise)
                    : estimate(reg, names, eo);
   const Estimate& est = s.estimate;
+  s.residuals = residual_diagnostic(reg, est.theta, logs);
 
   ModelFile& m = s.model;
   m.robot = robot;

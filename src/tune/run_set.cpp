@@ -64,6 +64,11 @@ std::vector<TuningRun> expand_group(const TuningSet& set, const RunGroup& g,
       sc.plant.sample_variance = false;
       sc.plant.covariance = set.covariance_scale * set.covariance_scale * model.covariance;
       sc.plant.seed = seed;
+      // The scenario's unmodelled Coulomb friction is a guess for a model
+      // without it; a model with Coulomb columns (identify's --extras auto
+      // finds them) carries its own in θ̂, drawn with the rest: adding the
+      // guess would double the friction of every tuning run.
+      if (model.extras.coulomb) sc.plant.coulomb = Eigen::VectorXd();
       sc.faults.clear();
       return sc;
     };

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,7 +32,10 @@ struct LogInput {
 
 struct IdentifyOptions {
   Method method = Method::ml;
-  RegressorExtras extras;        ///< columns of θ beyond the paper's nine-style base
+  RegressorExtras extras;  ///< columns of θ beyond the paper's nine-style base
+  /// `--extras auto`: choose `extras` among every combination of Coulomb,
+  /// armature and offset by BIC (select_extras); `extras` is then ignored.
+  bool select_extras = false;
   PreprocessOptions preprocess;  ///< shared by every log; validation logs reuse the cut-off
   /// eiv: variance of the noise on each logged position (rad²).  Empty: from
   /// the spread between periods (needs preprocess.period_s > 0).
@@ -64,8 +68,50 @@ void nominal_prior(const RobotDescription& robot, const RegressorExtras& extras,
                    const std::vector<std::string>& names, Eigen::VectorXd& mean,
                    Eigen::VectorXd& variance);
 
+/// One candidate model structure of `--extras auto`.
+struct ExtrasCandidate {
+  RegressorExtras extras;
+  int parameters = 0;         ///< columns of θ
+  bool identifiable = false;  ///< false: Φ rank deficient on these logs (not scored)
+  double bic = 0;             ///< m_eff·Σ_i log σ̂_i² + p·log(m_eff·n); lower is better
+  int correlation_lag = 0;    ///< of its residual (samples)
+  Eigen::VectorXd residual_variance;  ///< σ̂_i² per joint (N²m²)
+  std::string note;                   ///< why not identifiable
+};
+
+/// The choice of `--extras auto`: the identifiable candidate of least BIC.
+struct ExtrasSelection {
+  std::vector<ExtrasCandidate> candidates;  ///< none, then c, a, o, ca, co, ao, cao
+  int chosen = -1;                          ///< index into candidates
+  double effective_samples = 0;  ///< m_eff = m / lag of the richest identifiable candidate
+  std::string reason;            ///< one sentence for people
+};
+
+/// What the fit leaves unexplained, per joint: the correlation of the
+/// torque residual τ_i − Φ_iθ̂ with sign(q̇_i) (an unmodelled Coulomb
+/// friction) and with q̈_i (a missing inertia, an armature), over the fitted
+/// samples.  |r| near 1 says the term is missing; near 0 that it is not.
+struct ResidualDiagnostic {
+  Eigen::VectorXd sign_velocity;  ///< corr(r_i, sign q̇_i)
+  Eigen::VectorXd acceleration;   ///< corr(r_i, q̈_i)
+};
+ResidualDiagnostic residual_diagnostic(const Regression& reg, const Eigen::VectorXd& theta,
+                                       const std::vector<PreprocessedLog>& logs);
+
+/// "none", or the enabled extras joined by commas ("coulomb,offset").
+std::string extras_name(const RegressorExtras& e);
+
+/// Scores every combination of the extras on the preprocessed logs by BIC
+/// with the estimator of `options` (its prior, if any, per candidate).
+/// Documented in docs/identification.md ("Model structure").
+ExtrasSelection select_extras(const RobotDescription& robot,
+                              const std::vector<PreprocessedLog>& logs,
+                              const IdentifyOptions& options);
+
 struct IdentifySummary {
-  ModelFile model;       ///< everything a model.yaml holds
+  ModelFile model;                           ///< everything a model.yaml holds
+  std::optional<ExtrasSelection> selection;  ///< with select_extras
+  ResidualDiagnostic residuals;              ///< of the fit
   Estimate estimate;     ///< the estimator's own output (covariances, diagnostics)
   Eigen::MatrixXd runs;  ///< Monte Carlo: one θ per column (empty without)
   int logs = 0;          ///< fitted logs
