@@ -19,13 +19,17 @@ echo "|---|---|---|---|---|---|---|"
 for pair in "00 01" "01 00"; do
   set -- $pair
   pub=$("$hosmo" predict --robot "$robot" --torque-sampled --cutoff 5 --out "$tmp/p.csv" "$data/trajectory_$2.csv" 2>&1 | err)
-  for extras in none coulomb coulomb,armature; do
-    args=()
-    [ "$extras" != none ] && args=(--extras "$extras")
-    "$hosmo" identify --robot "$robot" --torque-sampled "${args[@]}" --quiet --out "$tmp/m.yaml" \
+  for extras in none coulomb coulomb,armature auto; do
+    # Each structure explicitly ("none" too: identify's default is --extras auto).
+    "$hosmo" identify --robot "$robot" --torque-sampled --extras "$extras" --quiet --out "$tmp/m.yaml" \
       "$data/trajectory_$1.csv"
     ident=$("$hosmo" predict --model "$tmp/m.yaml" --torque-sampled --out "$tmp/p.csv" "$data/trajectory_$2.csv" 2>&1 | err)
-    echo "| trajectory_$1 | trajectory_$2 | $extras | ${ident% | *} | ${ident#* | } | ${pub% | *} | ${pub#* | } |"
+    label=$extras
+    if [ "$extras" = auto ]; then  # the structure BIC chose, from the model's parameters.extras
+      chosen=$(sed -n 's/^  extras: \[\(.*\)\]$/\1/p' "$tmp/m.yaml" | tr -d ' ')
+      label="auto (${chosen:-none})"
+    fi
+    echo "| trajectory_$1 | trajectory_$2 | $label | ${ident% | *} | ${ident#* | } | ${pub% | *} | ${pub#* | } |"
   done
 done
 # Both runs fitted together, each run's own error (is one model enough for both?).
