@@ -74,6 +74,7 @@ TEST(SpatialDiagnoser, EverySevenJointObserverStepsWithoutAllocating) {
     const Vec7 tau = arm.inverse_dynamics(q, Vec7::Zero(), Vec7::Zero());  // holds q still
     dg.reset(q);
     Eigen::internal::set_is_malloc_allowed(false);
+    dg.bridge(q, tau, q, tau, 5);  // four lost samples bridged
     for (int i = 0; i < 2000; ++i) (void)dg.step(q, tau);
     Eigen::internal::set_is_malloc_allowed(true);
     // At rest under its own gravity torque the estimate settles at zero.
@@ -81,6 +82,39 @@ TEST(SpatialDiagnoser, EverySevenJointObserverStepsWithoutAllocating) {
   }
   static_assert(
       noexcept(std::declval<Dg&>().step(std::declval<const Vec7&>(), std::declval<const Vec7&>())));
+  static_assert(noexcept(
+      std::declval<Dg&>().bridge(std::declval<const Vec7&>(), std::declval<const Vec7&>(),
+                                 std::declval<const Vec7&>(), std::declval<const Vec7&>(), 2)));
+}
+
+TEST(SpatialDiagnoser, BridgeStepsTheInterpolatedLostSamples) {
+  using Vec7 = Eigen::Matrix<double, 7, 1>;
+  using Dg = DiagnoserFor<SpatialModel<double, 7>>;
+  const ObserverConfig c = panda_config(ObserverKind::super_twisting);
+  const Vec7 q0 = (Vec7() << 0.1, -0.3, 0.2, -1.8, 0.1, 1.6, 0.3).finished();
+  const Vec7 q1 = q0 + Vec7::Constant(0.004);
+  const auto arm = ModelFactory<SpatialModel<double, 7>>::make(c.robot);
+  const Vec7 t0 = arm.inverse_dynamics(q0, Vec7::Zero(), Vec7::Zero());
+  const Vec7 t1 = t0 + Vec7::Constant(0.5);
+  Dg a(c), b(c);
+  a.reset(q0);
+  b.reset(q0);
+  for (int i = 0; i < 50; ++i) (void)a.step(q0, t0), (void)b.step(q0, t0);
+  a.bridge(q0, t0, q1, t1, 4);   // three samples lost between q0 and q1
+  for (int s = 1; s < 4; ++s) {  // the same, written out
+    const double w = s / 4.0;
+    (void)b.step(Vec7(q0 + w * (q1 - q0)), Vec7(t0 + w * (t1 - t0)));
+  }
+  (void)a.step(q1, t1);
+  (void)b.step(q1, t1);
+  EXPECT_LT((a.fault_estimate() - b.fault_estimate()).norm(), 1e-12);
+  Dg none(c), plain(c);  // one period since the last sample: nothing to bridge
+  none.reset(q0);
+  plain.reset(q0);
+  none.bridge(q0, t0, q1, t1, 1);
+  (void)none.step(q1, t1);
+  (void)plain.step(q1, t1);
+  EXPECT_EQ(none.fault_estimate(), plain.fault_estimate());
 }
 
 TEST(SpatialDiagnoser, AConfigOfEightJointsIsRefused) {

@@ -294,12 +294,7 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
       }
       // Lost samples (a jittered-stamp robot): the missing periods, q and τ
       // interpolated from the previous sample, as in file mode.
-      for (int s = 1; s < stream.steps(); ++s) {
-        const double w = static_cast<double>(s) / stream.steps();
-        if (dg.step(Vec((1 - w) * q_prev + w * q), Vec((1 - w) * tau_prev + w * tau)) ==
-            ObserverStatus::diverged)
-          dg.reset(q);
-      }
+      dg.bridge(q_prev, tau_prev, q, tau, stream.steps());
       q_prev = q;
       tau_prev = tau;
       if (dg.step(q, tau) == ObserverStatus::diverged) {

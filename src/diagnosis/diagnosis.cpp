@@ -18,14 +18,9 @@ namespace {
 template <class D>
 void bridge_gap(D& dg, const JointLog& log, long k) {
   if (log.steps.empty() || k == 0) return;
-  const int g = log.steps[static_cast<std::size_t>(k)];
   using Vec = typename D::Vec;
-  for (int s = 1; s < g; ++s) {
-    const double w = static_cast<double>(s) / g;
-    const Vec q = (1 - w) * log.q.col(k - 1) + w * log.q.col(k);
-    const Vec tau = (1 - w) * log.tau.col(k - 1) + w * log.tau.col(k);
-    if (dg.step(q, tau) == ObserverStatus::diverged) dg.reset(q);
-  }
+  dg.bridge(Vec(log.q.col(k - 1)), Vec(log.tau.col(k - 1)), Vec(log.q.col(k)), Vec(log.tau.col(k)),
+            log.steps[static_cast<std::size_t>(k)]);
 }
 }  // namespace
 

@@ -107,6 +107,22 @@ class DiagnoserFor {
     return s;
   }
 
+  /// Lost samples (a jittered-stamp robot, JointLog::steps): `periods`
+  /// controller periods passed since the previous sample (q_prev, τ_prev).
+  /// Steps the periods − 1 missing ones, q and τ interpolated linearly
+  /// towards this sample (q, τ), resetting on a diverged step; then call
+  /// step(q, τ).  periods ≤ 1 does nothing.  Allocation-free.  The one
+  /// bridge of replay, replay_estimates and stream `observe`.
+  void bridge(const Vec& q_prev, const Vec& tau_prev, const Vec& q, const Vec& tau,
+              int periods) noexcept {
+    for (int s = 1; s < periods; ++s) {
+      const double w = static_cast<double>(s) / periods;
+      // prev + w·(next − prev): exactly prev when nothing changed.
+      const Vec qi = q_prev + w * (q - q_prev), ti = tau_prev + w * (tau - tau_prev);
+      if (step(qi, ti) == ObserverStatus::diverged) reset(qi);
+    }
+  }
+
   [[nodiscard]] const Vec& fault_estimate() const noexcept { return fe_.fault_estimate(); }  ///< Δτ̂
   [[nodiscard]] const Alarms& alarms() const noexcept { return fe_.alarms(); }
 
