@@ -49,13 +49,17 @@ EstimateOptions estimate_options(const RobotDescription& robot, const RegressorE
   return eo;
 }
 
-std::string extras_label(const RegressorExtras& e) {
+}  // namespace
+
+std::string extras_name(const RegressorExtras& e) {
   std::string s;
   for (auto [on, name] : {std::pair{e.coulomb, "coulomb"}, std::pair{e.armature, "armature"},
                           std::pair{e.offset, "offset"}})
     if (on) s += (s.empty() ? "" : ",") + std::string(name);
   return s.empty() ? "none" : s;
 }
+
+namespace {
 
 double correlation(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   const Eigen::VectorXd x = a.array() - a.mean(), y = b.array() - b.mean();
@@ -64,8 +68,6 @@ double correlation(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
 }
 
 }  // namespace
-
-std::string extras_name(const RegressorExtras& e) { return extras_label(e); }
 
 ResidualDiagnostic residual_diagnostic(const Regression& reg, const Eigen::VectorXd& theta,
                                        const std::vector<PreprocessedLog>& logs) {
@@ -130,7 +132,8 @@ ExtrasSelection select_extras(const RobotDescription& robot,
   // textbook form) would reward a term that only fits that correlation.
   // The lag is the richest identifiable candidate's (its residual is the
   // closest to the noise alone), one m_eff for every candidate.
-  const long m = static_cast<long>(logs.empty() ? 0 : build_regression(robot, {}, logs).samples());
+  long m = 0;  // samples of every log (the rows of each candidate's regression / n)
+  for (const auto& l : logs) m += l.samples();
   const int n = robot.joints;
   int lag = 1;
   for (auto it = sel.candidates.rbegin(); it != sel.candidates.rend(); ++it)
@@ -163,7 +166,7 @@ ExtrasSelection select_extras(const RobotDescription& robot,
   for (std::size_t i = 0; i < sel.candidates.size(); ++i)
     if (static_cast<int>(i) != sel.chosen && sel.candidates[i].identifiable)
       second = std::min(second, sel.candidates[i].bic);
-  sel.reason = "chose '" + extras_label(best.extras) + "' (" + std::to_string(best.parameters) +
+  sel.reason = "chose '" + extras_name(best.extras) + "' (" + std::to_string(best.parameters) +
                " parameters): the least BIC";
   if (std::isfinite(second))
     sel.reason += ", " + format_significant(second - best.bic) + " below the next candidate";

@@ -47,25 +47,14 @@ void Json::key(std::string_view k) {
   if (!k.empty()) out_ += json_quote(k) + ": ";
 }
 
-Json& Json::begin_object(std::string_view k) {
+Json& Json::open(std::string_view k, char bracket) {
   key(k);
-  out_ += '{';
+  out_ += bracket;
   first_.push_back(true);
   return *this;
 }
-Json& Json::end_object() {
-  out_ += '}';
-  first_.pop_back();
-  return *this;
-}
-Json& Json::begin_array(std::string_view k) {
-  key(k);
-  out_ += '[';
-  first_.push_back(true);
-  return *this;
-}
-Json& Json::end_array() {
-  out_ += ']';
+Json& Json::close(char bracket) {
+  out_ += bracket;
   first_.pop_back();
   return *this;
 }

@@ -17,10 +17,10 @@ namespace hosmo {
 /// has one (docs/formats.md).
 class Json {
  public:
-  Json& begin_object(std::string_view key = {});
-  Json& end_object();
-  Json& begin_array(std::string_view key = {});
-  Json& end_array();
+  Json& begin_object(std::string_view key = {}) { return open(key, '{'); }
+  Json& end_object() { return close('}'); }
+  Json& begin_array(std::string_view key = {}) { return open(key, '['); }
+  Json& end_array() { return close(']'); }
   Json& number(std::string_view key, double v);
   Json& integer(std::string_view key, long v);
   Json& boolean(std::string_view key, bool v);
@@ -37,6 +37,8 @@ class Json {
 
  private:
   void key(std::string_view k);
+  Json& open(std::string_view k, char bracket);
+  Json& close(char bracket);
   std::string out_;
   std::vector<bool> first_;  // per open container: no element written yet
 };
