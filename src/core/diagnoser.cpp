@@ -20,6 +20,20 @@ const char* observer_kind_name(ObserverKind k) noexcept {
   return "?";
 }
 
+const char* decision_kind_name(DecisionKind k) noexcept {
+  switch (k) {
+    case DecisionKind::threshold:
+      return "threshold";
+    case DecisionKind::adaptive:
+      return "adaptive";
+    case DecisionKind::motion:
+      return "motion";
+    case DecisionKind::cusum:
+      return "cusum";
+  }
+  return "?";
+}
+
 namespace {
 std::string shortest(double v) {
   char b[32];
@@ -74,6 +88,55 @@ bool ObserverConfig::is_valid(std::string* error, std::string* field_out) const 
   if (debounce < 1) return fail("observer.debounce", "must be at least 1");
   if (hold < 0) return fail("observer.hold", "must be non-negative");
   if (!(divergence_bound > 0)) return fail("observer.divergence_bound", "must be positive");
+  const DecisionConfig& d = decision;
+  switch (d.kind) {
+    case DecisionKind::threshold:
+      break;
+    case DecisionKind::adaptive: {
+      if (!per_joint(d.t0, "observer.decision.t0", 0, false) ||
+          !per_joint(d.c, "observer.decision.c", 0, false) ||
+          !per_joint(d.noise_variance, "observer.decision.noise_variance", 0, false))
+        return false;
+      const long P = robot.parameters.size();
+      if (d.covariance.rows() != P || d.covariance.cols() != P)
+        return fail("observer.decision.covariance",
+                    "must be " + std::to_string(P) + " x " + std::to_string(P) +
+                        " (one row and column per model parameter)");
+      if (!d.covariance.allFinite())
+        return fail("observer.decision.covariance", "every entry must be finite");
+      const double scale = d.covariance.cwiseAbs().maxCoeff();
+      for (long i = 0; i < P; ++i) {
+        if (d.covariance(i, i) < 0)
+          return fail("observer.decision.covariance", "the diagonal (variances) must be >= 0");
+        for (long j = 0; j < i; ++j)
+          if (std::abs(d.covariance(i, j) - d.covariance(j, i)) > 1e-9 * scale)
+            return fail("observer.decision.covariance", "must be symmetric");
+      }
+      break;
+    }
+    case DecisionKind::motion:
+      if (!per_joint(d.t0, "observer.decision.t0", 0, true) ||
+          !per_joint(d.kv, "observer.decision.kv", 0, false) ||
+          !per_joint(d.ka, "observer.decision.ka", 0, false))
+        return false;
+      break;
+    case DecisionKind::cusum:
+      if (!per_joint(d.drift, "observer.decision.drift", 0, false) ||
+          !per_joint(d.limit, "observer.decision.limit", 0, true))
+        return false;
+      break;
+  }
+  if (d.kind == DecisionKind::adaptive || d.kind == DecisionKind::motion) {
+    if (!(d.state_filter >= 0) || !std::isfinite(d.state_filter))
+      return fail("observer.decision.state_filter", "must be finite and >= 0 (s)");
+    // T_i(t) must stay positive: T0 or c > 0 for every joint.
+    if (d.kind == DecisionKind::adaptive)
+      for (long i = 0; i < n; ++i)
+        if (!(d.t0(i) > 0) && !(d.c(i) > 0 && d.noise_variance(i) > 0))
+          return fail("observer.decision.t0",
+                      "joint " + std::to_string(i + 1) +
+                          ": T0 must be > 0 unless c and noise_variance are (a threshold of 0)");
+  }
   return true;
 }
 

@@ -50,16 +50,36 @@ Diagnosis replay(const ObserverConfig& c, const JointLog& log) {
 }
 
 void replay_estimates(const ObserverConfig& c, const JointLog& log, Eigen::MatrixXd& est,
-                      std::vector<long>& resets) {
+                      std::vector<long>& resets, DecisionTrace* trace) {
   const long m = log.samples();
-  if (est.rows() != c.robot.joints || est.cols() != m) est.resize(c.robot.joints, m);
+  const long n = c.robot.joints;
+  if (est.rows() != n || est.cols() != m) est.resize(n, m);
   resets.clear();
+  const DecisionKind dk = c.decision.kind;
+  const bool adaptive = trace && dk == DecisionKind::adaptive;
+  const bool motion = trace && dk == DecisionKind::motion;
+  if (trace) {
+    auto shape = [&](Eigen::MatrixXd& x, bool on) {
+      if (!on)
+        x.resize(0, 0);
+      else if (x.rows() != n || x.cols() != m)
+        x.resize(n, m);
+    };
+    shape(trace->uncertainty, adaptive);
+    shape(trace->speed, motion);
+    if (!motion)
+      trace->acceleration.resize(0);
+    else if (trace->acceleration.size() != m)
+      trace->acceleration.resize(m);
+  }
   with_model(c.robot, [&](const auto& arm) {
     using Arm = std::decay_t<decltype(arm)>;
     constexpr int N = Arm::kJoints;
     using Vec = typename Arm::Vec;
     ObserverConfig probe = c;
     probe.threshold = Eigen::VectorXd::Constant(c.robot.joints, 1e300);
+    // Only the adaptive and motion thresholds need the decision's state.
+    if (!adaptive && !motion) probe.decision = DecisionConfig{};
     DiagnoserFor<Arm> dg(probe, arm);
     dg.reset(Vec(log.q.col(0)));
     const double* q = log.q.data();
@@ -73,8 +93,30 @@ void replay_estimates(const ObserverConfig& c, const JointLog& log, Eigen::Matri
         dg.reset(qk);
       }
       Eigen::Map<Vec>(out + k * N) = dg.fault_estimate();
+      if (adaptive) trace->uncertainty.col(k) = dg.uncertainty();
+      if (motion) {
+        trace->speed.col(k) = dg.velocity().cwiseAbs();
+        trace->acceleration(k) = dg.acceleration().norm();
+      }
     }
   });
+}
+
+void decision_thresholds(const ObserverConfig& c, const DecisionTrace& tr, long m,
+                         Eigen::MatrixXd& T) {
+  const long n = c.robot.joints;
+  if (T.rows() != n || T.cols() != m) T.resize(n, m);
+  const DecisionConfig& d = c.decision;
+  for (long k = 0; k < m; ++k)
+    for (long i = 0; i < n; ++i) {
+      // The same expressions as DiagnoserFor::thresholds.
+      if (d.kind == DecisionKind::adaptive)
+        T(i, k) = d.t0(i) + d.c(i) * tr.uncertainty(i, k);
+      else if (d.kind == DecisionKind::motion)
+        T(i, k) = d.t0(i) + d.kv(i) * tr.speed(i, k) + d.ka(i) * tr.acceleration(k);
+      else
+        T(i, k) = c.threshold(i);
+    }
 }
 
 int Evaluation::missed() const {
@@ -231,17 +273,84 @@ ObserverConfig rule_based_config(const ModelFile& model, ObserverKind kind, Disc
   return c;
 }
 
+void start_decision(ObserverConfig& c, DecisionKind kind, const ModelFile& model) {
+  const long n = c.robot.joints;
+  DecisionConfig d;
+  d.kind = kind;
+  switch (kind) {
+    case DecisionKind::threshold:
+      break;
+    case DecisionKind::adaptive:
+      d.c = Eigen::VectorXd::Ones(n);
+      d.noise_variance = model.noise_variance;
+      d.t0 = 3.0 * model.noise_variance.cwiseSqrt();
+      d.covariance = model.covariance;
+      break;
+    case DecisionKind::motion:
+      d.t0 = Eigen::VectorXd::Ones(n);
+      d.kv = Eigen::VectorXd::Constant(n, 0.5);
+      d.ka = Eigen::VectorXd::Constant(n, 0.02);
+      break;
+    case DecisionKind::cusum:
+      d.drift = Eigen::VectorXd::Constant(n, 0.5);
+      d.limit = Eigen::VectorXd::Ones(n);
+      break;
+  }
+  c.decision = d;
+}
+
 void calibrate_thresholds(ObserverConfig& c, const std::vector<JointLog>& logs, double margin,
                           double warmup) {
-  Eigen::VectorXd peak = Eigen::VectorXd::Zero(c.robot.joints);
-  ObserverConfig probe = c;
-  probe.threshold = Eigen::VectorXd::Constant(c.robot.joints, 1e300);
-  for (const auto& l : logs) {
-    const Diagnosis d = replay(probe, l);
-    for (long k = 0; k < d.t.size(); ++k)
-      if (d.t(k) - d.t(0) >= warmup) peak = peak.cwiseMax(d.fault_estimate.col(k).cwiseAbs());
+  const long n = c.robot.joints;
+  const DecisionKind kind = c.decision.kind;
+  std::vector<Eigen::MatrixXd> est(logs.size());
+  std::vector<DecisionTrace> trace(logs.size());
+  Eigen::VectorXd peak = Eigen::VectorXd::Zero(n);
+  std::vector<long> resets;
+  auto after_warmup = [&](const JointLog& l, long k) { return l.t(k) - l.t(0) >= warmup; };
+  for (std::size_t r = 0; r < logs.size(); ++r) {
+    replay_estimates(c, logs[r], est[r], resets, &trace[r]);
+    for (long k = 0; k < est[r].cols(); ++k)
+      if (after_warmup(logs[r], k)) peak = peak.cwiseMax(est[r].col(k).cwiseAbs());
   }
-  c.threshold = (margin * peak).cwiseMax(1e-6);
+  // The fixed thresholds: the paper's rule (and CUSUM's normalisation, at
+  // margin 1 so that z = |Δτ̂|/T ≤ 1 on the calibration logs).
+  c.threshold = ((kind == DecisionKind::cusum ? 1.0 : margin) * peak).cwiseMax(1e-6);
+  if (kind == DecisionKind::threshold) return;
+  // The decision as a shape: the margin over the peak of |Δτ̂|/U(t), or
+  // of the (uncapped) CUSUM statistic.
+  Eigen::VectorXd top = Eigen::VectorXd::Zero(n);
+  for (std::size_t r = 0; r < logs.size(); ++r) {
+    const long m = est[r].cols();
+    if (kind == DecisionKind::cusum) {
+      for (long i = 0; i < n; ++i) {
+        double g = 0;
+        for (long k = 0; k < m; ++k) {
+          if (!after_warmup(logs[r], k)) continue;
+          g = std::max(0.0, g + std::abs(est[r](i, k)) / c.threshold(i) - c.decision.drift(i));
+          top(i) = std::max(top(i), g);
+        }
+      }
+      continue;
+    }
+    Eigen::MatrixXd U;
+    decision_thresholds(c, trace[r], m, U);
+    for (long k = 0; k < m; ++k)
+      if (after_warmup(logs[r], k))
+        top = top.cwiseMax(est[r].col(k).cwiseAbs().cwiseQuotient(U.col(k)));
+  }
+  const Eigen::VectorXd kappa = margin * top;
+  DecisionConfig& d = c.decision;
+  if (kind == DecisionKind::cusum) {
+    d.limit = kappa.cwiseMax(kCusumMinLimit);
+  } else if (kind == DecisionKind::adaptive) {
+    d.t0 = d.t0.cwiseProduct(kappa);
+    d.c = d.c.cwiseProduct(kappa);
+  } else {
+    d.t0 = d.t0.cwiseProduct(kappa).cwiseMax(1e-6);
+    d.kv = d.kv.cwiseProduct(kappa);
+    d.ka = d.ka.cwiseProduct(kappa);
+  }
 }
 
 std::vector<AlarmOnset> alarm_onsets(const Diagnosis& d, double startup) {

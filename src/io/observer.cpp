@@ -53,6 +53,38 @@ void save_observer(const std::string& path, const ObserverConfig& c, const Obser
   e << YAML::Key << "debounce" << YAML::Value << c.debounce;
   e << YAML::Key << "hold" << YAML::Value << c.hold;
   e << YAML::Key << "divergence_bound" << YAML::Value, emit_number(e, c.divergence_bound);
+  // The paper's fixed thresholds write no decision section (the files of
+  // earlier versions stay byte-identical).
+  if (c.decision.kind != DecisionKind::threshold) {
+    const DecisionConfig& d = c.decision;
+    e << YAML::Key << "decision" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "kind" << YAML::Value << decision_kind_name(d.kind);
+    switch (d.kind) {
+      case DecisionKind::threshold:
+        break;
+      case DecisionKind::adaptive:
+        e << YAML::Key << "t0" << YAML::Value, emit_numbers(e, d.t0);
+        e << YAML::Key << "c" << YAML::Value, emit_numbers(e, d.c);
+        e << YAML::Key << "noise_variance" << YAML::Value, emit_numbers(e, d.noise_variance);
+        e << YAML::Key << "covariance" << YAML::Value << YAML::BeginSeq;
+        for (long i = 0; i < d.covariance.rows(); ++i)
+          emit_numbers(e, d.covariance.row(i).transpose());
+        e << YAML::EndSeq;
+        break;
+      case DecisionKind::motion:
+        e << YAML::Key << "t0" << YAML::Value, emit_numbers(e, d.t0);
+        e << YAML::Key << "kv" << YAML::Value, emit_numbers(e, d.kv);
+        e << YAML::Key << "ka" << YAML::Value, emit_numbers(e, d.ka);
+        break;
+      case DecisionKind::cusum:
+        e << YAML::Key << "drift" << YAML::Value, emit_numbers(e, d.drift);
+        e << YAML::Key << "limit" << YAML::Value, emit_numbers(e, d.limit);
+        break;
+    }
+    if (d.kind == DecisionKind::adaptive || d.kind == DecisionKind::motion)
+      e << YAML::Key << "state_filter" << YAML::Value, emit_number(e, d.state_filter);
+    e << YAML::EndMap;
+  }
   e << YAML::EndMap;
   e << YAML::Key << "provenance" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "tool_version" << YAML::Value << p.tool_version;
@@ -172,6 +204,48 @@ ObserverConfig load_observer(const std::string& path) {
   c.debounce = static_cast<int>(o.integer("debounce", 1));
   c.hold = static_cast<int>(o.integer("hold", 0));
   c.divergence_bound = o.number("divergence_bound", 1.0);
+  if (o.has("decision")) {
+    auto d = o.map("decision");
+    const std::string k =
+        d.one_of("kind", {{"threshold", "|dtau_i| > T_i, the paper's eq. (19)"},
+                          {"adaptive", "T0_i + c_i sqrt(noise_variance_i + [Phi Cov Phi^T]_ii)"},
+                          {"motion", "T0_i + kv_i |dq_i| + ka_i |ddq|"},
+                          {"cusum", "CUSUM on |dtau_i|/T_i with drift and limit"}});
+    DecisionConfig& dc = c.decision;
+    dc.kind = k == "adaptive" ? DecisionKind::adaptive
+              : k == "motion" ? DecisionKind::motion
+              : k == "cusum"  ? DecisionKind::cusum
+                              : DecisionKind::threshold;
+    if (dc.kind == DecisionKind::adaptive || dc.kind == DecisionKind::motion) {
+      dc.t0 = detail::sized(d, "t0", n);
+      dc.state_filter = d.number("state_filter", 0.01);
+    }
+    if (dc.kind == DecisionKind::adaptive) {
+      dc.c = detail::sized(d, "c", n);
+      dc.noise_variance = detail::sized(d, "noise_variance", n);
+      const auto rows = d.matrix("covariance");
+      const long P = c.robot.parameters.size();
+      const std::string shape = "must be " + std::to_string(P) + " x " + std::to_string(P) +
+                                " (one row and column per model parameter)";
+      if (static_cast<long>(rows.size()) != P) throw d.error("covariance", shape);
+      dc.covariance.resize(P, P);
+      for (long i = 0; i < P; ++i) {
+        if (static_cast<long>(rows[static_cast<std::size_t>(i)].size()) != P)
+          throw d.error("covariance", shape);
+        for (long j = 0; j < P; ++j)
+          dc.covariance(i, j) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+      }
+    }
+    if (dc.kind == DecisionKind::motion) {
+      dc.kv = detail::sized(d, "kv", n);
+      dc.ka = detail::sized(d, "ka", n);
+    }
+    if (dc.kind == DecisionKind::cusum) {
+      dc.drift = detail::sized(d, "drift", n);
+      dc.limit = detail::sized(d, "limit", n);
+    }
+    d.finish();
+  }
   std::string err;
   std::string bad_field;
   if (!c.is_valid(&err, &bad_field)) {

@@ -10,27 +10,29 @@ namespace hosmo {
 
 void alarms_from_estimate(const Eigen::MatrixXd& est, const Eigen::VectorXd& T, int debounce,
                           int hold, const std::vector<long>& resets, Eigen::MatrixXi& alarm) {
+  ObserverConfig c;
+  c.threshold = T;
+  c.debounce = debounce;
+  c.hold = hold;
+  alarms_from_estimate(est, c, nullptr, resets, alarm);
+}
+
+void alarms_from_estimate(const Eigen::MatrixXd& est, const ObserverConfig& c,
+                          const Eigen::MatrixXd* T, const std::vector<long>& resets,
+                          Eigen::MatrixXi& alarm) {
   const long n = est.rows(), m = est.cols();
   if (alarm.rows() != n || alarm.cols() != m) alarm.resize(n, m);
-  std::size_t next_reset = 0;
+  const bool cusum = c.decision.kind == DecisionKind::cusum;
   for (long i = 0; i < n; ++i) {
-    int above = 0, held = 0;
-    bool on = false;
-    next_reset = 0;
+    AlarmCounter a;
+    std::size_t next_reset = 0;
     for (long k = 0; k < m; ++k) {
       // FaultEstimator::evaluate, eq. (19) with debounce and hold.
-      const bool over = std::abs(est(i, k)) > T(i);
-      above = over ? above + 1 : 0;
-      if (above >= debounce) {
-        on = true;
-        held = hold;
-      } else if (held > 0) {
-        --held;
-      } else {
-        on = false;
-      }
+      const double r = std::abs(est(i, k)), Ti = T ? (*T)(i, k) : c.threshold(i);
+      const bool over = cusum ? a.cusum(r / Ti, c.decision.drift(i), c.decision.limit(i)) : r > Ti;
+      bool on = a.step(over, c.debounce, c.hold);
       if (next_reset < resets.size() && resets[next_reset] == k) {
-        above = held = 0;
+        a.clear();
         on = false;
         ++next_reset;
       }
@@ -75,7 +77,10 @@ Evaluator::Evaluator(const std::vector<TuningRun>& runs, const ObjectiveWeights&
       pool_(pool),
       diag_(runs.size()),
       resets_(runs.size()),
-      scores_(runs.size()) {
+      scores_(runs.size()),
+      traces_(runs.size()),
+      series_(runs.size()),
+      thresholds_t_(runs.size()) {
   // The quiet samples depend on the true faults only: after the warm-up and
   // outside every fault event's window (onset to end + recovery + cross).
   quiet_.resize(runs.size());
@@ -104,11 +109,82 @@ void Evaluator::quiet_peaks(const ObserverConfig& c) {
     const Eigen::MatrixXd& est = diag_[u].fault_estimate;
     RunScore& s = scores_[u];
     s.quiet_peak.resize(est.rows());
+    const bool plain = c.decision.kind == DecisionKind::threshold;
     for (long j = 0; j < est.rows(); ++j) {
-      const Eigen::VectorXd x = est.row(j).transpose().cwiseAbs();
+      const Eigen::VectorXd x = plain ? Eigen::VectorXd(est.row(j).transpose().cwiseAbs())
+                                      : Eigen::VectorXd(series_[u].row(j).transpose());
       s.quiet_peak(j) = sustained_peak(x, quiet_[u], std::max(1, c.debounce));
     }
   });
+}
+
+void Evaluator::decision_series(const ObserverConfig& c) {
+  const DecisionKind kind = c.decision.kind;
+  if (kind == DecisionKind::threshold) return;
+  pool_.parallel_for(static_cast<long>(runs_.size()), [&](long i) {
+    const auto u = static_cast<std::size_t>(i);
+    const Eigen::MatrixXd& est = diag_[u].fault_estimate;
+    const long n = est.rows(), m = est.cols();
+    Eigen::MatrixXd& y = series_[u];
+    if (y.rows() != n || y.cols() != m) y.resize(n, m);
+    if (kind == DecisionKind::cusum) {
+      // The statistic restarted at 0 where each quiet stretch begins and
+      // uncapped: what noise alone accumulates (the runtime caps it at 2h).
+      const std::vector<char>& q = quiet_[u];
+      for (long j = 0; j < n; ++j) {
+        double g = 0;
+        for (long k = 0; k < m; ++k) {
+          if (!q[static_cast<std::size_t>(k)]) {
+            g = 0;
+          } else {
+            g = std::max(0.0, g + std::abs(est(j, k)) / c.threshold(j) - c.decision.drift(j));
+          }
+          y(j, k) = g;
+        }
+      }
+      return;
+    }
+    Eigen::MatrixXd& U = thresholds_t_[u];
+    decision_thresholds(c, traces_[u], m, U);
+    y = est.cwiseAbs().cwiseQuotient(U);
+  });
+}
+
+Eigen::VectorXd Evaluator::series_fault_free_peak(long joints) const {
+  Eigen::VectorXd peak = Eigen::VectorXd::Zero(joints);
+  for (std::size_t r = 0; r < runs_.size(); ++r) {
+    if (!runs_[r].fault_free) continue;
+    const Diagnosis& d = diag_[r];
+    for (long k = 0; k < d.t.size(); ++k)
+      if (d.t(k) - d.t(0) >= scoring_.warmup) peak = peak.cwiseMax(series_[r].col(k));
+  }
+  return peak;
+}
+
+void Evaluator::apply_scale(ObserverConfig& c, const Eigen::VectorXd& kappa) {
+  DecisionConfig& d = c.decision;
+  switch (d.kind) {
+    case DecisionKind::threshold:
+      c.threshold = kappa.cwiseMax(1e-6);
+      quiet_scale_ = c.threshold;
+      break;
+    case DecisionKind::adaptive:
+      d.t0 = d.t0.cwiseProduct(kappa);
+      d.c = d.c.cwiseProduct(kappa);
+      quiet_scale_ = kappa;
+      break;
+    case DecisionKind::motion:
+      d.t0 = d.t0.cwiseProduct(kappa).cwiseMax(1e-6);
+      d.kv = d.kv.cwiseProduct(kappa);
+      d.ka = d.ka.cwiseProduct(kappa);
+      quiet_scale_ = kappa;
+      break;
+    case DecisionKind::cusum:
+      // A limit below kCusumMinLimit would alarm on one sample a hair over the drift.
+      d.limit = kappa.cwiseMax(kCusumMinLimit);
+      quiet_scale_ = d.limit;
+      break;
+  }
 }
 
 bool Evaluator::has_fault_free() const {
@@ -124,7 +200,7 @@ long Evaluator::samples() const {
 void Evaluator::replay_all(const ObserverConfig& c) {
   pool_.parallel_for(static_cast<long>(runs_.size()), [&](long i) {
     const auto u = static_cast<std::size_t>(i);
-    replay_estimates(c, runs_[u].log, diag_[u].fault_estimate, resets_[u]);
+    replay_estimates(c, runs_[u].log, diag_[u].fault_estimate, resets_[u], &traces_[u]);
     diag_[u].diverged_at = resets_[u].empty() ? -1 : resets_[u].front();
   });
 }
@@ -144,7 +220,18 @@ Eigen::VectorXd Evaluator::fault_free_peak(long joints) const {
 
 SetScore Evaluator::score_calibrated(ObserverConfig& c, const Eigen::VectorXd& margin) {
   replay_all(c);
-  c.threshold = margin.cwiseProduct(fault_free_peak(c.robot.joints)).cwiseMax(1e-6);
+  const long n = c.robot.joints;
+  const Eigen::VectorXd peak = fault_free_peak(n);
+  if (c.decision.kind == DecisionKind::threshold) {
+    apply_scale(c, margin.cwiseProduct(peak));
+  } else {
+    // The fixed thresholds stay calibrated (the baseline; CUSUM's
+    // normalisation at margin 1, so that z ≤ 1 on the fault-free runs).
+    c.threshold =
+        (c.decision.kind == DecisionKind::cusum ? peak : margin.cwiseProduct(peak)).cwiseMax(1e-6);
+    decision_series(c);
+    apply_scale(c, margin.cwiseProduct(series_fault_free_peak(n)));
+  }
   quiet_peaks(c);
   return finish(c);
 }
@@ -153,18 +240,29 @@ SetScore Evaluator::score_robust(ObserverConfig& c, const Eigen::VectorXd& extra
                                  double margin_lo) {
   replay_all(c);
   const long n = c.robot.joints;
+  if (c.decision.kind == DecisionKind::cusum)
+    c.threshold = fault_free_peak(n).cwiseMax(1e-6);
+  else if (c.decision.kind != DecisionKind::threshold)
+    c.threshold = (margin_lo * fault_free_peak(n)).cwiseMax(1e-6);
+  decision_series(c);
   quiet_peaks(c);
   Eigen::VectorXd quiet = Eigen::VectorXd::Zero(n);
   for (const RunScore& s : scores_) quiet = quiet.cwiseMax(s.quiet_peak);
-  const Eigen::VectorXd base =
-      (margin_lo * fault_free_peak(n)).cwiseMax(quiet / weights_.clearance);
-  c.threshold = (extra.array().max(0.0) + 1.0).matrix().cwiseProduct(base).cwiseMax(1e-6);
+  const Eigen::VectorXd peak =
+      c.decision.kind == DecisionKind::threshold ? fault_free_peak(n) : series_fault_free_peak(n);
+  const Eigen::VectorXd base = (margin_lo * peak).cwiseMax(quiet / weights_.clearance);
+  apply_scale(c, (extra.array().max(0.0) + 1.0).matrix().cwiseProduct(base));
   return finish(c);
 }
 
 SetScore Evaluator::score(const ObserverConfig& c) {
   replay_all(c);
+  decision_series(c);  // |Δτ̂|/T(t), or the CUSUM statistic: the ratio to c's own scale
   quiet_peaks(c);
+  const long n = c.robot.joints;
+  quiet_scale_ = c.decision.kind == DecisionKind::threshold ? c.threshold
+                 : c.decision.kind == DecisionKind::cusum   ? c.decision.limit
+                                                            : Eigen::VectorXd::Ones(n);
   return finish(c);
 }
 
@@ -172,7 +270,11 @@ SetScore Evaluator::finish(const ObserverConfig& c) {
   pool_.parallel_for(static_cast<long>(runs_.size()), [&](long i) {
     const auto u = static_cast<std::size_t>(i);
     Diagnosis& d = diag_[u];
-    alarms_from_estimate(d.fault_estimate, c.threshold, c.debounce, c.hold, resets_[u], d.alarm);
+    const bool profile =
+        c.decision.kind == DecisionKind::adaptive || c.decision.kind == DecisionKind::motion;
+    if (profile) decision_thresholds(c, traces_[u], d.fault_estimate.cols(), thresholds_t_[u]);
+    alarms_from_estimate(d.fault_estimate, c, profile ? &thresholds_t_[u] : nullptr, resets_[u],
+                         d.alarm);
     RunScore& s = scores_[u];
     s.name = runs_[u].name;
     s.fault_free = runs_[u].fault_free;
@@ -184,7 +286,7 @@ SetScore Evaluator::finish(const ObserverConfig& c) {
     s.not_isolated = 0;
     for (const auto& e : s.evaluation.events)
       if (e.detection_delay >= 0 && !e.isolated) ++s.not_isolated;
-    s.quiet_ratio = s.quiet_peak.cwiseQuotient(c.threshold).maxCoeff();
+    s.quiet_ratio = s.quiet_peak.cwiseQuotient(quiet_scale_).maxCoeff();
   });
   // Aggregation in run order: the same numbers whatever the thread count.
   SetScore out;

@@ -14,6 +14,13 @@
 
 namespace hosmo {
 
+namespace {
+/// σ_i of the adaptive decision's noise (the unit of its T0 ratio).
+double noise_sigma(const ObserverConfig& c, long i) {
+  return std::max(1e-9, std::sqrt(c.decision.noise_variance(i)));
+}
+}  // namespace
+
 void DecisionSpace::add(const std::string& name, double lo, double hi, double start,
                         bool log_scale) {
   if (!(lo <= hi))
@@ -54,6 +61,24 @@ DecisionSpace::DecisionSpace(const ObserverConfig& s, const Eigen::VectorXd& mar
         break;
     }
     add("a" + j, b.a_lo, b.a_hi, s.a(i), false);
+    // The decision's shape (docs/tuning.md); its scale is calibrated.
+    switch (s.decision.kind) {
+      case DecisionKind::threshold:
+        break;
+      case DecisionKind::adaptive:
+        // T0_i = ratio · σ_i against c_i = 1: 0 is a threshold proportional
+        // to the uncertainty, a large ratio the fixed threshold.
+        add("t0_ratio" + j, 0.0, 20.0, s.decision.t0(i) / noise_sigma(s, i), false);
+        break;
+      case DecisionKind::motion:
+        // T_i = T0_i (1 + kv_i |q̇_i| + ka_i ‖q̈‖) before scaling.
+        add("kv" + j, 0.0, 5.0, s.decision.kv(i) / s.decision.t0(i), false);
+        add("ka" + j, 0.0, 0.5, s.decision.ka(i) / s.decision.t0(i), false);
+        break;
+      case DecisionKind::cusum:
+        add("drift" + j, 0.05, 1.0, s.decision.drift(i), false);
+        break;
+    }
     // Threshold headroom above the lowest robust threshold (score_robust).
     add("threshold_extra" + j, 0.0, b.margin_hi / b.margin_lo - 1.0, 0.0, false);
   }
@@ -115,6 +140,17 @@ ObserverConfig DecisionSpace::apply(const std::vector<double>& x, Eigen::VectorX
       c.a(i) = val;
     } else if (key == "threshold_extra") {
       margin(i) = val;
+    } else if (key == "t0_ratio") {
+      c.decision.c(i) = 1.0;
+      c.decision.t0(i) = val * noise_sigma(start_, i);
+    } else if (key == "kv") {
+      c.decision.t0(i) = 1.0;
+      c.decision.kv(i) = val;
+    } else if (key == "ka") {
+      c.decision.t0(i) = 1.0;
+      c.decision.ka(i) = val;
+    } else if (key == "drift") {
+      c.decision.drift(i) = val;
     }
   }
   if (c.kind == ObserverKind::super_twisting) c.lambda = c.lambda.cwiseProduct(c.alpha.cwiseSqrt());

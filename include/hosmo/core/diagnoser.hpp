@@ -5,7 +5,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <string>
+
+#include "hosmo/core/decision.hpp"
 
 #include "hosmo/core/momentum.hpp"
 #include "hosmo/core/residual.hpp"
@@ -17,6 +20,29 @@ namespace hosmo {
 
 enum class ObserverKind { super_twisting, sub_optimal, momentum };
 const char* observer_kind_name(ObserverKind k) noexcept;
+const char* decision_kind_name(DecisionKind k) noexcept;
+
+/// How Δτ̂ becomes alarms beyond the fixed thresholds (decision.hpp; an
+/// `observer.yaml`'s `observer.decision` section).
+struct DecisionConfig {
+  DecisionKind kind = DecisionKind::threshold;
+  // adaptive and motion
+  Eigen::VectorXd t0;  ///< T0_i (N·m)
+  // adaptive
+  Eigen::VectorXd c;               ///< c_i, dimensionless
+  Eigen::VectorXd noise_variance;  ///< σ²_i (N²m²)
+  Eigen::MatrixXd covariance;      ///< Cov θ̂, P × P in the order of the robot's parameters
+  // motion
+  Eigen::VectorXd kv;  ///< N·m per rad/s of |q̇_i|
+  Eigen::VectorXd ka;  ///< N·m per rad/s² of ‖q̈‖
+  // cusum (normalised by the config's thresholds T_i)
+  Eigen::VectorXd drift;  ///< ν_i per sample
+  Eigen::VectorXd limit;  ///< h_i, > 0
+  /// Time constant (s) of the first-order low-pass on the velocity estimate
+  /// and its difference quotient (the acceleration estimate) that feed the
+  /// adaptive and motion thresholds.
+  double state_filter = 0.01;
+};
 
 /// Everything the runtime needs (an `observer.yaml` in memory).  Run-time
 /// sized; `Diagnoser<N>` copies it into fixed-size state.
@@ -42,6 +68,7 @@ struct ObserverConfig {
   int debounce = 1;               ///< consecutive samples over T_i to raise the alarm
   int hold = 0;                   ///< samples the alarm stays up after
   double divergence_bound = 1.0;  ///< |e1| (rad) beyond which the step reports `diverged`
+  DecisionConfig decision;        ///< threshold (the paper's eq. 19), adaptive, motion or cusum
 
   /// Checks every field; false with `error` naming the field and the rule.
   /// `field`, when given, receives the dotted name of the field that broke a rule.
@@ -64,7 +91,13 @@ class DiagnoserFor {
 
   /// The same with a model built by the caller.
   DiagnoserFor(const ObserverConfig& c, const M& model)
-      : kind_(c.kind), fe_(settings(c), c.sample_time) {
+      : kind_(c.kind),
+        decision_(c.decision.kind),
+        h_(c.sample_time),
+        fe_(settings(c), c.sample_time),
+        vf_(Vec::Constant(c.decision.state_filter), c.sample_time),
+        af_(Vec::Constant(c.decision.state_filter), c.sample_time) {
+    setup_decision(c, model);
     switch (kind_) {
       case ObserverKind::super_twisting:
         st_ = SuperTwistingObserverFor<M>(model, c.lambda, c.alpha, c.sample_time, c.discretization,
@@ -85,6 +118,10 @@ class DiagnoserFor {
     so_.reset(q, dq);
     mo_.reset(q, dq);
     fe_.reset();
+    v_prev_ = dq;
+    vf_.reset(dq);
+    af_.reset();
+    scale_.setZero();
   }
 
   /// One control period: measured q, commanded τ.  Allocation-free.
@@ -93,15 +130,18 @@ class DiagnoserFor {
     switch (kind_) {
       case ObserverKind::super_twisting:
         s = st_.step(q, tau);
-        if (s != ObserverStatus::non_finite_input) fe_.step(st_.inertia(), st_.injection());
+        if (s != ObserverStatus::non_finite_input)
+          fe_.step(st_.inertia(), st_.injection(), thresholds(q, st_.velocity_estimate()));
         break;
       case ObserverKind::sub_optimal:
         s = so_.step(q, tau);
-        if (s != ObserverStatus::non_finite_input) fe_.step(so_.inertia(), so_.injection());
+        if (s != ObserverStatus::non_finite_input)
+          fe_.step(so_.inertia(), so_.injection(), thresholds(q, so_.velocity_estimate()));
         break;
       case ObserverKind::momentum:
         s = mo_.step(q, tau);
-        if (s != ObserverStatus::non_finite_input) fe_.step_torque(mo_.residual());
+        if (s != ObserverStatus::non_finite_input)
+          fe_.step_torque(mo_.residual(), thresholds(q, mo_.velocity_estimate()));
         break;
     }
     return s;
@@ -125,8 +165,72 @@ class DiagnoserFor {
 
   [[nodiscard]] const Vec& fault_estimate() const noexcept { return fe_.fault_estimate(); }  ///< Δτ̂
   [[nodiscard]] const Alarms& alarms() const noexcept { return fe_.alarms(); }
+  /// T_i of the last step (the fixed thresholds for `threshold` and `cusum`).
+  [[nodiscard]] const Vec& threshold() const noexcept { return t_now_; }
+  /// The adaptive kind's sqrt(σ²_i + [Φ Cov Φᵀ]_ii) of the last step (N·m).
+  [[nodiscard]] const Vec& uncertainty() const noexcept { return scale_; }
+  /// The filtered velocity (rad/s) and acceleration (rad/s²) estimates of
+  /// the last step (adaptive and motion kinds).
+  [[nodiscard]] const Vec& velocity() const noexcept { return vf_.value(); }
+  [[nodiscard]] const Vec& acceleration() const noexcept { return af_.value(); }
 
  private:
+  /// T_i(t) from the observer's velocity estimate v at measured q.
+  const Vec& thresholds(const Vec& q, const Vec& v) noexcept {
+    if (decision_ == DecisionKind::threshold || decision_ == DecisionKind::cusum) return t_now_;
+    const Vec& vf = vf_.step(v);
+    const Vec& af = af_.step((v - v_prev_) / h_);
+    v_prev_ = v;
+    if (decision_ == DecisionKind::motion) {
+      const double an = af.norm();
+      for (int i = 0; i < N; ++i) t_now_(i) = t0_(i) + kv_(i) * std::abs(vf(i)) + ka_(i) * an;
+      return t_now_;
+    }
+    // adaptive: s_i² = σ²_i + ‖(Φ F)_i‖², Cov = F Fᵀ.
+    model_.regressor(q, vf, af, phi_);
+    const long p = factor_.rows(), r = factor_.cols();
+    for (int i = 0; i < N; ++i) {
+      double s2 = noise_(i);
+      for (long k = 0; k < r; ++k) {
+        double w = 0;
+        for (long j = 0; j < p; ++j) w += phi_(i, j) * factor_(j, k);
+        s2 += w * w;
+      }
+      scale_(i) = std::sqrt(s2);
+      t_now_(i) = t0_(i) + c_(i) * scale_(i);
+    }
+    return t_now_;
+  }
+
+  void setup_decision(const ObserverConfig& c, const M& model) {
+    t_now_ = c.threshold;
+    const DecisionConfig& d = c.decision;
+    if (d.kind == DecisionKind::adaptive || d.kind == DecisionKind::motion) t0_ = d.t0;
+    if (d.kind == DecisionKind::motion) {
+      kv_ = d.kv;
+      ka_ = d.ka;
+    }
+    if (d.kind == DecisionKind::adaptive) {
+      model_ = model;
+      c_ = d.c;
+      noise_ = d.noise_variance;
+      // Cov = F Fᵀ from its eigen-decomposition (a covariance may be
+      // singular); directions with no variance are dropped.
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(d.covariance);
+      const Eigen::VectorXd ev = es.eigenvalues();
+      const double top = ev.size() ? std::max(ev.maxCoeff(), 0.0) : 0.0;
+      long keep = 0;
+      for (long k = 0; k < ev.size(); ++k) keep += ev(k) > 1e-14 * top && top > 0;
+      factor_.resize(d.covariance.rows(), keep);
+      long col = 0;
+      for (long k = 0; k < ev.size(); ++k)
+        if (ev(k) > 1e-14 * top && top > 0)
+          factor_.col(col++) = es.eigenvectors().col(k) * std::sqrt(ev(k));
+      phi_.resize(N, d.covariance.rows());
+      phi_.setZero();
+    }
+  }
+
   static ResidualSettings<N> settings(const ObserverConfig& c) {
     ResidualSettings<N> s;
     s.p = c.p;
@@ -134,13 +238,27 @@ class DiagnoserFor {
     s.threshold = c.threshold;
     s.debounce = c.debounce;
     s.hold = c.hold;
+    if (c.decision.kind == DecisionKind::cusum) {
+      s.cusum = true;
+      s.drift = c.decision.drift;
+      s.limit = c.decision.limit;
+    }
     return s;
   }
   ObserverKind kind_;
+  DecisionKind decision_;
+  double h_;
   SuperTwistingObserverFor<M> st_{};
   SubOptimalObserverFor<M> so_{};
   MomentumObserverFor<M> mo_{};
   FaultEstimator<N> fe_;
+  // the decision's state (decision.hpp)
+  Vec t_now_ = Vec::Zero(), t0_ = Vec::Zero(), c_ = Vec::Zero(), noise_ = Vec::Zero(),
+      kv_ = Vec::Zero(), ka_ = Vec::Zero(), scale_ = Vec::Zero(), v_prev_ = Vec::Zero();
+  FirstOrderLowPass<N> vf_, af_;
+  M model_{};               ///< adaptive: the regressor Φ
+  Eigen::MatrixXd factor_;  ///< adaptive: F with Cov θ̂ = F Fᵀ (allocated at construction)
+  typename M::Regressor phi_;
 };
 
 /// The planar arm's runtime (N = 2..6, dispatched by dispatch_joints).

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "hosmo/core/decision.hpp"
 #include "hosmo/core/filters.hpp"
 
 namespace hosmo {
@@ -18,6 +19,9 @@ struct ResidualSettings {
   Vec threshold = Vec::Ones();  ///< T_i (N·m), > 0
   int debounce = 1;             ///< consecutive samples above T_i before the alarm rises
   int hold = 0;                 ///< samples the alarm stays up after the residual falls
+  bool cusum = false;           ///< CUSUM on |Δτ̂_i|/T_i instead of the crossing (decision.hpp)
+  Vec drift = Vec::Zero();      ///< CUSUM ν_i (in units of T_i per sample)
+  Vec limit = Vec::Ones();      ///< CUSUM h_i (in units of T_i · samples), > 0
 };
 
 template <int N>
@@ -34,35 +38,31 @@ class FaultEstimator {
   void reset() noexcept {
     pre_.reset();
     ell_.reset();
-    above_.setZero();
-    held_.setZero();
+    for (auto& c : count_) c.clear();
     alarm_.setConstant(false);
   }
 
   /// One sample from the observer's injection z2 and B(q): Δτ̂ = ℓ * (B z̄2).
-  void step(const Mat& B, const Vec& z2) noexcept { evaluate(B * pre_.step(z2)); }
+  void step(const Mat& B, const Vec& z2) noexcept { step(B, z2, s_.threshold); }
+  /// The same with this sample's thresholds T_i(t) (adaptive and motion kinds).
+  void step(const Mat& B, const Vec& z2, const Vec& T) noexcept { evaluate(B * pre_.step(z2), T); }
 
   /// One sample from a residual that is already a torque (momentum observer):
   /// Δτ̂ = ℓ * (filtered r), without the B(q) product.
-  void step_torque(const Vec& r) noexcept { evaluate(pre_.step(r)); }
+  void step_torque(const Vec& r) noexcept { step_torque(r, s_.threshold); }
+  void step_torque(const Vec& r, const Vec& T) noexcept { evaluate(pre_.step(r), T); }
 
   [[nodiscard]] const Vec& fault_estimate() const noexcept { return est_; }  ///< Δτ̂ (N·m)
   [[nodiscard]] const Alarms& alarms() const noexcept { return alarm_; }     ///< r_i
 
  private:
-  void evaluate(const Vec& torque) noexcept {
+  void evaluate(const Vec& torque, const Vec& T) noexcept {
     est_ = ell_.step(torque);  // eq. (20)
     for (int i = 0; i < N; ++i) {
-      const bool over = std::abs(est_(i)) > s_.threshold(i);  // eq. (19)
-      above_(i) = over ? above_(i) + 1 : 0;
-      if (above_(i) >= s_.debounce) {
-        alarm_(i) = true;
-        held_(i) = s_.hold;
-      } else if (held_(i) > 0) {
-        --held_(i);
-      } else {
-        alarm_(i) = false;
-      }
+      const double r = std::abs(est_(i));
+      const bool over =
+          s_.cusum ? count_[i].cusum(r / T(i), s_.drift(i), s_.limit(i)) : r > T(i);  // eq. (19)
+      alarm_(i) = count_[i].step(over, s_.debounce, s_.hold);
     }
   }
 
@@ -70,8 +70,7 @@ class FaultEstimator {
   FirstOrderLowPass<N> pre_{};
   FifthOrderLowPass<N> ell_{};
   Vec est_ = Vec::Zero();
-  Eigen::Matrix<int, N, 1> above_ = Eigen::Matrix<int, N, 1>::Zero(),
-                           held_ = Eigen::Matrix<int, N, 1>::Zero();
+  AlarmCounter count_[N] = {};
   Alarms alarm_ = Alarms::Constant(false);
 };
 

@@ -19,11 +19,27 @@ namespace hosmo {
 /// q, zero velocity).  Precondition: config valid, log of config.robot.joints.
 Diagnosis replay(const ObserverConfig& config, const JointLog& log);
 
+/// What a replay records besides Δτ̂ for the adaptive and motion
+/// decisions, so that T_i(t) follows for any T0, c, kv, ka without a second
+/// replay (each n × samples or samples; empty for the other kinds).
+struct DecisionTrace {
+  Eigen::MatrixXd uncertainty;   ///< adaptive: sqrt(σ²_i + [Φ Cov Φᵀ]_ii) (N·m)
+  Eigen::MatrixXd speed;         ///< motion: |q̇_i| of the filtered velocity estimate
+  Eigen::VectorXd acceleration;  ///< motion: ‖q̈‖ of the filtered acceleration estimate
+};
+
 /// Replays the log for Δτ̂ only (thresholds play no part in it): `estimate`
 /// (n × samples, resized only when its shape differs) and the samples where
 /// a diverged observer was reset.  Same states, same numbers as replay().
+/// With `trace`, also the inputs of config.decision's thresholds.
 void replay_estimates(const ObserverConfig& config, const JointLog& log, Eigen::MatrixXd& estimate,
-                      std::vector<long>& resets);
+                      std::vector<long>& resets, DecisionTrace* trace = nullptr);
+
+/// T_i(t) of `config.decision` at every sample of a trace, exactly as the
+/// runtime computes it (n × samples); the fixed thresholds for `threshold`
+/// and `cusum`.
+void decision_thresholds(const ObserverConfig& config, const DecisionTrace& trace, long samples,
+                         Eigen::MatrixXd& T);
 
 /// One fault event: a stretch where the true Δτ of a joint is non-zero
 /// (gaps shorter than 50 ms merged, so a sinusoid is one event).
@@ -73,8 +89,17 @@ Eigen::VectorXd worst_inverse_inertia(const RobotDescription& robot);
 ObserverConfig rule_based_config(const ModelFile& model, ObserverKind kind, Discretization d,
                                  double fault_fraction);
 
+/// Sets `c.decision` to the start shape of `kind` (docs/observers.md,
+/// "Decision kinds"), before calibrate_thresholds scales it: adaptive
+/// c = 1, T0 = 3σ_i with the model's noise variances and covariance;
+/// motion T0 = 1, kv = 0.5 s/rad, ka = 0.02 s²/rad; cusum ν = 0.5.
+void start_decision(ObserverConfig& c, DecisionKind kind, const ModelFile& model);
+
 /// Thresholds = margin × peak |Δτ̂| over fault-free logs after the warm-up
-/// (paper §IV-E: "slightly overcome" the noise amplitude).
+/// (paper §IV-E: "slightly overcome" the noise amplitude).  For the other
+/// decision kinds, c.decision is scaled by margin × the peak of |Δτ̂_i|/T_i(t)
+/// (adaptive, motion), or its limit set to margin × the peak CUSUM statistic
+/// (cusum, normalised by thresholds at margin 1).
 void calibrate_thresholds(ObserverConfig& c, const std::vector<JointLog>& logs, double margin,
                           double warmup);
 

@@ -57,6 +57,13 @@ void alarms_from_estimate(const Eigen::MatrixXd& estimate, const Eigen::VectorXd
                           int debounce, int hold, const std::vector<long>& resets,
                           Eigen::MatrixXi& alarm);
 
+/// The same for any decision kind of `c` (decision.hpp): with `T` the
+/// per-sample thresholds of decision_thresholds() (adaptive, motion), or
+/// nullptr for c.threshold; CUSUM from c.decision.  The runtime's rule.
+void alarms_from_estimate(const Eigen::MatrixXd& estimate, const ObserverConfig& c,
+                          const Eigen::MatrixXd* T, const std::vector<long>& resets,
+                          Eigen::MatrixXi& alarm);
+
 /// Largest value held for `d` consecutive samples: max over k of
 /// min(x_k .. x_{k+d-1}), over the samples where `use` is true (runs of
 /// usable samples are windowed separately).  0 when no window fits.
@@ -76,6 +83,9 @@ class Evaluator {
   /// Replays every run with `c` and scores it with thresholds
   /// margin_i × peak |Δτ̂_i| over the fault-free runs after the warm-up
   /// (the rule of calibrate_thresholds); writes them into c.threshold.
+  /// For the other decision kinds the same rule applies to the ratio of
+  /// |Δτ̂_i| to the decision's profile (c.decision as a shape, scaled), or to
+  /// the CUSUM statistic (the limit), as calibrate_thresholds does.
   /// Precondition: at least one fault-free run.
   SetScore score_calibrated(ObserverConfig& c, const Eigen::VectorXd& margin);
 
@@ -85,7 +95,8 @@ class Evaluator {
   /// largest |Δτ̂_i| held for c.debounce samples in a row outside every fault
   /// window of every run (the largest threshold a false alarm could cross).
   /// With extra = 0 these are the lowest thresholds that keep the clearance
-  /// on every run; writes them into c.threshold.
+  /// on every run; writes them into c.threshold.  For the other decision
+  /// kinds, the same rule on the decision's ratio or statistic (docs/tuning.md).
   SetScore score_robust(ObserverConfig& c, const Eigen::VectorXd& extra, double margin_lo);
 
   /// Replays every run and scores it with c's own thresholds.
@@ -97,6 +108,14 @@ class Evaluator {
  private:
   void replay_all(const ObserverConfig& c);
   [[nodiscard]] Eigen::VectorXd fault_free_peak(long joints) const;
+  /// The series the calibration works on (y_): |Δτ̂|/U for the adaptive and
+  /// motion kinds (U the profile of c.decision), the restarted CUSUM
+  /// statistic for cusum; their fault-free peak and quiet peaks.
+  void decision_series(const ObserverConfig& c);
+  [[nodiscard]] Eigen::VectorXd series_fault_free_peak(long joints) const;
+  /// c.decision's profile scaled by κ (adaptive, motion) or its limit set
+  /// (cusum); the scale the quiet peaks are divided by.
+  void apply_scale(ObserverConfig& c, const Eigen::VectorXd& kappa);
   SetScore finish(const ObserverConfig& c);
   const std::vector<TuningRun>& runs_;
   ObjectiveWeights weights_;
@@ -108,6 +127,9 @@ class Evaluator {
       quiet_;  ///< per run: after the warm-up, outside every fault window
   void quiet_peaks(const ObserverConfig& c);
   std::vector<RunScore> scores_;
+  std::vector<DecisionTrace> traces_;
+  std::vector<Eigen::MatrixXd> series_, thresholds_t_;
+  Eigen::VectorXd quiet_scale_;  ///< quiet_ratio = quiet_peak / quiet_scale_
 };
 
 }  // namespace hosmo
