@@ -234,21 +234,41 @@ ObserverConfig paper_exp_config() {
   return c;
 }
 
+/// `c` with decision `kind` at plain values (a covariance of 1e-4 I).
+ObserverConfig with_decision(ObserverConfig c, DecisionKind kind) {
+  const long n = c.robot.joints, P = c.robot.parameters.size();
+  DecisionConfig& d = c.decision;
+  d.kind = kind;
+  d.t0 = Eigen::VectorXd::Ones(n);
+  d.c = Eigen::VectorXd::Constant(n, 2.0);
+  d.noise_variance = Eigen::VectorXd::Constant(n, 0.1);
+  d.covariance = 1e-4 * Eigen::MatrixXd::Identity(P, P);
+  d.kv = Eigen::VectorXd::Constant(n, 0.5);
+  d.ka = Eigen::VectorXd::Constant(n, 0.02);
+  d.drift = Eigen::VectorXd::Constant(n, 0.5);
+  d.limit = Eigen::VectorXd::Constant(n, 3.0);
+  return c;
+}
+
 TEST(Diagnoser, EveryObserverStepsWithoutAllocating) {
-  ObserverConfig c = paper_exp_config();
-  for (ObserverKind k :
-       {ObserverKind::super_twisting, ObserverKind::sub_optimal, ObserverKind::momentum}) {
-    c.kind = k;
-    std::string err;
-    ASSERT_TRUE(c.is_valid(&err)) << err;
-    Diagnoser<3> dg(c);
-    const Vec3 q(0.1, 0.2, 0.3), tau(600, 50, 3);
-    dg.reset(q);
-    Eigen::internal::set_is_malloc_allowed(false);
-    for (int i = 0; i < 1000; ++i) (void)dg.step(q, tau);
-    Eigen::internal::set_is_malloc_allowed(true);
-    EXPECT_TRUE(dg.fault_estimate().allFinite());
-  }
+  for (DecisionKind dk :
+       {DecisionKind::threshold, DecisionKind::adaptive, DecisionKind::motion, DecisionKind::cusum})
+    for (ObserverKind k :
+         {ObserverKind::super_twisting, ObserverKind::sub_optimal, ObserverKind::momentum}) {
+      ObserverConfig c = with_decision(paper_exp_config(), dk);
+      c.kind = k;
+      std::string err;
+      ASSERT_TRUE(c.is_valid(&err)) << err;
+      Diagnoser<3> dg(c);
+      const Vec3 q(0.1, 0.2, 0.3), tau(600, 50, 3);
+      dg.reset(q);
+      Eigen::internal::set_is_malloc_allowed(false);
+      for (int i = 0; i < 1000; ++i) (void)dg.step(q, tau);
+      Eigen::internal::set_is_malloc_allowed(true);
+      EXPECT_TRUE(dg.fault_estimate().allFinite());
+      EXPECT_TRUE(dg.threshold().allFinite() && (dg.threshold().array() > 0).all())
+          << decision_kind_name(dk);
+    }
   static_assert(noexcept(std::declval<Diagnoser<3>&>().step(std::declval<const Vec3&>(),
                                                             std::declval<const Vec3&>())));
 }
@@ -372,6 +392,41 @@ TEST(FaultEstimator, DebounceAndHold) {
     fe.step(I, Vec3(in[k], 0, 0));
     EXPECT_EQ(fe.alarms()(0), expect[k]) << k;
     EXPECT_FALSE(fe.alarms()(1));
+  }
+}
+
+// Page's CUSUM written out by hand: T = 2 (z = |r|/2), ν = 0.5, h = 1, so
+// g ← min(2, max(0, g + z − 0.5)) and the alarm is g > 1.
+TEST(FaultEstimator, CusumAlarmsAreTheHandWrittenRecursion) {
+  ResidualSettings<3> rs;
+  rs.a.setZero();
+  rs.threshold = Vec3::Constant(2.0);
+  rs.cusum = true;
+  rs.drift = Vec3::Constant(0.5);
+  rs.limit = Vec3::Constant(1.0);
+  FaultEstimator<3> fe(rs, 1e-3);
+  fe.reset();
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  //        r:   0.4   1.8   -1.8  1.8   0.2   4.0   0.0   0.0   0.0   0.0
+  //        z:   0.2   0.9   0.9   0.9   0.1   2.0   0     0     0     0
+  //        g:   0     0.4   0.8   1.2   0.8   2(cap) 1.5  1.0   0.5   0
+  const std::vector<double> in = {0.4, 1.8, -1.8, 1.8, 0.2, 4.0, 0, 0, 0, 0};
+  const std::vector<bool> expect = {false, false, false, true,  false,
+                                    true,  true,  false, false, false};
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    fe.step(I, Vec3(in[k], 0, 0));
+    EXPECT_EQ(fe.alarms()(0), expect[k]) << "sample " << k;
+    EXPECT_FALSE(fe.alarms()(1));
+  }
+  // With debounce 2 the alarm needs two samples of g > h in a row.
+  rs.debounce = 2;
+  FaultEstimator<3> fd(rs, 1e-3);
+  fd.reset();
+  const std::vector<bool> debounced = {false, false, false, false, false,
+                                       false, true,  false, false, false};
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    fd.step(I, Vec3(in[k], 0, 0));
+    EXPECT_EQ(fd.alarms()(0), debounced[k]) << "sample " << k;
   }
 }
 

@@ -12,7 +12,9 @@
 
 #include "hosmo/core/dispatch.hpp"
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/planar_arm.hpp"
 #include "hosmo/core/random.hpp"
+#include "hosmo/core/robot.hpp"
 #include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/ident/estimate.hpp"
 #include "hosmo/ident/preprocess.hpp"
@@ -472,6 +474,122 @@ TEST(Tuner, ImprovesOnTheTuningSetAndOnTheHoldOut) {
   EXPECT_EQ(s1.missed, 0);
   EXPECT_EQ(s1.not_isolated, 0);
   EXPECT_LT(s1.mean_delay, 0.9 * s0.mean_delay);
+}
+
+// ---- decision kinds (issue 13) -------------------------------------------
+
+/// f.start with decision `kind`, calibrated (margin 1.2) on the fixture's
+/// fault-free tuning runs.
+ObserverConfig calibrated_decision(const Fixture& f, DecisionKind kind) {
+  ObserverConfig c = f.start;
+  start_decision(c, kind, comau_model());
+  std::vector<JointLog> quiet;
+  for (const auto& r : f.tuning)
+    if (r.fault_free) quiet.push_back(r.log);
+  calibrate_thresholds(c, quiet, 1.2, f.set.scoring.warmup);
+  std::string err;
+  EXPECT_TRUE(c.is_valid(&err)) << err;
+  return c;
+}
+
+TEST(Decision, OfflineAlarmsAreTheRuntimeAlarmsForEveryKind) {
+  const Fixture& f = fixture();
+  for (DecisionKind k : {DecisionKind::threshold, DecisionKind::adaptive, DecisionKind::motion,
+                         DecisionKind::cusum}) {
+    ObserverConfig c = calibrated_decision(f, k);
+    c.debounce = 2;
+    c.hold = 3;
+    for (const TuningRun& r : f.tuning) {
+      const Diagnosis d = replay(c, r.log);
+      Eigen::MatrixXd est, T;
+      std::vector<long> resets;
+      DecisionTrace trace;
+      replay_estimates(c, r.log, est, resets, &trace);
+      ASSERT_EQ(est, d.fault_estimate) << r.name;
+      decision_thresholds(c, trace, est.cols(), T);
+      Eigen::MatrixXi alarm;
+      const bool profile = k == DecisionKind::adaptive || k == DecisionKind::motion;
+      alarms_from_estimate(est, c, profile ? &T : nullptr, resets, alarm);
+      ASSERT_EQ(alarm, d.alarm) << r.name << " " << decision_kind_name(k);
+    }
+  }
+}
+
+// T_i(t) = T0_i + c_i sqrt(σ²_i + φ_i Cov φ_iᵀ) at the runtime's own state
+// (measured q, filtered velocity and acceleration estimates), with φ_i built
+// independently: column j of Φ is the inverse dynamics of the model whose θ
+// is the unit vector e_j (the model is linear in θ).
+TEST(Decision, AdaptiveThresholdIsTheClosedFormAtSampledStates) {
+  const Fixture& f = fixture();
+  const ObserverConfig c = calibrated_decision(f, DecisionKind::adaptive);
+  const JointLog& log = f.tuning.front().log;
+  const RobotDescription& robot = c.robot;
+  const long P = robot.parameters.size();
+  Diagnoser<3> dg(c);
+  dg.reset(log.q.col(0));
+  int checked = 0;
+  for (long k = 0; k < log.samples(); ++k) {
+    (void)dg.step(log.q.col(k), log.tau.col(k));
+    if (k % 397 != 200) continue;
+    const Eigen::Vector3d q = log.q.col(k), v = dg.velocity(), a = dg.acceleration();
+    Eigen::MatrixXd phi(3, P);
+    for (long j = 0; j < P; ++j)
+      phi.col(j) =
+          ModelFactory<PlanarArm<double, 3>>::make(robot, Eigen::VectorXd::Unit(P, j), robot.extras)
+              .inverse_dynamics(q, v, a);
+    for (int i = 0; i < 3; ++i) {
+      const double s2 = c.decision.noise_variance(i) +
+                        phi.row(i).dot(c.decision.covariance * phi.row(i).transpose());
+      const double want = c.decision.t0(i) + c.decision.c(i) * std::sqrt(s2);
+      EXPECT_NEAR(dg.threshold()(i), want, 1e-9 * want) << "sample " << k << " joint " << i + 1;
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 5);
+  // The threshold follows the motion: it is not a constant.
+  EXPECT_GT(c.decision.c.minCoeff(), 0.0);
+}
+
+TEST(Decision, CalibratedKindsAreNeverCrossedOnFaultFreeRunsTheyWereNotCalibratedOn) {
+  const Fixture& f = fixture();
+  for (DecisionKind k : {DecisionKind::threshold, DecisionKind::adaptive, DecisionKind::motion,
+                         DecisionKind::cusum}) {
+    const ObserverConfig c = calibrated_decision(f, k);
+    for (const TuningRun& r : f.holdout) {
+      if (!r.fault_free) continue;
+      const Diagnosis d = replay(c, r.log);
+      for (long s = 0; s < d.t.size(); ++s) {
+        if (d.t(s) - d.t(0) < f.set.scoring.warmup) continue;
+        EXPECT_EQ(d.alarm.col(s).sum(), 0)
+            << decision_kind_name(k) << " alarm on " << r.name << " at t = " << d.t(s);
+      }
+    }
+  }
+}
+
+TEST(Decision, TheTunerScoresEveryKindAndKeepsItsShape) {
+  const Fixture& f = fixture();
+  ThreadPool pool(2);
+  Evaluator ev(f.tuning, f.set.objective, f.set.scoring, pool);
+  for (DecisionKind k : {DecisionKind::adaptive, DecisionKind::motion, DecisionKind::cusum}) {
+    ObserverConfig start = f.start;
+    start_decision(start, k, comau_model());
+    TuneOptions o;
+    o.max_evals = 12;
+    o.global_algorithm = "none";
+    const TuneResult r = tune(start, Eigen::Vector3d::Constant(1.2),
+                              noise_acceleration(comau_model()), f.set.bounds, ev, o);
+    EXPECT_EQ(r.best.decision.kind, k);
+    std::string err;
+    EXPECT_TRUE(r.best.is_valid(&err)) << err;
+    EXPECT_LE(r.best_score.objective, r.start_score.objective);
+    // The score of the config as written is its own (score(), no calibration).
+    const SetScore again = ev.score(r.best);
+    EXPECT_EQ(again.false_alarms, r.best_score.false_alarms) << decision_kind_name(k);
+    EXPECT_EQ(again.missed, r.best_score.missed) << decision_kind_name(k);
+    EXPECT_NEAR(again.objective, r.best_score.objective, 1e-9 * r.best_score.objective + 1e-9)
+        << decision_kind_name(k);
+  }
 }
 
 }  // namespace

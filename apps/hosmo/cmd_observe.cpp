@@ -76,7 +76,14 @@ ObserverKind observer_kind_from(const std::string& name) {
                                : ObserverKind::super_twisting;
 }
 
-void add_rule_options(CLI::App* sub, RuleOptions& o) {
+DecisionKind decision_kind_from(const std::string& name) {
+  return name == "adaptive" ? DecisionKind::adaptive
+         : name == "motion" ? DecisionKind::motion
+         : name == "cusum"  ? DecisionKind::cusum
+                            : DecisionKind::threshold;
+}
+
+void add_rule_options(CLI::App* sub, RuleOptions& o, bool allow_all) {
   sub->add_option("--model", o.model, "model file (hosmo-model/1)")
       ->required()
       ->check(existing_input());
@@ -92,13 +99,27 @@ void add_rule_options(CLI::App* sub, RuleOptions& o) {
                   "rule-based gains)")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 2.0));
+  std::vector<std::string> kinds = {"threshold", "adaptive", "motion", "cusum"};
+  if (allow_all) kinds.push_back("all");
+  sub->add_option("--decision", o.decision,
+                  std::string("how the fault estimate becomes alarms: threshold (the paper's "
+                              "fixed T_i, eq. 19) | adaptive (T0 + c·sqrt(σ² + [Φ Cov Φᵀ]_ii), "
+                              "from the model's covariance) | motion (T0 + kv|q̇| + ka‖q̈‖) | "
+                              "cusum (CUSUM on |Δτ̂|/T_i)") +
+                      (allow_all ? " | all (tunes each on the same runs, writes each, and the "
+                                   "best on the hold-out runs to --out)"
+                                 : ""))
+      ->capture_default_str()
+      ->check(CLI::IsMember(kinds));
 }
 
 ObserverConfig rule_start(const ModelFile& model, const RuleOptions& o) {
-  return rule_based_config(
+  ObserverConfig c = rule_based_config(
       model, observer_kind_from(o.observer),
       o.discretization == "explicit" ? Discretization::explicit_euler : Discretization::implicit,
       o.fault_fraction);
+  if (o.decision != "all") start_decision(c, decision_kind_from(o.decision), model);
+  return c;
 }
 
 void add_export(CLI::App& app, Action& action) {
@@ -133,6 +154,10 @@ void add_export(CLI::App& app, Action& action) {
       for (const auto& f : o->calibrate) plan.input(f);
       plan.output(o->rule.out, "--out");
       plan.check();
+      if (o->rule.decision != "threshold" && o->calibrate.empty())
+        throw InputError("--decision " + o->rule.decision +
+                         " needs --calibrate LOG.csv: its thresholds are calibrated on "
+                         "fault-free logs");
       const ModelFile m = load_model(o->rule.model);
       ObserverConfig c = rule_start(m, o->rule);
       ObserverProvenance p;
@@ -153,6 +178,9 @@ void add_export(CLI::App& app, Action& action) {
         calibrate_thresholds(c, logs, o->margin, o->warmup);
         p.threshold_margin = o->margin;
         p.rule += "; thresholds = margin x peak fault-free |estimate| after the warm-up";
+        if (c.decision.kind != DecisionKind::threshold)
+          p.rule += std::string("; decision ") + decision_kind_name(c.decision.kind) +
+                    " calibrated to margin x its peak fault-free ratio (docs/observers.md)";
       } else {
         p.rule += "; thresholds = 6 sigma_noise + 2% of tau_max (no calibration logs)";
       }
@@ -160,7 +188,8 @@ void add_export(CLI::App& app, Action& action) {
       inputs.push_back(o->rule.model);
       save_observer(o->rule.out, c, p, inputs);
       if (o->quiet) return 0;
-      std::fprintf(stderr, "export: %s observer, thresholds [", observer_kind_name(c.kind));
+      std::fprintf(stderr, "export: %s observer, %s decision, thresholds [",
+                   observer_kind_name(c.kind), decision_kind_name(c.decision.kind));
       for (long i = 0; i < c.threshold.size(); ++i)
         std::fprintf(stderr, "%s%.4g", i ? ", " : "", c.threshold(i));
       std::fprintf(stderr, "] N·m -> %s\n", o->rule.out.c_str());

@@ -132,6 +132,19 @@ std::string summary(const SetScore& s) {
   return buf;
 }
 
+/// OUT with ".kind" before its extension: observer.yaml -> observer.cusum.yaml.
+std::string kind_path(const std::string& out, DecisionKind k) {
+  const std::filesystem::path p(out);
+  std::filesystem::path q = p.parent_path() / p.stem();
+  q += std::string(".") + decision_kind_name(k) + p.extension().string();
+  return q.string();
+}
+
+/// The objective of the config a session returns, on the hold-out runs.
+const SetScore& chosen_holdout(const TuningSessionSummary& s) {
+  return s.start_kept ? s.start_holdout : s.best_holdout;
+}
+
 }  // namespace
 
 void add_tune(CLI::App& app, Action& action) {
@@ -154,7 +167,7 @@ void add_tune(CLI::App& app, Action& action) {
       "writes the rule-based start (the config 'export' writes) for comparison.\n"
       "Example: hosmo tune --model model.yaml --out observer.yaml --scenarios "
       "configs/tuning/comau_default.yaml --calibrate datasets/comau/excitation.csv");
-  add_rule_options(sub, o->rule);
+  add_rule_options(sub, o->rule, /*allow_all=*/true);
   sub->add_option("--scenarios", o->scenarios, "tuning scenario set (hosmo-tuning/1)")
       ->capture_default_str()
       ->check(existing_input());
@@ -201,6 +214,13 @@ void add_tune(CLI::App& app, Action& action) {
       plan.input(o->scenarios);
       for (const auto& f : o->calibrate) plan.input(f);
       plan.output(o->rule.out, "--out");
+      const std::vector<DecisionKind> kinds =
+          o->rule.decision == "all"
+              ? std::vector<DecisionKind>{DecisionKind::threshold, DecisionKind::adaptive,
+                                          DecisionKind::motion, DecisionKind::cusum}
+              : std::vector<DecisionKind>{decision_kind_from(o->rule.decision)};
+      if (kinds.size() > 1)
+        for (DecisionKind k : kinds) plan.output(kind_path(o->rule.out, k), "--out (per kind)");
       if (!o->history.empty()) plan.output(o->history, "--history");
       if (!o->scores.empty()) plan.output(o->scores, "--scores");
       if (!o->write_logs.empty()) plan.output_dir(o->write_logs, "--write-logs");
@@ -242,7 +262,12 @@ void add_tune(CLI::App& app, Action& action) {
             }
         };
       const ObserverKind kind = observer_kind_from(o->rule.observer);
-      const ObserverConfig start = rule_start(model, o->rule);
+      std::vector<ObserverConfig> starts;
+      for (DecisionKind k : kinds) {
+        ObserverConfig c = rule_start(model, o->rule);
+        start_decision(c, k, model);
+        starts.push_back(std::move(c));
+      }
       TuneOptions& to = so.tune;
       to.max_evals = o->max_evals;
       to.seed = static_cast<std::uint64_t>(o->seed);
@@ -256,50 +281,74 @@ void add_tune(CLI::App& app, Action& action) {
           if (t - last_print < 0.25 && evals < o->max_evals) return;
           last_print = t;
           std::fprintf(stderr, "\rtune: %d/%d evaluations, best J %.5g, %.1f s   ", evals,
-                       o->max_evals, best, t);
+                       o->max_evals * static_cast<int>(kinds.size()), best, t);
           std::fflush(stderr);
         };
       so.start_margin = Eigen::VectorXd::Constant(robot.joints, o->margin);
       const Eigen::VectorXd so_margin = so.start_margin;
-      const TuningSessionSummary session =
-          run_tuning_session(model, set, start, std::move(so), pool);
+      // With several kinds the progress counts on over the sessions.
+      // With several kinds (one simulation, one tuning each) the count goes
+      // on over the sessions: a count that falls back is the next session.
+      int done = 0, last = 0;
+      if (to.progress) {
+        auto inner = to.progress;
+        to.progress = [&done, &last, inner](int evals, double best) {
+          if (evals < last) done += last;
+          last = evals;
+          inner(done + evals, best);
+        };
+      }
+      const std::vector<TuningSessionSummary> sessions =
+          run_tuning_sessions(model, set, starts, std::move(so), pool);
       if (tty && o->max_evals > 0) std::fprintf(stderr, "\n");
+      std::size_t pick = 0;
+      for (std::size_t i = 1; i < sessions.size(); ++i)
+        if (chosen_holdout(sessions[i]).objective < chosen_holdout(sessions[pick]).objective)
+          pick = i;
+      auto provenance = [&](const TuningSessionSummary& session) {
+        const TuneResult& r = session.result;
+        const SetScore& start_holdout = session.start_holdout;
+        const SetScore& best_holdout = session.best_holdout;
+        ObserverProvenance p;
+        p.tool_version = HOSMO_VERSION;
+        p.model_file = o->rule.model;
+        p.model_sha256 = sha256_file(o->rule.model);
+        p.rule = o->max_evals > 0
+                     ? "tuned against fault-injected runs (docs/tuning.md), started from the "
+                       "rule-based config"
+                     : "rule-based start of tune: Levant gains from L = max(B^-1)_ii "
+                       "(fault_fraction*tau_max + 3 sigma_noise); thresholds = margin x peak "
+                       "fault-free |estimate| after the warm-up";
+        p.threshold_margin = o->margin;
+        p.calibration = calibration;
+        p.tuning.present = true;
+        p.tuning.scenario_set = o->scenarios;
+        p.tuning.scenario_set_sha256 = sha256_file(o->scenarios);
+        p.tuning.set_name = set.name;
+        for (const std::string& f : {set.tuning.scenario_file, set.tuning.calibration_file,
+                                     set.holdout.scenario_file, set.holdout.calibration_file}) {
+          bool seen = false;
+          for (const auto& d : p.tuning.scenario_files) seen = seen || d.path == f;
+          if (!seen) p.tuning.scenario_files.push_back({f, sha256_file(f), 0});
+        }
+        p.tuning.seed = static_cast<std::uint64_t>(o->seed);
+        p.tuning.algorithm = r.algorithm;
+        p.tuning.evaluations = r.evaluations;
+        p.tuning.threshold_margin =
+            session.start_kept ? Eigen::VectorXd(so_margin) : Eigen::VectorXd(r.best_margin);
+        p.tuning.chosen = session.start_kept || r.evaluations == 0 ? "start" : "optimum";
+        p.tuning.start_tuning = metrics(r.start_score);
+        p.tuning.best_tuning = metrics(r.best_score);
+        p.tuning.start_holdout = metrics(start_holdout);
+        p.tuning.best_holdout = metrics(best_holdout);
+        return p;
+      };
+      const TuningSessionSummary& session = sessions[pick];
       const TuneResult& r = session.result;
       const SetScore& start_holdout = session.start_holdout;
       const SetScore& best_holdout = session.best_holdout;
-
-      ObserverProvenance p;
-      p.tool_version = HOSMO_VERSION;
-      p.model_file = o->rule.model;
-      p.model_sha256 = sha256_file(o->rule.model);
-      p.rule = o->max_evals > 0
-                   ? "tuned against fault-injected runs (docs/tuning.md), started from the "
-                     "rule-based config"
-                   : "rule-based start of tune: Levant gains from L = max(B^-1)_ii "
-                     "(fault_fraction*tau_max + 3 sigma_noise); thresholds = margin x peak "
-                     "fault-free |estimate| after the warm-up";
-      p.threshold_margin = o->margin;
-      p.calibration = calibration;
-      p.tuning.present = true;
-      p.tuning.scenario_set = o->scenarios;
-      p.tuning.scenario_set_sha256 = sha256_file(o->scenarios);
-      p.tuning.set_name = set.name;
-      for (const std::string& f : {set.tuning.scenario_file, set.tuning.calibration_file,
-                                   set.holdout.scenario_file, set.holdout.calibration_file}) {
-        bool seen = false;
-        for (const auto& d : p.tuning.scenario_files) seen = seen || d.path == f;
-        if (!seen) p.tuning.scenario_files.push_back({f, sha256_file(f), 0});
-      }
-      p.tuning.seed = static_cast<std::uint64_t>(o->seed);
-      p.tuning.algorithm = r.algorithm;
-      p.tuning.evaluations = r.evaluations;
-      p.tuning.threshold_margin =
-          session.start_kept ? Eigen::VectorXd(so_margin) : Eigen::VectorXd(r.best_margin);
-      p.tuning.chosen = session.start_kept || r.evaluations == 0 ? "start" : "optimum";
-      p.tuning.start_tuning = metrics(r.start_score);
-      p.tuning.best_tuning = metrics(r.best_score);
-      p.tuning.start_holdout = metrics(start_holdout);
-      p.tuning.best_holdout = metrics(best_holdout);
+      const ObserverProvenance p = provenance(session);
+      const DecisionKind kind_written = kinds[pick];
       std::vector<std::string> inputs = o->calibrate;
       inputs.push_back(o->rule.model);
       inputs.push_back(o->scenarios);
@@ -336,6 +385,10 @@ void add_tune(CLI::App& app, Action& action) {
         add_score_rows(csv, "holdout", "start", start_holdout);
         add_score_rows(csv, "holdout", "optimum", best_holdout);
       }
+      if (kinds.size() > 1)
+        for (std::size_t i = 0; i < sessions.size(); ++i)
+          save_observer(kind_path(o->rule.out, kinds[i]), sessions[i].chosen(),
+                        provenance(sessions[i]), inputs);
       save_observer(o->rule.out, session.chosen(), p, inputs);
       if (!o->history.empty()) write_output(o->history, history_csv);
       if (!o->scores.empty()) write_output(o->scores, scores_csv);
@@ -344,6 +397,7 @@ void add_tune(CLI::App& app, Action& action) {
         j.begin_object()
             .string("format", "hosmo-tune-summary/1")
             .string("observer", observer_kind_name(kind))
+            .string("decision", decision_kind_name(kind_written))
             .integer("evaluations", r.evaluations)
             .string("algorithm", r.algorithm)
             .integer("seed", o->seed)
@@ -355,7 +409,27 @@ void add_tune(CLI::App& app, Action& action) {
         j.end_object().begin_object("holdout");
         json_score(j, "start", start_holdout);
         json_score(j, "optimum", best_holdout);
-        j.end_object().end_object();
+        j.end_object();
+        if (kinds.size() > 1) {
+          j.begin_array("decisions");
+          for (std::size_t i = 0; i < sessions.size(); ++i) {
+            const SetScore& h = chosen_holdout(sessions[i]);
+            j.begin_object()
+                .string("decision", decision_kind_name(kinds[i]))
+                .string("out", kind_path(o->rule.out, kinds[i]))
+                .string("chosen", sessions[i].start_kept || sessions[i].result.evaluations == 0
+                                      ? "start"
+                                      : "optimum")
+                .number("holdout_objective", h.objective)
+                .number("holdout_mean_delay_s", h.mean_delay)
+                .number("holdout_mean_nrmse", h.mean_nrmse)
+                .integer("holdout_violations", h.violations)
+                .integer("holdout_false_alarms", h.false_alarms)
+                .end_object();
+          }
+          j.end_array();
+        }
+        j.end_object();
         std::printf("%s\n", j.text().c_str());
       }
       if (!o->quiet) {
@@ -366,6 +440,15 @@ void add_tune(CLI::App& app, Action& action) {
                      summary(r.start_score).c_str(), summary(r.best_score).c_str(),
                      summary(start_holdout).c_str(), summary(best_holdout).c_str(),
                      o->rule.out.c_str());
+        if (kinds.size() > 1) {
+          std::fprintf(stderr,
+                       "tune: decision kinds on the hold-out runs (the config each wrote):\n");
+          for (std::size_t i = 0; i < sessions.size(); ++i)
+            std::fprintf(stderr, "  %-9s %s -> %s%s\n", decision_kind_name(kinds[i]),
+                         summary(chosen_holdout(sessions[i])).c_str(),
+                         kind_path(o->rule.out, kinds[i]).c_str(),
+                         i == pick ? "  (best: also written to --out)" : "");
+        }
         if (session.start_kept)
           std::fprintf(stderr,
                        "tune: the start is kept: the optimum scored worse than it on the hold-out "

@@ -53,10 +53,15 @@ ObserverKind observer_kind_from(const std::string& name);
 struct RuleOptions {
   std::string model, out, observer = "super_twisting", discretization = "implicit";
   double fault_fraction = 0.25;
+  std::string decision = "threshold";
 };
 
-/// Registers --model, --out, --observer, --discretization and --fault-fraction.
-void add_rule_options(CLI::App* sub, RuleOptions& o);
+/// Registers --model, --out, --observer, --discretization, --fault-fraction
+/// and --decision (with `all` among its values when `allow_all`).
+void add_rule_options(CLI::App* sub, RuleOptions& o, bool allow_all = false);
+
+/// DecisionKind of a --decision value (not `all`).
+DecisionKind decision_kind_from(const std::string& name);
 
 /// rule_based_config() of `model` for the chosen observer and discretisation.
 ObserverConfig rule_start(const ModelFile& model, const RuleOptions& o);

@@ -273,6 +273,32 @@ ObserverConfig rule_based_config(const ModelFile& model, ObserverKind kind, Disc
   return c;
 }
 
+Eigen::VectorXd cusum_drift(const std::vector<const Eigen::MatrixXd*>& est,
+                            const std::vector<long>& first, const Eigen::VectorXd& T, long window) {
+  const long n = T.size();
+  window = std::max(1L, window);
+  Eigen::VectorXd top = Eigen::VectorXd::Zero(n);
+  for (std::size_t r = 0; r < est.size(); ++r) {
+    const Eigen::MatrixXd& e = *est[r];
+    const long m = e.cols(), k0 = first[r];
+    if (m - k0 < window) continue;
+    for (long i = 0; i < n; ++i) {
+      double sum = 0;
+      for (long k = k0; k < m; ++k) {
+        sum += std::abs(e(i, k)) / T(i);
+        if (k - k0 >= window) sum -= std::abs(e(i, k - window)) / T(i);
+        if (k - k0 + 1 >= window) top(i) = std::max(top(i), sum / static_cast<double>(window));
+      }
+    }
+  }
+  return top.cwiseMax(kCusumMinDrift).cwiseMin(kCusumMaxDrift);
+}
+
+Eigen::VectorXd cusum_limit_floor(double margin, const Eigen::VectorXd& drift, long window) {
+  return ((margin - 1.0) * static_cast<double>(std::max(1L, window)) * drift)
+      .cwiseMax(kCusumMinLimit);
+}
+
 void start_decision(ObserverConfig& c, DecisionKind kind, const ModelFile& model) {
   const long n = c.robot.joints;
   DecisionConfig d;
@@ -317,6 +343,18 @@ void calibrate_thresholds(ObserverConfig& c, const std::vector<JointLog>& logs, 
   // margin 1 so that z = |Δτ̂|/T ≤ 1 on the calibration logs).
   c.threshold = ((kind == DecisionKind::cusum ? 1.0 : margin) * peak).cwiseMax(1e-6);
   if (kind == DecisionKind::threshold) return;
+  if (kind == DecisionKind::cusum) {
+    std::vector<const Eigen::MatrixXd*> e;
+    std::vector<long> first;
+    for (std::size_t r = 0; r < logs.size(); ++r) {
+      long k = 0;
+      while (k < est[r].cols() && !after_warmup(logs[r], k)) ++k;
+      e.push_back(&est[r]);
+      first.push_back(k);
+    }
+    c.decision.drift =
+        cusum_drift(e, first, c.threshold, std::lround(kCusumDriftWindow / c.sample_time));
+  }
   // The decision as a shape: the margin over the peak of |Δτ̂|/U(t), or
   // of the (uncapped) CUSUM statistic.
   Eigen::VectorXd top = Eigen::VectorXd::Zero(n);
@@ -342,7 +380,8 @@ void calibrate_thresholds(ObserverConfig& c, const std::vector<JointLog>& logs, 
   const Eigen::VectorXd kappa = margin * top;
   DecisionConfig& d = c.decision;
   if (kind == DecisionKind::cusum) {
-    d.limit = kappa.cwiseMax(kCusumMinLimit);
+    d.limit = kappa.cwiseMax(
+        cusum_limit_floor(margin, d.drift, std::lround(kCusumDriftWindow / c.sample_time)));
   } else if (kind == DecisionKind::adaptive) {
     d.t0 = d.t0.cwiseProduct(kappa);
     d.c = d.c.cwiseProduct(kappa);

@@ -8,6 +8,12 @@
 
 namespace hosmo {
 
+namespace {
+long drift_window(const ObserverConfig& c) {
+  return std::lround(kCusumDriftWindow / c.sample_time);
+}
+}  // namespace
+
 void alarms_from_estimate(const Eigen::MatrixXd& est, const Eigen::VectorXd& T, int debounce,
                           int hold, const std::vector<long>& resets, Eigen::MatrixXi& alarm) {
   ObserverConfig c;
@@ -230,7 +236,11 @@ SetScore Evaluator::score_calibrated(ObserverConfig& c, const Eigen::VectorXd& m
     c.threshold =
         (c.decision.kind == DecisionKind::cusum ? peak : margin.cwiseProduct(peak)).cwiseMax(1e-6);
     decision_series(c);
-    apply_scale(c, margin.cwiseProduct(series_fault_free_peak(n)));
+    Eigen::VectorXd kappa = margin.cwiseProduct(series_fault_free_peak(n));
+    if (c.decision.kind == DecisionKind::cusum)
+      kappa =
+          kappa.cwiseMax(cusum_limit_floor(margin.maxCoeff(), c.decision.drift, drift_window(c)));
+    apply_scale(c, kappa);
   }
   quiet_peaks(c);
   return finish(c);
@@ -251,7 +261,10 @@ SetScore Evaluator::score_robust(ObserverConfig& c, const Eigen::VectorXd& extra
   const Eigen::VectorXd peak =
       c.decision.kind == DecisionKind::threshold ? fault_free_peak(n) : series_fault_free_peak(n);
   const Eigen::VectorXd base = (margin_lo * peak).cwiseMax(quiet / weights_.clearance);
-  apply_scale(c, (extra.array().max(0.0) + 1.0).matrix().cwiseProduct(base));
+  Eigen::VectorXd kappa = (extra.array().max(0.0) + 1.0).matrix().cwiseProduct(base);
+  if (c.decision.kind == DecisionKind::cusum)
+    kappa = kappa.cwiseMax(cusum_limit_floor(margin_lo, c.decision.drift, drift_window(c)));
+  apply_scale(c, kappa);
   return finish(c);
 }
 

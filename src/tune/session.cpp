@@ -11,6 +11,13 @@ namespace hosmo {
 TuningSessionSummary run_tuning_session(const ModelFile& model, const TuningSet& set,
                                         const ObserverConfig& start, TuningSessionOptions options,
                                         ThreadPool& pool) {
+  return std::move(run_tuning_sessions(model, set, {start}, std::move(options), pool).front());
+}
+
+std::vector<TuningSessionSummary> run_tuning_sessions(const ModelFile& model, const TuningSet& set,
+                                                      const std::vector<ObserverConfig>& starts,
+                                                      TuningSessionOptions options,
+                                                      ThreadPool& pool) {
   check_model_matches(set, model);
   std::vector<TuningRun> tuning_runs = expand_group(set, set.tuning, "tuning", model);
   std::vector<TuningRun> holdout_runs = expand_group(set, set.holdout, "holdout", model);
@@ -36,15 +43,19 @@ TuningSessionSummary run_tuning_session(const ModelFile& model, const TuningSet&
   if (options.after_simulation) options.after_simulation(tuning_runs, holdout_runs);
   Evaluator tuning(tuning_runs, set.objective, set.scoring, pool);
   Evaluator holdout(holdout_runs, set.objective, set.scoring, pool);
-  TuningSessionSummary s;
-  s.tuning_runs = tuning_runs.size();
-  s.holdout_runs = holdout_runs.size();
-  s.result = tune(start, options.start_margin, noise_acceleration(model), set.bounds, tuning,
-                  options.tune);
-  s.start_holdout = holdout.score(s.result.start);
-  s.best_holdout = holdout.score(s.result.best);
-  s.start_kept = s.best_holdout.objective > s.start_holdout.objective;
-  return s;
+  std::vector<TuningSessionSummary> out;
+  for (const ObserverConfig& start : starts) {
+    TuningSessionSummary s;
+    s.tuning_runs = tuning_runs.size();
+    s.holdout_runs = holdout_runs.size();
+    s.result = tune(start, options.start_margin, noise_acceleration(model), set.bounds, tuning,
+                    options.tune);
+    s.start_holdout = holdout.score(s.result.start);
+    s.best_holdout = holdout.score(s.result.best);
+    s.start_kept = s.best_holdout.objective > s.start_holdout.objective;
+    out.push_back(std::move(s));
+  }
+  return out;
 }
 
 }  // namespace hosmo

@@ -68,7 +68,8 @@ DecisionSpace::DecisionSpace(const ObserverConfig& s, const Eigen::VectorXd& mar
       case DecisionKind::adaptive:
         // T0_i = ratio · σ_i against c_i = 1: 0 is a threshold proportional
         // to the uncertainty, a large ratio the fixed threshold.
-        add("t0_ratio" + j, 0.0, 20.0, s.decision.t0(i) / noise_sigma(s, i), false);
+        add("t0_ratio" + j, 0.0, 20.0, s.decision.t0(i) / (s.decision.c(i) * noise_sigma(s, i)),
+            false);
         break;
       case DecisionKind::motion:
         // T_i = T0_i (1 + kv_i |q̇_i| + ka_i ‖q̈‖) before scaling.
@@ -76,7 +77,7 @@ DecisionSpace::DecisionSpace(const ObserverConfig& s, const Eigen::VectorXd& mar
         add("ka" + j, 0.0, 0.5, s.decision.ka(i) / s.decision.t0(i), false);
         break;
       case DecisionKind::cusum:
-        add("drift" + j, 0.05, 1.0, s.decision.drift(i), false);
+        add("drift" + j, kCusumMinDrift, kCusumMaxDrift, s.decision.drift(i), false);
         break;
     }
     // Threshold headroom above the lowest robust threshold (score_robust).
@@ -238,7 +239,9 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
   r.algorithm = "none (rule-based start)";
   if (o.max_evals <= 0) return r;
 
-  const DecisionSpace space(start, start_margin, noise_acc, bounds);
+  // From the calibrated start: the decision's shape (a CUSUM's drift) is
+  // what calibration found; every other variable is as `start` had it.
+  const DecisionSpace space(r.start, start_margin, noise_acc, bounds);
   Search s{&space, &tuning, &o, &r, space.start(), r.start_score.objective, bounds.margin_lo};
   // The start again with robust thresholds: the first point of the search.
   {

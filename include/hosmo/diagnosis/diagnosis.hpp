@@ -89,6 +89,22 @@ Eigen::VectorXd worst_inverse_inertia(const RobotDescription& robot);
 ObserverConfig rule_based_config(const ModelFile& model, ObserverKind kind, Discretization d,
                                  double fault_fraction);
 
+/// The CUSUM drift calibration sets: the largest mean of z = |Δτ̂_i|/T_i
+/// over any `window` consecutive samples from `first[r]` on in the fault-free
+/// estimates `est[r]`, within [kCusumMinDrift, kCusumMaxDrift].  A drift
+/// below the residual's own level under model error (a biased estimate
+/// sits near its peak for seconds) would let noise alone accumulate.
+Eigen::VectorXd cusum_drift(const std::vector<const Eigen::MatrixXd*>& est,
+                            const std::vector<long>& first, const Eigen::VectorXd& T, long window);
+inline constexpr double kCusumMinDrift = 0.05, kCusumMaxDrift = 1.5;
+/// CUSUM's drift window: 50 ms.
+inline constexpr double kCusumDriftWindow = 0.05;
+/// The least limit calibration sets at `margin`: (margin − 1)·ν_i·W, the sum
+/// that z held `margin` times its calibrated window mean for one window W
+/// (samples) gathers.  Without it, a drift at the largest window mean leaves
+/// a limit of a few hundredths that another plant or motion crosses.
+Eigen::VectorXd cusum_limit_floor(double margin, const Eigen::VectorXd& drift, long window);
+
 /// Sets `c.decision` to the start shape of `kind` (docs/observers.md,
 /// "Decision kinds"), before calibrate_thresholds scales it: adaptive
 /// c = 1, T0 = 3σ_i with the model's noise variances and covariance;

@@ -55,4 +55,11 @@ TuningSessionSummary run_tuning_session(const ModelFile& model, const TuningSet&
                                         const ObserverConfig& start, TuningSessionOptions options,
                                         ThreadPool& pool);
 
+/// The same for several starts (for example one per decision kind) on the
+/// same simulated runs: one summary per start, in order.
+std::vector<TuningSessionSummary> run_tuning_sessions(const ModelFile& model, const TuningSet& set,
+                                                      const std::vector<ObserverConfig>& starts,
+                                                      TuningSessionOptions options,
+                                                      ThreadPool& pool);
+
 }  // namespace hosmo
