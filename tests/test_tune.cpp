@@ -165,6 +165,20 @@ TEST(TuningSet, DefaultSetLoadsAndExpands) {
   with.covariance = cov;
   for (const auto& r : expand_group(s, s.tuning, "tuning", with))
     EXPECT_EQ(r.scenario.plant.coulomb.size(), 0) << r.name;
+  // The hold-out's mismatch (a payload and more friction than the model
+  // has) applies to every hold-out run, with or without Coulomb columns.
+  ASSERT_GT(s.holdout.mismatch_payload, 0);
+  ASSERT_EQ(s.holdout.mismatch_coulomb.size(), 3);
+  for (const ModelFile* m : {&comau_model(), static_cast<const ModelFile*>(&with)})
+    for (const auto& r : expand_group(s, s.holdout, "holdout", *m)) {
+      EXPECT_EQ(r.scenario.plant.payload,
+                s.holdout.base.plant.payload + s.holdout.mismatch_payload);
+      const Eigen::VectorXd guess = m->extras.coulomb
+                                        ? Eigen::VectorXd::Zero(3)
+                                        : Eigen::VectorXd(s.holdout.base.plant.coulomb);
+      EXPECT_TRUE(r.scenario.plant.coulomb.isApprox(guess + s.holdout.mismatch_coulomb)) << r.name;
+    }
+  EXPECT_EQ(s.tuning.mismatch_payload, 0);
 }
 
 TEST(TuningSet, BadInputNamesTheFieldAndTheRule) {

@@ -193,7 +193,9 @@ void add_tune(CLI::App& app, Action& action) {
   sub->add_option("--global-share", o->global_share, "share of --max-evals for the global phase")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--history", o->history, "CSV of the objective of every evaluation");
+  sub->add_option("--history", o->history,
+                  "CSV of the objective of every evaluation (with --decision all, also one per "
+                  "kind, as --out)");
   sub->add_option("--scores", o->scores,
                   "CSV of every run's scores (set, stage, run, joint, onset, delay, isolation, "
                   "NRMSE, false alarms) at the start and the optimum");
@@ -219,10 +221,14 @@ void add_tune(CLI::App& app, Action& action) {
               ? std::vector<DecisionKind>{DecisionKind::threshold, DecisionKind::adaptive,
                                           DecisionKind::motion, DecisionKind::cusum}
               : std::vector<DecisionKind>{decision_kind_from(o->rule.decision)};
-      if (kinds.size() > 1)
-        for (DecisionKind k : kinds) plan.output(kind_path(o->rule.out, k), "--out (per kind)");
       if (!o->history.empty()) plan.output(o->history, "--history");
       if (!o->scores.empty()) plan.output(o->scores, "--scores");
+      if (kinds.size() > 1)
+        for (DecisionKind k : kinds) {
+          plan.output(kind_path(o->rule.out, k), "--out (per kind)");
+          if (!o->history.empty()) plan.output(kind_path(o->history, k), "--history (per kind)");
+          if (!o->scores.empty()) plan.output(kind_path(o->scores, k), "--scores (per kind)");
+        }
       if (!o->write_logs.empty()) plan.output_dir(o->write_logs, "--write-logs");
       plan.check();
       const ModelFile model = load_model(o->rule.model);
@@ -353,11 +359,8 @@ void add_tune(CLI::App& app, Action& action) {
       inputs.push_back(o->rule.model);
       inputs.push_back(o->scenarios);
       // The small outputs first: all of them are formatted before any is written.
-      std::string history_csv, scores_csv;
-
-      if (!o->history.empty()) {
-        std::string& csv = history_csv;
-        csv =
+      auto history_of = [](const TuneResult& r) {
+        std::string csv =
             "# format: hosmo-tune-history/1\n"
             "# evaluation 0 is the rule-based start; then every objective evaluation in order\n"
             "evaluation,objective,best\n0,";
@@ -374,24 +377,34 @@ void add_tune(CLI::App& app, Action& action) {
           append_number(csv, best);
           csv += "\n";
         }
-      }
-      if (!o->scores.empty()) {
-        std::string& csv = scores_csv;
-        csv =
+        return csv;
+      };
+      auto scores_of = [](const TuningSessionSummary& s) {
+        std::string csv =
             "# format: hosmo-tune-scores/1\n"
             "set,stage,run,joint,onset_s,delay_ms,isolated,nrmse,false_alarms\n";
-        add_score_rows(csv, "tuning", "start", r.start_score);
-        add_score_rows(csv, "tuning", "optimum", r.best_score);
-        add_score_rows(csv, "holdout", "start", start_holdout);
-        add_score_rows(csv, "holdout", "optimum", best_holdout);
-      }
+        add_score_rows(csv, "tuning", "start", s.result.start_score);
+        add_score_rows(csv, "tuning", "optimum", s.result.best_score);
+        add_score_rows(csv, "holdout", "start", s.start_holdout);
+        add_score_rows(csv, "holdout", "optimum", s.best_holdout);
+        return csv;
+      };
+      // Every output is formatted before the first is written.
+      std::vector<std::pair<std::string, std::string>> files;
+      auto add_files = [&](const TuningSessionSummary& s, DecisionKind k, bool per_kind) {
+        auto at = [&](const std::string& path) { return per_kind ? kind_path(path, k) : path; };
+        if (!o->history.empty()) files.emplace_back(at(o->history), history_of(s.result));
+        if (!o->scores.empty()) files.emplace_back(at(o->scores), scores_of(s));
+      };
+      add_files(session, kind_written, false);
+      if (kinds.size() > 1)
+        for (std::size_t i = 0; i < sessions.size(); ++i) add_files(sessions[i], kinds[i], true);
       if (kinds.size() > 1)
         for (std::size_t i = 0; i < sessions.size(); ++i)
           save_observer(kind_path(o->rule.out, kinds[i]), sessions[i].chosen(),
                         provenance(sessions[i]), inputs);
       save_observer(o->rule.out, session.chosen(), p, inputs);
-      if (!o->history.empty()) write_output(o->history, history_csv);
-      if (!o->scores.empty()) write_output(o->scores, scores_csv);
+      for (const auto& [path, text] : files) write_output(path, text);
       if (o->json) {
         Json j;
         j.begin_object()

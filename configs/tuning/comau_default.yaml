@@ -8,7 +8,9 @@
 #    faults are 50, 20 and 10 N·m), signs alternating from run to run;
 #  - fault-free runs per seed for the threshold calibration, on a motion of
 #    their own (thresholds must hold on motions they were not calibrated on);
-#  - a hold-out group: other seeds, other onsets, another motion.
+#  - a hold-out group: other seeds, other onsets, another motion, and plants
+#    that differ from the tuning model: a 4 kg payload and half again the
+#    identified Coulomb friction (unmodelled friction for a model without it).
 format: hosmo-tuning/1
 name: comau_default
 covariance_scale: 1.0
@@ -31,6 +33,7 @@ sets:
     seeds: [101, 102]
     onsets: [2.15, 2.45, 2.75, 3.1]
     fault_free: 2
+    mismatch: {payload: 4.0, coulomb: [6.0, 2.0, 0.5]}
 objective:
   penalty: 1000        # ms-equivalent per false alarm, missed or non-isolated event
   nrmse_weight: 1.0    # ms of delay worth 1 % of NRMSE

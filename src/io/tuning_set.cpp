@@ -91,6 +91,18 @@ RunGroup load_group(detail::YamlMap m, const std::string& path) {
   const long ff = m.integer("fault_free", 1);
   if (ff < 0 || ff > 100) throw m.error("fault_free", "must be 0..100 runs per seed");
   g.fault_free = static_cast<int>(ff);
+  if (m.has("mismatch")) {
+    auto p = m.map("mismatch");
+    g.mismatch_payload = p.number("payload", 0.0);
+    if (!(g.mismatch_payload >= 0 && g.mismatch_payload <= 1e5))
+      throw p.error("payload", "mass must be in [0, 1e5] kg");
+    if (p.has("coulomb")) {
+      g.mismatch_coulomb = detail::sized(p, "coulomb", g.base.robot.joints);
+      if (!((g.mismatch_coulomb.array() >= 0).all() && (g.mismatch_coulomb.array() <= 1e7).all()))
+        throw p.error("coulomb", "each value must be in [0, 1e7] N·m");
+    }
+    p.finish();
+  }
   m.finish();
   return g;
 }

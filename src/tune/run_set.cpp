@@ -69,6 +69,12 @@ std::vector<TuningRun> expand_group(const TuningSet& set, const RunGroup& g,
       // finds them) carries its own in θ̂, drawn with the rest: adding the
       // guess would double the friction of every tuning run.
       if (model.extras.coulomb) sc.plant.coulomb = Eigen::VectorXd();
+      // The group's mismatch: plant terms the model has no part of.
+      sc.plant.payload += g.mismatch_payload;
+      if (g.mismatch_coulomb.size() == n)
+        sc.plant.coulomb = sc.plant.coulomb.size() == n
+                               ? Eigen::VectorXd(sc.plant.coulomb + g.mismatch_coulomb)
+                               : g.mismatch_coulomb;
       sc.faults.clear();
       return sc;
     };

@@ -38,6 +38,12 @@ struct RunGroup {
   std::vector<std::uint64_t> seeds;  ///< each: a plant draw and its own noise
   std::vector<double> onsets;        ///< s; run r uses onsets[r % size]
   int fault_free = 1;                ///< fault-free runs per seed
+  /// Plant terms the model does not have, added to every run of the group on
+  /// top of the draw around the model (a hold-out of plants that differ from
+  /// the tuning model: docs/tuning.md).  Unlike the base scenario's Coulomb
+  /// guess they apply whatever extras the model has.
+  double mismatch_payload = 0;       ///< kg at the tip
+  Eigen::VectorXd mismatch_coulomb;  ///< N·m per joint (empty: none)
 };
 
 /// Objective weights (docs/tuning.md, Objective).
