@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 hosmo=${1:-build/release/hosmo}
-scenarios=(excitation_exact excitation paper_sim paper_exp)
+scenarios=(excitation_exact excitation paper_sim paper_exp slow_faults)
 panda=(excitation heldout faults)  # configs/scenarios/panda_*.yaml
 mkdir -p datasets/comau datasets/panda
 for s in "${scenarios[@]}"; do
@@ -49,6 +49,9 @@ done
   echo "  and 3, simultaneous; exact plant, input noise."
   echo "- \`paper_exp\`: §VII, abrupt −50, −20, −10 N·m on joints 1, 2, 3 in turn;"
   echo "  plant drawn from Table II's variances, input noise."
+  echo "- \`slow_faults\`: §VII's motion and plant with slow faults: a 1 s ramp to"
+  echo "  −50 N·m on joint 1, a 1 Hz sinusoid of 20 N·m from zero on joint 2, a 1 s ramp"
+  echo "  to 10 N·m on joint 3; for the decision kinds (docs/observers.md)."
   echo
   echo "Columns: \`t\`, \`q1..q3\` (measured, 16-bit resolver quantisation through the"
   echo "reducers), \`tau1..tau3\` (commanded torque after saturation and the 12-bit D/A),"

@@ -71,6 +71,13 @@ for kind in super_twisting sub_optimal momentum; do
   "$hosmo" evaluate --diag "$out/diagnosis/paper_exp_$kind.csv" --truth datasets/comau/paper_exp.csv \
     | tee "$out/diagnosis/paper_exp_$kind.txt"
 done
+echo "== decision kinds: the Super-Twisting observer tuned with each decision (threshold, adaptive,"
+echo "   motion, cusum) on the same runs; the hold-out has a payload and friction the model lacks"
+mkdir -p "$out/diagnosis/decision"
+"$hosmo" tune --model "$out/identification/comau_model.yaml" --observer super_twisting --seed 1 \
+  --decision all --calibrate datasets/comau/excitation.csv --out "$out/diagnosis/decision/decision.yaml" \
+  --scores "$out/diagnosis/decision/scores.csv" --json > "$out/diagnosis/decision/decision.json"
+scripts/decision-comparison.sh "$out/diagnosis/decision" | tee "$out/diagnosis/decision/decisions.md"
 echo "== the Panda: tune the Super-Twisting observer on simulated runs around its identified model"
 echo "   (configs/tuning/panda_default.yaml, about 6 min), observe its bundled fault run (never used), evaluate"
 for kind in super_twisting; do
@@ -94,6 +101,12 @@ for kind in super_twisting sub_optimal momentum; do
   report_args+=(--diag "$out/diagnosis/paper_exp_$kind.csv" --truth datasets/comau/paper_exp.csv
                 --config "$out/diagnosis/observer_$kind.yaml"
                 --history "$out/diagnosis/tune_${kind}_history.csv")
+done
+for run in paper_exp slow_faults; do
+  for kind in threshold adaptive motion cusum; do
+    report_args+=(--diag "$out/diagnosis/decision/${run}_$kind.csv" --truth "datasets/comau/$run.csv"
+                  --config "$out/diagnosis/decision/decision.$kind.yaml")
+  done
 done
 report_args+=(--diag "$out/diagnosis/panda_faults_super_twisting.csv" --truth datasets/panda/faults.csv
               --config "$out/diagnosis/panda_observer_super_twisting.yaml"

@@ -264,6 +264,30 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
   EXPECT_EQ(r.output.rfind("# format: hosmo-diagnosis/1\n# config: " + obs + "\n# log: -\nt,", 0),
             0u)
       << r.output.substr(0, 200);
+  // Every decision kind: the stream gives the file run's alarms and
+  // estimates, row for row.
+  for (const char* kind : {"adaptive", "motion", "cusum"}) {
+    const std::string k_obs = (dir / (std::string(kind) + ".yaml")).string(),
+                      k_diag = (dir / (std::string(kind) + ".csv")).string();
+    r = run("export --decision " + std::string(kind) + " --model " + m + " --out " + k_obs +
+            " --calibrate " + exc);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(slurp(k_obs).find(std::string("kind: ") + kind), std::string::npos);
+    ASSERT_EQ(run("observe -q --config " + k_obs + " --out " + k_diag + " " + run_log).code, 0);
+    r = run("observe -q --config " + k_obs + " --out - - < " + run_log);
+    ASSERT_EQ(r.code, 0) << r.output.substr(0, 400);
+    const std::string k_file = slurp(k_diag);
+    EXPECT_EQ(r.output.substr(r.output.find("t,alarm1")), k_file.substr(k_file.find("t,alarm1")))
+        << kind;
+    // ...and the abrupt §VII faults are all found.
+    r = run("evaluate --json --diag " + k_diag + " --truth " + run_log);
+    EXPECT_NE(r.output.find("\"missed\": 0"), std::string::npos) << kind << r.output;
+  }
+  // A decision that needs calibration logs says so.
+  r = run("export --decision adaptive --model " + m + " --out " + (dir / "nolog.yaml").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("needs --calibrate"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "nolog.yaml"));
   // A non-finite sample in a stream is reported with its line and stops it.
   std::ofstream(dir / "bad.csv")
       << "t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,600,50,3\n0.001,0,nan,0,600,50,3\n";

@@ -126,6 +126,64 @@ TEST(ObserverConfig, RoundTripAndValidation) {
   bad("momentum_gain: [50, 50, 50]", "momentum_gain: [50, -1, 50]", "observer.momentum_gain");
   bad("momentum_gain: [50, 50, 50]", "momentum_gain: [50, 50]", "momentum_gain");
   bad("thresholds: [", "thresholds: [1, ", "thresholds");
+
+  // Each decision kind round-trips; a broken decision section names its field.
+  const Scenario quiet_exc = exc;
+  const JointLog quiet = as_log(simulate(quiet_exc), "quiet");
+  for (DecisionKind dk : {DecisionKind::adaptive, DecisionKind::motion, DecisionKind::cusum}) {
+    ObserverConfig c =
+        rule_based_config(model, ObserverKind::super_twisting, Discretization::implicit, 0.25);
+    start_decision(c, dk, model);
+    calibrate_thresholds(c, {quiet}, 1.2, 1.0);
+    const std::string path = (dir / "dec.yaml").string();
+    save_observer(path, c, {}, {});
+    const ObserverConfig back = load_observer(path);
+    ASSERT_EQ(back.decision.kind, dk);
+    const DecisionConfig &a = back.decision, &b = c.decision;
+    if (dk == DecisionKind::adaptive) {
+      EXPECT_EQ(a.t0, b.t0);
+      EXPECT_EQ(a.c, b.c);
+      EXPECT_EQ(a.covariance, b.covariance);
+      EXPECT_EQ(a.noise_variance, b.noise_variance);
+    } else if (dk == DecisionKind::motion) {
+      EXPECT_EQ(a.kv, b.kv);
+      EXPECT_EQ(a.ka, b.ka);
+    } else {
+      EXPECT_EQ(a.drift, b.drift);
+      EXPECT_EQ(a.limit, b.limit);
+    }
+    // The replay of the file's config is the replay of the config in memory.
+    EXPECT_EQ(replay(back, quiet).alarm, replay(c, quiet).alarm) << decision_kind_name(dk);
+  }
+  {
+    std::ifstream din(dir / "dec.yaml");  // the cusum config
+    const std::string dec((std::istreambuf_iterator<char>(din)), std::istreambuf_iterator<char>());
+    auto bad_decision = [&](const std::string& from, const std::string& to,
+                            const std::string& expect) {
+      std::string s = dec;
+      const auto p = s.find(from);
+      ASSERT_NE(p, std::string::npos) << from;
+      s.replace(p, from.size(), to);
+      std::ofstream(dir / "bad.yaml") << s;
+      try {
+        (void)load_observer((dir / "bad.yaml").string());
+        ADD_FAILURE() << "accepted: " << to;
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+      }
+    };
+    bad_decision("kind: cusum", "kind: bayes", "decision.kind");
+    // Whole lists replaced: the line from the key to its end.
+    auto list_of = [&](const std::string& key) {
+      const auto a = dec.find(key + ": ["), b = dec.find(']', a);
+      return dec.substr(a, b - a + 1);
+    };
+    bad_decision(list_of("limit"), "limit: [1, 2]", "limit");
+    bad_decision(list_of("limit"), "limit: [-1, 1, 1]", "observer.decision.limit");
+    bad_decision(list_of("drift"), "drift: [1e999, 1, 1]", "drift");
+    bad_decision("kind: cusum", "kind: cusum\n    extra: 1", "extra");
+    bad_decision("kind: cusum", "kind: adaptive", "t0");
+  }
   std::filesystem::remove_all(dir);
 }
 

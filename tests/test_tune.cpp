@@ -167,7 +167,7 @@ TEST(TuningSet, DefaultSetLoadsAndExpands) {
     EXPECT_EQ(r.scenario.plant.coulomb.size(), 0) << r.name;
   // The hold-out's mismatch (a payload and more friction than the model
   // has) applies to every hold-out run, with or without Coulomb columns.
-  ASSERT_GT(s.holdout.mismatch_payload, 0);
+  EXPECT_EQ(s.holdout.mismatch_payload, 0);  // a payload change alarms as a fault would
   ASSERT_EQ(s.holdout.mismatch_coulomb.size(), 3);
   for (const ModelFile* m : {&comau_model(), static_cast<const ModelFile*>(&with)})
     for (const auto& r : expand_group(s, s.holdout, "holdout", *m)) {
@@ -179,6 +179,24 @@ TEST(TuningSet, DefaultSetLoadsAndExpands) {
       EXPECT_TRUE(r.scenario.plant.coulomb.isApprox(guess + s.holdout.mismatch_coulomb)) << r.name;
     }
   EXPECT_EQ(s.tuning.mismatch_payload, 0);
+  // A payload mismatch reaches every run of its group; bad values are refused.
+  const std::string with_payload =
+      replace(kSmallSet, "onsets: [1.45], fault_free: 1}",
+              "onsets: [1.45], fault_free: 1, mismatch: {payload: 0.5, "
+              "coulomb: [1, 2, 3]}}");
+  const TuningSet p = load_tuning_set(write_set("mismatch.yaml", with_payload));
+  for (const auto& r : expand_group(p, p.holdout, "holdout", comau_model())) {
+    EXPECT_EQ(r.scenario.plant.payload, p.holdout.base.plant.payload + 0.5);
+    EXPECT_TRUE(
+        r.scenario.plant.coulomb.isApprox(p.holdout.base.plant.coulomb + Eigen::Vector3d(1, 2, 3)));
+  }
+  for (const auto& r : expand_group(p, p.tuning, "tuning", comau_model()))
+    EXPECT_EQ(r.scenario.plant.payload, p.tuning.base.plant.payload);
+  EXPECT_NE(error_of(replace(with_payload, "payload: 0.5", "payload: -1")).find("payload"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of(replace(with_payload, "coulomb: [1, 2, 3]", "coulomb: [1, 2]")).find("coulomb"),
+      std::string::npos);
 }
 
 TEST(TuningSet, BadInputNamesTheFieldAndTheRule) {

@@ -241,10 +241,19 @@ void add_report(CLI::App& app, Action& action) {
       int run_index = 0;
       for (const auto& truth_file : truths) {
         html += "<h3>" + html_escape(truth_file) + "</h3>\n<div class='row'>\n";
+        // Every diagnosis of this log with a config: one figure of their
+        // alarms over the same faults when their decision kinds differ.
+        struct Alarms {
+          std::string label, file;
+          DecisionKind decision;
+        };
+        std::vector<Alarms> alarms;
+        int joints_here = 0;
         for (std::size_t r = 0; r < o->diag.size(); ++r) {
           if (o->truth[r] != truth_file) continue;
           const Diagnosis d = read_diagnosis(o->diag[r]);
           const int n = static_cast<int>(d.alarm.rows());
+          joints_here = n;
           const JointLog truth = read_truth_log(truth_file, n);
           if (truth.fault.size() == 0)
             throw InputError::at(truth_file, 1, "fault1",
@@ -257,8 +266,12 @@ void add_report(CLI::App& app, Action& action) {
               throw InputError::at(o->config[r], 1, "model.robot.joints",
                                    "the config has " + std::to_string(c.robot.joints) +
                                        " joints, the diagnosis " + std::to_string(n));
-            T = c.threshold;
-            kind += std::string(" (") + observer_kind_name(c.kind) + ")";
+            // A fixed line is the alarm's threshold only for the fixed kind.
+            if (c.decision.kind == DecisionKind::threshold) T = c.threshold;
+            kind += std::string(" (") + observer_kind_name(c.kind) + ", " +
+                    decision_kind_name(c.decision.kind) + ")";
+            alarms.push_back({stem(o->diag[r]) + ": " + decision_kind_name(c.decision.kind), "",
+                              c.decision.kind});
           }
           const Evaluation ev = evaluate(d, truth, {});
           const std::string name = "diag" + std::to_string(++run_index);
@@ -283,6 +296,7 @@ void add_report(CLI::App& app, Action& action) {
           }
           const std::string datf = "data/" + name + ".dat";
           write_output((plot.dir / datf).string(), dat);
+          if (!o->config.empty()) alarms.back().file = datf;
           std::string body = "set multiplot layout " + std::to_string(n) + ",1 title '" +
                              gp_text(kind) + "'\nset xlabel 't (s)'\n";
           for (int i = 0; i < n; ++i) {
@@ -328,6 +342,39 @@ void add_report(CLI::App& app, Action& action) {
           html += "</p></div>\n";
         }
         html += "</div>\n";
+        bool differ = false;
+        for (const auto& a : alarms) differ = differ || a.decision != alarms.front().decision;
+        if (differ && plot.enabled) {
+          const std::string name = "decisions" + std::to_string(run_index);
+          const int n = joints_here;
+          std::string body = "set multiplot layout " + std::to_string(n) +
+                             ",1 title 'alarms of each decision kind on the same run'\n"
+                             "set xlabel 't (s)'\nset yrange [-0.1:" +
+                             fmt(1.0 + 0.25 * static_cast<double>(alarms.size())) +
+                             "]\nset ytics ('no fault' 0, 'fault' 1)\nset key outside right\n";
+          const char* colours[] = {"#d62728", "#1f77b4", "#2ca02c",
+                                   "#9467bd", "#ff7f0e", "#8c564b"};
+          for (int i = 0; i < n; ++i) {
+            const int c = 2 + 3 * i;
+            // The true fault as 0/1, each kind's alarm as a step above it.
+            body += "set ylabel 'joint " + std::to_string(i + 1) + "'\nplot '" +
+                    alarms.front().file + "' u 1:($" + std::to_string(c) +
+                    "!=0) w steps lw 3 lc rgb '#888888' t 'fault'";
+            for (std::size_t a = 0; a < alarms.size(); ++a) {
+              const double base = 1.0 + 0.25 * static_cast<double>(a + 1) - 0.2;
+              body += ", '" + alarms[a].file + "' u 1:($" + std::to_string(c + 2) + "*0.2+" +
+                      fmt(base) + ") w steps lc rgb '" + colours[a % 6] + "' t '" +
+                      gp_text(alarms[a].label) + "'";
+            }
+            body += "\n";
+          }
+          plot.plot(name, body, 1100, 200 * n);
+          html += "<h4>Decision kinds on " + html_escape(truth_file) +
+                  "</h4>\n<p>Each kind's alarm as a step above the true fault (grey): the "
+                  "same observer and run, only the decision differs (docs/observers.md).</p>\n"
+                  "<img src='fig/" +
+                  name + ".svg' alt='" + name + "'>\n";
+        }
       }
 
       // --- torque predictions ------------------------------------------------
