@@ -268,8 +268,12 @@ void add_report(CLI::App& app, Action& action) {
                                        " joints, the diagnosis " + std::to_string(n));
             // A fixed line is the alarm's threshold only for the fixed kind.
             if (c.decision.kind == DecisionKind::threshold) T = c.threshold;
-            kind += std::string(" (") + observer_kind_name(c.kind) + ", " +
-                    decision_kind_name(c.decision.kind) + ")";
+            // The paper's fixed thresholds go unnamed (reports stay as they were).
+            kind += std::string(" (") + observer_kind_name(c.kind) +
+                    (c.decision.kind == DecisionKind::threshold
+                         ? std::string()
+                         : std::string(", ") + decision_kind_name(c.decision.kind)) +
+                    ")";
             alarms.push_back({stem(o->diag[r]) + ": " + decision_kind_name(c.decision.kind), "",
                               c.decision.kind});
           }
