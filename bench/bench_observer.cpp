@@ -83,6 +83,31 @@ void BM_SuperTwistingStepWorst(benchmark::State& s) {
 }
 void BM_SubOptimalStepWorst(benchmark::State& s) { step_worst(s, K::sub_optimal, D::implicit); }
 void BM_MomentumStepWorst(benchmark::State& s) { step_worst(s, K::momentum, D::implicit); }
+/// The Super-Twisting step with each decision kind (docs/observers.md).
+void BM_DecisionStep(benchmark::State& st, hosmo::DecisionKind kind) {
+  hosmo::ObserverConfig c = config(K::super_twisting, D::implicit);
+  hosmo::DecisionConfig& d = c.decision;
+  d.kind = kind;
+  d.t0 = d.c = d.kv = d.drift = Vec3::Constant(0.5);
+  d.ka = Vec3::Constant(0.01);
+  d.noise_variance = Vec3::Constant(0.5);
+  d.limit = Vec3::Constant(3.0);
+  d.covariance = 1e-4 * Eigen::MatrixXd::Identity(9, 9);
+  hosmo::Diagnoser<3> dg(c);
+  const Inputs in;
+  dg.reset(in.q[0]);
+  std::size_t k = 0;
+  for (auto _ : st) {
+    const auto s = dg.step(in.q[k & 4095], in.tau[k & 4095]);
+    benchmark::DoNotOptimize(s);
+    benchmark::DoNotOptimize(dg.alarms().data());
+    if (++k % 4096 == 0) dg.reset(in.q[0]);
+  }
+}
+BENCHMARK_CAPTURE(BM_DecisionStep, threshold, hosmo::DecisionKind::threshold);
+BENCHMARK_CAPTURE(BM_DecisionStep, adaptive, hosmo::DecisionKind::adaptive);
+BENCHMARK_CAPTURE(BM_DecisionStep, motion, hosmo::DecisionKind::motion);
+BENCHMARK_CAPTURE(BM_DecisionStep, cusum, hosmo::DecisionKind::cusum);
 BENCHMARK(BM_SuperTwistingStep);
 BENCHMARK(BM_SuperTwistingExplicitStep);
 BENCHMARK(BM_SubOptimalStep);

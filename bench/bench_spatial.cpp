@@ -308,6 +308,23 @@ void BM_SpatialStepWorst(benchmark::State& st, K kind) {
   const Inputs in(c);
   hosmo::bench::time_steps(st, dg, in.q, in.tau, 200000);  // 2·10⁵ steps
 }
+/// The 7-joint Super-Twisting step with each decision kind.
+void BM_SpatialDecisionStep(benchmark::State& st, hosmo::DecisionKind kind) {
+  hosmo::ObserverConfig c = panda_config(K::super_twisting);
+  hosmo::DecisionConfig& d = c.decision;
+  const long P = c.robot.parameters.size();
+  d.kind = kind;
+  d.t0 = d.c = d.kv = d.drift = Eigen::VectorXd::Constant(7, 0.5);
+  d.ka = Eigen::VectorXd::Constant(7, 0.01);
+  d.noise_variance = Eigen::VectorXd::Constant(7, 0.1);
+  d.limit = Eigen::VectorXd::Constant(7, 3.0);
+  d.covariance = 1e-4 * Eigen::MatrixXd::Identity(P, P);
+  Deployed dg(c);
+  step_mean(st, dg, Inputs(c));
+}
+BENCHMARK_CAPTURE(BM_SpatialDecisionStep, adaptive, hosmo::DecisionKind::adaptive)->Arg(7);
+BENCHMARK_CAPTURE(BM_SpatialDecisionStep, motion, hosmo::DecisionKind::motion)->Arg(7);
+BENCHMARK_CAPTURE(BM_SpatialDecisionStep, cusum, hosmo::DecisionKind::cusum)->Arg(7);
 BENCHMARK_CAPTURE(BM_SpatialStep, super_twisting, K::super_twisting)->Arg(7);
 BENCHMARK_CAPTURE(BM_SpatialStep, sub_optimal, K::sub_optimal)->Arg(7);
 BENCHMARK_CAPTURE(BM_SpatialStep, momentum, K::momentum)->Arg(7);

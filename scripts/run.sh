@@ -8,7 +8,8 @@
 #   identify a 7-joint Franka Panda on base parameters and predict a held-out motion ->
 #   tune deployable observers against fault-injected runs (and write the
 #   rule-based start for comparison) -> observe and evaluate the paper's fault
-#   runs -> tune the Panda's Super-Twisting observer, observe and evaluate its fault
+#   runs -> tune the Super-Twisting observer with each decision kind and compare them
+#   -> tune the Panda's Super-Twisting observer, observe and evaluate its fault
 #   run -> compare rule-based and tuned observers -> report (figures and
 #   out/report/index.html).
 set -euo pipefail
