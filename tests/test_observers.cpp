@@ -395,8 +395,9 @@ TEST(FaultEstimator, DebounceAndHold) {
   }
 }
 
-// Page's CUSUM written out by hand: T = 2 (z = |r|/2), ν = 0.5, h = 1, so
-// g ← min(2, max(0, g + z − 0.5)) and the alarm is g > 1.
+// Page's two-sided CUSUM written out by hand: T = 2 (u = Δτ̂/2), ν = 0.5,
+// h = 1, no bias estimate: g⁺ ← min(2, max(0, g⁺ + u − 0.5)),
+// g⁻ ← min(2, max(0, g⁻ − u − 0.5)), alarm while max(g⁺, g⁻) > 1.
 TEST(FaultEstimator, CusumAlarmsAreTheHandWrittenRecursion) {
   ResidualSettings<3> rs;
   rs.a.setZero();
@@ -407,27 +408,78 @@ TEST(FaultEstimator, CusumAlarmsAreTheHandWrittenRecursion) {
   FaultEstimator<3> fe(rs, 1e-3);
   fe.reset();
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
-  //        r:   0.4   1.8   -1.8  1.8   0.2   4.0   0.0   0.0   0.0   0.0
-  //        z:   0.2   0.9   0.9   0.9   0.1   2.0   0     0     0     0
-  //        g:   0     0.4   0.8   1.2   0.8   2(cap) 1.5  1.0   0.5   0
-  const std::vector<double> in = {0.4, 1.8, -1.8, 1.8, 0.2, 4.0, 0, 0, 0, 0};
-  const std::vector<bool> expect = {false, false, false, true,  false,
+  //   Δτ̂:  0.4  1.8  1.8  1.8  0.2  −4   −4     0    0    0    0
+  //     u:  0.2  0.9  0.9  0.9  0.1  −2   −2     0    0    0    0
+  //    g⁺:  0    0.4  0.8  1.2  0.8  0    0      0    0    0    0
+  //    g⁻:  0    0    0    0    0    1.5  2(cap) 1.5  1.0  0.5  0
+  const std::vector<double> in = {0.4, 1.8, 1.8, 1.8, 0.2, -4.0, -4.0, 0, 0, 0, 0};
+  const std::vector<bool> expect = {false, false, false, true,  false, true,
                                     true,  true,  false, false, false};
   for (std::size_t k = 0; k < in.size(); ++k) {
     fe.step(I, Vec3(in[k], 0, 0));
     EXPECT_EQ(fe.alarms()(0), expect[k]) << "sample " << k;
     EXPECT_FALSE(fe.alarms()(1));
   }
-  // With debounce 2 the alarm needs two samples of g > h in a row.
+  // An alternating residual does not accumulate (the one-sided CUSUM on
+  // |Δτ̂| would alarm on it).
+  FaultEstimator<3> alt(rs, 1e-3);
+  alt.reset();
+  for (int k = 0; k < 50; ++k) {
+    alt.step(I, Vec3(k % 2 ? 1.8 : -1.8, 0, 0));
+    EXPECT_FALSE(alt.alarms()(0)) << "sample " << k;
+  }
+  // With debounce 2 the alarm needs two samples over in a row.
   rs.debounce = 2;
   FaultEstimator<3> fd(rs, 1e-3);
   fd.reset();
-  const std::vector<bool> debounced = {false, false, false, false, false,
-                                       false, true,  false, false, false};
+  const std::vector<bool> debounced = {false, false, false, false, false, false,
+                                       true,  true,  false, false, false};
   for (std::size_t k = 0; k < in.size(); ++k) {
     fd.step(I, Vec3(in[k], 0, 0));
     EXPECT_EQ(fd.alarms()(0), debounced[k]) << "sample " << k;
   }
+}
+
+// The bias estimate b ← b + κ(u − b): a constant residual of 0.6 T (model
+// error) is learnt and never alarms; without the estimate it alarms once
+// Σ(0.6 − 0.5) passes h = 1, at the 11th sample.  Written out: κ = 0.1,
+// r_k = 0.6 · 0.9^k, g⁺ = max(0, g⁺ + r_k − 0.5): 0.1, 0.14, 0.126, …, then 0.
+TEST(FaultEstimator, CusumBiasEstimateLearnsAConstantModelError) {
+  ResidualSettings<3> rs;
+  rs.a.setZero();
+  rs.threshold = Vec3::Ones();
+  rs.cusum = true;
+  rs.drift = Vec3::Constant(0.5);
+  rs.limit = Vec3::Ones();
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  FaultEstimator<3> plain(rs, 1e-3);
+  plain.reset();
+  int first = -1;
+  for (int k = 0; k < 200 && first < 0; ++k) {
+    plain.step(I, Vec3(0.6, 0, 0));
+    if (plain.alarms()(0)) first = k;
+  }
+  EXPECT_EQ(first, 10);
+  rs.bias_gain = 0.1;
+  FaultEstimator<3> tracked(rs, 1e-3);
+  tracked.reset();
+  double g = 0, b = 0;
+  for (int k = 0; k < 200; ++k) {
+    tracked.step(I, Vec3(0.6, 0, 0));
+    g = std::min(2.0, std::max(0.0, g + (0.6 - b) - 0.5));
+    b += 0.1 * (0.6 - b);
+    EXPECT_FALSE(tracked.alarms()(0)) << "sample " << k;
+    EXPECT_LT(g, 0.15);
+  }
+  // A step on top of the learnt bias is found.
+  int found = -1;
+  for (int k = 0; k < 50 && found < 0; ++k) {
+    tracked.step(I, Vec3(1.6, 0, 0));
+    if (tracked.alarms()(0)) found = k;
+  }
+  // g⁺ = 0.5, 0.9, 1.21: over h on the third sample (b learns 0.1 of the
+  // step on each sample before the statistic is over, then freezes).
+  EXPECT_EQ(found, 2);
 }
 
 }  // namespace

@@ -124,6 +124,8 @@ bool ObserverConfig::is_valid(std::string* error, std::string* field_out) const 
       if (!per_joint(d.drift, "observer.decision.drift", 0, false) ||
           !per_joint(d.limit, "observer.decision.limit", 0, true))
         return false;
+      if (!(d.bias_time >= 0) || !std::isfinite(d.bias_time))
+        return fail("observer.decision.bias_time", "must be finite and >= 0 (s)");
       break;
   }
   if (d.kind == DecisionKind::adaptive || d.kind == DecisionKind::motion) {

@@ -274,7 +274,8 @@ ObserverConfig rule_based_config(const ModelFile& model, ObserverKind kind, Disc
 }
 
 Eigen::VectorXd cusum_drift(const std::vector<const Eigen::MatrixXd*>& est,
-                            const std::vector<long>& first, const Eigen::VectorXd& T, long window) {
+                            const std::vector<long>& first, const Eigen::VectorXd& T, long window,
+                            double bias_gain) {
   const long n = T.size();
   window = std::max(1L, window);
   Eigen::VectorXd top = Eigen::VectorXd::Zero(n);
@@ -283,11 +284,20 @@ Eigen::VectorXd cusum_drift(const std::vector<const Eigen::MatrixXd*>& est,
     const long m = e.cols(), k0 = first[r];
     if (m - k0 < window) continue;
     for (long i = 0; i < n; ++i) {
+      // r = u − b, b the CUSUM's bias estimate (0 at first[r]).
+      std::vector<double> res(static_cast<std::size_t>(m));
+      AlarmCounter a;  // its bias rule
+      for (long k = k0; k < m; ++k) {
+        const double u = e(i, k) / T(i);
+        res[static_cast<std::size_t>(k)] = u - a.bias;
+        (void)a.cusum(u, 0.0, INFINITY, bias_gain);  // never over: b learns every sample
+      }
       double sum = 0;
       for (long k = k0; k < m; ++k) {
-        sum += std::abs(e(i, k)) / T(i);
-        if (k - k0 >= window) sum -= std::abs(e(i, k - window)) / T(i);
-        if (k - k0 + 1 >= window) top(i) = std::max(top(i), sum / static_cast<double>(window));
+        sum += res[static_cast<std::size_t>(k)];
+        if (k - k0 >= window) sum -= res[static_cast<std::size_t>(k - window)];
+        if (k - k0 + 1 >= window)
+          top(i) = std::max(top(i), std::abs(sum) / static_cast<double>(window));
       }
     }
   }
@@ -318,8 +328,9 @@ void start_decision(ObserverConfig& c, DecisionKind kind, const ModelFile& model
       d.ka = Eigen::VectorXd::Constant(n, 0.02);
       break;
     case DecisionKind::cusum:
-      d.drift = Eigen::VectorXd::Constant(n, 0.5);
+      d.drift = Eigen::VectorXd::Constant(n, 0.25);
       d.limit = Eigen::VectorXd::Ones(n);
+      d.bias_time = 1.0;
       break;
   }
   c.decision = d;
@@ -353,7 +364,8 @@ void calibrate_thresholds(ObserverConfig& c, const std::vector<JointLog>& logs, 
       first.push_back(k);
     }
     c.decision.drift =
-        cusum_drift(e, first, c.threshold, std::lround(kCusumDriftWindow / c.sample_time));
+        cusum_drift(e, first, c.threshold, std::lround(kCusumDriftWindow / c.sample_time),
+                    cusum_bias_gain(c.decision.bias_time, c.sample_time));
   }
   // The decision as a shape: the margin over the peak of |Δτ̂|/U(t), or
   // of the (uncapped) CUSUM statistic.
@@ -361,12 +373,14 @@ void calibrate_thresholds(ObserverConfig& c, const std::vector<JointLog>& logs, 
   for (std::size_t r = 0; r < logs.size(); ++r) {
     const long m = est[r].cols();
     if (kind == DecisionKind::cusum) {
+      // The statistic and the bias estimate from the warm-up on, uncapped.
+      const double kappa = cusum_bias_gain(c.decision.bias_time, c.sample_time);
       for (long i = 0; i < n; ++i) {
-        double g = 0;
+        AlarmCounter a;
         for (long k = 0; k < m; ++k) {
           if (!after_warmup(logs[r], k)) continue;
-          g = std::max(0.0, g + std::abs(est[r](i, k)) / c.threshold(i) - c.decision.drift(i));
-          top(i) = std::max(top(i), g);
+          (void)a.cusum(est[r](i, k) / c.threshold(i), c.decision.drift(i), INFINITY, kappa);
+          top(i) = std::max(top(i), a.statistic());
         }
       }
       continue;

@@ -79,6 +79,7 @@ void save_observer(const std::string& path, const ObserverConfig& c, const Obser
       case DecisionKind::cusum:
         e << YAML::Key << "drift" << YAML::Value, emit_numbers(e, d.drift);
         e << YAML::Key << "limit" << YAML::Value, emit_numbers(e, d.limit);
+        e << YAML::Key << "bias_time" << YAML::Value, emit_number(e, d.bias_time);
         break;
     }
     if (d.kind == DecisionKind::adaptive || d.kind == DecisionKind::motion)
@@ -243,6 +244,7 @@ ObserverConfig load_observer(const std::string& path) {
     if (dc.kind == DecisionKind::cusum) {
       dc.drift = detail::sized(d, "drift", n);
       dc.limit = detail::sized(d, "limit", n);
+      dc.bias_time = d.number("bias_time", 0.0);
     }
     d.finish();
   }

@@ -29,13 +29,16 @@ void alarms_from_estimate(const Eigen::MatrixXd& est, const ObserverConfig& c,
   const long n = est.rows(), m = est.cols();
   if (alarm.rows() != n || alarm.cols() != m) alarm.resize(n, m);
   const bool cusum = c.decision.kind == DecisionKind::cusum;
+  const double bias_gain = cusum_bias_gain(c.decision.bias_time, c.sample_time);
   for (long i = 0; i < n; ++i) {
     AlarmCounter a;
     std::size_t next_reset = 0;
     for (long k = 0; k < m; ++k) {
       // FaultEstimator::evaluate, eq. (19) with debounce and hold.
-      const double r = std::abs(est(i, k)), Ti = T ? (*T)(i, k) : c.threshold(i);
-      const bool over = cusum ? a.cusum(r / Ti, c.decision.drift(i), c.decision.limit(i)) : r > Ti;
+      const double Ti = T ? (*T)(i, k) : c.threshold(i);
+      const bool over =
+          cusum ? a.cusum(est(i, k) / Ti, c.decision.drift(i), c.decision.limit(i), bias_gain)
+                : std::abs(est(i, k)) > Ti;
       bool on = a.step(over, c.debounce, c.hold);
       if (next_reset < resets.size() && resets[next_reset] == k) {
         a.clear();
@@ -135,17 +138,24 @@ void Evaluator::decision_series(const ObserverConfig& c) {
     if (y.rows() != n || y.cols() != m) y.resize(n, m);
     if (kind == DecisionKind::cusum) {
       // The statistic restarted at 0 where each quiet stretch begins and
-      // uncapped: what noise alone accumulates (the runtime caps it at 2h).
+      // uncapped (limit ∞): what noise and model error alone accumulate
+      // (the runtime caps it at 2h).  The bias estimate starts at 0 after
+      // the warm-up and holds outside the quiet stretches, as the runtime's
+      // holds while an alarm is up.
       const std::vector<char>& q = quiet_[u];
+      const Eigen::VectorXd& t = diag_[u].t;
+      const double kappa = cusum_bias_gain(c.decision.bias_time, c.sample_time);
       for (long j = 0; j < n; ++j) {
-        double g = 0;
+        AlarmCounter a;
         for (long k = 0; k < m; ++k) {
           if (!q[static_cast<std::size_t>(k)]) {
-            g = 0;
-          } else {
-            g = std::max(0.0, g + std::abs(est(j, k)) / c.threshold(j) - c.decision.drift(j));
+            a.g = a.g_neg = 0;
+            if (t(k) - t(0) < scoring_.warmup) a.bias = 0;
+            y(j, k) = 0;
+            continue;
           }
-          y(j, k) = g;
+          (void)a.cusum(est(j, k) / c.threshold(j), c.decision.drift(j), INFINITY, kappa);
+          y(j, k) = a.statistic();
         }
       }
       return;

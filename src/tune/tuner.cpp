@@ -88,6 +88,9 @@ DecisionSpace::DecisionSpace(const ObserverConfig& s, const Eigen::VectorXd& mar
   // (a fault on one joint would leak into the others' estimates).
   add("p", b.p_lo, b.p_hi, s.p.mean(), false);
   add("debounce", b.debounce_lo, b.debounce_hi + 0.999, s.debounce, false);
+  // The CUSUM's bias estimate: one time constant for every joint.
+  if (s.decision.kind == DecisionKind::cusum && s.decision.bias_time > 0)
+    add("bias_time", 0.2, 10.0, s.decision.bias_time, true);
 }
 
 std::vector<double> DecisionSpace::start() const {
@@ -119,6 +122,10 @@ ObserverConfig DecisionSpace::apply(const std::vector<double>& x, Eigen::VectorX
     }
     if (nm == "p") {
       c.p.setConstant(val);
+      continue;
+    }
+    if (nm == "bias_time") {
+      c.decision.bias_time = val;
       continue;
     }
     // The joint is the trailing number of the name.

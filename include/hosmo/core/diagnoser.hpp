@@ -21,6 +21,10 @@ namespace hosmo {
 enum class ObserverKind { super_twisting, sub_optimal, momentum };
 const char* observer_kind_name(ObserverKind k) noexcept;
 const char* decision_kind_name(DecisionKind k) noexcept;
+/// κ = h/bias_time of the CUSUM's bias estimate (0 for bias_time 0).
+inline double cusum_bias_gain(double bias_time, double h) noexcept {
+  return bias_time > 0 ? std::min(1.0, h / bias_time) : 0.0;
+}
 
 /// How Δτ̂ becomes alarms beyond the fixed thresholds (decision.hpp; an
 /// `observer.yaml`'s `observer.decision` section).
@@ -38,6 +42,7 @@ struct DecisionConfig {
   // cusum (normalised by the config's thresholds T_i)
   Eigen::VectorXd drift;  ///< ν_i per sample
   Eigen::VectorXd limit;  ///< h_i, > 0
+  double bias_time = 0;   ///< s, time constant of the bias estimate b_i (0: none)
   /// Time constant (s) of the first-order low-pass on the velocity estimate
   /// and its difference quotient (the acceleration estimate) that feed the
   /// adaptive and motion thresholds.
@@ -242,6 +247,7 @@ class DiagnoserFor {
       s.cusum = true;
       s.drift = c.decision.drift;
       s.limit = c.decision.limit;
+      s.bias_gain = cusum_bias_gain(c.decision.bias_time, c.sample_time);
     }
     return s;
   }

@@ -22,6 +22,7 @@ struct ResidualSettings {
   bool cusum = false;           ///< CUSUM on |Δτ̂_i|/T_i instead of the crossing (decision.hpp)
   Vec drift = Vec::Zero();      ///< CUSUM ν_i (in units of T_i per sample)
   Vec limit = Vec::Ones();      ///< CUSUM h_i (in units of T_i · samples), > 0
+  double bias_gain = 0;         ///< CUSUM bias estimate gain κ per sample (0: none)
 };
 
 template <int N>
@@ -59,9 +60,9 @@ class FaultEstimator {
   void evaluate(const Vec& torque, const Vec& T) noexcept {
     est_ = ell_.step(torque);  // eq. (20)
     for (int i = 0; i < N; ++i) {
-      const double r = std::abs(est_(i));
       const bool over =
-          s_.cusum ? count_[i].cusum(r / T(i), s_.drift(i), s_.limit(i)) : r > T(i);  // eq. (19)
+          s_.cusum ? count_[i].cusum(est_(i) / T(i), s_.drift(i), s_.limit(i), s_.bias_gain)
+                   : std::abs(est_(i)) > T(i);  // eq. (19)
       alarm_(i) = count_[i].step(over, s_.debounce, s_.hold);
     }
   }

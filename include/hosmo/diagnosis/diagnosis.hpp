@@ -89,13 +89,15 @@ Eigen::VectorXd worst_inverse_inertia(const RobotDescription& robot);
 ObserverConfig rule_based_config(const ModelFile& model, ObserverKind kind, Discretization d,
                                  double fault_fraction);
 
-/// The CUSUM drift calibration sets: the largest mean of z = |Δτ̂_i|/T_i
-/// over any `window` consecutive samples from `first[r]` on in the fault-free
-/// estimates `est[r]`, within [kCusumMinDrift, kCusumMaxDrift].  A drift
-/// below the residual's own level under model error (a biased estimate
-/// sits near its peak for seconds) would let noise alone accumulate.
+/// The CUSUM drift calibration sets: the largest |mean| of u − b (u = Δτ̂_i/T_i,
+/// b the CUSUM's bias estimate of gain `bias_gain`) over any `window`
+/// consecutive samples from `first[r]` on in the fault-free estimates
+/// `est[r]`, within [kCusumMinDrift, kCusumMaxDrift].  A drift below the
+/// residual's own slow excursions under model error would let them
+/// accumulate.
 Eigen::VectorXd cusum_drift(const std::vector<const Eigen::MatrixXd*>& est,
-                            const std::vector<long>& first, const Eigen::VectorXd& T, long window);
+                            const std::vector<long>& first, const Eigen::VectorXd& T, long window,
+                            double bias_gain);
 inline constexpr double kCusumMinDrift = 0.05, kCusumMaxDrift = 1.5;
 /// CUSUM's drift window: 50 ms.
 inline constexpr double kCusumDriftWindow = 0.05;
