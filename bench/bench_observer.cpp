@@ -51,8 +51,8 @@ struct Inputs {
   }
 };
 
-void step_mean(benchmark::State& st, hosmo::ObserverKind kind, hosmo::Discretization d) {
-  hosmo::Diagnoser<3> dg(config(kind, d));
+void step_mean(benchmark::State& st, const hosmo::ObserverConfig& c) {
+  hosmo::Diagnoser<3> dg(c);
   const Inputs in;
   dg.reset(in.q[0]);
   std::size_t k = 0;
@@ -60,8 +60,12 @@ void step_mean(benchmark::State& st, hosmo::ObserverKind kind, hosmo::Discretiza
     const auto s = dg.step(in.q[k & 4095], in.tau[k & 4095]);
     benchmark::DoNotOptimize(s);
     benchmark::DoNotOptimize(dg.fault_estimate().data());
+    benchmark::DoNotOptimize(dg.alarms().data());
     if (++k % 4096 == 0) dg.reset(in.q[0]);  // the inputs jump back: restart cleanly
   }
+}
+void step_mean(benchmark::State& st, hosmo::ObserverKind kind, hosmo::Discretization d) {
+  step_mean(st, config(kind, d));
 }
 
 void step_worst(benchmark::State& st, hosmo::ObserverKind kind, hosmo::Discretization d) {
@@ -93,16 +97,7 @@ void BM_DecisionStep(benchmark::State& st, hosmo::DecisionKind kind) {
   d.noise_variance = Vec3::Constant(0.5);
   d.limit = Vec3::Constant(3.0);
   d.covariance = 1e-4 * Eigen::MatrixXd::Identity(9, 9);
-  hosmo::Diagnoser<3> dg(c);
-  const Inputs in;
-  dg.reset(in.q[0]);
-  std::size_t k = 0;
-  for (auto _ : st) {
-    const auto s = dg.step(in.q[k & 4095], in.tau[k & 4095]);
-    benchmark::DoNotOptimize(s);
-    benchmark::DoNotOptimize(dg.alarms().data());
-    if (++k % 4096 == 0) dg.reset(in.q[0]);
-  }
+  step_mean(st, c);
 }
 BENCHMARK_CAPTURE(BM_DecisionStep, threshold, hosmo::DecisionKind::threshold);
 BENCHMARK_CAPTURE(BM_DecisionStep, adaptive, hosmo::DecisionKind::adaptive);

@@ -9,7 +9,7 @@ packages=(build-essential cmake ninja-build pkg-config
           liburdfdom-dev libconsole-bridge-dev  # URDF robot descriptions (the robot-file loader)
           liborocos-kdl-dev  # KDL: test oracle of the spatial chain only
           git  # scripts/docs-test.sh runs the docs in a fresh clone
-          python3  # scripts/tune-comparison.sh (the main job's tuning table)
+          python3  # scripts/tune-comparison.sh, decision-comparison.sh (the main job's tables)
           clang libclang-rt-14-dev)  # clang: the libFuzzer targets (scripts/fuzz.sh)
 missing=()
 for p in "${packages[@]}"; do

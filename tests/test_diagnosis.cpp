@@ -109,8 +109,10 @@ TEST(ObserverConfig, RoundTripAndValidation) {
   // Bad configs: each error names the field.
   std::ifstream in(dir / "obs.yaml");
   const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  auto bad = [&](const std::string& from, const std::string& to, const std::string& expect) {
-    std::string s = good;
+  // `base` with `from` replaced by `to` must be refused with `expect` in the message.
+  auto refused = [&](const std::string& base, const std::string& from, const std::string& to,
+                     const std::string& expect) {
+    std::string s = base;
     const auto p = s.find(from);
     ASSERT_NE(p, std::string::npos) << from;
     s.replace(p, from.size(), to);
@@ -121,6 +123,9 @@ TEST(ObserverConfig, RoundTripAndValidation) {
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
     }
+  };
+  auto bad = [&](const std::string& from, const std::string& to, const std::string& expect) {
+    refused(good, from, to, expect);
   };
   bad("hosmo-observer/1", "hosmo-observer/2", "expected 'hosmo-observer/1'");
   bad("momentum_gain: [50, 50, 50]", "momentum_gain: [50, -1, 50]", "observer.momentum_gain");
@@ -159,19 +164,7 @@ TEST(ObserverConfig, RoundTripAndValidation) {
     std::ifstream din(dir / "dec.yaml");  // the cusum config
     const std::string dec((std::istreambuf_iterator<char>(din)), std::istreambuf_iterator<char>());
     auto bad_decision = [&](const std::string& from, const std::string& to,
-                            const std::string& expect) {
-      std::string s = dec;
-      const auto p = s.find(from);
-      ASSERT_NE(p, std::string::npos) << from;
-      s.replace(p, from.size(), to);
-      std::ofstream(dir / "bad.yaml") << s;
-      try {
-        (void)load_observer((dir / "bad.yaml").string());
-        ADD_FAILURE() << "accepted: " << to;
-      } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
-      }
-    };
+                            const std::string& expect) { refused(dec, from, to, expect); };
     bad_decision("kind: cusum", "kind: bayes", "decision.kind");
     // Whole lists replaced: the line from the key to its end.
     auto list_of = [&](const std::string& key) {
