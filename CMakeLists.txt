@@ -79,7 +79,7 @@ set_target_properties(hosmo_ident PROPERTIES EXPORT_NAME ident POSITION_INDEPEND
 
 # --- hosmo_tune: scenario sets, objective, parallel evaluation, NLopt driver --
 find_package(Threads REQUIRED)
-add_library(hosmo_tune src/tune/thread_pool.cpp src/tune/run_set.cpp src/tune/objective.cpp
+add_library(hosmo_tune src/tune/thread_pool.cpp src/tune/communicator.cpp src/tune/run_set.cpp src/tune/objective.cpp
                        src/tune/tuner.cpp src/tune/session.cpp)
 add_library(hosmo::tune ALIAS hosmo_tune)
 target_link_libraries(hosmo_tune PUBLIC hosmo_core hosmo_diagnosis hosmo_sim Threads::Threads
@@ -94,11 +94,22 @@ if(HOSMO_BUILD_APPS)
   add_library(hosmo_cli STATIC apps/hosmo/cli.cpp apps/hosmo/cmd_simulate.cpp
                                apps/hosmo/cmd_identify.cpp apps/hosmo/cmd_excite.cpp
                                apps/hosmo/cmd_observe.cpp apps/hosmo/cmd_tune.cpp
-                               apps/hosmo/cmd_report.cpp)
+                               apps/hosmo/cmd_report.cpp apps/hosmo/parallel.cpp)
   target_include_directories(hosmo_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/hosmo)
   target_link_libraries(hosmo_cli PUBLIC hosmo_tune hosmo_ident hosmo_diagnosis hosmo_io hosmo_sim hosmo_core CLI11::CLI11
                         PRIVATE hosmo_warnings)
   target_compile_definitions(hosmo_cli PRIVATE HOSMO_VERSION="${PROJECT_VERSION}")
+  # MPI-distributed tuning and campaigns (docs/campaigns.md): on when an MPI
+  # is found; the program without it runs everything in one process.
+  # The C API only (MPI's C++ bindings are deprecated).
+  set(MPI_CXX_SKIP_MPICXX ON CACHE BOOL "")
+  find_package(MPI COMPONENTS CXX QUIET)
+  option(HOSMO_WITH_MPI "Build hosmo with MPI (tune and campaign under mpirun)" ${MPI_CXX_FOUND})
+  if(HOSMO_WITH_MPI)
+    find_package(MPI REQUIRED COMPONENTS CXX)
+    target_link_libraries(hosmo_cli PRIVATE MPI::MPI_CXX)
+    target_compile_definitions(hosmo_cli PRIVATE HOSMO_WITH_MPI=1)
+  endif()
   add_executable(hosmo apps/hosmo/main.cpp)
   target_link_libraries(hosmo PRIVATE hosmo_cli hosmo_warnings)
   install(TARGETS hosmo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -8,6 +8,7 @@ packages=(build-essential cmake ninja-build pkg-config
           libgtest-dev libgmock-dev libbenchmark-dev libssl-dev gnuplot-nox
           liburdfdom-dev libconsole-bridge-dev  # URDF robot descriptions (the robot-file loader)
           liborocos-kdl-dev  # KDL: test oracle of the spatial chain only
+          libopenmpi-dev openmpi-bin  # MPI: tune and campaign under mpirun (docs/campaigns.md)
           git  # scripts/docs-test.sh runs the docs in a fresh clone
           python3  # scripts/tune-comparison.sh, decision-comparison.sh (the main job's tables)
           clang libclang-rt-14-dev)  # clang: the libFuzzer targets (scripts/fuzz.sh)

@@ -15,6 +15,7 @@
 #include "commands.hpp"
 #include "hosmo/core/error.hpp"
 #include "hosmo/io/output.hpp"
+#include "parallel.hpp"
 
 namespace hosmo::cli {
 bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) != 0; }
@@ -136,15 +137,20 @@ int run_main(int argc, char** argv) {
     for (const auto& m : missing_inputs()) std::cerr << "  " << m << "\n";
     return 2;
   }
+  // Under MPI every rank meets the same error (Communicator::check): rank 0
+  // alone reports it, and every rank finalizes MPI before it exits.
+  int rc = 2;
   try {
-    return action ? action() : 2;
+    rc = action ? action() : 2;
   } catch (const hosmo::InputError& e) {
-    std::cerr << "hosmo: error: " << e.what() << "\n";
-    return 2;
+    if (!secondary_rank()) std::cerr << "hosmo: error: " << e.what() << "\n";
+    rc = 2;
   } catch (const std::exception& e) {
-    std::cerr << "hosmo: failure: " << e.what() << "\n";
-    return 1;
+    if (!secondary_rank()) std::cerr << "hosmo: failure: " << e.what() << "\n";
+    rc = 1;
   }
+  finalize_world();
+  return rc;
 }
 
 }  // namespace hosmo::cli

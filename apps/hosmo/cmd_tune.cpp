@@ -23,10 +23,13 @@
 #include "hosmo/tune/run_set.hpp"
 #include "hosmo/tune/session.hpp"
 #include "hosmo/tune/tuner.hpp"
+#include "parallel.hpp"
 
 namespace hosmo::cli {
 
 namespace {
+
+}  // namespace
 
 TuningMetrics metrics(const SetScore& s) {
   TuningMetrics m;
@@ -42,6 +45,8 @@ TuningMetrics metrics(const SetScore& s) {
   m.mean_nrmse = s.mean_nrmse;
   return m;
 }
+
+namespace {
 
 void json_score(Json& j, std::string_view key, const SetScore& s) {
   const double none = std::numeric_limits<double>::quiet_NaN();  // written as null
@@ -147,6 +152,45 @@ const SetScore& chosen_holdout(const TuningSessionSummary& s) {
 
 }  // namespace
 
+ObserverProvenance tuned_provenance(const TuningSessionSummary& session, const TunedInputs& in) {
+  const TuneResult& r = session.result;
+  const SetScore& start_holdout = session.start_holdout;
+  const SetScore& best_holdout = session.best_holdout;
+  ObserverProvenance p;
+  p.tool_version = HOSMO_VERSION;
+  p.model_file = in.model;
+  p.model_sha256 = sha256_file(in.model);
+  p.rule = in.max_evals > 0
+               ? "tuned against fault-injected runs (docs/tuning.md), started from the "
+                 "rule-based config"
+               : "rule-based start of tune: Levant gains from L = max(B^-1)_ii "
+                 "(fault_fraction*tau_max + 3 sigma_noise); thresholds = margin x peak "
+                 "fault-free |estimate| after the warm-up";
+  p.threshold_margin = in.margin;
+  p.calibration = in.calibration;
+  p.tuning.present = true;
+  p.tuning.scenario_set = in.scenarios;
+  p.tuning.scenario_set_sha256 = sha256_file(in.scenarios);
+  p.tuning.set_name = in.set->name;
+  for (const std::string& f : {in.set->tuning.scenario_file, in.set->tuning.calibration_file,
+                               in.set->holdout.scenario_file, in.set->holdout.calibration_file}) {
+    bool seen = false;
+    for (const auto& d : p.tuning.scenario_files) seen = seen || d.path == f;
+    if (!seen) p.tuning.scenario_files.push_back({f, sha256_file(f), 0});
+  }
+  p.tuning.seed = in.seed;
+  p.tuning.algorithm = r.algorithm;
+  p.tuning.evaluations = r.evaluations;
+  p.tuning.threshold_margin =
+      session.start_kept ? Eigen::VectorXd(Eigen::VectorXd::Constant(r.start.robot.joints, in.margin)) : Eigen::VectorXd(r.best_margin);
+  p.tuning.chosen = session.start_kept || r.evaluations == 0 ? "start" : "optimum";
+  p.tuning.start_tuning = metrics(r.start_score);
+  p.tuning.best_tuning = metrics(r.best_score);
+  p.tuning.start_holdout = metrics(start_holdout);
+  p.tuning.best_holdout = metrics(best_holdout);
+  return p;
+}
+
 void add_tune(CLI::App& app, Action& action) {
   struct Options {
     RuleOptions rule;
@@ -178,8 +222,10 @@ void add_tune(CLI::App& app, Action& action) {
   sub->add_option("--max-evals", o->max_evals, "objective evaluations (0: the rule-based start)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
-  sub->add_option("--threads,-j", o->threads,
-                  "worker threads for the runs (0: every core); the result does not depend on it")
+  sub->add_option(
+         "--threads,-j", o->threads,
+         "worker threads for the runs (0: every core), per MPI rank under mpirun; the result "
+         "does not depend on it")
       ->capture_default_str()
       ->check(CLI::Range(0, 256));
   sub->add_option("--seed", o->seed, "seed of the stochastic global phase")
@@ -209,7 +255,12 @@ void add_tune(CLI::App& app, Action& action) {
       auto elapsed = [&] {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       };
-      const bool tty = stderr_is_terminal() && !o->quiet;
+      // Under an MPI launcher the runs are divided among the ranks
+      // (docs/campaigns.md); rank 0 alone reports and writes.
+      Communicator& comm = world();
+      const bool root = comm.rank() == 0;
+      const bool quiet = o->quiet || !root;
+      const bool tty = stderr_is_terminal() && !quiet;
       // Every output is checked against every input before the first write.
       OutputPlan plan;
       plan.input(o->rule.model);
@@ -247,13 +298,16 @@ void add_tune(CLI::App& app, Action& action) {
         so.calibration.push_back(calibration_run("calibration/" + f, std::move(l)));
       }
       ThreadPool pool(o->threads);
+      so.comm = &comm;
+      so.simulate_all = !o->write_logs.empty();
       if (tty)
-        so.before_simulation = [&pool](std::size_t tuning, std::size_t holdout) {
+        so.before_simulation = [&pool, &comm](std::size_t tuning, std::size_t holdout) {
           std::fprintf(stderr,
-                       "tune: simulating %zu tuning and %zu hold-out runs on %d thread(s)\n",
-                       tuning, holdout, pool.size());
+                       "tune: simulating %zu tuning and %zu hold-out runs on %d rank(s) x %d "
+                       "thread(s)\n",
+                       tuning, holdout, comm.size(), pool.size());
         };
-      if (!o->write_logs.empty())
+      if (!o->write_logs.empty() && root)
         so.after_simulation = [&](const std::vector<TuningRun>& tuning_runs,
                                   const std::vector<TuningRun>& holdout_runs) {
           std::filesystem::create_directories(o->write_logs);
@@ -311,43 +365,16 @@ void add_tune(CLI::App& app, Action& action) {
       for (std::size_t i = 1; i < sessions.size(); ++i)
         if (chosen_holdout(sessions[i]).objective < chosen_holdout(sessions[pick]).objective)
           pick = i;
+      TunedInputs in;
+      in.model = o->rule.model;
+      in.scenarios = o->scenarios;
+      in.set = &set;
+      in.calibration = calibration;
+      in.margin = o->margin;
+      in.seed = static_cast<std::uint64_t>(o->seed);
+      in.max_evals = o->max_evals;
       auto provenance = [&](const TuningSessionSummary& session) {
-        const TuneResult& r = session.result;
-        const SetScore& start_holdout = session.start_holdout;
-        const SetScore& best_holdout = session.best_holdout;
-        ObserverProvenance p;
-        p.tool_version = HOSMO_VERSION;
-        p.model_file = o->rule.model;
-        p.model_sha256 = sha256_file(o->rule.model);
-        p.rule = o->max_evals > 0
-                     ? "tuned against fault-injected runs (docs/tuning.md), started from the "
-                       "rule-based config"
-                     : "rule-based start of tune: Levant gains from L = max(B^-1)_ii "
-                       "(fault_fraction*tau_max + 3 sigma_noise); thresholds = margin x peak "
-                       "fault-free |estimate| after the warm-up";
-        p.threshold_margin = o->margin;
-        p.calibration = calibration;
-        p.tuning.present = true;
-        p.tuning.scenario_set = o->scenarios;
-        p.tuning.scenario_set_sha256 = sha256_file(o->scenarios);
-        p.tuning.set_name = set.name;
-        for (const std::string& f : {set.tuning.scenario_file, set.tuning.calibration_file,
-                                     set.holdout.scenario_file, set.holdout.calibration_file}) {
-          bool seen = false;
-          for (const auto& d : p.tuning.scenario_files) seen = seen || d.path == f;
-          if (!seen) p.tuning.scenario_files.push_back({f, sha256_file(f), 0});
-        }
-        p.tuning.seed = static_cast<std::uint64_t>(o->seed);
-        p.tuning.algorithm = r.algorithm;
-        p.tuning.evaluations = r.evaluations;
-        p.tuning.threshold_margin =
-            session.start_kept ? Eigen::VectorXd(so_margin) : Eigen::VectorXd(r.best_margin);
-        p.tuning.chosen = session.start_kept || r.evaluations == 0 ? "start" : "optimum";
-        p.tuning.start_tuning = metrics(r.start_score);
-        p.tuning.best_tuning = metrics(r.best_score);
-        p.tuning.start_holdout = metrics(start_holdout);
-        p.tuning.best_holdout = metrics(best_holdout);
-        return p;
+        return tuned_provenance(session, in);
       };
       const TuningSessionSummary& session = sessions[pick];
       const TuneResult& r = session.result;
@@ -399,6 +426,7 @@ void add_tune(CLI::App& app, Action& action) {
       add_files(session, kind_written, false);
       if (kinds.size() > 1)
         for (std::size_t i = 0; i < sessions.size(); ++i) add_files(sessions[i], kinds[i], true);
+      if (!root) return 0;
       if (kinds.size() > 1)
         for (std::size_t i = 0; i < sessions.size(); ++i)
           save_observer(kind_path(o->rule.out, kinds[i]), sessions[i].chosen(),
@@ -445,7 +473,7 @@ void add_tune(CLI::App& app, Action& action) {
         j.end_object();
         std::printf("%s\n", j.text().c_str());
       }
-      if (!o->quiet) {
+      if (!quiet) {
         std::fprintf(stderr,
                      "tune: %s, %d evaluations in %.1f s; tuning: %s -> %s; hold-out: %s -> %s "
                      "-> %s\n",

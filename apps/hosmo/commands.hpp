@@ -11,6 +11,8 @@
 #include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
+#include "hosmo/io/observer.hpp"
+#include "hosmo/tune/session.hpp"
 
 namespace hosmo::cli {
 
@@ -68,6 +70,22 @@ ObserverConfig rule_start(const ModelFile& model, const RuleOptions& o);
 
 /// A detection delay in ms with one decimal (the resolution of tables).
 std::string delay_ms(double seconds);
+
+/// What a tuning's provenance records besides its session (`tune`, `campaign`).
+struct TunedInputs {
+  std::string model, scenarios;  ///< the model and tuning-set files
+  const TuningSet* set = nullptr;
+  std::vector<FileDigest> calibration;  ///< measured fault-free logs
+  double margin = 1.2;
+  std::uint64_t seed = 1;
+  int max_evals = 0;
+};
+
+/// The provenance `tune` writes into a tuned observer.yaml.
+ObserverProvenance tuned_provenance(const TuningSessionSummary& session, const TunedInputs& in);
+
+/// A set's scores as the provenance's metrics.
+TuningMetrics metrics(const SetScore& s);
 
 /// True when stderr is a terminal (progress is shown only then).
 bool stderr_is_terminal();

@@ -4,13 +4,121 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <functional>
+#include <stdexcept>
+#include <type_traits>
 
 namespace hosmo {
 
 namespace {
 long drift_window(const ObserverConfig& c) {
   return std::lround(kCusumDriftWindow / c.sample_time);
+}
+
+/// The bytes of run scores between ranks: the values as they are in memory
+/// (every rank is the same program on the same machine type), so a score
+/// crosses ranks bit for bit.
+class Writer {
+ public:
+  template <class T>
+  void put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const auto* p = reinterpret_cast<const char*>(&v);
+    bytes.append(p, sizeof v);
+  }
+  void put(const std::string& v) {
+    put(static_cast<std::uint64_t>(v.size()));
+    bytes += v;
+  }
+  template <class V>
+  void put_vector(const V& v) {
+    put(static_cast<std::int64_t>(v.size()));
+    for (Eigen::Index i = 0; i < v.size(); ++i) put(v(i));
+  }
+  std::string bytes;
+};
+
+class Reader {
+ public:
+  explicit Reader(const std::string& b) : bytes_(b) {}
+  template <class T>
+  T get() {
+    static_assert(std::is_trivially_copyable_v<T>);
+    if (at_ + sizeof(T) > bytes_.size()) throw std::runtime_error("short run-score message");
+    T v;
+    std::memcpy(&v, bytes_.data() + at_, sizeof v);
+    at_ += sizeof v;
+    return v;
+  }
+  std::string get_string() {
+    const auto n = static_cast<std::size_t>(get<std::uint64_t>());
+    if (at_ + n > bytes_.size()) throw std::runtime_error("short run-score message");
+    std::string v = bytes_.substr(at_, n);
+    at_ += n;
+    return v;
+  }
+  template <class V>
+  void get_vector(V& v) {
+    v.resize(get<std::int64_t>());
+    for (Eigen::Index i = 0; i < v.size(); ++i) v(i) = get<typename V::Scalar>();
+  }
+  [[nodiscard]] bool done() const { return at_ == bytes_.size(); }
+
+ private:
+  const std::string& bytes_;
+  std::size_t at_ = 0;
+};
+
+void put_score(Writer& w, const RunScore& s) {
+  w.put(s.name);
+  w.put(static_cast<char>(s.fault_free));
+  w.put(static_cast<char>(s.diverged));
+  w.put(static_cast<std::uint64_t>(s.evaluation.events.size()));
+  for (const FaultEvent& e : s.evaluation.events) {
+    w.put(e.joint);
+    w.put(e.onset);
+    w.put(e.end);
+    w.put(e.peak);
+    w.put(e.detection_delay);
+    w.put(static_cast<char>(e.isolated));
+    w.put(e.nrmse);
+  }
+  w.put_vector(s.evaluation.false_alarms);
+  w.put_vector(s.evaluation.false_alarm_time);
+  w.put_vector(s.evaluation.cross_alarm_time);
+  w.put(s.false_alarms);
+  w.put(s.false_alarm_time);
+  w.put(s.missed);
+  w.put(s.not_isolated);
+  w.put(s.quiet_ratio);
+  w.put_vector(s.quiet_peak);
+}
+
+void get_score(Reader& r, RunScore& s) {
+  s.name = r.get_string();
+  s.fault_free = r.get<char>() != 0;
+  s.diverged = r.get<char>() != 0;
+  s.evaluation.events.resize(static_cast<std::size_t>(r.get<std::uint64_t>()));
+  for (FaultEvent& e : s.evaluation.events) {
+    e.joint = r.get<int>();
+    e.onset = r.get<double>();
+    e.end = r.get<double>();
+    e.peak = r.get<double>();
+    e.detection_delay = r.get<double>();
+    e.isolated = r.get<char>() != 0;
+    e.nrmse = r.get<double>();
+  }
+  r.get_vector(s.evaluation.false_alarms);
+  r.get_vector(s.evaluation.false_alarm_time);
+  r.get_vector(s.evaluation.cross_alarm_time);
+  s.false_alarms = r.get<int>();
+  s.false_alarm_time = r.get<double>();
+  s.missed = r.get<int>();
+  s.not_isolated = r.get<int>();
+  s.quiet_ratio = r.get<double>();
+  r.get_vector(s.quiet_peak);
 }
 }  // namespace
 
@@ -79,11 +187,14 @@ double event_score(const FaultEvent& e, const ObjectiveWeights& w, const Evaluat
 }
 
 Evaluator::Evaluator(const std::vector<TuningRun>& runs, const ObjectiveWeights& weights,
-                     const EvaluationOptions& scoring, ThreadPool& pool)
+                     const EvaluationOptions& scoring, ThreadPool& pool, Communicator& comm)
     : runs_(runs),
       weights_(weights),
       scoring_(scoring),
       pool_(pool),
+      comm_(comm),
+      costs_(run_costs(runs)),
+      mine_(owned_runs(costs_, comm.rank(), comm.size())),
       diag_(runs.size()),
       resets_(runs.size()),
       scores_(runs.size()),
@@ -94,7 +205,8 @@ Evaluator::Evaluator(const std::vector<TuningRun>& runs, const ObjectiveWeights&
   // outside every fault event's window (onset to end + recovery + cross).
   quiet_.resize(runs.size());
   const double after = scoring_.recovery + scoring_.cross_window;
-  for (std::size_t i = 0; i < runs.size(); ++i) {
+  for (const long owned : mine_) {
+    const auto i = static_cast<std::size_t>(owned);
     Diagnosis& d = diag_[i];
     d.t = runs[i].log.t;
     const long n = runs[i].log.q.rows(), m = d.t.size();
@@ -113,8 +225,7 @@ Evaluator::Evaluator(const std::vector<TuningRun>& runs, const ObjectiveWeights&
 }
 
 void Evaluator::quiet_peaks(const ObserverConfig& c) {
-  pool_.parallel_for(static_cast<long>(runs_.size()), [&](long i) {
-    const auto u = static_cast<std::size_t>(i);
+  for_owned([&](std::size_t u) {
     const Eigen::MatrixXd& est = diag_[u].fault_estimate;
     RunScore& s = scores_[u];
     s.quiet_peak.resize(est.rows());
@@ -130,8 +241,7 @@ void Evaluator::quiet_peaks(const ObserverConfig& c) {
 void Evaluator::decision_series(const ObserverConfig& c) {
   const DecisionKind kind = c.decision.kind;
   if (kind == DecisionKind::threshold) return;
-  pool_.parallel_for(static_cast<long>(runs_.size()), [&](long i) {
-    const auto u = static_cast<std::size_t>(i);
+  for_owned([&](std::size_t u) {
     const Eigen::MatrixXd& est = diag_[u].fault_estimate;
     const long n = est.rows(), m = est.cols();
     Eigen::MatrixXd& y = series_[u];
@@ -174,6 +284,7 @@ Eigen::VectorXd Evaluator::series_fault_free_peak(long joints) const {
     for (long k = 0; k < d.t.size(); ++k)
       if (d.t(k) - d.t(0) >= scoring_.warmup) peak = peak.cwiseMax(series_[r].col(k));
   }
+  comm_.max(peak);  // runs of other ranks: their diagnoses are empty here
   return peak;
 }
 
@@ -209,13 +320,47 @@ bool Evaluator::has_fault_free() const {
 
 long Evaluator::samples() const {
   long s = 0;
-  for (const auto& r : runs_) s += r.log.samples();
+  for (const long c : costs_) s += c;
   return s;
 }
 
+void Evaluator::for_owned(const std::function<void(std::size_t)>& f) {
+  const auto each = [&](long i) {
+    f(static_cast<std::size_t>(mine_[static_cast<std::size_t>(i)]));
+  };
+  if (comm_.size() == 1) {
+    pool_.parallel_for(static_cast<long>(mine_.size()), each);
+    return;
+  }
+  std::string error;
+  try {
+    pool_.parallel_for(static_cast<long>(mine_.size()), each);
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  comm_.check(error);
+}
+
+void Evaluator::gather_scores() {
+  if (comm_.size() == 1) return;
+  Writer w;
+  for (const long u : mine_) {
+    w.put(static_cast<std::int64_t>(u));
+    put_score(w, scores_[static_cast<std::size_t>(u)]);
+  }
+  for (const std::string& bytes : comm_.all_gather(w.bytes)) {
+    Reader r(bytes);
+    while (!r.done()) {
+      const auto u = r.get<std::int64_t>();
+      if (u < 0 || u >= static_cast<std::int64_t>(scores_.size()))
+        throw std::runtime_error("run-score message names no run");
+      get_score(r, scores_[static_cast<std::size_t>(u)]);
+    }
+  }
+}
+
 void Evaluator::replay_all(const ObserverConfig& c) {
-  pool_.parallel_for(static_cast<long>(runs_.size()), [&](long i) {
-    const auto u = static_cast<std::size_t>(i);
+  for_owned([&](std::size_t u) {
     replay_estimates(c, runs_[u].log, diag_[u].fault_estimate, resets_[u], &traces_[u]);
     diag_[u].diverged_at = resets_[u].empty() ? -1 : resets_[u].front();
   });
@@ -231,6 +376,7 @@ Eigen::VectorXd Evaluator::fault_free_peak(long joints) const {
       if (d.t(k) - d.t(0) >= scoring_.warmup)
         peak = peak.cwiseMax(d.fault_estimate.col(k).cwiseAbs());
   }
+  comm_.max(peak);
   return peak;
 }
 
@@ -267,7 +413,9 @@ SetScore Evaluator::score_robust(ObserverConfig& c, const Eigen::VectorXd& extra
   decision_series(c);
   quiet_peaks(c);
   Eigen::VectorXd quiet = Eigen::VectorXd::Zero(n);
-  for (const RunScore& s : scores_) quiet = quiet.cwiseMax(s.quiet_peak);
+  for (const long u : mine_)
+    quiet = quiet.cwiseMax(scores_[static_cast<std::size_t>(u)].quiet_peak);
+  comm_.max(quiet);
   const Eigen::VectorXd peak =
       c.decision.kind == DecisionKind::threshold ? fault_free_peak(n) : series_fault_free_peak(n);
   const Eigen::VectorXd base = (margin_lo * peak).cwiseMax(quiet / weights_.clearance);
@@ -290,8 +438,7 @@ SetScore Evaluator::score(const ObserverConfig& c) {
 }
 
 SetScore Evaluator::finish(const ObserverConfig& c) {
-  pool_.parallel_for(static_cast<long>(runs_.size()), [&](long i) {
-    const auto u = static_cast<std::size_t>(i);
+  for_owned([&](std::size_t u) {
     Diagnosis& d = diag_[u];
     const bool profile =
         c.decision.kind == DecisionKind::adaptive || c.decision.kind == DecisionKind::motion;
@@ -311,6 +458,7 @@ SetScore Evaluator::finish(const ObserverConfig& c) {
       if (e.detection_delay >= 0 && !e.isolated) ++s.not_isolated;
     s.quiet_ratio = s.quiet_peak.cwiseQuotient(quiet_scale_).maxCoeff();
   });
+  gather_scores();
   // Aggregation in run order: the same numbers whatever the thread count.
   SetScore out;
   out.runs = static_cast<int>(runs_.size());

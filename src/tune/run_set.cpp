@@ -119,9 +119,10 @@ std::vector<TuningRun> expand_group(const TuningSet& set, const RunGroup& g,
   return runs;
 }
 
-void simulate_runs(std::vector<TuningRun>& runs, ThreadPool& pool) {
-  pool.parallel_for(static_cast<long>(runs.size()), [&](long i) {
-    TuningRun& r = runs[static_cast<std::size_t>(i)];
+void simulate_runs(std::vector<TuningRun>& runs, ThreadPool& pool, const std::vector<long>* only) {
+  const long count = only ? static_cast<long>(only->size()) : static_cast<long>(runs.size());
+  pool.parallel_for(count, [&](long i) {
+    TuningRun& r = runs[static_cast<std::size_t>(only ? (*only)[static_cast<std::size_t>(i)] : i)];
     const SimulationResult s = simulate(r.scenario);
     r.log.source = r.name;
     r.log.t = s.t;
@@ -129,6 +130,16 @@ void simulate_runs(std::vector<TuningRun>& runs, ThreadPool& pool) {
     r.log.tau = s.tau;
     r.log.fault = s.fault;
   });
+}
+
+std::vector<long> run_costs(const std::vector<TuningRun>& runs) {
+  std::vector<long> c;
+  c.reserve(runs.size());
+  for (const TuningRun& r : runs)
+    c.push_back(r.scenario.name.empty()
+                    ? r.log.samples()
+                    : std::lround(r.scenario.duration / r.scenario.robot.sample_time) + 1);
+  return c;
 }
 
 TuningRun calibration_run(const std::string& name, JointLog log) {

@@ -31,18 +31,35 @@ std::vector<TuningSessionSummary> run_tuning_sessions(const ModelFile& model, co
                          "calibrated: set fault_free ≥ 1 or give --calibrate LOG.csv");
   if (options.before_simulation)
     options.before_simulation(tuning_runs.size() - measured, holdout_runs.size());
+  Communicator& comm = options.comm ? *options.comm : local_communicator();
   {
-    // Calibration logs are measured: only the runs before them are simulated.
-    simulate_runs(holdout_runs, pool);
-    std::vector<TuningRun> simulated(
-        std::make_move_iterator(tuning_runs.begin()),
-        std::make_move_iterator(tuning_runs.end() - static_cast<long>(measured)));
-    simulate_runs(simulated, pool);
-    for (std::size_t i = 0; i < simulated.size(); ++i) tuning_runs[i] = std::move(simulated[i]);
+    // Each rank simulates the runs it will replay (owned_runs, the
+    // Evaluator's split); calibration logs are measured, not simulated.
+    const bool all = comm.size() == 1 || options.simulate_all;
+    auto simulate = [&](std::vector<TuningRun>& runs) {
+      std::vector<long> only;
+      for (long i : owned_runs(run_costs(runs), comm.rank(), comm.size()))
+        if (!runs[static_cast<std::size_t>(i)].scenario.name.empty()) only.push_back(i);
+      if (all) {
+        only.clear();
+        for (std::size_t i = 0; i < runs.size(); ++i)
+          if (!runs[i].scenario.name.empty()) only.push_back(static_cast<long>(i));
+      }
+      std::string error;
+      try {
+        simulate_runs(runs, pool, &only);
+      } catch (const std::exception& e) {
+        if (comm.size() == 1) throw;
+        error = e.what();
+      }
+      comm.check(error);
+    };
+    simulate(holdout_runs);
+    simulate(tuning_runs);
   }
   if (options.after_simulation) options.after_simulation(tuning_runs, holdout_runs);
-  Evaluator tuning(tuning_runs, set.objective, set.scoring, pool);
-  Evaluator holdout(holdout_runs, set.objective, set.scoring, pool);
+  Evaluator tuning(tuning_runs, set.objective, set.scoring, pool, comm);
+  Evaluator holdout(holdout_runs, set.objective, set.scoring, pool, comm);
   std::vector<TuningSessionSummary> out;
   for (const ObserverConfig& start : starts) {
     TuningSessionSummary s;

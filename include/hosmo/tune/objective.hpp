@@ -7,10 +7,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "hosmo/diagnosis/diagnosis.hpp"
+#include "hosmo/tune/communicator.hpp"
 #include "hosmo/tune/run_set.hpp"
 #include "hosmo/tune/thread_pool.hpp"
 #include "hosmo/tune/tuning_set.hpp"
@@ -76,9 +78,15 @@ double event_score(const FaultEvent& e, const ObjectiveWeights& w, const Evaluat
 
 class Evaluator {
  public:
-  /// `runs` must outlive the evaluator.
+  /// `runs` must outlive the evaluator.  With a communicator of several
+  /// ranks, this rank replays and scores only the runs owned_runs() gives it
+  /// (only those need a log) and the ranks exchange peaks and run scores:
+  /// every score is the same, to the bit, on every rank and for any rank
+  /// count.  Every rank must call the same scoring functions in the same
+  /// order.
   Evaluator(const std::vector<TuningRun>& runs, const ObjectiveWeights& weights,
-            const EvaluationOptions& scoring, ThreadPool& pool);
+            const EvaluationOptions& scoring, ThreadPool& pool,
+            Communicator& comm = local_communicator());
 
   /// Replays every run with `c` and scores it with thresholds
   /// margin_i × peak |Δτ̂_i| over the fault-free runs after the warm-up
@@ -103,7 +111,8 @@ class Evaluator {
   SetScore score(const ObserverConfig& c);
 
   [[nodiscard]] bool has_fault_free() const;
-  [[nodiscard]] long samples() const;  ///< over all runs
+  [[nodiscard]] long samples() const;  ///< over all runs (of every rank)
+  [[nodiscard]] const std::vector<long>& owned() const { return mine_; }
 
  private:
   void replay_all(const ObserverConfig& c);
@@ -121,6 +130,13 @@ class Evaluator {
   ObjectiveWeights weights_;
   EvaluationOptions scoring_;
   ThreadPool& pool_;
+  Communicator& comm_;
+  std::vector<long> costs_, mine_;  ///< samples per run; the runs of this rank
+  /// f(u) for every owned run u, on the pool; with several ranks, an error
+  /// on any rank is thrown on every rank (Communicator::check).
+  void for_owned(const std::function<void(std::size_t)>& f);
+  /// Every rank's scores_ of its runs, on every rank.
+  void gather_scores();
   std::vector<Diagnosis> diag_;
   std::vector<std::vector<long>> resets_;
   std::vector<std::vector<char>>

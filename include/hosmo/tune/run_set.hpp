@@ -38,7 +38,14 @@ std::vector<TuningRun> expand_group(const TuningSet& set, const RunGroup& group,
 
 /// Simulates every run (in parallel; the result does not depend on the
 /// thread count).  `progress(done, total)` is called from the caller's thread.
-void simulate_runs(std::vector<TuningRun>& runs, ThreadPool& pool);
+/// With `only`, just the runs of those indices (a rank's own runs).
+void simulate_runs(std::vector<TuningRun>& runs, ThreadPool& pool,
+                   const std::vector<long>* only = nullptr);
+
+/// The cost of each run for dividing runs among ranks: its samples, known
+/// before the simulation (the scenario's duration over its sample time; a
+/// measured log's own length).
+std::vector<long> run_costs(const std::vector<TuningRun>& runs);
 
 /// A calibration log (measured, fault-free) as a run.
 TuningRun calibration_run(const std::string& name, JointLog log);

@@ -13,6 +13,7 @@
 
 #include "hosmo/core/model.hpp"
 #include "hosmo/core/records.hpp"
+#include "hosmo/tune/communicator.hpp"
 #include "hosmo/tune/objective.hpp"
 #include "hosmo/tune/run_set.hpp"
 #include "hosmo/tune/thread_pool.hpp"
@@ -32,6 +33,12 @@ struct TuningSessionOptions {
   /// Called once every run is simulated (for example to write their logs).
   std::function<void(const std::vector<TuningRun>&, const std::vector<TuningRun>&)>
       after_simulation;
+  /// The ranks the runs are divided among (communicator.hpp); null: this
+  /// process alone.  Every rank calls the session with the same arguments.
+  Communicator* comm = nullptr;
+  /// With several ranks, simulate every run on every rank (not only the
+  /// rank's own), for an after_simulation that needs them all.
+  bool simulate_all = false;
 };
 
 struct TuningSessionSummary {
