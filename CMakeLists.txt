@@ -60,7 +60,7 @@ find_package(OpenSSL REQUIRED)
 # --- hosmo_io: CSV logs, YAML files, atomic writes ---------------------------
 add_library(hosmo_io src/io/json.cpp src/io/csv.cpp src/io/output.cpp src/io/yaml_reader.cpp src/io/robot.cpp
                      src/io/scenario.cpp src/io/log.cpp src/io/model.cpp src/io/observer.cpp src/io/diagnosis_file.cpp
-                     src/io/tuning_set.cpp src/io/spatial_robot.cpp)
+                     src/io/tuning_set.cpp src/io/spatial_robot.cpp src/io/campaign.cpp)
 add_library(hosmo::io ALIAS hosmo_io)
 # URDF robot descriptions are read with Debian's urdfdom (liburdfdom-dev);
 # only the loader links it: model and observer files carry the kinematics.
@@ -94,7 +94,8 @@ if(HOSMO_BUILD_APPS)
   add_library(hosmo_cli STATIC apps/hosmo/cli.cpp apps/hosmo/cmd_simulate.cpp
                                apps/hosmo/cmd_identify.cpp apps/hosmo/cmd_excite.cpp
                                apps/hosmo/cmd_observe.cpp apps/hosmo/cmd_tune.cpp
-                               apps/hosmo/cmd_report.cpp apps/hosmo/parallel.cpp)
+                               apps/hosmo/cmd_report.cpp apps/hosmo/parallel.cpp
+                               apps/hosmo/cmd_campaign.cpp)
   target_include_directories(hosmo_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/hosmo)
   target_link_libraries(hosmo_cli PUBLIC hosmo_tune hosmo_ident hosmo_diagnosis hosmo_io hosmo_sim hosmo_core CLI11::CLI11
                         PRIVATE hosmo_warnings)

@@ -51,6 +51,18 @@ add_test(NAME Layers.CheckFailsOnAForbiddenInclude
 hosmo_test(test_umbrella test_umbrella.cpp)
 target_link_libraries(test_umbrella PRIVATE hosmo_tune hosmo_ident)
 
+# hosmo campaign and tune under MPI: the same bytes for any rank count, a
+# campaign killed midway resumes, bad campaign files are refused.
+if(TARGET hosmo)
+  if(HOSMO_SANITIZE)
+    set(_campaign_mpi nompi)
+  else()
+    set(_campaign_mpi mpi)
+  endif()
+  add_test(NAME Campaign.RanksResumeAndRefusals
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign.sh $<TARGET_FILE:hosmo> ${PROJECT_SOURCE_DIR} ${_campaign_mpi})
+endif()
+
 # Every verb's output on the bundled data, byte for byte (tests/verb_digests.sh;
 # --update rewrites the digests when a change of output is intended).  Release
 # only: the sanitizer build's other optimisation level may round differently.

@@ -80,7 +80,8 @@ int run_main(int argc, char** argv) {
       "observers.\nStages: identify (model.yaml) -> tune/export (observer.yaml) -> observe.\n"
       "Run 'hosmo VERB --help' for a verb's options and an example.",
       "hosmo"};
-  app.set_version_flag("--version", std::string("hosmo ") + HOSMO_VERSION);
+  app.set_version_flag("--version",
+                       std::string("hosmo ") + HOSMO_VERSION + ", " + mpi_build_info());
   app.require_subcommand(1);
   Action action;
   add_simulate(app, action);
@@ -88,6 +89,7 @@ int run_main(int argc, char** argv) {
   add_predict(app, action);
   add_excite(app, action);
   add_tune(app, action);
+  add_campaign(app, action);
   add_export(app, action);
   add_observe(app, action);
   add_evaluate(app, action);

@@ -27,9 +27,7 @@
 
 namespace hosmo::cli {
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 TuningMetrics metrics(const SetScore& s) {
   TuningMetrics m;
@@ -182,7 +180,9 @@ ObserverProvenance tuned_provenance(const TuningSessionSummary& session, const T
   p.tuning.algorithm = r.algorithm;
   p.tuning.evaluations = r.evaluations;
   p.tuning.threshold_margin =
-      session.start_kept ? Eigen::VectorXd(Eigen::VectorXd::Constant(r.start.robot.joints, in.margin)) : Eigen::VectorXd(r.best_margin);
+      session.start_kept
+          ? Eigen::VectorXd(Eigen::VectorXd::Constant(r.start.robot.joints, in.margin))
+          : Eigen::VectorXd(r.best_margin);
   p.tuning.chosen = session.start_kept || r.evaluations == 0 ? "start" : "optimum";
   p.tuning.start_tuning = metrics(r.start_score);
   p.tuning.best_tuning = metrics(r.best_score);

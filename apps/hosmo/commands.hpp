@@ -39,6 +39,7 @@ void add_observe(CLI::App& app, Action& action);
 void add_evaluate(CLI::App& app, Action& action);
 void add_tune(CLI::App& app, Action& action);
 void add_report(CLI::App& app, Action& action);
+void add_campaign(CLI::App& app, Action& action);
 
 /// `observe` on standard input: one row in, one row out, flushed.
 int stream_observe(const ObserverConfig& c, const std::string& out, bool stop_on_bad,

@@ -22,6 +22,19 @@
 
 namespace hosmo {
 
+namespace {
+std::string hex_digest(EVP_MD_CTX* ctx) {
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  EVP_DigestFinal_ex(ctx, md, &len);
+  EVP_MD_CTX_free(ctx);
+  std::ostringstream os;
+  for (unsigned int i = 0; i < len; ++i)
+    os << std::hex << std::setw(2) << std::setfill('0') << int(md[i]);
+  return os.str();
+}
+}  // namespace
+
 std::string sha256_file(const std::string& path) {
   if (path == "-") return "stdin";
   check_input_file(path, false);
@@ -34,14 +47,14 @@ std::string sha256_file(const std::string& path) {
     in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
     EVP_DigestUpdate(ctx, buf.data(), static_cast<std::size_t>(in.gcount()));
   }
-  unsigned char md[EVP_MAX_MD_SIZE];
-  unsigned int len = 0;
-  EVP_DigestFinal_ex(ctx, md, &len);
-  EVP_MD_CTX_free(ctx);
-  std::ostringstream os;
-  for (unsigned int i = 0; i < len; ++i)
-    os << std::hex << std::setw(2) << std::setfill('0') << int(md[i]);
-  return os.str();
+  return hex_digest(ctx);
+}
+
+std::string sha256_text(std::string_view text) {
+  EVP_MD_CTX* ctx = EVP_MD_CTX_new();
+  EVP_DigestInit_ex(ctx, EVP_sha256(), nullptr);
+  EVP_DigestUpdate(ctx, text.data(), text.size());
+  return hex_digest(ctx);
 }
 
 namespace {

@@ -284,6 +284,10 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
   return r;
 }
 
+void check_algorithm(const std::string& name) {
+  if (name != "none") (void)algorithm_named(name);
+}
+
 Eigen::VectorXd noise_acceleration(const ModelFile& model) {
   return worst_inverse_inertia(model.identified_robot())
       .cwiseProduct(3.0 * model.noise_variance.cwiseSqrt());

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hosmo/core/model.hpp"
@@ -21,5 +22,7 @@ ModelFile load_model(const std::string& path);
 
 /// SHA-256 of a file as 64 hex digits (OpenSSL); "-" gives "stdin".
 std::string sha256_file(const std::string& path);
+/// SHA-256 of bytes as 64 hex digits.
+std::string sha256_text(std::string_view text);
 
 }  // namespace hosmo

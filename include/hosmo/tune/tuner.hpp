@@ -76,4 +76,7 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
 /// max_q (B⁻¹)_ii · 3σ_i for a model (the sliding lower bound of α).
 Eigen::VectorXd noise_acceleration(const ModelFile& model);
 
+/// Throws InputError unless `name` is an NLopt algorithm or "none".
+void check_algorithm(const std::string& name);
+
 }  // namespace hosmo

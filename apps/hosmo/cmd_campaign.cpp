@@ -1,0 +1,522 @@
+/// @file
+/// `hosmo campaign`: a grid of tunings (hosmo-campaign/1), spread over MPI
+/// ranks, each finished item written atomically to the output folder so that
+/// a killed campaign resumes where it stopped (docs/campaigns.md).
+#include <dirent.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "hosmo/core/error.hpp"
+#include "hosmo/core/number.hpp"
+#include "hosmo/io/campaign.hpp"
+#include "hosmo/io/csv.hpp"
+#include "hosmo/io/json.hpp"
+#include "hosmo/io/log.hpp"
+#include "hosmo/io/output.hpp"
+#include "hosmo/io/tuning_set.hpp"
+#include "hosmo/tune/run_set.hpp"
+#include "hosmo/tune/session.hpp"
+#include "hosmo/tune/tuner.hpp"
+#include "parallel.hpp"
+
+namespace hosmo::cli {
+
+namespace {
+
+/// The columns of the comparison table, in order (campaign.csv's header).
+const std::vector<const char*> kColumns = {
+    "item",          "model",        "observer",   "decision",        "tuning_set",
+    "seed",          "status",       "chosen",     "evaluations",     "holdout_objective",
+    "violations",    "false_alarms", "missed",     "not_isolated",    "diverged",
+    "mean_delay_ms", "max_delay_ms", "mean_nrmse", "start_objective", "error"};
+
+/// One item's row: the values of kColumns as text ("" for none).
+using Row = std::vector<std::string>;
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "";
+  std::string s;
+  append_number(s, v);
+  return s;
+}
+
+/// A row's fields as they are stored in an item's row.tsv: tabs and
+/// newlines of an error message become spaces.
+std::string clean(std::string s) {
+  for (char& c : s)
+    if (c == '\t' || c == '\n' || c == '\r') c = ' ';
+  return s;
+}
+
+std::string row_tsv(const Row& r) {
+  std::string s;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    if (i) s += '\t';
+    s += clean(r[i]);
+  }
+  return s + "\n";
+}
+
+Row parse_row(const std::string& line) {
+  Row r;
+  std::string f;
+  std::istringstream in(line);
+  while (std::getline(in, f, '\t')) r.push_back(f);
+  while (r.size() < kColumns.size()) r.emplace_back();
+  return r;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool is_file(const std::string& p) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(p, ec);
+}
+
+/// The item's identity: what it computes from (the grid entry, the shared
+/// options, every input's SHA-256, the tool version).  A finished item whose
+/// key differs (an input changed) is computed again.
+std::string item_key(const Campaign& c, const CampaignItem& it, const TuningSet& set) {
+  std::string k = "hosmo-campaign-item/1\ntool " HOSMO_VERSION "\n";
+  k += "model " + sha256_file(it.model) + "\nobserver " + it.observer + "\ndecision " +
+       it.decision + "\nset " + sha256_file(it.tuning_set) + "\nseed " + std::to_string(it.seed);
+  for (const std::string& f : {set.tuning.scenario_file, set.tuning.calibration_file,
+                               set.holdout.scenario_file, set.holdout.calibration_file})
+    k += "\nscenario " + sha256_file(f);
+  for (const auto& f : c.calibrate) k += "\ncalibrate " + sha256_file(f);
+  const CampaignTuneOptions& o = c.tune;
+  k += "\nmax_evals " + std::to_string(o.max_evals) + "\nmargin " + num(o.margin) + "\nglobal " +
+       o.global_algorithm + "\nlocal " + o.local_algorithm + "\nglobal_share " +
+       num(o.global_share) + "\ndiscretization " + o.discretization + "\nfault_fraction " +
+       num(o.fault_fraction) + "\n";
+  return sha256_text(k);
+}
+
+struct ItemResult {
+  Row row;
+  std::string json;  ///< item.json
+  bool ok = false;
+};
+
+Row base_row(const CampaignItem& it) {
+  Row r(kColumns.size());
+  r[0] = it.id;
+  r[1] = it.model;
+  r[2] = it.observer;
+  r[3] = it.decision;
+  r[4] = it.tuning_set;
+  r[5] = std::to_string(it.seed);
+  return r;
+}
+
+std::string item_json(const CampaignItem& it, const std::string& key, const Row& row,
+                      const std::string& error) {
+  Json j;
+  j.begin_object()
+      .string("format", "hosmo-campaign-item/1")
+      .string("key", key)
+      .string("item", it.id)
+      .integer("index", it.index)
+      .string("tool_version", HOSMO_VERSION)
+      .string("model", it.model)
+      .string("observer", it.observer)
+      .string("decision", it.decision)
+      .string("tuning_set", it.tuning_set)
+      .integer("seed", static_cast<long>(it.seed))
+      .string("status", error.empty() ? "ok" : "failed");
+  if (!error.empty()) {
+    j.string("error", error);
+  } else {
+    j.string("observer_config", "observer.yaml").string("chosen", row[7]);
+    j.begin_object("holdout");
+    for (std::size_t c = 9; c + 1 < kColumns.size(); ++c) {
+      if (c == 18) continue;
+      j.raw(kColumns[c], row[c].empty() ? "null" : row[c]);
+    }
+    j.end_object();
+    j.raw("start_holdout_objective", row[18].empty() ? "null" : row[18]);
+    j.integer("evaluations", std::stol(row[8]));
+  }
+  j.end_object();
+  return j.text() + "\n";
+}
+
+/// Tunes one item on `comm` (its ranks share the tuning's runs); the leader
+/// (rank 0 of comm) writes the observer config.  Every rank returns the row.
+ItemResult run_item(const Campaign& c, const CampaignItem& it, const std::string& dir,
+                    const std::string& key, Communicator& comm, ThreadPool& pool) {
+  ItemResult res;
+  res.row = base_row(it);
+  const ModelFile model = load_model(it.model);
+  const TuningSet set = load_tuning_set(it.tuning_set);
+  const RobotDescription robot = model.identified_robot();
+  RuleOptions rule;
+  rule.model = it.model;
+  rule.observer = it.observer;
+  rule.decision = it.decision;
+  rule.discretization = c.tune.discretization;
+  rule.fault_fraction = c.tune.fault_fraction;
+  ObserverConfig start = rule_start(model, rule);
+  TuningSessionOptions so;
+  std::vector<FileDigest> calibration;
+  for (const auto& f : c.calibrate) {
+    JointLog l = read_log(f, robot, 16, /*motion_only=*/true);
+    check_sample_times(l, robot, robot.sample_time);
+    calibration.push_back({f, sha256_file(f), l.samples()});
+    so.calibration.push_back(calibration_run("calibration/" + f, std::move(l)));
+  }
+  so.comm = &comm;
+  so.start_margin = Eigen::VectorXd::Constant(robot.joints, c.tune.margin);
+  so.tune.max_evals = c.tune.max_evals;
+  so.tune.seed = it.seed;
+  so.tune.global_algorithm = c.tune.global_algorithm;
+  so.tune.local_algorithm = c.tune.local_algorithm;
+  so.tune.global_share = c.tune.global_share;
+  const TuningSessionSummary s = run_tuning_session(model, set, start, std::move(so), pool);
+  const SetScore& h = s.start_kept ? s.start_holdout : s.best_holdout;
+  const std::string chosen = s.start_kept || s.result.evaluations == 0 ? "start" : "optimum";
+  Row& r = res.row;
+  r[6] = "ok";
+  r[7] = chosen;
+  r[8] = std::to_string(s.result.evaluations);
+  r[9] = num(h.objective);
+  r[10] = std::to_string(h.violations);
+  r[11] = std::to_string(h.false_alarms);
+  r[12] = std::to_string(h.missed);
+  r[13] = std::to_string(h.not_isolated);
+  r[14] = std::to_string(h.diverged);
+  r[15] = num(1000.0 * h.mean_delay);
+  r[16] = num(1000.0 * h.max_delay);
+  r[17] = num(h.mean_nrmse);
+  r[18] = num(s.start_holdout.objective);
+  if (comm.rank() == 0) {
+    TunedInputs in;
+    in.model = it.model;
+    in.scenarios = it.tuning_set;
+    in.set = &set;
+    in.calibration = calibration;
+    in.margin = c.tune.margin;
+    in.seed = it.seed;
+    in.max_evals = c.tune.max_evals;
+    std::vector<std::string> inputs = c.calibrate;
+    inputs.push_back(it.model);
+    inputs.push_back(it.tuning_set);
+    save_observer(dir + "/observer.yaml", s.chosen(), tuned_provenance(s, in), inputs);
+  }
+  res.json = item_json(it, key, r, "");
+  res.ok = true;
+  return res;
+}
+
+/// The finished items in DIR: item.json present with this key.
+bool finished(const std::string& dir, const std::string& key) {
+  const std::string f = dir + "/item.json";
+  if (!is_file(f)) return false;
+  return read_text(f).find("\"key\": \"" + key + "\"") != std::string::npos;
+}
+
+struct Tally {
+  int done = 0, failed = 0;
+};
+
+/// Items finished on disk (any rank's), for the progress line.
+Tally tally(const std::string& items_dir, const std::vector<CampaignItem>& items,
+            const std::vector<std::string>& keys) {
+  Tally t;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const std::string d = items_dir + "/" + items[i].id;
+    if (!finished(d, keys[i])) continue;
+    ++t.done;
+    if (read_text(d + "/row.tsv").find("\tfailed\t") != std::string::npos) ++t.failed;
+  }
+  return t;
+}
+
+std::string markdown(const Campaign& c, const std::vector<Row>& rows) {
+  std::string md = "# Campaign " + c.name +
+                   "\n\nEach item's chosen config on its tuning set's hold-out runs (`hosmo "
+                   "campaign`, docs/campaigns.md). Delays in ms.\n\n";
+  md +=
+      "| item | observer | decision | set | seed | status | chosen | hold-out J | violations | "
+      "false alarms | missed | mean delay | max delay | NRMSE |\n";
+  md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  auto fixed = [](const std::string& v, const char* fmt, double scale = 1.0) {
+    if (v.empty()) return std::string("—");
+    char b[64];
+    std::snprintf(b, sizeof b, fmt, scale * std::stod(v));
+    return std::string(b);
+  };
+  for (const Row& r : rows) {
+    const std::string status = r[6] == "failed" ? "failed: " + r[19] : r[6];
+    md += "| " + r[0] + " | " + r[2] + " | " + r[3] + " | " +
+          std::filesystem::path(r[4]).stem().string() + " | " + r[5] + " | " + status + " | " +
+          (r[7].empty() ? "—" : r[7]) + " | " + fixed(r[9], "%.4g") + " | " +
+          (r[10].empty() ? "—" : r[10]) + " | " + (r[11].empty() ? "—" : r[11]) + " | " +
+          (r[12].empty() ? "—" : r[12]) + " | " + fixed(r[15], "%.1f") + " | " +
+          fixed(r[16], "%.1f") + " | " + fixed(r[17], "%.1f %%", 100.0) + " |\n";
+  }
+  int best = -1;
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    if (rows[i][6] == "ok" && !rows[i][9].empty() &&
+        (best < 0 || std::stod(rows[i][9]) < std::stod(rows[static_cast<std::size_t>(best)][9])))
+      best = static_cast<int>(i);
+  if (best >= 0)
+    md += "\nLowest hold-out objective: " + rows[static_cast<std::size_t>(best)][0] + ".\n";
+  return md;
+}
+
+std::string csv_quote(const std::string& s) {
+  if (s.find_first_of(",\"") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char ch : s) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return q + "\"";
+}
+
+std::string csv(const std::vector<Row>& rows) {
+  std::string out = "# format: hosmo-campaign-table/1\n";
+  for (std::size_t i = 0; i < kColumns.size(); ++i) {
+    if (i) out += ',';
+    out += kColumns[i];
+  }
+  out += "\n";
+  for (const Row& r : rows) {
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      if (i) out += ',';
+      out += csv_quote(r[i]);
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+std::string json_table(const Campaign& c, const std::vector<Row>& rows) {
+  Json j;
+  j.begin_object()
+      .string("format", "hosmo-campaign-table/1")
+      .string("campaign", c.name)
+      .integer("items", static_cast<long>(rows.size()))
+      .begin_array("rows");
+  for (const Row& r : rows) {
+    j.begin_object();
+    for (std::size_t i = 0; i < kColumns.size(); ++i) {
+      const bool text = i <= 4 || i == 6 || i == 7 || i == 19;
+      if (text)
+        j.string(kColumns[i], r[i]);
+      else
+        j.raw(kColumns[i], r[i].empty() ? "null" : r[i]);
+    }
+    j.end_object();
+  }
+  j.end_array().end_object();
+  return j.text() + "\n";
+}
+
+}  // namespace
+
+void add_campaign(CLI::App& app, Action& action) {
+  struct Options {
+    std::string campaign, out;
+    std::vector<std::string> models;
+    int threads = 0;
+    bool json = false, quiet = false;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "campaign",
+      "Tunes every combination of a campaign file (hosmo-campaign/1: models x observer kinds x "
+      "decision kinds x tuning sets x seeds), each item as 'hosmo tune' would, and writes a "
+      "comparison table. Under mpirun the items (or, when there are fewer items than ranks, the "
+      "runs of each item) are spread over the ranks, with the same results as one process. "
+      "Every finished item is written to DIR at once: a campaign stopped at any point resumes "
+      "from DIR without redoing finished items (docs/campaigns.md).\n"
+      "Example: hosmo campaign configs/campaigns/comau_example.yaml --out out/campaign\n"
+      "         mpirun -np 4 hosmo campaign configs/campaigns/comau_example.yaml --out "
+      "out/campaign");
+  sub->add_option("CAMPAIGN", o->campaign, "campaign file (hosmo-campaign/1)")
+      ->required()
+      ->check(existing_input());
+  sub->add_option("--out,-o", o->out,
+                  "output folder: items/ITEM/{observer.yaml,row.tsv,item.json} and "
+                  "campaign.{md,csv,json}")
+      ->required();
+  sub->add_option("--model", o->models,
+                  "model files to use instead of the campaign's 'models' (repeatable)")
+      ->check(existing_input());
+  sub->add_option("--threads,-j", o->threads,
+                  "worker threads per rank (0: every core); the results do not depend on it")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
+  sub->add_flag("--json", o->json, "the comparison table as JSON on stdout");
+  sub->add_flag("--quiet,-q", o->quiet, "no progress or summary on stderr");
+  sub->callback([&action, o] {
+    action = [o]() -> int {
+      const auto t0 = std::chrono::steady_clock::now();
+      auto elapsed = [&] {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      };
+      Communicator& comm = world();
+      const bool root = comm.rank() == 0;
+      Campaign c = load_campaign(o->campaign);
+      if (!o->models.empty()) c.models = o->models;
+      check_algorithm(c.tune.global_algorithm);
+      check_algorithm(c.tune.local_algorithm);
+      // Every input is loaded and checked before anything is written.
+      OutputPlan plan;
+      plan.input(o->campaign);
+      for (const auto& m : c.models) {
+        plan.input(m);
+        (void)load_model(m);
+      }
+      std::vector<TuningSet> sets;
+      for (const auto& f : c.tuning_sets) {
+        plan.input(f);
+        sets.push_back(load_tuning_set(f));
+        for (const std::string& g :
+             {sets.back().tuning.scenario_file, sets.back().tuning.calibration_file,
+              sets.back().holdout.scenario_file, sets.back().holdout.calibration_file})
+          plan.input(g);
+      }
+      for (const auto& f : c.calibrate) {
+        plan.input(f);
+        check_input_file(f, false);
+      }
+      const std::string items_dir = o->out + "/items";
+      plan.output_dir(o->out, "--out");
+      plan.check();
+      const std::vector<CampaignItem> items = c.items();
+      std::vector<std::string> keys;
+      for (const auto& it : items) {
+        const auto k = static_cast<std::size_t>(
+            std::find(c.tuning_sets.begin(), c.tuning_sets.end(), it.tuning_set) -
+            c.tuning_sets.begin());
+        keys.push_back(item_key(c, it, sets[k]));
+      }
+      // Rank 0 decides what is left to do and tells the others.
+      std::string pending_text;
+      if (root) {
+        std::filesystem::create_directories(items_dir);
+        for (std::size_t i = 0; i < items.size(); ++i)
+          if (!finished(items_dir + "/" + items[i].id, keys[i]))
+            pending_text += std::to_string(i) + "\n";
+      }
+      comm.broadcast(pending_text);
+      std::vector<std::size_t> pending;
+      {
+        std::istringstream in(pending_text);
+        std::string line;
+        while (std::getline(in, line)) pending.push_back(std::stoul(line));
+      }
+      const int already = static_cast<int>(items.size() - pending.size());
+      const bool talk = !o->quiet;
+      if (talk && root)
+        std::fprintf(
+            stderr, "campaign: %s: %zu items, %d already in %s, %zu to tune on %d rank(s)\n",
+            c.name.c_str(), items.size(), already, o->out.c_str(), pending.size(), comm.size());
+      // Groups of ranks: one per rank when the items outnumber the ranks
+      // (whole tunings per rank), else one per item (its ranks share the
+      // tuning's runs).  Items go round-robin over the groups.
+      const int groups = std::max(1, std::min(comm.size(), static_cast<int>(pending.size())));
+      const int color = comm.rank() % groups;
+      std::unique_ptr<Communicator> group = comm.split(color);
+      const bool leader = group->rank() == 0;
+      ThreadPool pool(o->threads);
+      int computed = 0, failed_now = 0, mine_total = 0;
+      for (std::size_t k = 0; k < pending.size(); ++k)
+        if (static_cast<int>(k % static_cast<std::size_t>(groups)) == color) ++mine_total;
+      int mine_done = 0;
+      for (std::size_t k = 0; k < pending.size(); ++k) {
+        if (static_cast<int>(k % static_cast<std::size_t>(groups)) != color) continue;
+        const CampaignItem& it = items[pending[k]];
+        const std::string& key = keys[pending[k]];
+        const std::string dir = items_dir + "/" + it.id;
+        if (leader) std::filesystem::create_directories(dir);
+        const double item_t0 = elapsed();
+        ItemResult r;
+        try {
+          r = run_item(c, it, dir, key, *group, pool);
+        } catch (const std::exception& e) {
+          // Recorded, and the campaign goes on.  Every rank of the group
+          // meets the same error (Communicator::check).
+          r.row = base_row(it);
+          r.row[6] = "failed";
+          r.row[19] = clean(e.what());
+          r.json = item_json(it, key, r.row, clean(e.what()));
+          r.ok = false;
+        }
+        ++mine_done;
+        if (leader) {
+          // row.tsv first, item.json last: item.json marks the item finished.
+          write_output(dir + "/row.tsv", row_tsv(r.row));
+          write_output(dir + "/item.json", r.json);
+          ++computed;
+          if (!r.ok) ++failed_now;
+          if (talk) {
+            const Tally t = tally(items_dir, items, keys);
+            const double per_item = (elapsed()) / mine_done;
+            const int left = mine_total - mine_done;
+            const int running = std::min(groups, static_cast<int>(items.size()) - t.done);
+            std::fprintf(stderr,
+                         "campaign: %s %s in %.1f s%s%s; %d/%zu done, %d failed, %d running, "
+                         "ETA %.0f s\n",
+                         it.id.c_str(), r.ok ? "tuned" : "FAILED", elapsed() - item_t0,
+                         r.ok ? "" : ": ", r.ok ? "" : r.row[19].c_str(), t.done, items.size(),
+                         t.failed, std::max(0, running), per_item * left);
+          }
+        }
+      }
+      // Every rank's counts, then rank 0 writes the tables from DIR.
+      const std::vector<std::string> counts =
+          comm.all_gather(leader ? std::to_string(computed) + " " + std::to_string(failed_now)
+                                 : std::string("0 0"));
+      if (!root) return 0;
+      int computed_all = 0, failed_all = 0;
+      for (const auto& s : counts) {
+        std::istringstream in(s);
+        int a = 0, b = 0;
+        in >> a >> b;
+        computed_all += a;
+        failed_all += b;
+      }
+      std::vector<Row> rows;
+      int failed_total = 0;
+      for (std::size_t i = 0; i < items.size(); ++i) {
+        const std::string d = items_dir + "/" + items[i].id;
+        if (!finished(d, keys[i]))
+          throw std::runtime_error("campaign: item " + items[i].id + " has no result in " + d);
+        std::string line = read_text(d + "/row.tsv");
+        if (!line.empty() && line.back() == '\n') line.pop_back();
+        rows.push_back(parse_row(line));
+        if (rows.back()[6] == "failed") ++failed_total;
+      }
+      const std::string table_json = json_table(c, rows);
+      write_output(o->out + "/campaign.md", markdown(c, rows));
+      write_output(o->out + "/campaign.csv", csv(rows));
+      write_output(o->out + "/campaign.json", table_json);
+      if (o->json) std::printf("%s", table_json.c_str());
+      if (talk)
+        std::fprintf(stderr,
+                     "campaign: %zu items: %d computed now, %d already in %s, %d failed (%d now); "
+                     "%.1f s; tables %s/campaign.{md,csv,json}\n",
+                     items.size(), computed_all, already, o->out.c_str(), failed_total, failed_all,
+                     elapsed(), o->out.c_str());
+      return failed_total > 0 ? 1 : 0;
+    };
+  });
+}
+
+}  // namespace hosmo::cli

@@ -1,0 +1,181 @@
+#!/usr/bin/env bash
+# hosmo campaign (docs/campaigns.md), as a user runs it:
+#   1. byte-identical results with 1 process, 1 rank, 2 ranks (items per
+#      rank) and 2 ranks sharing one tuning; tune itself with 1 and 2 ranks;
+#   2. SIGKILL midway (to every rank), rerun: finished items are kept as
+#      they were, none is computed twice (counted), the final table equals an
+#      uninterrupted run's;
+#   3. a failing item is recorded and the others finish (exit 1);
+#   4. malformed campaign files: exit 2, a message naming the field, and
+#      nothing written.
+# The MPI parts run when hosmo was built with MPI and mpirun is there.
+#   tests/campaign.sh HOSMO SOURCE_DIR [nompi]
+# (nompi: the sanitizer build, where Open MPI's own allocations would be
+# reported as leaks.)
+set -euo pipefail
+hosmo=$(readlink -f "$1")
+src=$(readlink -f "$2")
+mpi_wanted=${3:-mpi}
+tmp=$(mktemp -d)
+cleanup() {
+  [ -n "${bg:-}" ] && kill -9 "$bg" 2>/dev/null || true
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+cd "$tmp"
+fail() {
+  echo "campaign.sh: FAIL: $*" >&2
+  exit 1
+}
+# The bundled files name each other relatively (tests/data -> ../../configs):
+# the work folder is tmp/work, its data/ stands for tests/data.
+ln -s "$src/configs" configs
+mkdir -p work/data
+cd work
+cp "$src/tests/data/tuning_small.yaml" "$src/tests/data/tune_short.yaml" \
+  "$src/tests/data/campaign_small.yaml" data/
+"$hosmo" identify -q --robot "$src/configs/robots/comau_smart3.yaml" --out data/model.yaml \
+  "$src/datasets/comau/excitation.csv"
+
+mpi=0
+if [ "$mpi_wanted" = mpi ] && command -v mpirun > /dev/null &&
+  "$hosmo" --version | grep -q "with MPI"; then mpi=1; fi
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+# One machine, loopback only: shared memory between ranks, no network.
+mpirun_() {
+  mpirun --allow-run-as-root --oversubscribe --mca btl self,vader \
+    --mca btl_vader_single_copy_mechanism none --mca oob_tcp_if_include lo "$@"
+}
+
+# --- 1. the same bytes for any rank count --------------------------------
+"$hosmo" campaign -q data/campaign_small.yaml --out c_local -j 2
+[ -f c_local/campaign.csv ] || fail "no campaign.csv"
+[ "$(grep -c ',ok,' c_local/campaign.csv)" = 4 ] || fail "expected 4 ok items"
+if [ $mpi = 1 ]; then
+  mpirun_ -np 1 "$hosmo" campaign -q data/campaign_small.yaml --out c_np1 -j 2
+  mpirun_ -np 2 "$hosmo" campaign -q data/campaign_small.yaml --out c_np2 -j 1
+  diff -r c_local c_np1 > /dev/null || fail "1 rank differs from one process"
+  diff -r c_local c_np2 > /dev/null || fail "2 ranks (whole tunings) differ from one process"
+  # Fewer items than ranks: the two ranks share one tuning's runs.
+  sed 's/seeds: \[1, 2\]/seeds: [1]/; s/observers: \[super_twisting, momentum\]/observers: [super_twisting]/' \
+    data/campaign_small.yaml > data/campaign_one.yaml
+  "$hosmo" campaign -q data/campaign_one.yaml --out c1_local
+  mpirun_ -np 2 "$hosmo" campaign -q data/campaign_one.yaml --out c1_np2 -j 1
+  diff -r c1_local c1_np2 > /dev/null || fail "2 ranks sharing a tuning differ from one process"
+  # tune itself: 1 process against 2 ranks x 1 thread.
+  t="tune -q --model data/model.yaml --scenarios data/tuning_small.yaml --max-evals 30"
+  "$hosmo" $t --threads 2 --out t_local.yaml --scores t_local.csv
+  mpirun_ -np 2 "$hosmo" $t --threads 1 --out t_np2.yaml --scores t_np2.csv
+  cmp t_local.yaml t_np2.yaml || fail "tune: 2 ranks wrote another config"
+  cmp t_local.csv t_np2.csv || fail "tune: 2 ranks wrote other scores"
+  echo "campaign.sh: 1 process, 1 rank and 2 ranks agree byte for byte (campaign and tune)"
+else
+  echo "campaign.sh: hosmo without MPI or no mpirun: the MPI checks are skipped"
+fi
+
+# --- 2. killed midway, resumed -------------------------------------------
+sed 's/seeds: \[1, 2\]/seeds: [1, 2, 3, 4]/; s/max_evals: 30/max_evals: 200/' \
+  data/campaign_small.yaml > data/campaign_kill.yaml
+"$hosmo" campaign -q data/campaign_kill.yaml --out k_ref -j 1
+total=$(ls k_ref/items | wc -l)
+[ "$total" = 8 ] || fail "expected 8 items, got $total"
+launch=("$hosmo")
+[ $mpi = 1 ] && launch=(mpirun_ -np 2 "$hosmo")
+"${launch[@]}" campaign -q data/campaign_kill.yaml --out k_run -j 1 > /dev/null 2>&1 &
+bg=$!
+disown "$bg" 2> /dev/null || true  # no "Killed" job report
+for _ in $(seq 1 600); do
+  n=$(find k_run/items -name item.json 2> /dev/null | wc -l || true)
+  [ "$n" -ge 1 ] && break
+  sleep 0.05
+done
+# SIGKILL to every rank (and the launcher): nothing gets to clean up.
+pkill -9 -f "campaign -q data/campaign_kill.yaml --out k_run" || true
+kill -9 "$bg" 2> /dev/null || true
+wait "$bg" 2> /dev/null || true
+bg=
+done_before=$(find k_run/items -name item.json | wc -l)
+[ "$done_before" -ge 1 ] || fail "no item finished before the kill"
+[ "$done_before" -lt "$total" ] || fail "the campaign finished before the kill (make it slower)"
+[ ! -f k_run/campaign.csv ] || fail "a killed campaign wrote its table"
+# What was finished, with its time stamps: it must be left alone.
+stat -c '%n %Y.%y %s' k_run/items/*/item.json k_run/items/*/row.tsv | sort > before.txt
+"${launch[@]}" campaign data/campaign_kill.yaml --out k_run -j 1 2> resume.err
+stat -c '%n %Y.%y %s' $(sed 's/ .*//' before.txt) | sort > after.txt
+cmp before.txt after.txt || fail "the rerun touched items that were finished"
+line=$(grep "computed now" resume.err)
+now=$(sed 's/.*items: \([0-9]*\) computed now, \([0-9]*\) already.*/\1/' <<< "$line")
+kept=$(sed 's/.*items: \([0-9]*\) computed now, \([0-9]*\) already.*/\2/' <<< "$line")
+[ "$kept" = "$done_before" ] || fail "rerun kept $kept items, $done_before were finished"
+[ $((now + done_before)) = "$total" ] ||
+  fail "computed $done_before before the kill and $now after: $total items"
+for f in campaign.md campaign.csv campaign.json; do
+  cmp "k_ref/$f" "k_run/$f" || fail "the resumed $f differs from an uninterrupted run's"
+done
+for d in k_ref/items/*; do
+  cmp "$d/observer.yaml" "k_run/items/$(basename "$d")/observer.yaml" ||
+    fail "resumed item $(basename "$d") differs"
+done
+echo "campaign.sh: killed with $done_before/$total items done; the rerun computed $now, kept $kept, same tables"
+# A third run has nothing to do.
+"$hosmo" campaign data/campaign_kill.yaml --out k_run 2> again.err
+grep -q "items: 0 computed now, 8 already" again.err || fail "a finished campaign recomputed items"
+
+# --- 3. a failing item does not stop the others ---------------------------
+# The Panda's tuning set with a COMAU model: that item cannot be tuned.
+cat > data/campaign_fail.yaml << EOF
+format: hosmo-campaign/1
+models: [model.yaml]
+observers: [super_twisting]
+tuning_sets: [tuning_small.yaml, $src/configs/tuning/panda_default.yaml]
+tune: {max_evals: 10}
+EOF
+set +e
+"$hosmo" campaign data/campaign_fail.yaml --out f 2> fail.err
+rc=$?
+set -e
+[ $rc = 1 ] || fail "a campaign with a failed item exited $rc (expected 1)"
+grep -q ',ok,' f/campaign.csv || fail "the good item is missing"
+grep -q ',failed,' f/campaign.csv || fail "the failed item is not recorded"
+grep -q '"status": "failed"' f/items/001-*/item.json || fail "no failure in item.json"
+echo "campaign.sh: a failing item is recorded and the other finishes"
+
+# --- 4. malformed campaign files -----------------------------------------
+bad() {  # bad NAME EXPECTED_MESSAGE_PART (the file is data/NAME.yaml)
+  set +e
+  "$hosmo" campaign "data/$1.yaml" --out "out_$1" 2> "$1.err"
+  local rc=$?
+  set -e
+  [ $rc = 2 ] || fail "$1: exit $rc (expected 2): $(cat "$1.err")"
+  grep -q -- "$2" "$1.err" || fail "$1: message lacks '$2': $(cat "$1.err")"
+  [ ! -e "out_$1" ] || fail "$1: wrote $(ls -R "out_$1")"
+}
+head_ok='format: hosmo-campaign/1
+models: [model.yaml]
+tuning_sets: [tuning_small.yaml]'
+printf '%s\nobservers: [super_twisting]\n' "${head_ok/format: hosmo-campaign\/1/format: hosmo-campaign/9}" > data/badformat.yaml
+bad badformat "expected 'hosmo-campaign/1'"
+printf '%s\nobservers: [super_twisting, kalman]\n' "$head_ok" > data/badobserver.yaml
+bad badobserver "unknown 'kalman'"
+printf '%s\nobservers: [super_twisting]\nseeds: [1e999]\n' "$head_ok" > data/badseed.yaml
+bad badseed "seeds"
+printf '%s\nobservers: [super_twisting]\nseeds: [1, 1]\n' "$head_ok" > data/dupseed.yaml
+bad dupseed "given twice"
+printf '%s\nobservers: [super_twisting]\nobservers: [momentum]\n' "$head_ok" > data/dupkey.yaml
+bad dupkey "duplicate key"
+printf '%s\nobservers: [super_twisting]\ntune: {max_evalz: 3}\n' "$head_ok" > data/badkey.yaml
+bad badkey "max_evalz"
+printf '%s\nobservers: [super_twisting]\ntune: {global: GN_NOPE}\n' "$head_ok" > data/badalgo.yaml
+bad badalgo "GN_NOPE"
+printf 'format: hosmo-campaign/1\nmodels: [missing.yaml]\ntuning_sets: [tuning_small.yaml]\nobservers: [momentum]\n' > data/nomodel.yaml
+bad nomodel "missing.yaml"
+printf '%s\nobservers: []\n' "$head_ok" > data/noobserver.yaml
+bad noobserver "at least one"
+echo "campaign.sh: malformed campaign files are refused (exit 2, nothing written)"
+# The output folder may not hold an input.
+set +e
+"$hosmo" campaign data/campaign_small.yaml --out data 2> inside.err
+rc=$?
+set -e
+[ $rc = 2 ] || fail "an output folder holding the inputs was accepted"
+echo "campaign.sh: all checks passed"
