@@ -5,10 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <condition_variable>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <set>
 #include <stdexcept>
+#include <thread>
 
 #include "hosmo/core/dispatch.hpp"
 #include "hosmo/core/error.hpp"
@@ -24,6 +28,7 @@
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/io/tuning_set.hpp"
 #include "hosmo/sim/simulator.hpp"
+#include "hosmo/tune/communicator.hpp"
 #include "hosmo/tune/objective.hpp"
 #include "hosmo/tune/run_set.hpp"
 #include "hosmo/tune/thread_pool.hpp"
@@ -629,3 +634,180 @@ TEST(Decision, TheTunerScoresEveryKindAndKeepsItsShape) {
 }
 
 }  // namespace
+
+// --- distributed scoring (communicator.hpp) ---------------------------------------
+
+/// Ranks as threads of one process: every collective meets at a barrier.
+/// The Evaluator's distributed path without MPI (and so under the
+/// sanitizers); tests/campaign.sh runs the same code over Open MPI.
+class ThreadRanks {
+ public:
+  explicit ThreadRanks(int size) : size_(size), slots_(static_cast<std::size_t>(size)) {}
+  std::vector<std::string> exchange(int rank, const std::string& bytes) {
+    std::unique_lock<std::mutex> lock(m_);
+    slots_[static_cast<std::size_t>(rank)] = bytes;
+    const long gen = generation_;
+    if (++arrived_ == size_) {
+      result_ = slots_;
+      arrived_ = 0;
+      ++generation_;
+      cv_.notify_all();
+    } else {
+      cv_.wait(lock, [&] { return generation_ != gen; });
+    }
+    return result_;
+  }
+  [[nodiscard]] int size() const { return size_; }
+  std::atomic<int> collectives{0};
+
+ private:
+  int size_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  int arrived_ = 0;
+  long generation_ = 0;
+  std::vector<std::string> slots_, result_;
+};
+
+class ThreadCommunicator final : public Communicator {
+ public:
+  ThreadCommunicator(ThreadRanks& r, int rank) : r_(r), rank_(rank) {}
+  [[nodiscard]] int rank() const noexcept override { return rank_; }
+  [[nodiscard]] int size() const noexcept override { return r_.size(); }
+  void max(Eigen::VectorXd& v) override {
+    ++r_.collectives;
+    std::string b(reinterpret_cast<const char*>(v.data()),
+                  static_cast<std::size_t>(v.size()) * sizeof(double));
+    for (const std::string& o : r_.exchange(rank_, b)) {
+      Eigen::VectorXd w(v.size());
+      std::memcpy(w.data(), o.data(), o.size());
+      v = v.cwiseMax(w);
+    }
+  }
+  std::vector<std::string> all_gather(const std::string& bytes) override {
+    ++r_.collectives;
+    return r_.exchange(rank_, bytes);
+  }
+  void broadcast(std::string& bytes) override { bytes = r_.exchange(rank_, bytes).front(); }
+  std::unique_ptr<Communicator> split(int) override {
+    throw std::logic_error("not used by the Evaluator");
+  }
+
+ private:
+  ThreadRanks& r_;
+  int rank_;
+};
+
+TEST(Distributed, OwnedRunsCoverEveryRunOnceAndBalanceTheCost) {
+  const std::vector<long> cost = {100, 100, 50, 50, 50, 50, 10, 300};
+  for (int ranks : {1, 2, 3, 8, 11}) {
+    std::vector<int> seen(cost.size(), 0);
+    std::vector<long> load(static_cast<std::size_t>(ranks), 0);
+    for (int r = 0; r < ranks; ++r)
+      for (long i : owned_runs(cost, r, ranks)) {
+        ++seen[static_cast<std::size_t>(i)];
+        load[static_cast<std::size_t>(r)] += cost[static_cast<std::size_t>(i)];
+      }
+    for (int s : seen) EXPECT_EQ(s, 1) << ranks << " ranks";
+    if (ranks == 2) {
+      // Greedy longest-first: 300 | 100 100 ... the loads differ by at most the smallest cost.
+      EXPECT_LE(std::abs(load[0] - load[1]), 10);
+    }
+  }
+  EXPECT_EQ(owned_runs(cost, 0, 2), owned_runs(cost, 0, 2)) << "not a function of the costs";
+}
+
+/// SetScore fields bit for bit, with every run's events.
+void expect_same_score(const SetScore& a, const SetScore& b, const std::string& what) {
+  EXPECT_EQ(a.objective, b.objective) << what;
+  EXPECT_EQ(a.violations, b.violations) << what;
+  EXPECT_EQ(a.quiet_ratio, b.quiet_ratio) << what;
+  EXPECT_EQ(a.clearance_excess, b.clearance_excess) << what;
+  EXPECT_EQ(a.tail_score, b.tail_score) << what;
+  EXPECT_EQ(a.thresholds, b.thresholds) << what;
+  ASSERT_EQ(a.per_run.size(), b.per_run.size()) << what;
+  for (std::size_t i = 0; i < a.per_run.size(); ++i) {
+    const RunScore &x = a.per_run[i], &y = b.per_run[i];
+    EXPECT_EQ(x.name, y.name) << what;
+    EXPECT_EQ(x.quiet_peak, y.quiet_peak) << what << " " << x.name;
+    EXPECT_EQ(x.quiet_ratio, y.quiet_ratio) << what << " " << x.name;
+    EXPECT_EQ(x.false_alarms, y.false_alarms) << what << " " << x.name;
+    EXPECT_EQ(x.evaluation.false_alarm_time, y.evaluation.false_alarm_time) << what;
+    ASSERT_EQ(x.evaluation.events.size(), y.evaluation.events.size()) << what;
+    for (std::size_t e = 0; e < x.evaluation.events.size(); ++e) {
+      EXPECT_EQ(x.evaluation.events[e].detection_delay, y.evaluation.events[e].detection_delay);
+      EXPECT_EQ(x.evaluation.events[e].nrmse, y.evaluation.events[e].nrmse);
+      EXPECT_EQ(x.evaluation.events[e].isolated, y.evaluation.events[e].isolated);
+    }
+  }
+}
+
+TEST(Distributed, ScoresOverRanksAreTheOneProcessScoresBitForBit) {
+  const Fixture& f = fixture();
+  std::vector<ObserverConfig> configs;
+  for (DecisionKind k :
+       {DecisionKind::threshold, DecisionKind::adaptive, DecisionKind::motion, DecisionKind::cusum})
+    configs.push_back(calibrated_decision(f, k));
+  const Eigen::VectorXd margin = Eigen::Vector3d(1.2, 1.3, 1.1),
+                        extra = Eigen::Vector3d(0, 0.2, 0.1);
+  auto scores = [&](Evaluator& ev) {
+    std::vector<SetScore> out;
+    for (const ObserverConfig& c0 : configs) {
+      ObserverConfig c = c0;
+      out.push_back(ev.score_calibrated(c, margin));
+      c = c0;
+      out.push_back(ev.score_robust(c, extra, 1.1));
+      out.push_back(ev.score(c0));
+    }
+    return out;
+  };
+  ThreadPool pool(1);
+  Evaluator one(f.tuning, f.set.objective, f.set.scoring, pool);
+  const std::vector<SetScore> reference = scores(one);
+  for (int ranks : {2, 3}) {
+    ThreadRanks world(ranks);
+    std::vector<std::vector<SetScore>> got(static_cast<std::size_t>(ranks));
+    std::vector<std::size_t> owned(static_cast<std::size_t>(ranks));
+    std::vector<std::thread> threads;
+    for (int r = 0; r < ranks; ++r)
+      threads.emplace_back([&, r] {
+        // Each rank simulates nothing here: it is given every log, and
+        // replays only its own runs (the Evaluator's split).
+        ThreadCommunicator comm(world, r);
+        ThreadPool p(1);
+        Evaluator ev(f.tuning, f.set.objective, f.set.scoring, p, comm);
+        owned[static_cast<std::size_t>(r)] = ev.owned().size();
+        got[static_cast<std::size_t>(r)] = scores(ev);
+      });
+    for (auto& t : threads) t.join();
+    std::size_t total = 0;
+    for (int r = 0; r < ranks; ++r) {
+      total += owned[static_cast<std::size_t>(r)];
+      EXPECT_LT(owned[static_cast<std::size_t>(r)], f.tuning.size()) << "rank " << r << " owns all";
+      for (std::size_t k = 0; k < reference.size(); ++k)
+        expect_same_score(reference[k], got[static_cast<std::size_t>(r)][k],
+                          std::to_string(ranks) + " ranks, rank " + std::to_string(r) + ", score " +
+                              std::to_string(k));
+    }
+    EXPECT_EQ(total, f.tuning.size());
+    EXPECT_GT(world.collectives.load(), 0);
+  }
+}
+
+TEST(Distributed, AnErrorOnOneRankIsThrownOnEveryRank) {
+  ThreadRanks world(2);
+  std::vector<std::string> what(2);
+  std::vector<std::thread> threads;
+  for (int r = 0; r < 2; ++r)
+    threads.emplace_back([&, r] {
+      ThreadCommunicator comm(world, r);
+      try {
+        comm.check(r == 1 ? "rank 1's plant diverged" : "");
+      } catch (const InputError& e) {
+        what[static_cast<std::size_t>(r)] = e.what();
+      }
+    });
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(what[0], "rank 1's plant diverged");
+  EXPECT_EQ(what[1], "rank 1's plant diverged");
+}
