@@ -15,9 +15,11 @@ hosmo=build/release/hosmo
   echo "  \`report\`)."
   echo "- **Streams**: logs, progress and summaries go to stderr. Data goes to files,"
   echo "  or to stdout with \`--out -\` (\`observe\`, \`predict\`), \`--json\` (\`identify\`,"
-  echo "  \`tune\`, \`evaluate\`) or the tables of \`evaluate\`."
+  echo "  \`tune\`, \`evaluate\`, \`campaign\`) or the tables of \`evaluate\`. Under \`mpirun\`,"
+  echo "  rank 0 alone prints and writes (docs/campaigns.md)."
   echo "- **Progress**: long work (\`identify --monte-carlo\`, \`tune\`, \`excite\`) shows"
-  echo "  progress only when stderr is a terminal. \`--quiet\` drops the summaries."
+  echo "  progress only when stderr is a terminal; \`campaign\` prints a line per finished"
+  echo "  item (counts and ETA) in any case. \`--quiet\` drops the summaries."
   echo "- **Files**: every output of a run is checked against every input before"
   echo "  the first write; regular files are written to a temporary file and"
   echo "  renamed, devices and FIFOs in place (docs/formats.md, \"Inputs and"
@@ -25,7 +27,7 @@ hosmo=build/release/hosmo
   echo "  its inputs."
   echo "- **One vocabulary**: an option means the same on every verb that has it."
   echo "  \`-j/--threads N\` (0: every core) on the verbs with independent runs to"
-  echo "  spread (\`identify --monte-carlo\`, \`tune\`; the result never depends on"
+  echo "  spread (\`identify --monte-carlo\`, \`tune\`, \`campaign\`; the result never depends on"
   echo "  it); \`--seed\`, \`--quiet/-q\`, \`--json\` (one object on stdout with its"
   echo "  \`format\` key, docs/formats.md), \`--warmup S\` (the start-up transient"
   echo "  of \`observe\`, \`export\`, \`evaluate\`), \`--out\`. The other verbs run one"
@@ -34,7 +36,7 @@ hosmo=build/release/hosmo
   echo '```'
   "$hosmo" --help
   echo '```'
-  for v in simulate identify predict excite export tune observe evaluate report; do
+  for v in simulate identify predict excite export tune campaign observe evaluate report; do
     echo
     echo "## \`hosmo $v\`"
     echo

@@ -10,7 +10,8 @@
 #   rule-based start for comparison) -> observe and evaluate the paper's fault
 #   runs -> tune the Super-Twisting observer with each decision kind and compare them
 #   -> tune the Panda's Super-Twisting observer, observe and evaluate its fault
-#   run -> compare rule-based and tuned observers -> report (figures and
+#   run -> compare rule-based and tuned observers -> a tuning campaign of 8
+#   items (over 2 MPI ranks when available) -> report (figures and
 #   out/report/index.html).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -96,6 +97,23 @@ echo "== rule-based start vs tuned (§VII and the tuning set's hold-out runs)"
 scripts/tune-comparison.sh "$out/diagnosis" | tee "$out/diagnosis/tuning.md"
 echo "== observer comparison on §VI and §VII"
 scripts/compare-observers.sh | tee "$out/diagnosis/comparison.md"
+echo "== a tuning campaign: configs/campaigns/comau_example.yaml (2 observers x 2 decision kinds x"
+echo "   2 seeds = 8 tunings), over 2 MPI ranks when hosmo has MPI and mpirun is installed, else in"
+echo "   one process; a rerun resumes and keeps the finished items (docs/campaigns.md)"
+campaign_args=(campaign configs/campaigns/comau_example.yaml --out "$out/campaign"
+               --model "$out/identification/comau_model.yaml")
+if command -v mpirun >/dev/null && "$hosmo" --version | grep -q "with MPI"; then
+  mpi=(mpirun -np 2 --oversubscribe --bind-to none --mca btl self,vader
+       --mca btl_vader_single_copy_mechanism none --mca oob_tcp_if_include lo)
+  if [ "$(id -u)" = 0 ]; then
+    mpi+=(--allow-run-as-root)
+    export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+  fi
+  "${mpi[@]}" "$hosmo" "${campaign_args[@]}" -j 1
+else
+  "$hosmo" "${campaign_args[@]}"
+fi
+cat "$out/campaign/campaign.md"
 echo "== report: figures and an HTML page"
 report_args=()
 for kind in super_twisting sub_optimal momentum; do
@@ -116,5 +134,6 @@ report_args+=(--diag "$out/diagnosis/panda_faults_super_twisting.csv" --truth da
   --prediction "$out/identification/paper_exp_prediction.csv" \
   --prediction "$out/identification/double_pendulum_prediction.csv" \
   --prediction "$out/identification/panda_heldout_prediction.csv" \
-  --model "$out/identification/comau_model_exact.yaml"
-echo "run: results are in $out/ (logs/, identification/, diagnosis/); open $out/report/index.html"
+  --model "$out/identification/comau_model_exact.yaml" \
+  --campaign "$out/campaign/campaign.csv"
+echo "run: results are in $out/ (logs/, identification/, diagnosis/, campaign/); open $out/report/index.html"

@@ -51,6 +51,15 @@ mpirun_() {
 "$hosmo" campaign -q data/campaign_small.yaml --out c_local -j 2
 [ -f c_local/campaign.csv ] || fail "no campaign.csv"
 [ "$(grep -c ',ok,' c_local/campaign.csv)" = 4 ] || fail "expected 4 ok items"
+# The report's campaign page: every item in its table, and its figures.
+"$hosmo" report -q --campaign c_local/campaign.csv --out rep
+[ "$(grep -c '<tr><td>[0-9]' rep/campaign.html)" = 4 ] || fail "campaign.html lacks items"
+grep -q "href='campaign.html'" rep/index.html || fail "index.html does not link the campaign page"
+if command -v gnuplot > /dev/null; then
+  for f in campaign_objective campaign_tradeoff; do
+    [ -s "rep/fig/$f.svg" ] || fail "no figure $f"
+  done
+fi
 if [ $mpi = 1 ]; then
   mpirun_ -np 1 "$hosmo" campaign -q data/campaign_small.yaml --out c_np1 -j 2
   mpirun_ -np 2 "$hosmo" campaign -q data/campaign_small.yaml --out c_np2 -j 1

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -145,9 +146,9 @@ struct Staging {
     if (!fs::exists(final_dir, ec)) {
       fs::rename(dir, final_dir);
     } else {
-      for (const char* e : {"index.html", "fig", "data"}) {
+      for (const char* e : {"index.html", "campaign.html", "fig", "data"}) {
         fs::remove_all(final_dir / e);
-        fs::rename(dir / e, final_dir / e);
+        if (fs::exists(dir / e)) fs::rename(dir / e, final_dir / e);
       }
       fs::remove_all(dir);
     }
@@ -162,13 +163,122 @@ struct Staging {
   }
 };
 
+/// Fields of one line of campaign.csv (hosmo-campaign-table/1): commas
+/// split, double quotes enclose a field with commas or quotes ("" is ").
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> f(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        f.back() += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        f.back() += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      f.emplace_back();
+    } else {
+      f.back() += c;
+    }
+  }
+  return f;
+}
+
+/// campaign.html: the items' table, their hold-out objective (start and
+/// chosen config) and their delay against NRMSE.
+std::string campaign_page(const std::string& path, Plotter& plot) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  long no = 0;
+  while (std::getline(in, line)) {
+    ++no;
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> f = csv_fields(line);
+    if (header.empty()) {
+      header = f;
+      continue;
+    }
+    if (f.size() != header.size())
+      throw InputError::at(path, no, "",
+                           "expected " + std::to_string(header.size()) +
+                               " fields (as the header), got " + std::to_string(f.size()));
+    rows.push_back(std::move(f));
+  }
+  auto col = [&](const char* name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end())
+      throw InputError::at(path, 1, name, "no such column: not a campaign.csv of hosmo campaign");
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t c_item = col("item"), c_obs = col("observer"), c_dec = col("decision"),
+                    c_seed = col("seed"), c_status = col("status"), c_j = col("holdout_objective"),
+                    c_j0 = col("start_objective"), c_v = col("violations"),
+                    c_d = col("mean_delay_ms"), c_n = col("mean_nrmse"), c_err = col("error");
+  auto number = [](const std::string& s) {
+    return s.empty() ? NAN : std::strtod(s.c_str(), nullptr);
+  };
+  std::string html =
+      "<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>hosmo campaign</title>\n"
+      "<style>body{font-family:sans-serif;margin:2em;max-width:1400px}"
+      "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;"
+      "padding:3px 8px;text-align:right}th{background:#eee}img{max-width:100%}</style>"
+      "</head><body>\n<h1>Tuning campaign</h1>\n<p>" +
+      html_escape(path) + ": " + std::to_string(rows.size()) +
+      " items, each config on its tuning set's hold-out runs. <a href='index.html'>Back to the "
+      "report</a>.</p>\n<table><tr><th>#</th><th>item</th><th>observer</th><th>decision</th>"
+      "<th>seed</th><th>status</th><th>hold-out J (start)</th><th>hold-out J</th>"
+      "<th>violations</th><th>mean delay (ms)</th><th>NRMSE</th></tr>\n";
+  std::string dat = "# index start_J J delay_ms nrmse\n";
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& r = rows[i];
+    const bool ok = r[c_status] == "ok";
+    html += "<tr><td>" + std::to_string(i + 1) + "</td><td>" + html_escape(r[c_item]) +
+            "</td><td>" + html_escape(r[c_obs]) + "</td><td>" + html_escape(r[c_dec]) +
+            "</td><td>" + html_escape(r[c_seed]) + "</td><td>" +
+            html_escape(ok ? r[c_status] : r[c_status] + ": " + r[c_err]) + "</td><td>" +
+            fmt(number(r[c_j0])) + "</td><td>" + fmt(number(r[c_j])) + "</td><td>" +
+            html_escape(r[c_v]) + "</td><td>" + fmt(number(r[c_d]), "%.1f") + "</td><td>" +
+            fmt(100.0 * number(r[c_n]), "%.1f %%") + "</td></tr>\n";
+    if (!ok) continue;
+    dat += std::to_string(i + 1) + " " + r[c_j0] + " " + r[c_j] + " " + r[c_d] + " " +
+           (r[c_n].empty() ? "NaN" : r[c_n]) + "\n";
+  }
+  html += "</table>\n";
+  write_output((plot.dir / "data/campaign.dat").string(), dat);
+  plot.plot("campaign_objective",
+            "set style data histograms\nset style fill solid 0.8 border -1\n"
+            "set logscale y\nset ylabel 'hold-out J (log)'\nset xlabel 'item (table row)'\n"
+            "set boxwidth 0.4\nplot 'data/campaign.dat' u ($1-0.2):2 w boxes lc rgb '#bbbbbb' "
+            "t 'rule-based start', '' u ($1+0.2):3 w boxes lc rgb '#1f77b4' t 'campaign result'",
+            900, 380);
+  plot.plot("campaign_tradeoff",
+            "set xlabel 'mean detection delay on the hold-out runs (ms)'\n"
+            "set ylabel 'mean NRMSE of the estimate (%)'\n"
+            "plot 'data/campaign.dat' u 4:(100*$5) w p pt 7 ps 1.2 lc rgb '#1f77b4' t 'item', "
+            "'' u 4:(100*$5):(sprintf('%d', $1)) w labels offset 1,0.6 notitle",
+            900, 420);
+  if (plot.enabled)
+    html +=
+        "<img src='fig/campaign_objective.svg' alt='objective'>\n"
+        "<img src='fig/campaign_tradeoff.svg' alt='trade-off'>\n";
+  return html + "<p>Written by hosmo " HOSMO_VERSION ".</p>\n</body></html>\n";
+}
+
 }  // namespace
 
 void add_report(CLI::App& app, Action& action) {
   struct Options {
     std::string out;
     std::vector<std::string> diag, truth, config, prediction, history;
-    std::string model;
+    std::string model, campaign;
     bool no_plots = false, quiet = false;
   };
   auto o = std::make_shared<Options>();
@@ -195,6 +305,9 @@ void add_report(CLI::App& app, Action& action) {
       ->check(existing_input());
   sub->add_option("--history", o->history, "tune --history CSV; repeatable")
       ->check(existing_input());
+  sub->add_option("--campaign", o->campaign,
+                  "campaign.csv of 'hosmo campaign': a page (campaign.html) comparing its items")
+      ->check(existing_input());
   sub->add_flag("--no-plots", o->no_plots, "tables only, even when gnuplot is installed");
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->callback([&action, o] {
@@ -205,14 +318,16 @@ void add_report(CLI::App& app, Action& action) {
                          std::to_string(o->truth.size()) + " truth logs)");
       if (!o->config.empty() && o->config.size() != o->diag.size())
         throw InputError("--config: give one observer config per --diag, or none");
-      if (o->diag.empty() && o->prediction.empty() && o->model.empty() && o->history.empty())
+      if (o->diag.empty() && o->prediction.empty() && o->model.empty() && o->history.empty() &&
+          o->campaign.empty())
         throw InputError(
-            "nothing to report: give --diag/--truth, --prediction, --model or "
-            "--history");
+            "nothing to report: give --diag/--truth, --prediction, --model, --history or "
+            "--campaign");
       OutputPlan plan;
       for (const auto* list : {&o->diag, &o->truth, &o->config, &o->prediction, &o->history})
         for (const auto& f : *list) plan.input(f);
       plan.input(o->model);
+      plan.input(o->campaign);
       plan.output_dir(o->out, "--out");
       plan.check();
       Staging staging{fs::path(o->out)};
@@ -486,6 +601,13 @@ void add_report(CLI::App& app, Action& action) {
         }
         plot.plot("tuning", body, 900, 420);
         if (plot.enabled) html += "<img src='fig/tuning.svg' alt='tuning'>\n";
+      }
+      // --- a campaign's items compared (a page of its own) ------------------
+      if (!o->campaign.empty()) {
+        const std::string page = campaign_page(o->campaign, plot);
+        write_output((plot.dir / "campaign.html").string(), page);
+        html += "<h2>Tuning campaign</h2>\n<p><a href='campaign.html'>The items of " +
+                html_escape(o->campaign) + " compared</a>.</p>\n";
       }
       html += "<p>Written by hosmo " HOSMO_VERSION ".</p>\n</body></html>\n";
       write_output((plot.dir / "index.html").string(), html);

@@ -481,6 +481,12 @@ void add_tune(CLI::App& app, Action& action) {
                      summary(r.start_score).c_str(), summary(r.best_score).c_str(),
                      summary(start_holdout).c_str(), summary(best_holdout).c_str(),
                      o->rule.out.c_str());
+        if (comm.size() > 1)
+          std::fprintf(stderr,
+                       "tune: %d MPI ranks x %d thread(s); rank 0 spent %.2f s (%.1f %%) in "
+                       "collectives (messages and waiting for other ranks)\n",
+                       comm.size(), pool.size(), comm.collective_seconds(),
+                       100.0 * comm.collective_seconds() / std::max(1e-9, elapsed()));
         if (kinds.size() > 1) {
           std::fprintf(stderr,
                        "tune: decision kinds on the hold-out runs (the config each wrote):\n");

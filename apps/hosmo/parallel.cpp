@@ -41,14 +41,17 @@ class MpiCommunicator final : public Communicator {
   MpiCommunicator& operator=(const MpiCommunicator&) = delete;
   [[nodiscard]] int rank() const noexcept override { return rank_; }
   [[nodiscard]] int size() const noexcept override { return size_; }
+  [[nodiscard]] double collective_seconds() const noexcept override { return seconds_; }
   void max(Eigen::VectorXd& v) override {
     if (size_ == 1 || v.size() == 0) return;
+    const Timer t(seconds_);
     ok(MPI_Allreduce(MPI_IN_PLACE, v.data(), static_cast<int>(v.size()), MPI_DOUBLE, MPI_MAX,
                      comm_),
        "MPI_Allreduce");
   }
   std::vector<std::string> all_gather(const std::string& bytes) override {
     if (size_ == 1) return {bytes};
+    const Timer t(seconds_);
     if (bytes.size() > static_cast<std::size_t>(INT32_MAX))
       throw std::runtime_error("MPI: a message of more than 2 GiB");
     const int mine = static_cast<int>(bytes.size());
@@ -72,6 +75,7 @@ class MpiCommunicator final : public Communicator {
   }
   void broadcast(std::string& bytes) override {
     if (size_ == 1) return;
+    const Timer t(seconds_);
     long n = static_cast<long>(bytes.size());
     ok(MPI_Bcast(&n, 1, MPI_LONG, 0, comm_), "MPI_Bcast");
     if (n > INT32_MAX) throw std::runtime_error("MPI: a broadcast of more than 2 GiB");
@@ -85,8 +89,18 @@ class MpiCommunicator final : public Communicator {
   }
 
  private:
+  /// Adds the wall time of its scope to `sum`.
+  struct Timer {
+    explicit Timer(double& sum) : sum_(sum), t0_(MPI_Wtime()) {}
+    ~Timer() { sum_ += MPI_Wtime() - t0_; }
+    Timer(const Timer&) = delete;
+    Timer& operator=(const Timer&) = delete;
+    double& sum_;
+    double t0_;
+  };
   MPI_Comm comm_;
   bool owned_;
+  double seconds_ = 0;
   int rank_ = 0, size_ = 1;
 };
 

@@ -32,6 +32,9 @@ class Communicator {
   /// The ranks of equal `color`, ordered by this rank: a communicator of
   /// their own (collective: every rank calls it).
   virtual std::unique_ptr<Communicator> split(int color) = 0;
+  /// Wall time spent in this communicator's collectives so far (s): the
+  /// message passing plus the wait for slower ranks.
+  [[nodiscard]] virtual double collective_seconds() const noexcept { return 0.0; }
 
   /// Collective: throws on every rank when any rank passes an error, with
   /// the message of the lowest such rank.  A rank's failure inside a
