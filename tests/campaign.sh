@@ -108,9 +108,16 @@ done_before=$(find k_run/items -name item.json | wc -l)
 [ "$done_before" -lt "$total" ] || fail "the campaign finished before the kill (make it slower)"
 [ ! -f k_run/campaign.csv ] || fail "a killed campaign wrote its table"
 # What was finished, with its time stamps: it must be left alone.
-stat -c '%n %Y.%y %s' k_run/items/*/item.json k_run/items/*/row.tsv | sort > before.txt
+# (An item whose row.tsv is written but not its item.json is not finished.)
+finished_files=()
+for f in k_run/items/*/item.json; do
+  d=$(dirname "$f")
+  finished_files+=("$f" "$d/row.tsv")
+  if [ -f "$d/observer.yaml" ]; then finished_files+=("$d/observer.yaml"); fi
+done
+stat -c '%n %Y.%y %s' "${finished_files[@]}" | sort > before.txt
 "${launch[@]}" campaign data/campaign_kill.yaml --out k_run -j 1 2> resume.err
-stat -c '%n %Y.%y %s' $(sed 's/ .*//' before.txt) | sort > after.txt
+stat -c '%n %Y.%y %s' "${finished_files[@]}" | sort > after.txt
 cmp before.txt after.txt || fail "the rerun touched items that were finished"
 line=$(grep "computed now" resume.err)
 now=$(sed 's/.*items: \([0-9]*\) computed now, \([0-9]*\) already.*/\1/' <<< "$line")

@@ -407,14 +407,21 @@ void add_campaign(CLI::App& app, Action& action) {
         keys.push_back(item_key(c, it, sets[k]));
       }
       // Rank 0 decides what is left to do and tells the others.
+      // A failure here is sent instead, so that no rank waits for a list
+      // that never comes.
       std::string pending_text;
       if (root) {
-        std::filesystem::create_directories(items_dir);
-        for (std::size_t i = 0; i < items.size(); ++i)
-          if (!finished(items_dir + "/" + items[i].id, keys[i]))
-            pending_text += std::to_string(i) + "\n";
+        try {
+          std::filesystem::create_directories(items_dir);
+          for (std::size_t i = 0; i < items.size(); ++i)
+            if (!finished(items_dir + "/" + items[i].id, keys[i]))
+              pending_text += std::to_string(i) + "\n";
+        } catch (const std::exception& e) {
+          pending_text = std::string("error: ") + o->out + ": " + e.what();
+        }
       }
       comm.broadcast(pending_text);
+      if (pending_text.rfind("error: ", 0) == 0) throw InputError(pending_text.substr(7));
       std::vector<std::size_t> pending;
       {
         std::istringstream in(pending_text);
@@ -439,6 +446,7 @@ void add_campaign(CLI::App& app, Action& action) {
       for (std::size_t k = 0; k < pending.size(); ++k)
         if (static_cast<int>(k % static_cast<std::size_t>(groups)) == color) ++mine_total;
       int mine_done = 0;
+      std::string write_error;
       for (std::size_t k = 0; k < pending.size(); ++k) {
         if (static_cast<int>(k % static_cast<std::size_t>(groups)) != color) continue;
         const CampaignItem& it = items[pending[k]];
@@ -461,8 +469,15 @@ void add_campaign(CLI::App& app, Action& action) {
         ++mine_done;
         if (leader) {
           // row.tsv first, item.json last: item.json marks the item finished.
-          write_output(dir + "/row.tsv", row_tsv(r.row));
-          write_output(dir + "/item.json", r.json);
+          // A write that fails (a full disk) stops the campaign on every
+          // rank at the end, not this rank alone in the middle.
+          try {
+            write_output(dir + "/row.tsv", row_tsv(r.row));
+            write_output(dir + "/item.json", r.json);
+          } catch (const std::exception& e) {
+            if (write_error.empty()) write_error = e.what();
+            continue;
+          }
           ++computed;
           if (!r.ok) ++failed_now;
           if (talk) {
@@ -479,6 +494,7 @@ void add_campaign(CLI::App& app, Action& action) {
           }
         }
       }
+      comm.check(write_error);
       // Every rank's counts, then rank 0 writes the tables from DIR.
       const std::vector<std::string> counts =
           comm.all_gather(leader ? std::to_string(computed) + " " + std::to_string(failed_now)
