@@ -304,6 +304,51 @@ Eigen::VectorXd cusum_drift(const std::vector<const Eigen::MatrixXd*>& est,
   return top.cwiseMax(kCusumMinDrift).cwiseMin(kCusumMaxDrift);
 }
 
+long cusum_drift_window(double sample_time) { return std::lround(kCusumDriftWindow / sample_time); }
+
+void cusum_statistic(const Eigen::MatrixXd& est, const ObserverConfig& c,
+                     const std::vector<char>& use, long bias_from, Eigen::MatrixXd& y) {
+  const long n = est.rows(), m = est.cols();
+  if (y.rows() != n || y.cols() != m) y.resize(n, m);
+  const double kappa = cusum_bias_gain(c.decision.bias_time, c.sample_time);
+  for (long j = 0; j < n; ++j) {
+    AlarmCounter a;
+    for (long k = 0; k < m; ++k) {
+      if (!use[static_cast<std::size_t>(k)]) {
+        a.g = a.g_neg = 0;
+        if (k < bias_from) a.bias = 0;
+        y(j, k) = 0;
+        continue;
+      }
+      (void)a.cusum(est(j, k) / c.threshold(j), c.decision.drift(j), INFINITY, kappa);
+      y(j, k) = a.statistic();
+    }
+  }
+}
+
+Eigen::VectorXd scale_decision(ObserverConfig& c, const Eigen::VectorXd& kappa) {
+  DecisionConfig& d = c.decision;
+  switch (d.kind) {
+    case DecisionKind::threshold:
+      c.threshold = kappa.cwiseMax(1e-6);
+      return c.threshold;
+    case DecisionKind::adaptive:
+      d.t0 = d.t0.cwiseProduct(kappa);
+      d.c = d.c.cwiseProduct(kappa);
+      return kappa;
+    case DecisionKind::motion:
+      d.t0 = d.t0.cwiseProduct(kappa).cwiseMax(1e-6);
+      d.kv = d.kv.cwiseProduct(kappa);
+      d.ka = d.ka.cwiseProduct(kappa);
+      return kappa;
+    case DecisionKind::cusum:
+      // A limit below kCusumMinLimit would alarm on one sample a hair over the drift.
+      d.limit = kappa.cwiseMax(kCusumMinLimit);
+      return d.limit;
+  }
+  return kappa;
+}
+
 Eigen::VectorXd cusum_limit_floor(double margin, const Eigen::VectorXd& drift, long window) {
   return ((margin - 1.0) * static_cast<double>(std::max(1L, window)) * drift)
       .cwiseMax(kCusumMinLimit);
@@ -354,56 +399,40 @@ void calibrate_thresholds(ObserverConfig& c, const std::vector<JointLog>& logs, 
   // margin 1 so that z = |Δτ̂|/T ≤ 1 on the calibration logs).
   c.threshold = ((kind == DecisionKind::cusum ? 1.0 : margin) * peak).cwiseMax(1e-6);
   if (kind == DecisionKind::threshold) return;
+  std::vector<long> first;  // the first sample after the warm-up, per log
+  for (std::size_t r = 0; r < logs.size(); ++r) {
+    long k = 0;
+    while (k < est[r].cols() && !after_warmup(logs[r], k)) ++k;
+    first.push_back(k);
+  }
   if (kind == DecisionKind::cusum) {
     std::vector<const Eigen::MatrixXd*> e;
-    std::vector<long> first;
-    for (std::size_t r = 0; r < logs.size(); ++r) {
-      long k = 0;
-      while (k < est[r].cols() && !after_warmup(logs[r], k)) ++k;
-      e.push_back(&est[r]);
-      first.push_back(k);
-    }
-    c.decision.drift =
-        cusum_drift(e, first, c.threshold, std::lround(kCusumDriftWindow / c.sample_time),
-                    cusum_bias_gain(c.decision.bias_time, c.sample_time));
+    for (const auto& x : est) e.push_back(&x);
+    c.decision.drift = cusum_drift(e, first, c.threshold, cusum_drift_window(c.sample_time),
+                                   cusum_bias_gain(c.decision.bias_time, c.sample_time));
   }
   // The decision as a shape: the margin over the peak of |Δτ̂|/U(t), or
-  // of the (uncapped) CUSUM statistic.
+  // of the (uncapped) CUSUM statistic from the warm-up on.
   Eigen::VectorXd top = Eigen::VectorXd::Zero(n);
   for (std::size_t r = 0; r < logs.size(); ++r) {
     const long m = est[r].cols();
+    Eigen::MatrixXd y;
     if (kind == DecisionKind::cusum) {
-      // The statistic and the bias estimate from the warm-up on, uncapped.
-      const double kappa = cusum_bias_gain(c.decision.bias_time, c.sample_time);
-      for (long i = 0; i < n; ++i) {
-        AlarmCounter a;
-        for (long k = 0; k < m; ++k) {
-          if (!after_warmup(logs[r], k)) continue;
-          (void)a.cusum(est[r](i, k) / c.threshold(i), c.decision.drift(i), INFINITY, kappa);
-          top(i) = std::max(top(i), a.statistic());
-        }
-      }
-      continue;
+      std::vector<char> use(static_cast<std::size_t>(m), 0);
+      for (long k = first[r]; k < m; ++k) use[static_cast<std::size_t>(k)] = 1;
+      cusum_statistic(est[r], c, use, first[r], y);
+    } else {
+      Eigen::MatrixXd U;
+      decision_thresholds(c, trace[r], m, U);
+      y = est[r].cwiseAbs().cwiseQuotient(U);
     }
-    Eigen::MatrixXd U;
-    decision_thresholds(c, trace[r], m, U);
-    for (long k = 0; k < m; ++k)
-      if (after_warmup(logs[r], k))
-        top = top.cwiseMax(est[r].col(k).cwiseAbs().cwiseQuotient(U.col(k)));
+    for (long k = first[r]; k < m; ++k) top = top.cwiseMax(y.col(k));
   }
-  const Eigen::VectorXd kappa = margin * top;
-  DecisionConfig& d = c.decision;
-  if (kind == DecisionKind::cusum) {
-    d.limit = kappa.cwiseMax(
-        cusum_limit_floor(margin, d.drift, std::lround(kCusumDriftWindow / c.sample_time)));
-  } else if (kind == DecisionKind::adaptive) {
-    d.t0 = d.t0.cwiseProduct(kappa);
-    d.c = d.c.cwiseProduct(kappa);
-  } else {
-    d.t0 = d.t0.cwiseProduct(kappa).cwiseMax(1e-6);
-    d.kv = d.kv.cwiseProduct(kappa);
-    d.ka = d.ka.cwiseProduct(kappa);
-  }
+  Eigen::VectorXd kappa = margin * top;
+  if (kind == DecisionKind::cusum)
+    kappa = kappa.cwiseMax(
+        cusum_limit_floor(margin, c.decision.drift, cusum_drift_window(c.sample_time)));
+  (void)scale_decision(c, kappa);
 }
 
 std::vector<AlarmOnset> alarm_onsets(const Diagnosis& d, double startup) {

@@ -13,9 +13,6 @@
 namespace hosmo {
 
 namespace {
-long drift_window(const ObserverConfig& c) {
-  return std::lround(kCusumDriftWindow / c.sample_time);
-}
 
 /// The bytes of run scores between ranks: the values as they are in memory
 /// (every rank is the same program on the same machine type), so a score
@@ -252,22 +249,10 @@ void Evaluator::decision_series(const ObserverConfig& c) {
       // (the runtime caps it at 2h).  The bias estimate starts at 0 after
       // the warm-up and holds outside the quiet stretches, as the runtime's
       // holds while an alarm is up.
-      const std::vector<char>& q = quiet_[u];
       const Eigen::VectorXd& t = diag_[u].t;
-      const double kappa = cusum_bias_gain(c.decision.bias_time, c.sample_time);
-      for (long j = 0; j < n; ++j) {
-        AlarmCounter a;
-        for (long k = 0; k < m; ++k) {
-          if (!q[static_cast<std::size_t>(k)]) {
-            a.g = a.g_neg = 0;
-            if (t(k) - t(0) < scoring_.warmup) a.bias = 0;
-            y(j, k) = 0;
-            continue;
-          }
-          (void)a.cusum(est(j, k) / c.threshold(j), c.decision.drift(j), INFINITY, kappa);
-          y(j, k) = a.statistic();
-        }
-      }
+      long first = 0;
+      while (first < m && t(first) - t(0) < scoring_.warmup) ++first;
+      cusum_statistic(est, c, quiet_[u], first, y);
       return;
     }
     Eigen::MatrixXd& U = thresholds_t_[u];
@@ -289,29 +274,7 @@ Eigen::VectorXd Evaluator::series_fault_free_peak(long joints) const {
 }
 
 void Evaluator::apply_scale(ObserverConfig& c, const Eigen::VectorXd& kappa) {
-  DecisionConfig& d = c.decision;
-  switch (d.kind) {
-    case DecisionKind::threshold:
-      c.threshold = kappa.cwiseMax(1e-6);
-      quiet_scale_ = c.threshold;
-      break;
-    case DecisionKind::adaptive:
-      d.t0 = d.t0.cwiseProduct(kappa);
-      d.c = d.c.cwiseProduct(kappa);
-      quiet_scale_ = kappa;
-      break;
-    case DecisionKind::motion:
-      d.t0 = d.t0.cwiseProduct(kappa).cwiseMax(1e-6);
-      d.kv = d.kv.cwiseProduct(kappa);
-      d.ka = d.ka.cwiseProduct(kappa);
-      quiet_scale_ = kappa;
-      break;
-    case DecisionKind::cusum:
-      // A limit below kCusumMinLimit would alarm on one sample a hair over the drift.
-      d.limit = kappa.cwiseMax(kCusumMinLimit);
-      quiet_scale_ = d.limit;
-      break;
-  }
+  quiet_scale_ = scale_decision(c, kappa);
 }
 
 bool Evaluator::has_fault_free() const {
@@ -394,8 +357,8 @@ SetScore Evaluator::score_calibrated(ObserverConfig& c, const Eigen::VectorXd& m
     decision_series(c);
     Eigen::VectorXd kappa = margin.cwiseProduct(series_fault_free_peak(n));
     if (c.decision.kind == DecisionKind::cusum)
-      kappa =
-          kappa.cwiseMax(cusum_limit_floor(margin.maxCoeff(), c.decision.drift, drift_window(c)));
+      kappa = kappa.cwiseMax(cusum_limit_floor(margin.maxCoeff(), c.decision.drift,
+                                               cusum_drift_window(c.sample_time)));
     apply_scale(c, kappa);
   }
   quiet_peaks(c);
@@ -421,7 +384,8 @@ SetScore Evaluator::score_robust(ObserverConfig& c, const Eigen::VectorXd& extra
   const Eigen::VectorXd base = (margin_lo * peak).cwiseMax(quiet / weights_.clearance);
   Eigen::VectorXd kappa = (extra.array().max(0.0) + 1.0).matrix().cwiseProduct(base);
   if (c.decision.kind == DecisionKind::cusum)
-    kappa = kappa.cwiseMax(cusum_limit_floor(margin_lo, c.decision.drift, drift_window(c)));
+    kappa = kappa.cwiseMax(
+        cusum_limit_floor(margin_lo, c.decision.drift, cusum_drift_window(c.sample_time)));
   apply_scale(c, kappa);
   return finish(c);
 }

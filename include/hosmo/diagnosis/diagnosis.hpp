@@ -101,6 +101,23 @@ Eigen::VectorXd cusum_drift(const std::vector<const Eigen::MatrixXd*>& est,
 inline constexpr double kCusumMinDrift = 0.05, kCusumMaxDrift = 1.5;
 /// CUSUM's drift window: 50 ms.
 inline constexpr double kCusumDriftWindow = 0.05;
+/// The drift window in samples at `sample_time`.
+long cusum_drift_window(double sample_time);
+
+/// The uncapped CUSUM statistic (decision.hpp's recursion with limit ∞) of
+/// u = est(i, k) / c.threshold(i), with c.decision's drift and bias time, at
+/// the samples where `use[k]`.  Elsewhere y = 0 and the statistic restarts;
+/// the bias estimate restarts at 0 before sample `bias_from` and holds after
+/// it.  What noise and model error alone accumulate: the series
+/// calibration and the tuner set the limit from.
+void cusum_statistic(const Eigen::MatrixXd& est, const ObserverConfig& c,
+                     const std::vector<char>& use, long bias_from, Eigen::MatrixXd& y);
+
+/// Scales c's decision by κ per joint, as calibration and the tuner do: the
+/// fixed thresholds T = κ (threshold kind), adaptive T0 and c, motion T0, kv
+/// and ka, or the CUSUM limit h = κ (at least kCusumMinLimit).  Returns the
+/// scale of the decision's series (what a quiet peak is divided by).
+Eigen::VectorXd scale_decision(ObserverConfig& c, const Eigen::VectorXd& kappa);
 /// The least limit calibration sets at `margin`: (margin − 1)·ν_i·W, the sum
 /// that z held `margin` times its calibrated window mean for one window W
 /// (samples) gathers.  Without it, a drift at the largest window mean leaves
@@ -110,7 +127,8 @@ Eigen::VectorXd cusum_limit_floor(double margin, const Eigen::VectorXd& drift, l
 /// Sets `c.decision` to the start shape of `kind` (docs/observers.md,
 /// "Decision kinds"), before calibrate_thresholds scales it: adaptive
 /// c = 1, T0 = 3σ_i with the model's noise variances and covariance;
-/// motion T0 = 1, kv = 0.5 s/rad, ka = 0.02 s²/rad; cusum ν = 0.5.
+/// motion T0 = 1, kv = 0.5 s/rad, ka = 0.02 s²/rad; cusum ν = 0.25 (which
+/// calibration replaces), h = 1 and a bias time of 1 s.
 void start_decision(ObserverConfig& c, DecisionKind kind, const ModelFile& model);
 
 /// Thresholds = margin × peak |Δτ̂| over fault-free logs after the warm-up
