@@ -79,11 +79,15 @@ if [ $mpi = 1 ]; then
   cmp t_local.csv t_np2.csv || fail "tune: 2 ranks wrote other scores"
   echo "campaign.sh: 1 process, 1 rank and 2 ranks agree byte for byte (campaign and tune)"
 else
-  echo "campaign.sh: hosmo without MPI or no mpirun: the MPI checks are skipped"
+  echo "campaign.sh: the MPI checks are skipped (nompi given, hosmo without MPI, or no mpirun)"
 fi
 
 # --- 2. killed midway, resumed -------------------------------------------
-sed 's/seeds: \[1, 2\]/seeds: [1, 2, 3, 4]/; s/max_evals: 30/max_evals: 200/' \
+# Items long enough to be killed between two of them: 200 evaluations in
+# Release, fewer in the sanitizer build, which runs several times slower.
+kill_evals=200
+[ "$mpi_wanted" = mpi ] || kill_evals=40
+sed "s/seeds: \[1, 2\]/seeds: [1, 2, 3, 4]/; s/max_evals: 30/max_evals: $kill_evals/" \
   data/campaign_small.yaml > data/campaign_kill.yaml
 "$hosmo" campaign -q data/campaign_kill.yaml --out k_ref -j 1
 total=$(ls k_ref/items | wc -l)
