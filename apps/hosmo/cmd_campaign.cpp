@@ -452,10 +452,18 @@ void add_campaign(CLI::App& app, Action& action) {
         const CampaignItem& it = items[pending[k]];
         const std::string& key = keys[pending[k]];
         const std::string dir = items_dir + "/" + it.id;
-        if (leader) std::filesystem::create_directories(dir);
         const double item_t0 = elapsed();
         ItemResult r;
+        std::string dir_error;  // the leader's alone: shared by check() below
+        if (leader) {
+          try {
+            std::filesystem::create_directories(dir);
+          } catch (const std::exception& e) {
+            dir_error = e.what();
+          }
+        }
         try {
+          group->check(dir_error);
           r = run_item(c, it, dir, key, *group, pool);
         } catch (const std::exception& e) {
           // Recorded, and the campaign goes on.  Every rank of the group
