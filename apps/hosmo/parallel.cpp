@@ -8,6 +8,13 @@
 #include <string>
 
 #ifdef HOSMO_WITH_MPI
+// The C API only: MPI's deprecated C++ bindings stay out (they warn).
+#ifndef OMPI_SKIP_MPICXX
+#define OMPI_SKIP_MPICXX 1
+#endif
+#ifndef MPICH_SKIP_MPICXX
+#define MPICH_SKIP_MPICXX 1
+#endif
 #include <mpi.h>
 #endif
 
