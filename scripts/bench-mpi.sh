@@ -28,7 +28,7 @@ wall() {  # wall LABEL CMD...: runs CMD, prints "LABEL seconds"
   t0=$(date +%s.%N)
   "$@" 2> "$tmp/$label.err"
   t1=$(date +%s.%N)
-  printf '%s %.1f\n' "$label" "$(echo "$t1 - $t0" | bc)"
+  awk -v l="$label" -v a="$t0" -v b="$t1" 'BEGIN { printf "%s %.1f\n", l, b - a }'
 }
 tune=(tune --model "$model" --calibrate datasets/comau/excitation.csv)
 echo "## tune, 800 evaluations (s)"

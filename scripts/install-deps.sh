@@ -10,6 +10,7 @@ packages=(build-essential cmake ninja-build pkg-config
           liborocos-kdl-dev  # KDL: test oracle of the spatial chain only
           libopenmpi-dev openmpi-bin  # MPI: tune and campaign under mpirun (docs/campaigns.md)
           git  # scripts/docs-test.sh runs the docs in a fresh clone
+          procps  # pkill: tests/campaign.sh kills a running campaign
           python3  # scripts/tune-comparison.sh, decision-comparison.sh (the main job's tables)
           clang libclang-rt-14-dev)  # clang: the libFuzzer targets (scripts/fuzz.sh)
 missing=()

@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -91,14 +93,16 @@ bool is_file(const std::string& p) {
 /// The item's identity: what it computes from (the grid entry, the shared
 /// options, every input's SHA-256, the tool version).  A finished item whose
 /// key differs (an input changed) is computed again.
-std::string item_key(const Campaign& c, const CampaignItem& it, const TuningSet& set) {
+/// `digest(path)` is the file's SHA-256 (each file hashed once per campaign).
+std::string item_key(const Campaign& c, const CampaignItem& it, const TuningSet& set,
+                     const std::function<const std::string&(const std::string&)>& digest) {
   std::string k = "hosmo-campaign-item/1\ntool " HOSMO_VERSION "\n";
-  k += "model " + sha256_file(it.model) + "\nobserver " + it.observer + "\ndecision " +
-       it.decision + "\nset " + sha256_file(it.tuning_set) + "\nseed " + std::to_string(it.seed);
+  k += "model " + digest(it.model) + "\nobserver " + it.observer + "\ndecision " + it.decision +
+       "\nset " + digest(it.tuning_set) + "\nseed " + std::to_string(it.seed);
   for (const std::string& f : {set.tuning.scenario_file, set.tuning.calibration_file,
                                set.holdout.scenario_file, set.holdout.calibration_file})
-    k += "\nscenario " + sha256_file(f);
-  for (const auto& f : c.calibrate) k += "\ncalibrate " + sha256_file(f);
+    k += "\nscenario " + digest(f);
+  for (const auto& f : c.calibrate) k += "\ncalibrate " + digest(f);
   const CampaignTuneOptions& o = c.tune;
   k += "\nmax_evals " + std::to_string(o.max_evals) + "\nmargin " + num(o.margin) + "\nglobal " +
        o.global_algorithm + "\nlocal " + o.local_algorithm + "\nglobal_share " +
@@ -158,12 +162,11 @@ std::string item_json(const CampaignItem& it, const std::string& key, const Row&
 
 /// Tunes one item on `comm` (its ranks share the tuning's runs); the leader
 /// (rank 0 of comm) writes the observer config.  Every rank returns the row.
-ItemResult run_item(const Campaign& c, const CampaignItem& it, const std::string& dir,
-                    const std::string& key, Communicator& comm, ThreadPool& pool) {
+ItemResult run_item(const Campaign& c, const CampaignItem& it, const ModelFile& model,
+                    const TuningSet& set, const std::string& dir, const std::string& key,
+                    Communicator& comm, ThreadPool& pool) {
   ItemResult res;
   res.row = base_row(it);
-  const ModelFile model = load_model(it.model);
-  const TuningSet set = load_tuning_set(it.tuning_set);
   const RobotDescription robot = model.identified_robot();
   RuleOptions rule;
   rule.model = it.model;
@@ -173,13 +176,7 @@ ItemResult run_item(const Campaign& c, const CampaignItem& it, const std::string
   rule.fault_fraction = c.tune.fault_fraction;
   ObserverConfig start = rule_start(model, rule);
   TuningSessionOptions so;
-  std::vector<FileDigest> calibration;
-  for (const auto& f : c.calibrate) {
-    JointLog l = read_log(f, robot, 16, /*motion_only=*/true);
-    check_sample_times(l, robot, robot.sample_time);
-    calibration.push_back({f, sha256_file(f), l.samples()});
-    so.calibration.push_back(calibration_run("calibration/" + f, std::move(l)));
-  }
+  const std::vector<FileDigest> calibration = read_calibration_logs(c.calibrate, robot, so);
   so.comm = &comm;
   so.start_margin = Eigen::VectorXd::Constant(robot.joints, c.tune.margin);
   so.tune.max_evals = c.tune.max_evals;
@@ -378,9 +375,10 @@ void add_campaign(CLI::App& app, Action& action) {
       // Every input is loaded and checked before anything is written.
       OutputPlan plan;
       plan.input(o->campaign);
+      std::vector<ModelFile> models;
       for (const auto& m : c.models) {
         plan.input(m);
-        (void)load_model(m);
+        models.push_back(load_model(m));
       }
       std::vector<TuningSet> sets;
       for (const auto& f : c.tuning_sets) {
@@ -399,13 +397,19 @@ void add_campaign(CLI::App& app, Action& action) {
       plan.output_dir(o->out, "--out");
       plan.check();
       const std::vector<CampaignItem> items = c.items();
+      // Each item's model and tuning set, loaded once above.
+      auto index_of = [](const std::vector<std::string>& v, const std::string& x) {
+        return static_cast<std::size_t>(std::find(v.begin(), v.end(), x) - v.begin());
+      };
+      std::map<std::string, std::string> digests;
+      auto digest = [&](const std::string& f) -> const std::string& {
+        auto at = digests.find(f);
+        if (at == digests.end()) at = digests.emplace(f, sha256_file(f)).first;
+        return at->second;
+      };
       std::vector<std::string> keys;
-      for (const auto& it : items) {
-        const auto k = static_cast<std::size_t>(
-            std::find(c.tuning_sets.begin(), c.tuning_sets.end(), it.tuning_set) -
-            c.tuning_sets.begin());
-        keys.push_back(item_key(c, it, sets[k]));
-      }
+      for (const auto& it : items)
+        keys.push_back(item_key(c, it, sets[index_of(c.tuning_sets, it.tuning_set)], digest));
       // Rank 0 decides what is left to do and tells the others.
       // A failure here is sent instead, so that no rank waits for a list
       // that never comes.
@@ -464,7 +468,8 @@ void add_campaign(CLI::App& app, Action& action) {
         }
         try {
           group->check(dir_error);
-          r = run_item(c, it, dir, key, *group, pool);
+          r = run_item(c, it, models[index_of(c.models, it.model)],
+                       sets[index_of(c.tuning_sets, it.tuning_set)], dir, key, *group, pool);
         } catch (const std::exception& e) {
           // Recorded, and the campaign goes on.  Every rank of the group
           // meets the same error (Communicator::check).

@@ -150,6 +150,19 @@ const SetScore& chosen_holdout(const TuningSessionSummary& s) {
 
 }  // namespace
 
+std::vector<FileDigest> read_calibration_logs(const std::vector<std::string>& files,
+                                              const RobotDescription& robot,
+                                              TuningSessionOptions& so) {
+  std::vector<FileDigest> digests;
+  for (const auto& f : files) {
+    JointLog l = read_log(f, robot, 16, /*motion_only=*/true);
+    check_sample_times(l, robot, robot.sample_time);
+    digests.push_back({f, sha256_file(f), l.samples()});
+    so.calibration.push_back(calibration_run("calibration/" + f, std::move(l)));
+  }
+  return digests;
+}
+
 ObserverProvenance tuned_provenance(const TuningSessionSummary& session, const TunedInputs& in) {
   const TuneResult& r = session.result;
   const SetScore& start_holdout = session.start_holdout;
@@ -290,13 +303,7 @@ void add_tune(CLI::App& app, Action& action) {
       plan.check();
       const RobotDescription robot = model.identified_robot();
       TuningSessionOptions so;
-      std::vector<FileDigest> calibration;
-      for (const auto& f : o->calibrate) {
-        JointLog l = read_log(f, robot, 16, /*motion_only=*/true);
-        check_sample_times(l, robot, robot.sample_time);
-        calibration.push_back({f, sha256_file(f), l.samples()});
-        so.calibration.push_back(calibration_run("calibration/" + f, std::move(l)));
-      }
+      const std::vector<FileDigest> calibration = read_calibration_logs(o->calibrate, robot, so);
       ThreadPool pool(o->threads);
       so.comm = &comm;
       so.simulate_all = !o->write_logs.empty();

@@ -82,6 +82,13 @@ struct TunedInputs {
   int max_evals = 0;
 };
 
+/// Reads `files` as measured fault-free calibration logs for `robot` (as
+/// `tune --calibrate` does): each becomes a run of `so.calibration` and a
+/// digest of the result.
+std::vector<FileDigest> read_calibration_logs(const std::vector<std::string>& files,
+                                              const RobotDescription& robot,
+                                              TuningSessionOptions& so);
+
 /// The provenance `tune` writes into a tuned observer.yaml.
 ObserverProvenance tuned_provenance(const TuningSessionSummary& session, const TunedInputs& in);
 

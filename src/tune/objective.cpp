@@ -273,10 +273,6 @@ Eigen::VectorXd Evaluator::series_fault_free_peak(long joints) const {
   return peak;
 }
 
-void Evaluator::apply_scale(ObserverConfig& c, const Eigen::VectorXd& kappa) {
-  quiet_scale_ = scale_decision(c, kappa);
-}
-
 bool Evaluator::has_fault_free() const {
   return std::any_of(runs_.begin(), runs_.end(), [](const TuningRun& r) { return r.fault_free; });
 }
@@ -348,7 +344,7 @@ SetScore Evaluator::score_calibrated(ObserverConfig& c, const Eigen::VectorXd& m
   const long n = c.robot.joints;
   const Eigen::VectorXd peak = fault_free_peak(n);
   if (c.decision.kind == DecisionKind::threshold) {
-    apply_scale(c, margin.cwiseProduct(peak));
+    quiet_scale_ = scale_decision(c, margin.cwiseProduct(peak));
   } else {
     // The fixed thresholds stay calibrated (the baseline; CUSUM's
     // normalisation at margin 1, so that z ≤ 1 on the fault-free runs).
@@ -359,7 +355,7 @@ SetScore Evaluator::score_calibrated(ObserverConfig& c, const Eigen::VectorXd& m
     if (c.decision.kind == DecisionKind::cusum)
       kappa = kappa.cwiseMax(cusum_limit_floor(margin.maxCoeff(), c.decision.drift,
                                                cusum_drift_window(c.sample_time)));
-    apply_scale(c, kappa);
+    quiet_scale_ = scale_decision(c, kappa);
   }
   quiet_peaks(c);
   return finish(c);
@@ -386,7 +382,7 @@ SetScore Evaluator::score_robust(ObserverConfig& c, const Eigen::VectorXd& extra
   if (c.decision.kind == DecisionKind::cusum)
     kappa = kappa.cwiseMax(
         cusum_limit_floor(margin_lo, c.decision.drift, cusum_drift_window(c.sample_time)));
-  apply_scale(c, kappa);
+  quiet_scale_ = scale_decision(c, kappa);
   return finish(c);
 }
 

@@ -38,13 +38,8 @@ std::vector<TuningSessionSummary> run_tuning_sessions(const ModelFile& model, co
     const bool all = comm.size() == 1 || options.simulate_all;
     auto simulate = [&](std::vector<TuningRun>& runs) {
       std::vector<long> only;
-      for (long i : owned_runs(run_costs(runs), comm.rank(), comm.size()))
+      for (long i : owned_runs(run_costs(runs), all ? 0 : comm.rank(), all ? 1 : comm.size()))
         if (!runs[static_cast<std::size_t>(i)].scenario.name.empty()) only.push_back(i);
-      if (all) {
-        only.clear();
-        for (std::size_t i = 0; i < runs.size(); ++i)
-          if (!runs[i].scenario.name.empty()) only.push_back(static_cast<long>(i));
-      }
       std::string error;
       try {
         simulate_runs(runs, pool, &only);

@@ -122,9 +122,6 @@ class Evaluator {
   /// statistic for cusum; their fault-free peak and quiet peaks.
   void decision_series(const ObserverConfig& c);
   [[nodiscard]] Eigen::VectorXd series_fault_free_peak(long joints) const;
-  /// c.decision's profile scaled by κ (adaptive, motion) or its limit set
-  /// (cusum); the scale the quiet peaks are divided by.
-  void apply_scale(ObserverConfig& c, const Eigen::VectorXd& kappa);
   SetScore finish(const ObserverConfig& c);
   const std::vector<TuningRun>& runs_;
   ObjectiveWeights weights_;
@@ -145,7 +142,7 @@ class Evaluator {
   std::vector<RunScore> scores_;
   std::vector<DecisionTrace> traces_;
   std::vector<Eigen::MatrixXd> series_, thresholds_t_;
-  Eigen::VectorXd quiet_scale_;  ///< quiet_ratio = quiet_peak / quiet_scale_
+  Eigen::VectorXd quiet_scale_;  ///< quiet_ratio = quiet_peak / quiet_scale_ (scale_decision's)
 };
 
 }  // namespace hosmo
