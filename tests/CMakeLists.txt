@@ -63,6 +63,19 @@ if(TARGET hosmo)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign.sh $<TARGET_FILE:hosmo> ${PROJECT_SOURCE_DIR} ${_campaign_mpi})
 endif()
 
+# A 6-joint arm (the UR5e) through simulate, identify, tune, observe and
+# evaluate: its abrupt faults found on their joints within 20 ms.  Fewer
+# evaluations in the sanitizer build.
+if(TARGET hosmo)
+  if(HOSMO_SANITIZE)
+    set(_ur5e_evals 5)
+  else()
+    set(_ur5e_evals 30)
+  endif()
+  add_test(NAME Spatial.Ur5eFromLogsToADeployedObserver
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ur5e_pipeline.sh $<TARGET_FILE:hosmo> ${PROJECT_SOURCE_DIR} ${_ur5e_evals})
+endif()
+
 # Every verb's output on the bundled data, byte for byte (tests/verb_digests.sh;
 # --update rewrites the digests when a change of output is intended).  Release
 # only: the sanitizer build's other optimisation level may round differently.

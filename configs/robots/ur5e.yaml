@@ -34,3 +34,6 @@ links:                                 # mass (kg), com (m) in the classic link 
   - {mass: 0.365, com: [0, 0, -0.001159], inertia: [0.000365, 0, 0, 0.000365, 0, 0.000365]}
 nominal_relative_variance: 0.1
 viscous: [0, 0, 0, 0, 0, 0]
+# Armature (rotor inertia × gear ratio², on B's diagonal): UR publishes none;
+# hosmo's assumption for harmonic drives of ratio 101, size 3 and size 1.
+armature: [0.4, 0.4, 0.4, 0.1, 0.1, 0.1]   # kg·m²
