@@ -278,28 +278,74 @@ class SpatialChain {
   }
 
   /// The momentum observer's terms without forming Ḃ: n, p = B(q) q̇ and
-  /// Ḃ q̇.  The last two come from one Newton–Euler pass in dual numbers,
-  /// with q̇ as the acceleration, no velocity and no gravity, at
-  /// q + ε q̇: it gives B(q + ε q̇) q̇ = B q̇ + ε Ḃ q̇ (exact, not a finite
-  /// difference; O(N) where the dual composite-rigid-body pass is O(N²)).
+  /// Ḃ q̇.  The last two are one Newton–Euler pass with q̇ as the
+  /// acceleration, no velocity and no gravity, differentiated along q̇ in
+  /// closed form: the frames' derivatives are q̇_i ∂R_i/∂q_i (revolute:
+  /// [R e_y, −R e_x, 0]) or q̇_i R e_z (prismatic, on the origin), carried
+  /// as (value, derivative) pairs of real vectors.  It gives
+  /// d/dt [B(q) v]|_{v = q̇} = Ḃ q̇ exactly, in O(N) (the same as the dual
+  /// composite-rigid-body pass's Ḃ q̇; test
+  /// SpatialMomentumTerms.MatchBAndBdotOfTheCompositeRigidBodyPass).
   void momentum_terms(const Vec& q, const Vec& dq, Vec& n, Vec& p,
                       Vec& Bdot_dq) const noexcept requires std::is_same_v<Scalar, double> {
     Frames f;
     frames(q, f);
     n = newton_euler(f, dq, Vec::Zero(), true) + friction(dq);
-    const SpatialChain<Dual, N> dual(geo_, p_.template cast<Dual>());
-    Eigen::Matrix<Dual, N, 1> qd, rest, v;
+    // Frame derivatives along q̇: dR[i] = q̇_i ∂R_i/∂q_i, dp[i] likewise.
+    std::array<Mat3, N> dR;
+    std::array<Vec3, N> dp;
     for (int i = 0; i < N; ++i) {
-      qd(i) = Dual(q(i), dq(i));
-      rest(i) = Dual(0.0);
-      v(i) = Dual(dq(i));
+      const auto s = static_cast<std::size_t>(i);
+      if (geo_.joints[s].type == JointType::revolute) {
+        dR[s].col(0) = dq(i) * f.R[s].col(1);
+        dR[s].col(1) = -dq(i) * f.R[s].col(0);
+        dR[s].col(2).setZero();
+        dp[s].setZero();
+      } else {
+        dR[s].setZero();
+        dp[s] = dq(i) * f.R[s].col(2);
+      }
     }
-    typename SpatialChain<Dual, N>::Frames fd;
-    dual.frames(qd, fd);
-    const Eigen::Matrix<Dual, N, 1> Bv = dual.newton_euler(fd, rest, v, false);
+    // Forward: angular and linear acceleration of each frame (value, derivative).
+    std::array<Vec3, N> dw, ddw, a, da;
+    Vec3 w0 = Vec3::Zero(), w1 = Vec3::Zero(), a0 = Vec3::Zero(), a1 = Vec3::Zero();
     for (int i = 0; i < N; ++i) {
-      p(i) = Bv(i).v + p_.armature(i) * dq(i);
-      Bdot_dq(i) = Bv(i).d;
+      const auto s = static_cast<std::size_t>(i);
+      const Mat3& R = f.R[s];
+      const Vec3 c0 = a0 + w0.cross(f.p[s]);
+      const Vec3 c1 = a1 + w1.cross(f.p[s]) + w0.cross(dp[s]);
+      Vec3 nw0 = R.transpose() * w0, nw1 = dR[s].transpose() * w0 + R.transpose() * w1;
+      Vec3 na0 = R.transpose() * c0, na1 = dR[s].transpose() * c0 + R.transpose() * c1;
+      if (geo_.joints[s].type == JointType::revolute)
+        nw0(2) += dq(i);
+      else
+        na0(2) += dq(i);
+      w0 = nw0, w1 = nw1, a0 = na0, a1 = na1;
+      dw[s] = w0, ddw[s] = w1, a[s] = a0, da[s] = a1;
+    }
+    // Backward: the wrenches, carried inward (value, derivative).
+    Vec3 F0 = Vec3::Zero(), F1 = Vec3::Zero(), M0 = Vec3::Zero(), M1 = Vec3::Zero();
+    for (int i = N - 1; i >= 0; --i) {
+      const auto s = static_cast<std::size_t>(i);
+      const LinkParameters<Scalar>& l = p_.links[s];
+      const Vec3& h = l.first_moment;
+      const Vec3 f0 = l.mass * a[s] + dw[s].cross(h), f1 = l.mass * da[s] + ddw[s].cross(h);
+      const Vec3 n0 = l.inertia * dw[s] + h.cross(a[s]), n1 = l.inertia * ddw[s] + h.cross(da[s]);
+      if (i + 1 < N) {
+        const std::size_t c = s + 1;
+        const Mat3& R = f.R[c];
+        const Vec3 RF0 = R * F0, RF1 = dR[c] * F0 + R * F1;
+        const Vec3 RM0 = R * M0, RM1 = dR[c] * M0 + R * M1;
+        M0 = n0 + RM0 + f.p[c].cross(RF0);
+        M1 = n1 + RM1 + dp[c].cross(RF0) + f.p[c].cross(RF1);
+        F0 = f0 + RF0;
+        F1 = f1 + RF1;
+      } else {
+        F0 = f0, F1 = f1, M0 = n0, M1 = n1;
+      }
+      const bool revolute = geo_.joints[s].type == JointType::revolute;
+      p(i) = (revolute ? M0(2) : F0(2)) + p_.armature(i) * dq(i);
+      Bdot_dq(i) = revolute ? M1(2) : F1(2);
     }
   }
 
@@ -378,8 +424,6 @@ class SpatialChain {
   }
 
  private:
-  template <typename, int>
-  friend class SpatialChain;  // the dual pass of momentum_terms
   /// R[i]: rotation of frame i in frame i−1; p[i]: origin of frame i in frame i−1.
   struct Frames {
     std::array<Mat3, N> R;
