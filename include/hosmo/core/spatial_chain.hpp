@@ -538,7 +538,26 @@ class SpatialChain {
       auto& parent = c[s - 1];
       parent.mass += m;
       parent.first_moment += h + m * p;
-      parent.inertia += I - H * P - P * H - m * P * P;
+      // parent.inertia += I − H P − P H − m P P, without the products' zero
+      // terms: entry (r, c) of a product of two skew matrices has one
+      // nonzero term off the diagonal (k = 3 − r − c) and two on it, so the
+      // sums are the full products' to the last bit.
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) {
+          Scalar hp, ph, pp;
+          if (r != k) {
+            const int j = 3 - r - k;
+            hp = H(r, j) * P(j, k);
+            ph = P(r, j) * H(j, k);
+            pp = (m * P(r, j)) * P(j, k);
+          } else {
+            const int j1 = r == 0 ? 1 : 0, j2 = r == 2 ? 1 : 2;
+            hp = H(r, j1) * P(j1, r) + H(r, j2) * P(j2, r);
+            ph = P(r, j1) * H(j1, r) + P(r, j2) * H(j2, r);
+            pp = (m * P(r, j1)) * P(j1, r) + (m * P(r, j2)) * P(j2, r);
+          }
+          parent.inertia(r, k) += ((I(r, k) - hp) - ph) - pp;
+        }
     }
     const Vec3 z(Scalar(0), Scalar(0), Scalar(1));
     for (int i = 0; i < N; ++i) {
