@@ -64,16 +64,13 @@ if(TARGET hosmo)
 endif()
 
 # A 6-joint arm (the UR5e) through simulate, identify, tune, observe and
-# evaluate: its abrupt faults found on their joints within 20 ms.  Fewer
-# evaluations in the sanitizer build.
-if(TARGET hosmo)
-  if(HOSMO_SANITIZE)
-    set(_ur5e_evals 5)
-  else()
-    set(_ur5e_evals 30)
-  endif()
+# evaluate: its abrupt faults found on their joints within 20 ms.  Release
+# only: under the sanitizers it took 195 s even with 5 evaluations, and CI's
+# time budget is tight (the 6-joint model and tune paths run there through
+# the spatial and campaign tests).
+if(TARGET hosmo AND NOT HOSMO_SANITIZE)
   add_test(NAME Spatial.Ur5eFromLogsToADeployedObserver
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ur5e_pipeline.sh $<TARGET_FILE:hosmo> ${PROJECT_SOURCE_DIR} ${_ur5e_evals})
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ur5e_pipeline.sh $<TARGET_FILE:hosmo> ${PROJECT_SOURCE_DIR} 30)
 endif()
 
 # Every verb's output on the bundled data, byte for byte (tests/verb_digests.sh;
