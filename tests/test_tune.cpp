@@ -714,7 +714,11 @@ TEST(Distributed, OwnedRunsCoverEveryRunOnceAndBalanceTheCost) {
       EXPECT_LE(std::abs(load[0] - load[1]), 10);
     }
   }
-  EXPECT_EQ(owned_runs(cost, 0, 2), owned_runs(cost, 0, 2)) << "not a function of the costs";
+  // The split worked by hand: longest first, each run to the least-loaded
+  // rank (the lower rank on a tie): 300 -> 0; 100, 100, 50, 50 -> 1 (loads
+  // 300, 300); 50 (run 4) -> 0; 50 (run 5) -> 1; 10 -> 0 (350, 350).
+  EXPECT_EQ(owned_runs(cost, 0, 2), (std::vector<long>{4, 6, 7}));
+  EXPECT_EQ(owned_runs(cost, 1, 2), (std::vector<long>{0, 1, 2, 3, 5}));
 }
 
 /// SetScore fields bit for bit, with every run's events.
