@@ -22,9 +22,12 @@ cd "$tmp"
 for s in excitation heldout faults; do
   "$hosmo" simulate "$src/configs/scenarios/ur5e_$s.yaml" --out "$s.csv" --quiet
 done
+# identify's summary goes to stderr: kept for the B(q) check, shown either way.
+status=0
 "$hosmo" identify --robot "$src/configs/robots/ur5e.yaml" --out model.yaml excitation.csv \
-  --validate heldout.csv 2> identify.txt
+  --validate heldout.csv 2> identify.txt || status=$?
 cat identify.txt
+[ "$status" -eq 0 ] || fail "identify exited with $status"
 grep -Eq "^ +joints: 6$" model.yaml || fail "model.yaml is not a 6-joint model"
 if grep -q "not positive definite" identify.txt; then fail "identified B(q) is not positive definite"; fi
 "$hosmo" tune --model model.yaml --observer super_twisting --seed 1 --max-evals "$evals" \

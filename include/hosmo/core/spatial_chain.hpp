@@ -306,22 +306,23 @@ class SpatialChain {
         dp[s] = dq(i) * f.R[s].col(2);
       }
     }
-    // Forward: angular and linear acceleration of each frame (value, derivative).
-    std::array<Vec3, N> dw, ddw, a, da;
-    Vec3 w0 = Vec3::Zero(), w1 = Vec3::Zero(), a0 = Vec3::Zero(), a1 = Vec3::Zero();
+    // Forward: angular acceleration al and linear acceleration a of each
+    // frame (no velocity: q̇ is the acceleration here), value and derivative (_d).
+    std::array<Vec3, N> al, al_d, a, a_d;
+    Vec3 al0 = Vec3::Zero(), al1 = Vec3::Zero(), a0 = Vec3::Zero(), a1 = Vec3::Zero();
     for (int i = 0; i < N; ++i) {
       const auto s = static_cast<std::size_t>(i);
       const Mat3& R = f.R[s];
-      const Vec3 c0 = a0 + w0.cross(f.p[s]);
-      const Vec3 c1 = a1 + w1.cross(f.p[s]) + w0.cross(dp[s]);
-      Vec3 nw0 = R.transpose() * w0, nw1 = dR[s].transpose() * w0 + R.transpose() * w1;
+      const Vec3 c0 = a0 + al0.cross(f.p[s]);
+      const Vec3 c1 = a1 + al1.cross(f.p[s]) + al0.cross(dp[s]);
+      Vec3 nal0 = R.transpose() * al0, nal1 = dR[s].transpose() * al0 + R.transpose() * al1;
       Vec3 na0 = R.transpose() * c0, na1 = dR[s].transpose() * c0 + R.transpose() * c1;
       if (geo_.joints[s].type == JointType::revolute)
-        nw0(2) += dq(i);
+        nal0(2) += dq(i);
       else
         na0(2) += dq(i);
-      w0 = nw0, w1 = nw1, a0 = na0, a1 = na1;
-      dw[s] = w0, ddw[s] = w1, a[s] = a0, da[s] = a1;
+      al0 = nal0, al1 = nal1, a0 = na0, a1 = na1;
+      al[s] = al0, al_d[s] = al1, a[s] = a0, a_d[s] = a1;
     }
     // Backward: the wrenches, carried inward (value, derivative).
     Vec3 F0 = Vec3::Zero(), F1 = Vec3::Zero(), M0 = Vec3::Zero(), M1 = Vec3::Zero();
@@ -329,8 +330,8 @@ class SpatialChain {
       const auto s = static_cast<std::size_t>(i);
       const LinkParameters<Scalar>& l = p_.links[s];
       const Vec3& h = l.first_moment;
-      const Vec3 f0 = l.mass * a[s] + dw[s].cross(h), f1 = l.mass * da[s] + ddw[s].cross(h);
-      const Vec3 n0 = l.inertia * dw[s] + h.cross(a[s]), n1 = l.inertia * ddw[s] + h.cross(da[s]);
+      const Vec3 f0 = l.mass * a[s] + al[s].cross(h), f1 = l.mass * a_d[s] + al_d[s].cross(h);
+      const Vec3 n0 = l.inertia * al[s] + h.cross(a[s]), n1 = l.inertia * al_d[s] + h.cross(a_d[s]);
       if (i + 1 < N) {
         const std::size_t c = s + 1;
         const Mat3& R = f.R[c];
