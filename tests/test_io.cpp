@@ -32,9 +32,10 @@ std::string config(const std::string& rel) { return std::string(HOSMO_SOURCE_DIR
 class TempDir {
  public:
   TempDir() {
-    path_ = fs::temp_directory_path() /
-            ("hosmo_test_" +
-             std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    // Suite, name and process: Robot.X and Scenario.X run at once under ctest -j.
+    const ::testing::TestInfo* t = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() / ("hosmo_test_" + std::string(t->test_suite_name()) + "_" +
+                                         t->name() + "_" + std::to_string(::getpid()));
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
