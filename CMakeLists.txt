@@ -72,7 +72,7 @@ set_target_properties(hosmo_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CO
 find_package(Ceres REQUIRED)
 find_package(NLopt REQUIRED)
 add_library(hosmo_ident src/ident/filter.cpp src/ident/preprocess.cpp src/ident/estimate.cpp src/ident/identify.cpp
-                        src/ident/excitation.cpp)
+                        src/ident/excitation.cpp src/ident/physical.cpp)
 add_library(hosmo::ident ALIAS hosmo_ident)
 target_link_libraries(hosmo_ident PUBLIC hosmo_core PRIVATE Ceres::ceres NLopt::nlopt $<BUILD_INTERFACE:hosmo_warnings>)
 set_target_properties(hosmo_ident PROPERTIES EXPORT_NAME ident POSITION_INDEPENDENT_CODE ON)

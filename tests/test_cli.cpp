@@ -5,6 +5,7 @@
 
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -758,3 +759,48 @@ TEST(Cli, OddButValidInputsAndOutputsInPlace) {
 }
 
 }  // namespace
+
+// The UR5e with no armature in its robot file (UR publishes none): on its
+// excitation, the unconstrained fit without the armature columns gives a
+// B(q) that is not positive definite somewhere; --physical makes every link
+// a rigid body, so B(q) is positive definite, and says which links the
+// unconstrained fit left infeasible.  A planar arm is refused.
+TEST(Cli, PhysicalMakesAUr5eWithoutArmatureARigidBodyPerLink) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("hosmo_cli_physical_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    std::ifstream in(config("configs/robots/ur5e.yaml"));
+    std::ofstream out(dir / "ur5e.yaml");
+    std::string line;
+    while (std::getline(in, line))
+      if (line.rfind("armature:", 0) != 0) out << line << "\n";
+  }
+  const std::string log = (dir / "excitation.csv").string();
+  ASSERT_EQ(
+      run("simulate " + config("configs/scenarios/ur5e_excitation.yaml") + " --quiet --out " + log)
+          .code,
+      0);
+  const std::string identify =
+      "identify --robot " + (dir / "ur5e.yaml").string() + " --extras coulomb ";
+  const auto plain = run(identify + "--out " + (dir / "m0.yaml").string() + " " + log);
+  ASSERT_EQ(plain.code, 0) << plain.output;
+  EXPECT_NE(plain.output.find("is not positive definite"), std::string::npos) << plain.output;
+  const auto phys =
+      run(identify + "--physical --json --out " + (dir / "m1.yaml").string() + " " + log);
+  ASSERT_EQ(phys.code, 0) << phys.output;
+  EXPECT_EQ(phys.output.find("is not positive definite"), std::string::npos) << phys.output;
+  EXPECT_NE(phys.output.find("\"method\": \"ml+physical\""), std::string::npos) << phys.output;
+  EXPECT_NE(phys.output.find("not a rigid body for link(s)"), std::string::npos) << phys.output;
+  EXPECT_NE(slurp(dir / "m1.yaml").find("method: ml+physical"), std::string::npos);
+
+  const auto planar =
+      run("identify --robot " + config("configs/robots/comau_smart3.yaml") + " --physical --out " +
+          (dir / "p.yaml").string() + " " + config("datasets/comau/excitation.csv"));
+  EXPECT_EQ(planar.code, 2);
+  EXPECT_NE(planar.output.find("--physical needs a spatial arm"), std::string::npos)
+      << planar.output;
+  EXPECT_FALSE(fs::exists(dir / "p.yaml"));
+  fs::remove_all(dir);
+}

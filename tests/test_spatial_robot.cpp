@@ -3,6 +3,7 @@
 /// parameters, and identification of a 7-joint arm on simulated data.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -18,6 +19,7 @@
 #include "hosmo/core/spatial_model.hpp"
 #include "hosmo/ident/excitation.hpp"
 #include "hosmo/ident/identify.hpp"
+#include "hosmo/ident/physical.hpp"
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
@@ -433,3 +435,148 @@ TEST(SpatialExcitation, APandaDesignWithinItsJointLimitsBeatsTheBundledOne) {
 }
 
 }  // namespace
+
+// --- physically consistent identification (identify --physical) ---
+
+namespace {
+
+/// A rigid body as a cloud of point masses: its ten standard parameters
+/// and its pseudo-inertia Σ_k m_k [r_k; 1][r_k; 1]ᵀ, each by its definition.
+struct PointCloud {
+  Eigen::Matrix<double, 10, 1> pi;
+  Eigen::Matrix4d J;
+};
+
+PointCloud point_cloud(std::mt19937& gen, int points) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  PointCloud c;
+  c.pi.setZero();
+  c.J.setZero();
+  for (int k = 0; k < points; ++k) {
+    const double m = 0.2 + (u(gen) + 1.0);
+    const Eigen::Vector3d r(0.3 * u(gen) + 0.1, 0.2 * u(gen), 0.4 * u(gen) - 0.1);
+    const Eigen::Matrix3d I =
+        m * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+    c.pi.head<6>() +=
+        Eigen::Matrix<double, 6, 1>(I(0, 0), I(0, 1), I(0, 2), I(1, 1), I(1, 2), I(2, 2));
+    c.pi.segment<3>(6) += m * r;
+    c.pi(9) += m;
+    Eigen::Vector4d h;
+    h << r, 1.0;
+    c.J += m * h * h.transpose();
+  }
+  return c;
+}
+
+}  // namespace
+
+TEST(PhysicalConsistency, LogCholeskyRoundTripsEveryRigidBody) {
+  std::mt19937 gen(11);
+  for (int trial = 0; trial < 200; ++trial) {
+    const PointCloud c = point_cloud(gen, 4 + trial % 5);
+    const Eigen::Matrix4d J = hosmo::pseudo_inertia(c.pi.data());
+    EXPECT_LT((J - c.J).norm(), 1e-12 * c.J.norm()) << "pseudo-inertia of a point cloud";
+    double x[10], back[10];
+    ASSERT_TRUE(hosmo::log_cholesky_from_standard(c.pi.data(), x));
+    hosmo::standard_from_log_cholesky(x, back);
+    for (int j = 0; j < 10; ++j) EXPECT_NEAR(back[j], c.pi(j), 1e-12 * c.pi.norm()) << j;
+  }
+}
+
+TEST(PhysicalConsistency, EveryLogCholeskyValueIsARigidBody) {
+  // Any ten numbers give positive mass, and an inertia about the centre of
+  // mass that is positive definite and meets the triangle inequalities.
+  std::mt19937 gen(12);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  for (int trial = 0; trial < 500; ++trial) {
+    double x[10], pi[10];
+    for (double& v : x) v = u(gen);
+    hosmo::standard_from_log_cholesky(x, pi);
+    const double m = pi[9];
+    ASSERT_GT(m, 0);
+    const Eigen::Vector3d c = Eigen::Vector3d(pi[6], pi[7], pi[8]) / m;
+    Eigen::Matrix3d I;
+    I << pi[0], pi[1], pi[2], pi[1], pi[3], pi[4], pi[2], pi[4], pi[5];
+    const Eigen::Matrix3d Ic =
+        I - m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+    const Eigen::Vector3d e = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Ic).eigenvalues();
+    EXPECT_GT(e(0), 0);
+    EXPECT_GE(e(0) + e(1), e(2) * (1 - 1e-12));
+    EXPECT_GT(hosmo::link_feasibility(Eigen::Map<const Eigen::VectorXd>(pi, 10), 1)(0), 0);
+  }
+}
+
+TEST(PhysicalConsistency, AThinRodAboutItsAxisIsNotARigidBody) {
+  // Ixx > Iyy + Izz (a triangle inequality broken): no mass distribution has it.
+  const double pi[10] = {3.0, 0, 0, 1.0, 0, 1.0, 0, 0, 0, 1.0};
+  double x[10];
+  EXPECT_FALSE(hosmo::log_cholesky_from_standard(pi, x));
+  EXPECT_LT(hosmo::link_feasibility(Eigen::Map<const Eigen::VectorXd>(pi, 10), 1)(0), 0);
+  const double negative_mass[10] = {1, 0, 0, 1, 0, 1, 0, 0, 0, -1.0};
+  EXPECT_FALSE(hosmo::log_cholesky_from_standard(negative_mass, x));
+}
+
+// A Panda whose links are the nominal ones 0.8 to 1.2 times as dense (rigid
+// bodies, within the robot file's ±32 % prior but not at its mean), logged
+// with noise: the physically
+// consistent fit makes every link a rigid body and B(q) positive definite,
+// fits the data no better than the unconstrained ML (it is a constrained
+// minimum of the same cost), and its base parameters stay within 3σ of the
+// truth.
+TEST(PhysicalConsistency, APandaFitIsARigidBodyPerLinkAndRecoversTheTruth) {
+  const RobotDescription nominal = hosmo::load_robot(config("configs/robots/franka_panda.yaml"));
+  constexpr int N = 7;
+  Eigen::VectorXd pi = hosmo::select_standard(N, nominal.spatial->standard, nominal.extras);
+  std::mt19937 gen(5);
+  std::uniform_real_distribution<double> scale(0.8, 1.2);
+  ASSERT_TRUE((hosmo::link_feasibility(pi, N).array() > 0).all()) << "the nominal Panda";
+  for (int l = 0; l < N; ++l) pi.segment<10>(10 * l) *= scale(gen);  // each link denser or lighter
+  ASSERT_TRUE((hosmo::link_feasibility(pi, N).array() > 0).all());
+  hosmo::Scenario sc;
+  sc.robot = nominal;
+  sc.robot.parameters = nominal.base->combination * pi;  // the plant
+  sc.duration = 20;
+  sc.seed = 43;
+  sc.trajectory.base_frequency = 0.1;
+  sc.trajectory.q0 = Eigen::VectorXd::Zero(N);
+  sc.trajectory.q0(3) = -1.6;
+  sc.trajectory.q0(5) = 1.6;
+  std::uniform_real_distribution<double> u(-0.25, 0.25);
+  sc.trajectory.a = Eigen::MatrixXd(N, 5);
+  sc.trajectory.b = Eigen::MatrixXd(N, 5);
+  for (int i = 0; i < N; ++i)
+    for (int l = 0; l < 5; ++l) sc.trajectory.a(i, l) = u(gen), sc.trajectory.b(i, l) = u(gen);
+  sc.controller.kp = Eigen::VectorXd::Constant(N, 400);
+  sc.controller.kd = Eigen::VectorXd::Constant(N, 40);
+  sc.plant.coulomb = Eigen::VectorXd::Zero(N);
+  sc.plant.initial_offset = Eigen::VectorXd::Zero(N);
+  sc.sensors.torque_noise_variance = 0.01;
+  sc.sensors.torque_noise_site = hosmo::SensorSpec::NoiseSite::measurement;
+  const hosmo::SimulationResult r = hosmo::simulate(sc);
+  hosmo::JointLog log;
+  log.source = "panda.csv";
+  log.t = r.t, log.q = r.q, log.tau = r.tau;
+  hosmo::IdentifyOptions o;
+  o.extras = nominal.extras;
+  o.physical = true;
+  const hosmo::IdentifySummary s = hosmo::identify(nominal, {{log, "panda.csv", "x"}}, {}, o);
+  ASSERT_TRUE(s.physical.has_value());
+  const hosmo::PhysicalFit& f = *s.physical;
+  const hosmo::ModelFile& m = s.model;
+  EXPECT_EQ(m.method, "ml+physical");
+  EXPECT_TRUE((f.link_min_eigenvalue.array() > 0).all()) << f.link_min_eigenvalue.transpose();
+  EXPECT_GT(m.min_inertia_eigenvalue, 0);
+  EXPECT_LT((nominal.base->combination * f.standard - m.values).norm(), 1e-12 * m.values.norm());
+  EXPECT_GE(f.data_cost, f.unconstrained_data_cost * (1 - 1e-9));
+  const Eigen::VectorXd truth = sc.robot.parameters;
+  const long p = truth.size();
+  int within = 0, within_unconstrained = 0;
+  for (long i = 0; i < p; ++i) {
+    const double sd = std::sqrt(m.covariance(i, i));
+    within += std::abs(m.values(i) - truth(i)) <= 3 * sd;
+    within_unconstrained += std::abs(s.unconstrained_theta(i) - truth(i)) <= 3 * sd;
+  }
+  EXPECT_GE(within, static_cast<int>(0.9 * static_cast<double>(p)))
+      << "of " << p << " within 3σ (unconstrained: " << within_unconstrained << "); " << f.report;
+  EXPECT_LT(m.fit[0].relative_error_total, 0.05);
+}

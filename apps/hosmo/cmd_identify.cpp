@@ -36,6 +36,7 @@ struct IdentifyFlags {
   std::string scenario;
   long seed = 1;
   bool prior = false;
+  bool physical = false;
   double prior_weight = 1.0;
 };
 
@@ -97,8 +98,13 @@ void add_identify(CLI::App& app, Action& action) {
   sub->add_flag("--prior", o->prior,
                 "MAP: the robot file's nominal parameters and variances as a Gaussian prior "
                 "(holds the parameters the logs do not excite; method ml)");
+  sub->add_flag("--physical", o->physical,
+                "spatial arms: refit so that every link is a physically consistent rigid body "
+                "(log-Cholesky pseudo-inertia, docs/identification.md), the robot file's nominal "
+                "parameters as a prior of weight --prior-weight");
   sub->add_option("--prior-weight", o->prior_weight,
-                  "with --prior: multiplies the prior's precision (variances / weight)")
+                  "with --prior or --physical: multiplies the prior's precision (variances / "
+                  "weight)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   sub->add_flag("--no-filter-torque", o->no_filter_torque, "do not low-pass the torques");
@@ -141,6 +147,8 @@ void add_identify(CLI::App& app, Action& action) {
         io.position_noise = Eigen::Map<const Eigen::VectorXd>(
             o->position_noise.data(), static_cast<long>(o->position_noise.size()));
       io.prior_weight = o->prior ? o->prior_weight : 0.0;
+      io.physical = o->physical;
+      io.physical_prior_weight = o->prior_weight;
       io.monte_carlo = o->monte_carlo;
       io.seed = static_cast<std::uint64_t>(o->seed);
       io.tool_version = HOSMO_VERSION;
@@ -261,6 +269,25 @@ void add_identify(CLI::App& app, Action& action) {
         for (long i = 0; i < summary.residuals.acceleration.size(); ++i)
           j.number(summary.residuals.acceleration(i));
         j.end_array().end_object();
+        if (summary.physical) {
+          const PhysicalFit& pf = *summary.physical;
+          j.begin_object("physical")
+              .number("data_cost", pf.data_cost)
+              .number("unconstrained_data_cost", pf.unconstrained_data_cost)
+              .begin_array("link_min_eigenvalue");
+          for (long i = 0; i < pf.link_min_eigenvalue.size(); ++i)
+            j.number(pf.link_min_eigenvalue(i));
+          j.end_array().begin_array("unconstrained_link_min_eigenvalue");
+          for (long i = 0; i < pf.unconstrained_link_min_eigenvalue.size(); ++i)
+            j.number(pf.unconstrained_link_min_eigenvalue(i));
+          j.end_array().begin_array("edge_links");
+          for (int l : pf.edge_links) j.integer(l);
+          j.end_array().begin_array("infeasible_links_unconstrained");
+          for (int l : pf.infeasible_links) j.integer(l);
+          j.end_array().begin_array("standard");
+          for (long i = 0; i < pf.standard.size(); ++i) j.number(pf.standard(i));
+          j.end_array().end_object();
+        }
         if (o->monte_carlo > 0) {
           j.begin_object("monte_carlo")
               .string("kind", m.monte_carlo_kind)
@@ -333,6 +360,26 @@ void add_identify(CLI::App& app, Action& action) {
                          "  warning: joint %ld's residual follows ddq (r = %+.2f): an unmodelled "
                          "inertia; try --extras armature\n",
                          i + 1, rd.acceleration(i));
+        }
+        if (summary.physical) {
+          const PhysicalFit& pf = *summary.physical;
+          std::string edge;
+          for (int l : pf.edge_links) edge += (edge.empty() ? "" : ", ") + std::to_string(l);
+          std::fprintf(stderr,
+                       "  physical: every link a rigid body%s; whitened data cost %.6g against "
+                       "%.6g unconstrained (%+.3g %%), %d iterations\n",
+                       edge.empty() ? ""
+                                    : (", link(s) " + edge +
+                                       " at the edge (degenerate bodies: the data push them there)")
+                                          .c_str(),
+                       pf.data_cost, pf.unconstrained_data_cost,
+                       100 * (pf.data_cost - pf.unconstrained_data_cost) /
+                           std::max(pf.unconstrained_data_cost, 1e-300),
+                       pf.iterations);
+          std::fprintf(stderr, "  physical: unconstrained fit, per link (nearest standard set):");
+          for (long i = 0; i < pf.unconstrained_link_min_eigenvalue.size(); ++i)
+            std::fprintf(stderr, " %s", pf.unconstrained_link_min_eigenvalue(i) > 0 ? "ok" : "NOT");
+          std::fprintf(stderr, "\n");
         }
         for (const auto& w : m.warnings) std::fprintf(stderr, "  warning: %s\n", w.c_str());
         std::fprintf(stderr, "identify: wrote %s\n", o->out.c_str());

@@ -12,6 +12,7 @@
 #include "hosmo/core/error.hpp"
 #include "hosmo/core/models.hpp"
 #include "hosmo/core/number.hpp"
+#include "hosmo/core/spatial_model.hpp"
 
 namespace hosmo {
 
@@ -237,6 +238,26 @@ IdentifySummary identify(const RobotDescription& robot, const std::vector<LogInp
   s.estimate = eo.method == Method::eiv
                    ? estimate_errors_in_variables(robot, extras, logs, names, eo, position_noise)
                    : estimate(reg, names, eo);
+  if (o.physical) {
+    if (!robot.is_spatial())
+      throw InputError(robot.source +
+                       ": --physical needs a spatial arm (a URDF or DH robot file): a planar arm's "
+                       "parameters are not per-link inertias; use --prior");
+    if (o.monte_carlo > 0)
+      throw InputError(
+          "--physical with --monte-carlo: not supported (the runs would be fitted "
+          "without the constraint); run them without --physical");
+    PhysicalOptions po;
+    po.prior_mean = select_standard(robot.joints, robot.spatial->standard, extras);
+    po.prior_variance = Eigen::VectorXd::Zero(po.prior_mean.size());
+    if (o.physical_prior_weight > 0)
+      po.prior_variance = select_standard(robot.joints, robot.spatial->standard_variance, extras) /
+                          o.physical_prior_weight;
+    s.unconstrained_theta = s.estimate.theta;
+    s.physical = physical_fit(reg, *base_for(robot, extras), s.estimate.noise_variance,
+                              s.estimate.theta, extras, robot.joints, po);
+    s.estimate.theta = s.physical->beta;
+  }
   const Estimate& est = s.estimate;
   s.residuals = residual_diagnostic(reg, est.theta, logs);
 
@@ -255,6 +276,29 @@ IdentifySummary identify(const RobotDescription& robot, const std::vector<LogInp
     m.warnings.clear();
   }
   m.method = o.prior_weight > 0 ? "map" : method_name(est.method);
+  if (s.physical) {
+    m.method += "+physical";
+    if (!s.physical->converged)
+      m.warnings.push_back(
+          "--physical: the fit stopped at its iteration limit (" +
+          std::to_string(s.physical->iterations) +
+          " over two starts): every link is a rigid body, but the optimum may lie further; its "
+          "data cost is " +
+          format_significant(s.physical->data_cost) + " against " +
+          format_significant(s.physical->unconstrained_data_cost) + " unconstrained");
+    if (!s.physical->infeasible_links.empty()) {
+      std::string list;
+      for (int l : s.physical->infeasible_links)
+        list += (list.empty() ? "" : ", ") + std::to_string(l);
+      m.warnings.push_back(
+          "--physical: without the constraint, the standard set nearest the nominal one is not a "
+          "rigid body for link(s) " +
+          list + "; the physically consistent fit raises the data cost by " +
+          format_significant(100 * (s.physical->data_cost - s.physical->unconstrained_data_cost) /
+                             std::max(s.physical->unconstrained_data_cost, 1e-300)) +
+          " %");
+    }
+  }
   m.samples = reg.samples();
   m.condition_number = est.identifiability.condition_number;
   m.rank = est.identifiability.rank;

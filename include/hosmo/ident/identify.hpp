@@ -18,6 +18,7 @@
 #include "hosmo/core/records.hpp"
 #include "hosmo/core/robot.hpp"
 #include "hosmo/ident/estimate.hpp"
+#include "hosmo/ident/physical.hpp"
 #include "hosmo/ident/preprocess.hpp"
 
 namespace hosmo {
@@ -58,6 +59,12 @@ struct IdentifyOptions {
   /// (method ml), their precision multiplied by this weight; 0: no prior.
   /// Parameters with no nominal variance have no prior.
   double prior_weight = 0.0;
+  /// Spatial arms: refit the standard parameters with every link a
+  /// physically consistent rigid body (physical.hpp), the robot file's
+  /// nominal values as a prior with precision × physical_prior_weight
+  /// (0: no prior).  θ is then P π*; the covariance stays the estimator's.
+  bool physical = false;
+  double physical_prior_weight = 1.0;
 };
 
 /// The robot file's nominal θ and variances for `names` (the identification's
@@ -112,7 +119,11 @@ struct IdentifySummary {
   ModelFile model;                           ///< everything a model.yaml holds
   std::optional<ExtrasSelection> selection;  ///< with select_extras
   ResidualDiagnostic residuals;              ///< of the fit
-  Estimate estimate;     ///< the estimator's own output (covariances, diagnostics)
+  Estimate estimate;  ///< the estimator's own output (covariances, diagnostics)
+  /// With `physical`: the constrained fit (estimate.theta is its β) and the
+  /// unconstrained estimate it replaced.
+  std::optional<PhysicalFit> physical;
+  Eigen::VectorXd unconstrained_theta;
   Eigen::MatrixXd runs;  ///< Monte Carlo: one θ per column (empty without)
   int logs = 0;          ///< fitted logs
 };
