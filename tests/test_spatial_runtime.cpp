@@ -8,10 +8,13 @@
 #include <unistd.h>
 
 #include <Eigen/Core>
+#include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "hosmo/core/diagnoser.hpp"
 #include "hosmo/core/error.hpp"
@@ -359,5 +362,116 @@ TEST(SpatialMomentumTerms, MatchBAndBdotOfTheCompositeRigidBodyPass) {
     EXPECT_LT((n - n_crba).cwiseAbs().maxCoeff(), 1e-12 * (1 + n.cwiseAbs().maxCoeff()));
     EXPECT_LT((p - B * dq).cwiseAbs().maxCoeff(), 1e-12 * scale) << "trial " << trial;
     EXPECT_LT((Bdot_dq - Bdot * dq).cwiseAbs().maxCoeff(), 1e-11 * scale) << "trial " << trial;
+  }
+}
+
+// --- kept step terms (the tuner's replays, hosmo/core/step_terms.hpp) -------
+
+namespace {
+
+/// The bundled Panda fault run as the tuner replays it: jittered stamps, so
+/// some steps are bridged lost samples.
+JointLog panda_fault_log(const RobotDescription& r) {
+  JointLog log = read_log(config("datasets/panda/faults.csv"), r, 2, true);
+  check_sample_times(log, r, r.sample_time);
+  return log;
+}
+
+bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+
+}  // namespace
+
+// For every observer kind: a replay that keeps its terms, and the replays
+// that read them with other gains (the tuner's candidates), give the
+// estimates and resets of replays that compute every term, bit for bit;
+// a changed model θ is not read from the old terms.
+TEST(SpatialReplay, KeptStepTermsGiveTheSameBitsForEveryCandidate) {
+  for (ObserverKind k :
+       {ObserverKind::super_twisting, ObserverKind::sub_optimal, ObserverKind::momentum}) {
+    const ObserverConfig c = panda_config(k);
+    const JointLog log = panda_fault_log(c.robot);
+    ASSERT_FALSE(log.steps.empty());
+    ASSERT_GT(ReplayTerms::bytes(c, log), 0u);
+    ObserverConfig other = c;  // another candidate: other gains, resets on divergence
+    other.lambda *= 1.7, other.alpha *= 0.6, other.gain *= 1.3, other.momentum_gain *= 2.0;
+    other.divergence_bound = 2e-4;
+    ObserverConfig refit = c;  // another model
+    refit.robot.parameters *= 1.01;
+    ReplayTerms terms;
+    for (const ObserverConfig* cfg :
+         std::vector<const ObserverConfig*>{&c, &other, &c, &refit, &other}) {
+      Eigen::MatrixXd plain, kept;
+      std::vector<long> plain_resets, kept_resets;
+      replay_estimates(*cfg, log, plain, plain_resets);
+      replay_estimates(*cfg, log, kept, kept_resets, nullptr, &terms);
+      EXPECT_TRUE(same_bits(plain, kept)) << observer_kind_name(k);
+      EXPECT_EQ(plain_resets, kept_resets) << observer_kind_name(k);
+      if (cfg == &other && k != ObserverKind::momentum) {  // it has no divergence bound
+        EXPECT_FALSE(kept_resets.empty()) << observer_kind_name(k);
+      }
+    }
+  }
+}
+
+// The kept terms are what the steps use: a step given a tampered entry
+// (its q kept) changes, every other step reads its entry unchanged, and an
+// entry whose q is not the step's is ignored.  Steps with terms do not
+// allocate.
+TEST(SpatialDiagnoser, StepsReadTheirKeptTermsWithoutAllocating) {
+  using Model = SpatialModel<double, 7>;
+  using Dg = DiagnoserFor<Model>;
+  static_assert(Dg::kKeepsTerms);
+  static_assert(!DiagnoserFor<PlanarArm<double, 3>>::kKeepsTerms);
+  for (ObserverKind kind :
+       {ObserverKind::super_twisting, ObserverKind::sub_optimal, ObserverKind::momentum}) {
+    const ObserverConfig c = panda_config(kind);
+    const auto arm = ModelFactory<Model>::make(c.robot);
+    constexpr int steps = 300;
+    std::vector<Vec7> q(steps), tau(steps);
+    for (int s = 0; s < steps; ++s) {
+      const double t = 1e-3 * s;
+      for (int i = 0; i < 7; ++i) q[static_cast<std::size_t>(s)](i) = 0.3 * std::sin(2.0 * t + i);
+      tau[static_cast<std::size_t>(s)] =
+          arm.inverse_dynamics(q[static_cast<std::size_t>(s)], Vec7::Zero(), Vec7::Zero());
+    }
+    auto run = [&](StepTermsStore<7>* store, bool fill) {
+      Dg dg(c, arm);
+      dg.use_terms(store, fill);
+      dg.reset(q[0]);
+      Eigen::MatrixXd out(7, steps);
+      Eigen::internal::set_is_malloc_allowed(false);
+      for (int s = 0; s < steps; ++s) {
+        (void)dg.step(q[static_cast<std::size_t>(s)], tau[static_cast<std::size_t>(s)]);
+        out.col(s) = dg.fault_estimate();
+      }
+      Eigen::internal::set_is_malloc_allowed(true);
+      return out;
+    };
+    const Eigen::MatrixXd plain = run(nullptr, false);
+    StepTermsStore<7> store;
+    if (kind == ObserverKind::momentum)
+      store.momentum.resize(steps);
+    else
+      store.inertia.resize(steps);
+    EXPECT_TRUE(same_bits(run(&store, true), plain));
+    EXPECT_TRUE(same_bits(run(&store, false), plain));
+    constexpr int at = 150;
+    if (kind == ObserverKind::momentum)
+      store.momentum[at].n(2) += 1.0;  // 1 N·m more bias on joint 3
+    else
+      store.inertia[at].factor.inv_d[2] *= 2.0;
+    const Eigen::MatrixXd tampered = run(&store, false);
+    EXPECT_TRUE(same_bits(tampered.leftCols(at), plain.leftCols(at)));
+    EXPECT_FALSE(same_bits(tampered.rightCols(steps - at), plain.rightCols(steps - at)))
+        << observer_kind_name(kind);
+    // An entry of another q is not used.
+    if (kind == ObserverKind::momentum)
+      store.momentum[at].q(0) += 1e-9;
+    else
+      store.inertia[at].q(0) += 1e-9;
+    EXPECT_TRUE(same_bits(run(&store, false), plain));
   }
 }

@@ -3,7 +3,9 @@
 #include "hosmo/diagnosis/diagnosis.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <type_traits>
 
 #include "hosmo/core/error.hpp"
@@ -49,8 +51,46 @@ Diagnosis replay(const ObserverConfig& c, const JointLog& log) {
   return d;
 }
 
+struct ReplayTerms::Impl {
+  std::shared_ptr<void> store;  ///< StepTermsStore<N>
+  int joints = 0;
+  ObserverKind kind = ObserverKind::super_twisting;
+  double sample_time = 0;
+  Eigen::VectorXd theta;
+  long samples = 0;
+  bool filled = false;
+};
+
+ReplayTerms::ReplayTerms() : impl_(std::make_unique<Impl>()) {}
+ReplayTerms::~ReplayTerms() = default;
+ReplayTerms::ReplayTerms(ReplayTerms&&) noexcept = default;
+ReplayTerms& ReplayTerms::operator=(ReplayTerms&&) noexcept = default;
+
+namespace {
+
+/// The observer steps of a replay: one per sample and one per bridged period.
+long replay_steps(const JointLog& log) {
+  long steps = log.samples();
+  for (std::size_t k = 1; k < log.steps.size(); ++k) steps += std::max(0, log.steps[k] - 1);
+  return steps;
+}
+
+}  // namespace
+
+std::size_t ReplayTerms::bytes(const ObserverConfig& c, const JointLog& log) {
+  std::size_t b = 0;
+  with_model(c.robot, [&](const auto& arm) {
+    using Arm = std::decay_t<decltype(arm)>;
+    constexpr int N = Arm::kJoints;
+    if constexpr (DiagnoserFor<Arm>::kKeepsTerms)
+      b = static_cast<std::size_t>(replay_steps(log)) *
+          (c.kind == ObserverKind::momentum ? sizeof(MomentumTerms<N>) : sizeof(InertiaTerms<N>));
+  });
+  return b;
+}
+
 void replay_estimates(const ObserverConfig& c, const JointLog& log, Eigen::MatrixXd& est,
-                      std::vector<long>& resets, DecisionTrace* trace) {
+                      std::vector<long>& resets, DecisionTrace* trace, ReplayTerms* terms) {
   const long m = log.samples();
   const long n = c.robot.joints;
   if (est.rows() != n || est.cols() != m) est.resize(n, m);
@@ -81,6 +121,32 @@ void replay_estimates(const ObserverConfig& c, const JointLog& log, Eigen::Matri
     // Only the adaptive and motion thresholds need the decision's state.
     if (!adaptive && !motion) probe.decision = DecisionConfig{};
     DiagnoserFor<Arm> dg(probe, arm);
+    ReplayTerms::Impl* kept = nullptr;
+    if constexpr (DiagnoserFor<Arm>::kKeepsTerms) {
+      if (terms) {
+        kept = terms->impl_.get();
+        const bool same = kept->store && kept->filled && kept->joints == N &&
+                          kept->kind == c.kind && kept->sample_time == c.sample_time &&
+                          kept->samples == m && kept->theta.size() == c.robot.parameters.size() &&
+                          kept->theta == c.robot.parameters;
+        if (!same) {
+          auto store = std::make_shared<StepTermsStore<N>>();
+          const auto steps = static_cast<std::size_t>(replay_steps(log));
+          if (c.kind == ObserverKind::momentum)
+            store->momentum.resize(steps);
+          else
+            store->inertia.resize(steps);
+          kept->store = store;
+          kept->joints = N;
+          kept->kind = c.kind;
+          kept->sample_time = c.sample_time;
+          kept->samples = m;
+          kept->theta = c.robot.parameters;
+          kept->filled = false;
+        }
+        dg.use_terms(static_cast<StepTermsStore<N>*>(kept->store.get()), !kept->filled);
+      }
+    }
     dg.reset(Vec(log.q.col(0)));
     const double* q = log.q.data();
     const double* tau = log.tau.data();
@@ -99,6 +165,7 @@ void replay_estimates(const ObserverConfig& c, const JointLog& log, Eigen::Matri
         trace->acceleration(k) = dg.acceleration().norm();
       }
     }
+    if (kept) kept->filled = true;
   });
 }
 

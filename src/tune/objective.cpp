@@ -319,8 +319,26 @@ void Evaluator::gather_scores() {
 }
 
 void Evaluator::replay_all(const ObserverConfig& c) {
+  if (terms_.size() != runs_.size() || c.kind != terms_kind_) {
+    // Which runs keep their terms: the owned runs in order, within the
+    // budget (the observer kind decides their size).
+    terms_.clear();
+    terms_.resize(runs_.size());
+    terms_kind_ = c.kind;
+    keep_terms_.assign(runs_.size(), 0);
+    std::size_t used = 0;
+    for (const long owned : mine_) {
+      const auto u = static_cast<std::size_t>(owned);
+      const std::size_t b = ReplayTerms::bytes(c, runs_[u].log);
+      if (b > 0 && used + b <= kTermsBudget) {
+        keep_terms_[u] = 1;
+        used += b;
+      }
+    }
+  }
   for_owned([&](std::size_t u) {
-    replay_estimates(c, runs_[u].log, diag_[u].fault_estimate, resets_[u], &traces_[u]);
+    replay_estimates(c, runs_[u].log, diag_[u].fault_estimate, resets_[u], &traces_[u],
+                     keep_terms_[u] ? &terms_[u] : nullptr);
     diag_[u].diverged_at = resets_[u].empty() ? -1 : resets_[u].front();
   });
 }

@@ -129,22 +129,40 @@ class DiagnoserFor {
     scale_.setZero();
   }
 
+  /// Whether this model keeps step terms (step_terms.hpp): the spatial
+  /// chain's, whose B(q) and momentum terms dominate its step.
+  static constexpr bool kKeepsTerms = N >= 4 && requires(const M& m, const Vec& a, Vec& b) {
+    m.momentum_terms(a, a, b, b, b);
+  };
+
+  /// Replays of one log (the tuner): the steps read their state-independent
+  /// model terms from `store` (one entry per step, in order) instead of
+  /// computing them, or with `fill` compute them and write them there
+  /// first.  The numbers are the same, bit for bit; an entry whose q is
+  /// not the step's is not used.  nullptr: compute every step (the
+  /// default).  The store must outlive the steps; nothing is allocated.
+  void use_terms(StepTermsStore<N>* store, bool fill) noexcept {
+    terms_ = store;
+    fill_ = fill;
+    cursor_ = 0;
+  }
+
   /// One control period: measured q, commanded τ.  Allocation-free.
   ObserverStatus step(const Vec& q, const Vec& tau) noexcept {
     ObserverStatus s = ObserverStatus::ok;
     switch (kind_) {
       case ObserverKind::super_twisting:
-        s = st_.step(q, tau);
+        s = st_step(q, tau);
         if (s != ObserverStatus::non_finite_input)
           fe_.step(st_.inertia(), st_.injection(), thresholds(q, st_.velocity_estimate()));
         break;
       case ObserverKind::sub_optimal:
-        s = so_.step(q, tau);
+        s = so_step(q, tau);
         if (s != ObserverStatus::non_finite_input)
           fe_.step(so_.inertia(), so_.injection(), thresholds(q, so_.velocity_estimate()));
         break;
       case ObserverKind::momentum:
-        s = mo_.step(q, tau);
+        s = mo_step(q, tau);
         if (s != ObserverStatus::non_finite_input)
           fe_.step_torque(mo_.residual(), thresholds(q, mo_.velocity_estimate()));
         break;
@@ -180,6 +198,47 @@ class DiagnoserFor {
   [[nodiscard]] const Vec& acceleration() const noexcept { return af_.value(); }
 
  private:
+  /// The entry of this step in the terms store, filled first with `fill`;
+  /// nullptr without a store, past its end, or where its q is not this q.
+  template <class Obs>
+  const InertiaTerms<N>* inertia_terms(const Vec& q, const Obs& obs) noexcept {
+    if constexpr (kKeepsTerms) {
+      if (!terms_) return nullptr;
+      const auto k = static_cast<std::size_t>(cursor_++);
+      if (k >= terms_->inertia.size()) return nullptr;
+      InertiaTerms<N>& e = terms_->inertia[k];
+      if (fill_) obs.make_terms(q, e);
+      return same_q<N>(e.q, q) ? &e : nullptr;
+    } else {
+      (void)q, (void)obs;
+      return nullptr;
+    }
+  }
+  ObserverStatus st_step(const Vec& q, const Vec& tau) noexcept {
+    if constexpr (kKeepsTerms)
+      if (const InertiaTerms<N>* e = inertia_terms(q, st_)) return st_.step(q, tau, *e);
+    return st_.step(q, tau);
+  }
+  ObserverStatus so_step(const Vec& q, const Vec& tau) noexcept {
+    if constexpr (kKeepsTerms)
+      if (const InertiaTerms<N>* e = inertia_terms(q, so_)) return so_.step(q, tau, *e);
+    return so_.step(q, tau);
+  }
+  ObserverStatus mo_step(const Vec& q, const Vec& tau) noexcept {
+    if constexpr (kKeepsTerms) {
+      if (terms_) {
+        const auto k = static_cast<std::size_t>(cursor_++);
+        if (k < terms_->momentum.size()) {
+          MomentumTerms<N>& e = terms_->momentum[k];
+          if (fill_) mo_.make_terms(q, e);
+          if (same_q<N>(e.q, q) && same_q<N>(e.q_prev, mo_.previous_q()))
+            return mo_.step(q, tau, e);
+        }
+      }
+    }
+    return mo_.step(q, tau);
+  }
+
   /// T_i(t) from the observer's velocity estimate v at measured q.
   const Vec& thresholds(const Vec& q, const Vec& v) noexcept {
     if (decision_ == DecisionKind::threshold || decision_ == DecisionKind::cusum) return t_now_;
@@ -265,6 +324,9 @@ class DiagnoserFor {
   M model_{};               ///< adaptive: the regressor Φ
   Eigen::MatrixXd factor_;  ///< adaptive: F with Cov θ̂ = F Fᵀ (allocated at construction)
   typename M::Regressor phi_;
+  StepTermsStore<N>* terms_ = nullptr;  ///< use_terms
+  bool fill_ = false;
+  long cursor_ = 0;
 };
 
 /// The planar arm's runtime (N = 2..6, dispatched by dispatch_joints).

@@ -7,6 +7,55 @@
 
 namespace hosmo {
 
+/// The LDLᵀ factor (no square roots) of a symmetric positive definite
+/// N × N matrix, N ≥ 4, kept so that several right-hand sides, or several
+/// replays of one log (the tuner), share one factorisation: factor(A) then
+/// solve(b) is cholesky_solve<N>(A, b) bit for bit.  L is the strict lower
+/// triangle of the unit lower factor, packed by rows: L_ij (i > j) at
+/// i(i − 1)/2 + j.  A matrix that is not positive definite gives non-finite
+/// entries.  Trivially copyable, noexcept, no allocation.
+template <int N>
+struct InertiaFactor {
+  static_assert(N >= 4, "N <= 3 solves by the adjugate (cholesky_solve)");
+  double L[N * (N - 1) / 2];
+  double inv_d[N];
+
+  void factor(const Eigen::Matrix<double, N, N>& A) noexcept {
+    double d[N];
+    for (int j = 0; j < N; ++j) {
+      double dj = A(j, j);
+      for (int k = 0; k < j; ++k) dj -= at(j, k) * at(j, k) * d[k];
+      d[j] = dj;
+      inv_d[j] = dj > 0 ? 1.0 / dj : std::nan("");
+      for (int i = j + 1; i < N; ++i) {
+        double t = A(i, j);
+        for (int k = 0; k < j; ++k) t -= at(i, k) * at(j, k) * d[k];
+        L[i * (i - 1) / 2 + j] = t * inv_d[j];  // L_ij = (A_ij − Σ L_ik L_jk d_k) / d_j
+      }
+    }
+  }
+
+  [[nodiscard]] Eigen::Matrix<double, N, 1> solve(
+      const Eigen::Matrix<double, N, 1>& b) const noexcept {
+    Eigen::Matrix<double, N, 1> x;
+    double y[N];
+    for (int i = 0; i < N; ++i) {  // L y = b
+      double t = b(i);
+      for (int k = 0; k < i; ++k) t -= at(i, k) * y[k];
+      y[i] = t;
+    }
+    for (int i = N - 1; i >= 0; --i) {  // D Lᵀ x = y
+      double t = y[i] * inv_d[i];
+      for (int k = i + 1; k < N; ++k) t -= at(k, i) * x(k);
+      x(i) = t;
+    }
+    return x;
+  }
+
+ private:
+  [[nodiscard]] double at(int i, int j) const noexcept { return L[i * (i - 1) / 2 + j]; }
+};
+
 /// x = A⁻¹ b for a symmetric positive definite N × N matrix (lower triangle
 /// read), fully unrolled for fixed N.  N ≤ 3: the adjugate over the
 /// determinant (one division, no dependency chain); larger N: LDLᵀ without
@@ -36,30 +85,9 @@ template <int N>
     x(1) = (c01 * b(0) + c11 * b(1) + c12 * b(2)) * inv;
     x(2) = (c02 * b(0) + c12 * b(1) + c22 * b(2)) * inv;
   } else {
-    double L[N][N] = {};
-    double d[N], inv_d[N];
-    for (int j = 0; j < N; ++j) {
-      double dj = A(j, j);
-      for (int k = 0; k < j; ++k) dj -= L[j][k] * L[j][k] * d[k];
-      d[j] = dj;
-      inv_d[j] = dj > 0 ? 1.0 / dj : std::nan("");
-      for (int i = j + 1; i < N; ++i) {
-        double t = A(i, j);
-        for (int k = 0; k < j; ++k) t -= L[i][k] * L[j][k] * d[k];
-        L[i][j] = t * inv_d[j];  // unit lower triangle: L_ij = (A_ij − Σ L_ik L_jk d_k) / d_j
-      }
-    }
-    double y[N];
-    for (int i = 0; i < N; ++i) {  // L y = b
-      double t = b(i);
-      for (int k = 0; k < i; ++k) t -= L[i][k] * y[k];
-      y[i] = t;
-    }
-    for (int i = N - 1; i >= 0; --i) {  // D Lᵀ x = y
-      double t = y[i] * inv_d[i];
-      for (int k = i + 1; k < N; ++k) t -= L[k][i] * x(k);
-      x(i) = t;
-    }
+    InertiaFactor<N> f;
+    f.factor(A);
+    x = f.solve(b);
   }
   return x;
 }

@@ -11,6 +11,7 @@
 
 #include "hosmo/core/model_interface.hpp"
 #include "hosmo/core/planar_arm.hpp"
+#include "hosmo/core/step_terms.hpp"
 #include "hosmo/core/super_twisting.hpp"
 
 namespace hosmo {
@@ -56,6 +57,35 @@ class MomentumObserverFor {
       beta = tau - n + Bdot * dq_;
       p = B_ * dq_;
     }
+    return advance(p, beta);
+  }
+
+  /// The terms of a step at q: n, B q̇ and Ḃ q̇ at the backward-difference
+  /// velocity from the last step's q (step_terms.hpp).
+  void make_terms(const Vec& q, MomentumTerms<N>& t) const noexcept
+      requires(requires(const M& m, const Vec& a, Vec& b) { m.momentum_terms(a, a, b, b, b); }) {
+    t.q = q;
+    t.q_prev = q_prev_;
+    const Vec dq = (q - q_prev_) / h_;
+    model_.momentum_terms(q, dq, t.n, t.p, t.bdot_dq);
+  }
+
+  /// step(q, τ) with the terms given (precondition: t from make_terms at q,
+  /// after the same previous step): the same numbers, bit for bit.
+  ObserverStatus step(const Vec& q, const Vec& tau, const MomentumTerms<N>& t) noexcept
+      requires(requires(const M& m, const Vec& a, Vec& b) { m.momentum_terms(a, a, b, b, b); }) {
+    if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
+    dq_ = (q - q_prev_) / h_;
+    q_prev_ = q;
+    const Vec beta = tau - t.n + t.bdot_dq;
+    return advance(t.p, beta);
+  }
+
+  /// The q of the last step (or reset): make_terms' backward difference.
+  [[nodiscard]] const Vec& previous_q() const noexcept { return q_prev_; }
+
+ private:
+  ObserverStatus advance(const Vec& p, const Vec& beta) noexcept {
     // I_k = I_{k−1} + h(β_k + r_k), r_k = K(p_k − I_k − p_0), solved for r_k.
     const Vec pre = integral_ + h_ * beta;
     r_ = k_implicit_.cwiseProduct(p - pre - p0_);  // K/(1 + K h) (p − I_{k−1} − hβ − p0)
@@ -63,6 +93,7 @@ class MomentumObserverFor {
     return r_.allFinite() ? ObserverStatus::ok : ObserverStatus::diverged;
   }
 
+ public:
   [[nodiscard]] const Vec& residual() const noexcept { return r_; }  ///< r ≈ Δτ (N·m)
   [[nodiscard]] const Vec& velocity_estimate() const noexcept { return dq_; }
   /// B(q) of the last step; for a model with momentum_terms (the spatial

@@ -59,7 +59,28 @@ class SubOptimalObserverFor {
     if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
     Vec nb;
     model_.inertia_and_bias(q, x2_, B_, nb);
-    const Vec u = cholesky_solve<N>(B_, tau - nb);
+    return advance(q, cholesky_solve<N>(B_, tau - nb));
+  }
+
+  /// The terms of a step at q that do not depend on the state (step_terms.hpp).
+  void make_terms(const Vec& q, InertiaTerms<N>& t) const noexcept requires(N >= 4) {
+    t.q = q;
+    t.B = model_.inertia(q);
+    t.factor.factor(t.B);
+  }
+
+  /// step(q, τ) with B(q) and its factor given (precondition: t.q is q):
+  /// the same numbers, bit for bit.
+  ObserverStatus step(const Vec& q, const Vec& tau, const InertiaTerms<N>& t) noexcept
+      requires(N >= 4) {
+    if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
+    B_ = t.B;
+    const Vec nb = model_.bias(q, x2_);
+    return advance(q, t.factor.solve(tau - nb));
+  }
+
+ private:
+  ObserverStatus advance(const Vec& q, const Vec& u) noexcept {
     const double h = h_, h2 = h * h;
     for (int i = 0; i < N; ++i) {
       e1_(i) = q(i) - x1_(i);
@@ -106,6 +127,7 @@ class SubOptimalObserverFor {
     return ObserverStatus::ok;
   }
 
+ public:
   [[nodiscard]] const Vec& injection() const noexcept { return z2_; }
   [[nodiscard]] const Vec& position_error() const noexcept { return e1_; }
   [[nodiscard]] const Vec& position_estimate() const noexcept { return x1_; }

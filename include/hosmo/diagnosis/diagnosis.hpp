@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -32,8 +33,34 @@ struct DecisionTrace {
 /// (n × samples, resized only when its shape differs) and the samples where
 /// a diverged observer was reset.  Same states, same numbers as replay().
 /// With `trace`, also the inputs of config.decision's thresholds.
+/// With `terms` (the tuner, which replays each log once per candidate), the
+/// state-independent model terms of every step (hosmo/core/step_terms.hpp)
+/// are computed on the first replay and read on the next ones: the same
+/// numbers, bit for bit, in less time.  They are recomputed when the
+/// observer kind, the sample time or the model's θ differ from the last
+/// replay's.  One ReplayTerms belongs to one log.
+class ReplayTerms;
 void replay_estimates(const ObserverConfig& config, const JointLog& log, Eigen::MatrixXd& estimate,
-                      std::vector<long>& resets, DecisionTrace* trace = nullptr);
+                      std::vector<long>& resets, DecisionTrace* trace = nullptr,
+                      ReplayTerms* terms = nullptr);
+
+/// What replay_estimates keeps between replays of one log (opaque).
+class ReplayTerms {
+ public:
+  ReplayTerms();
+  ~ReplayTerms();
+  ReplayTerms(ReplayTerms&&) noexcept;
+  ReplayTerms& operator=(ReplayTerms&&) noexcept;
+  /// The bytes the terms of `log` would take for `config`; 0 where the
+  /// model keeps none (planar arms, fewer than 4 joints).
+  static std::size_t bytes(const ObserverConfig& config, const JointLog& log);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  friend void replay_estimates(const ObserverConfig&, const JointLog&, Eigen::MatrixXd&,
+                               std::vector<long>&, DecisionTrace*, ReplayTerms*);
+};
 
 /// T_i(t) of `config.decision` at every sample of a trace, exactly as the
 /// runtime computes it (n × samples); the fixed thresholds for `threshold`

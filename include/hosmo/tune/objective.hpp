@@ -143,6 +143,15 @@ class Evaluator {
   std::vector<DecisionTrace> traces_;
   std::vector<Eigen::MatrixXd> series_, thresholds_t_;
   Eigen::VectorXd quiet_scale_;  ///< quiet_ratio = quiet_peak / quiet_scale_ (scale_decision's)
+  /// The model terms each owned run keeps between replays (spatial arms),
+  /// while their sum stays within kTermsBudget bytes: the runs beyond it
+  /// are replayed without (the same numbers, slower).
+  std::vector<ReplayTerms> terms_;
+  std::vector<char> keep_terms_;
+  ObserverKind terms_kind_ = ObserverKind::super_twisting;
 };
+
+/// The memory the kept replay terms of one Evaluator may take (bytes).
+inline constexpr std::size_t kTermsBudget = std::size_t{1} << 30;
 
 }  // namespace hosmo
