@@ -20,6 +20,8 @@
 #include "hosmo/core/diagnoser.hpp"
 #include "hosmo/core/spatial_chain.hpp"
 #include "hosmo/core/spatial_model.hpp"
+#include "hosmo/diagnosis/diagnosis.hpp"
+#include "hosmo/io/log.hpp"
 #include "hosmo/io/robot.hpp"
 #include "states.hpp"
 
@@ -322,6 +324,40 @@ void BM_SpatialDecisionStep(benchmark::State& st, hosmo::DecisionKind kind) {
   Deployed dg(c);
   step_mean(st, dg, Inputs(c));
 }
+/// The tuner's inner loop on a 7-joint arm: replay_estimates of the bundled
+/// Panda fault run (12 s at 1 kHz, libfranka stamps, lost samples bridged),
+/// computing every model term (Arg 0) or reading the terms kept from a
+/// first replay (Arg 1), as every evaluation after a tune's first does.
+/// items_per_second: logged samples per second, one core.
+void BM_SpatialReplay(benchmark::State& st, K kind) {
+  const hosmo::ObserverConfig c = panda_config(kind);
+  hosmo::JointLog log = hosmo::read_log(
+      std::string(HOSMO_SOURCE_DIR) + "/datasets/panda/faults.csv", c.robot, 2, true);
+  hosmo::check_sample_times(log, c.robot, c.sample_time);
+  const bool kept = st.range(0) != 0;
+  hosmo::ReplayTerms terms;
+  Eigen::MatrixXd est;
+  std::vector<long> resets;
+  if (kept) hosmo::replay_estimates(c, log, est, resets, nullptr, &terms);
+  for (auto _ : st) {
+    hosmo::replay_estimates(c, log, est, resets, nullptr, kept ? &terms : nullptr);
+    benchmark::DoNotOptimize(est.data());
+  }
+  st.SetItemsProcessed(st.iterations() * log.samples());
+}
+BENCHMARK_CAPTURE(BM_SpatialReplay, super_twisting, K::super_twisting)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SpatialReplay, sub_optimal, K::sub_optimal)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SpatialReplay, momentum, K::momentum)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+
 BENCHMARK_CAPTURE(BM_SpatialDecisionStep, adaptive, hosmo::DecisionKind::adaptive)->Arg(7);
 BENCHMARK_CAPTURE(BM_SpatialDecisionStep, motion, hosmo::DecisionKind::motion)->Arg(7);
 BENCHMARK_CAPTURE(BM_SpatialDecisionStep, cusum, hosmo::DecisionKind::cusum)->Arg(7);
