@@ -252,6 +252,27 @@ class SpatialChain {
     return B;
   }
 
+  /// cos q_i and sin q_i of every revolute joint (0 for a prismatic one), as
+  /// the kinematics computes them.
+  void joint_trig(const Vec& q, Vec& c, Vec& s) const noexcept {
+    using std::cos;
+    using std::sin;
+    for (int i = 0; i < N; ++i) {
+      const bool revolute = geo_.joints[static_cast<std::size_t>(i)].type == JointType::revolute;
+      c(i) = revolute ? cos(q(i)) : Scalar(0);
+      s(i) = revolute ? sin(q(i)) : Scalar(0);
+    }
+  }
+
+  /// bias(q, q̇) with the joints' cos and sin given (joint_trig of q): the
+  /// same numbers, without the trigonometry (the tuner's kept step terms).
+  void bias_with_trig(const Vec& q, const Vec& c, const Vec& s, const Vec& dq,
+                      Vec& n) const noexcept {
+    Frames f;
+    frames_from(q, c, s, f);
+    n = newton_euler(f, dq, Vec::Zero(), true) + friction(dq);
+  }
+
   /// B and n sharing the kinematics (the observer steps' fused form).
   void inertia_and_bias(const Vec& q, const Vec& dq, Mat& B, Vec& n) const noexcept {
     Frames f;
@@ -450,8 +471,13 @@ class SpatialChain {
   }
 
   void frames(const Vec& q, Frames& f) const noexcept {
-    using std::cos;
-    using std::sin;
+    Vec c, sn;
+    joint_trig(q, c, sn);
+    frames_from(q, c, sn, f);
+  }
+
+  /// frames() with cos q_i and sin q_i given: the same frames.
+  void frames_from(const Vec& q, const Vec& c, const Vec& sn, Frames& f) const noexcept {
     for (int i = 0; i < N; ++i) {
       const auto s = static_cast<std::size_t>(i);
       const ChainJoint& j = geo_.joints[s];
@@ -459,7 +485,7 @@ class SpatialChain {
       Vec3& p = f.p[s];
       p = j.p.template cast<Scalar>();
       if (j.type == JointType::revolute) {
-        const Scalar ct = cos(q(i)), st = sin(q(i));
+        const Scalar ct = c(i), st = sn(i);
         for (int r = 0; r < 3; ++r) {
           R(r, 0) = j.R(r, 0) * ct + j.R(r, 1) * st;
           R(r, 1) = j.R(r, 1) * ct - j.R(r, 0) * st;

@@ -123,6 +123,18 @@ class ReducedModel {
     m.momentum_terms(a, a, b, b, b);
   }
   { model_.momentum_terms(q, dq, n, p, Bdot_dq); }
+  /// The full model's cos and sin of the joints, and bias from them
+  /// (SpatialChain::bias_with_trig), when it has that form.
+  void joint_trig(const Vec& q, Vec& c, Vec& s) const noexcept requires
+      requires(const M& m, const Vec& a, Vec& b) {
+    m.joint_trig(a, b, b);
+  }
+  { model_.joint_trig(q, c, s); }
+  void bias_with_trig(const Vec& q, const Vec& c, const Vec& s, const Vec& dq,
+                      Vec& n) const noexcept requires requires(const M& m, const Vec& a, Vec& b) {
+    m.bias_with_trig(a, a, a, a, b);
+  }
+  { model_.bias_with_trig(q, c, s, dq, n); }
   /// Φ₁: the independent columns of the full regressor, in β's order.
   void regressor(const Vec& q, const Vec& dq, const Vec& ddq, Regressor& Phi) const noexcept {
     Regressor full;

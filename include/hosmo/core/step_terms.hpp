@@ -21,6 +21,15 @@ struct InertiaTerms {
   Eigen::Matrix<double, N, 1> q;  ///< the step's q (the terms hold for it alone)
   Eigen::Matrix<double, N, N> B;
   InertiaFactor<N> factor;
+  /// cos q_i, sin q_i, for a model whose bias takes them (bias_with_trig).
+  Eigen::Matrix<double, N, 1> cos_q, sin_q;
+};
+
+/// A model whose bias n(q, q̇) can reuse kept cos q and sin q.
+template <class M, class Vec>
+concept TrigBias = requires(const M& m, const Vec& a, Vec& b) {
+  m.joint_trig(a, b, b);
+  m.bias_with_trig(a, a, a, a, b);
 };
 
 /// The momentum observer on a model with momentum_terms: n, B q̇ and Ḃ q̇ at

@@ -69,6 +69,7 @@ class SuperTwistingObserverFor {
     t.q = q;
     t.B = model_.inertia(q);
     t.factor.factor(t.B);
+    if constexpr (TrigBias<M, Vec>) model_.joint_trig(q, t.cos_q, t.sin_q);
   }
 
   /// step(q, τ) with B(q) and its factor given (precondition: t.q is q):
@@ -77,7 +78,11 @@ class SuperTwistingObserverFor {
       requires(N >= 4) {
     if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
     B_ = t.B;
-    const Vec nb = model_.bias(q, x2_);
+    Vec nb;
+    if constexpr (TrigBias<M, Vec>)
+      model_.bias_with_trig(q, t.cos_q, t.sin_q, x2_, nb);
+    else
+      nb = model_.bias(q, x2_);
     return advance(q, t.factor.solve(tau - nb));
   }
 
