@@ -81,7 +81,7 @@ mkdir -p "$out/diagnosis/decision"
   --scores "$out/diagnosis/decision/scores.csv" --json > "$out/diagnosis/decision/decision.json"
 scripts/decision-comparison.sh "$out/diagnosis/decision" | tee "$out/diagnosis/decision/decisions.md"
 echo "== the Panda: tune the Super-Twisting observer on simulated runs around its identified model"
-echo "   (configs/tuning/panda_default.yaml, about 6 min), observe its bundled fault run (never used), evaluate"
+echo "   (configs/tuning/panda_default.yaml, about 3 min), observe its bundled fault run (never used), evaluate"
 for kind in super_twisting; do
   "$hosmo" tune --model "$out/identification/panda_model.yaml" --observer "$kind" --seed 1 \
     --scenarios configs/tuning/panda_default.yaml --calibrate datasets/panda/excitation.csv \

@@ -470,10 +470,31 @@ class SpatialChain {
     return K;
   }
 
+  // frames() and frames_from() are one loop written twice: the deployed
+  // step computes its cos and sin in place (an A/B run of the momentum step
+  // was 4 % slower through joint_trig and frames_from), the tuner's kept
+  // terms give them.  Both give the same frames, bit for bit.
   void frames(const Vec& q, Frames& f) const noexcept {
-    Vec c, sn;
-    joint_trig(q, c, sn);
-    frames_from(q, c, sn, f);
+    using std::cos;
+    using std::sin;
+    for (int i = 0; i < N; ++i) {
+      const auto s = static_cast<std::size_t>(i);
+      const ChainJoint& j = geo_.joints[s];
+      Mat3& R = f.R[s];
+      Vec3& p = f.p[s];
+      p = j.p.template cast<Scalar>();
+      if (j.type == JointType::revolute) {
+        const Scalar ct = cos(q(i)), st = sin(q(i));
+        for (int r = 0; r < 3; ++r) {
+          R(r, 0) = j.R(r, 0) * ct + j.R(r, 1) * st;
+          R(r, 1) = j.R(r, 1) * ct - j.R(r, 0) * st;
+          R(r, 2) = Scalar(j.R(r, 2));
+        }
+      } else {
+        R = j.R.template cast<Scalar>();
+        for (int r = 0; r < 3; ++r) p(r) += j.R(r, 2) * q(i);
+      }
+    }
   }
 
   /// frames() with cos q_i and sin q_i given: the same frames.
