@@ -5,23 +5,29 @@
 # around that model. datasets/panda/faults.csv is never used here: the test
 # PandaFaultRun.* scores these configs on it.
 # Deterministic (the same inputs and seed give the same bytes, on any number
-# of threads). On 2 cores it takes about 6 min for super_twisting, 6.5 min
-# for sub_optimal and 17 min for momentum.
-# Only super_twisting is bundled: it meets the Panda targets. On the
-# fault run, sub_optimal misses the 20 ms delay on joint 6 and isolation on
-# joint 4, and momentum raises two false alarms (docs/spatial.md).
+# of threads). On 2 cores it takes about 3 min for super_twisting and 2 min
+# for momentum (2026-12-18, with the tuner's kept step terms).
+# The momentum observer is tuned with the motion-dependent threshold
+# (--decision motion): with fixed thresholds it raises two false alarms on
+# the fault run. super_twisting and momentum are bundled: they meet the
+# Panda targets. sub_optimal misses the 20 ms delay on joint 6 and
+# isolation on joint 4 (docs/spatial.md).
 # Usage: scripts/make-panda-observers.sh [path/to/hosmo] [kind...]
+#   (default kinds: super_twisting momentum)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 hosmo=${1:-build/release/hosmo}
 shift || true
-kinds=("${@:-super_twisting}")
+kinds=("$@")
+[ ${#kinds[@]} -gt 0 ] || kinds=(super_twisting momentum)
 dir=configs/observers
 mkdir -p "$dir"
 "$hosmo" identify --robot configs/robots/franka_panda.yaml --extras coulomb,offset --quiet \
   --out "$dir/panda_model.yaml" datasets/panda/excitation.csv
 for kind in "${kinds[@]}"; do
-  "$hosmo" tune --model "$dir/panda_model.yaml" --observer "$kind" --seed 1 \
+  decision=threshold
+  [ "$kind" = momentum ] && decision=motion
+  "$hosmo" tune --model "$dir/panda_model.yaml" --observer "$kind" --decision "$decision" --seed 1 \
     --scenarios configs/tuning/panda_default.yaml --calibrate datasets/panda/excitation.csv \
     --out "$dir/panda_$kind.yaml"
 done

@@ -310,11 +310,12 @@ TEST(SpatialReplay, BridgedGapsGiveTheEstimatesOfTheFullLog) {
 // observer tuned on configs/tuning/panda_default.yaml (simulated runs around
 // that model; the bundled fault run is never used).  Here they meet
 // datasets/panda/faults.csv, in libfranka's layout: three abrupt faults of
-// 10 % of their joint's torque limit.  Only the Super-Twisting observer is
-// bundled, because it is the one that meets these targets.  Tuned the same
-// way, the Sub-Optimal observer finds joint 6's fault after 39 ms and does
-// not isolate joint 4's, and the momentum observer raises two false alarms
-// (docs/spatial.md).  Tracker #12 stays open for them.
+// 10 % of their joint's torque limit.  The Super-Twisting observer (fixed
+// thresholds) and the momentum observer (the motion-dependent threshold,
+// tune --decision motion) are bundled: they meet these targets.  Tuned the
+// same way, the Sub-Optimal observer finds joint 6's fault after 39 ms and
+// does not isolate joint 4's (docs/spatial.md).  Tracker #12 stays open for
+// it.
 class PandaFaultRun : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(PandaFaultRun, EveryAbruptFaultIsFoundOnItsJointWithin20msWithoutFalseAlarms) {
@@ -340,7 +341,7 @@ TEST_P(PandaFaultRun, EveryAbruptFaultIsFoundOnItsJointWithin20msWithoutFalseAla
   EXPECT_EQ(ev.false_alarms.sum(), 0) << ev.false_alarms.transpose();
 }
 
-INSTANTIATE_TEST_SUITE_P(Observers, PandaFaultRun, ::testing::Values("super_twisting"));
+INSTANTIATE_TEST_SUITE_P(Observers, PandaFaultRun, ::testing::Values("super_twisting", "momentum"));
 
 // The momentum observer's O(N) terms (a dual Newton–Euler pass) against the
 // matrices of the dual composite-rigid-body pass: p = B q̇ and Ḃ q̇.
