@@ -131,9 +131,7 @@ class DiagnoserFor {
 
   /// Whether this model keeps step terms (step_terms.hpp): the spatial
   /// chain's, whose B(q) and momentum terms dominate its step.
-  static constexpr bool kKeepsTerms = N >= 4 && requires(const M& m, const Vec& a, Vec& b) {
-    m.momentum_terms(a, a, b, b, b);
-  };
+  static constexpr bool kKeepsTerms = N >= 4 && MomentumTermsModel<M, Vec>;
 
   /// Replays of one log (the tuner): the steps read their state-independent
   /// model terms from `store` (one entry per step, in order) instead of

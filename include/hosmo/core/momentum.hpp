@@ -47,7 +47,7 @@ class MomentumObserverFor {
     // ṗ = τ + Δτ + Cᵀq̇ − g − friction, and n = C q̇ + g + friction, so the
     // known part of ṗ is τ − n + (C + Cᵀ) q̇ = τ − n + Ḃ q̇.
     Vec n, p, beta;
-    if constexpr (requires(const M& m, const Vec& a, Vec& b) { m.momentum_terms(a, a, b, b, b); }) {
+    if constexpr (MomentumTermsModel<M, Vec>) {
       Vec Bdot_dq;
       model_.momentum_terms(q, dq_, n, p, Bdot_dq);  // n, B q̇, Ḃ q̇ without forming B or Ḃ
       beta = tau - n + Bdot_dq;
@@ -62,8 +62,8 @@ class MomentumObserverFor {
 
   /// The terms of a step at q: n, B q̇ and Ḃ q̇ at the backward-difference
   /// velocity from the last step's q (step_terms.hpp).
-  void make_terms(const Vec& q, MomentumTerms<N>& t) const noexcept
-      requires(requires(const M& m, const Vec& a, Vec& b) { m.momentum_terms(a, a, b, b, b); }) {
+  void make_terms(const Vec& q,
+                  MomentumTerms<N>& t) const noexcept requires MomentumTermsModel<M, Vec> {
     t.q = q;
     t.q_prev = q_prev_;
     const Vec dq = (q - q_prev_) / h_;
@@ -72,8 +72,8 @@ class MomentumObserverFor {
 
   /// step(q, τ) with the terms given (precondition: t from make_terms at q,
   /// after the same previous step): the same numbers, bit for bit.
-  ObserverStatus step(const Vec& q, const Vec& tau, const MomentumTerms<N>& t) noexcept
-      requires(requires(const M& m, const Vec& a, Vec& b) { m.momentum_terms(a, a, b, b, b); }) {
+  ObserverStatus step(const Vec& q, const Vec& tau,
+                      const MomentumTerms<N>& t) noexcept requires MomentumTermsModel<M, Vec> {
     if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
     dq_ = (q - q_prev_) / h_;
     q_prev_ = q;

@@ -470,53 +470,43 @@ class SpatialChain {
     return K;
   }
 
-  // frames() and frames_from() are one loop written twice: the deployed
-  // step computes its cos and sin in place (an A/B run of the momentum step
-  // was 4 % slower through joint_trig and frames_from), the tuner's kept
-  // terms give them.  Both give the same frames, bit for bit.
+  /// Joint i's frame from q_i and, for a revolute joint, cos q_i and sin q_i.
+  void joint_frame(int i, const Scalar& qi, const Scalar& ct, const Scalar& st,
+                   Frames& f) const noexcept {
+    const auto s = static_cast<std::size_t>(i);
+    const ChainJoint& j = geo_.joints[s];
+    Mat3& R = f.R[s];
+    Vec3& p = f.p[s];
+    p = j.p.template cast<Scalar>();
+    if (j.type == JointType::revolute) {
+      for (int r = 0; r < 3; ++r) {
+        R(r, 0) = j.R(r, 0) * ct + j.R(r, 1) * st;
+        R(r, 1) = j.R(r, 1) * ct - j.R(r, 0) * st;
+        R(r, 2) = Scalar(j.R(r, 2));
+      }
+    } else {
+      R = j.R.template cast<Scalar>();
+      for (int r = 0; r < 3; ++r) p(r) += j.R(r, 2) * qi;
+    }
+  }
+
+  // The deployed step takes each joint's cos and sin in place (through
+  // joint_trig's arrays, an A/B run of the momentum step was 4 % slower);
+  // the tuner's kept terms give them.  Both give the same frames.
   void frames(const Vec& q, Frames& f) const noexcept {
     using std::cos;
     using std::sin;
     for (int i = 0; i < N; ++i) {
-      const auto s = static_cast<std::size_t>(i);
-      const ChainJoint& j = geo_.joints[s];
-      Mat3& R = f.R[s];
-      Vec3& p = f.p[s];
-      p = j.p.template cast<Scalar>();
-      if (j.type == JointType::revolute) {
-        const Scalar ct = cos(q(i)), st = sin(q(i));
-        for (int r = 0; r < 3; ++r) {
-          R(r, 0) = j.R(r, 0) * ct + j.R(r, 1) * st;
-          R(r, 1) = j.R(r, 1) * ct - j.R(r, 0) * st;
-          R(r, 2) = Scalar(j.R(r, 2));
-        }
-      } else {
-        R = j.R.template cast<Scalar>();
-        for (int r = 0; r < 3; ++r) p(r) += j.R(r, 2) * q(i);
-      }
+      if (geo_.joints[static_cast<std::size_t>(i)].type == JointType::revolute)
+        joint_frame(i, q(i), cos(q(i)), sin(q(i)), f);
+      else
+        joint_frame(i, q(i), Scalar(0), Scalar(0), f);
     }
   }
 
-  /// frames() with cos q_i and sin q_i given: the same frames.
+  /// frames() with cos q_i and sin q_i given (joint_trig): the same frames.
   void frames_from(const Vec& q, const Vec& c, const Vec& sn, Frames& f) const noexcept {
-    for (int i = 0; i < N; ++i) {
-      const auto s = static_cast<std::size_t>(i);
-      const ChainJoint& j = geo_.joints[s];
-      Mat3& R = f.R[s];
-      Vec3& p = f.p[s];
-      p = j.p.template cast<Scalar>();
-      if (j.type == JointType::revolute) {
-        const Scalar ct = c(i), st = sn(i);
-        for (int r = 0; r < 3; ++r) {
-          R(r, 0) = j.R(r, 0) * ct + j.R(r, 1) * st;
-          R(r, 1) = j.R(r, 1) * ct - j.R(r, 0) * st;
-          R(r, 2) = Scalar(j.R(r, 2));
-        }
-      } else {
-        R = j.R.template cast<Scalar>();
-        for (int r = 0; r < 3; ++r) p(r) += j.R(r, 2) * q(i);
-      }
-    }
+    for (int i = 0; i < N; ++i) joint_frame(i, q(i), c(i), sn(i), f);
   }
 
   void kinematics(const Frames& f, const Vec& dq, const Vec& ddq, bool with_gravity,

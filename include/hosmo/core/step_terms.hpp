@@ -32,6 +32,38 @@ concept TrigBias = requires(const M& m, const Vec& a, Vec& b) {
   m.bias_with_trig(a, a, a, a, b);
 };
 
+/// A model with the momentum observer's one-pass terms (the spatial chain).
+template <class M, class Vec>
+concept MomentumTermsModel = requires(const M& m, const Vec& a, Vec& b) {
+  m.momentum_terms(a, a, b, b, b);
+};
+
+/// InertiaTerms at q from `model` (the Super-Twisting and Sub-Optimal
+/// observers' make_terms).
+template <class M, int N>
+void make_inertia_terms(const M& model, const Eigen::Matrix<double, N, 1>& q,
+                        InertiaTerms<N>& t) noexcept {
+  t.q = q;
+  t.B = model.inertia(q);
+  t.factor.factor(t.B);
+  if constexpr (TrigBias<M, Eigen::Matrix<double, N, 1>>) model.joint_trig(q, t.cos_q, t.sin_q);
+}
+
+/// n(q, v) with the kept terms' cos and sin where the model takes them:
+/// model.bias(q, v), bit for bit.
+template <class M, int N>
+[[nodiscard]] Eigen::Matrix<double, N, 1> bias_from_terms(const M& model,
+                                                          const Eigen::Matrix<double, N, 1>& q,
+                                                          const Eigen::Matrix<double, N, 1>& v,
+                                                          const InertiaTerms<N>& t) noexcept {
+  Eigen::Matrix<double, N, 1> n;
+  if constexpr (TrigBias<M, Eigen::Matrix<double, N, 1>>)
+    model.bias_with_trig(q, t.cos_q, t.sin_q, v, n);
+  else
+    n = model.bias(q, v);
+  return n;
+}
+
 /// The momentum observer on a model with momentum_terms: n, B q̇ and Ḃ q̇ at
 /// the step's q and backward-difference velocity (q − q_prev)/h, both from
 /// the log.

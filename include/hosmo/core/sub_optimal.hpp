@@ -64,10 +64,7 @@ class SubOptimalObserverFor {
 
   /// The terms of a step at q that do not depend on the state (step_terms.hpp).
   void make_terms(const Vec& q, InertiaTerms<N>& t) const noexcept requires(N >= 4) {
-    t.q = q;
-    t.B = model_.inertia(q);
-    t.factor.factor(t.B);
-    if constexpr (TrigBias<M, Vec>) model_.joint_trig(q, t.cos_q, t.sin_q);
+    make_inertia_terms(model_, q, t);
   }
 
   /// step(q, τ) with B(q) and its factor given (precondition: t.q is q):
@@ -76,12 +73,7 @@ class SubOptimalObserverFor {
       requires(N >= 4) {
     if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
     B_ = t.B;
-    Vec nb;
-    if constexpr (TrigBias<M, Vec>)
-      model_.bias_with_trig(q, t.cos_q, t.sin_q, x2_, nb);
-    else
-      nb = model_.bias(q, x2_);
-    return advance(q, t.factor.solve(tau - nb));
+    return advance(q, t.factor.solve(tau - bias_from_terms(model_, q, x2_, t)));
   }
 
  private:
