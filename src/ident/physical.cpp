@@ -28,6 +28,20 @@ Eigen::Matrix4d pseudo_inertia(const double* pi) {
   return J;
 }
 
+namespace {
+
+/// The ten standard parameters of a pseudo-inertia (pseudo_inertia's
+/// inverse): I = tr(Σ)·1 − Σ, h = J(0:3, 3), m = J44.
+Eigen::Matrix<double, 10, 1> standard_from_pseudo_inertia(const Eigen::Matrix4d& J) {
+  const Eigen::Matrix3d S = J.topLeftCorner<3, 3>();
+  const Eigen::Matrix3d I = S.trace() * Eigen::Matrix3d::Identity() - S;
+  Eigen::Matrix<double, 10, 1> pi;
+  pi << I(0, 0), I(0, 1), I(0, 2), I(1, 1), I(1, 2), I(2, 2), J(0, 3), J(1, 3), J(2, 3), J(3, 3);
+  return pi;
+}
+
+}  // namespace
+
 bool log_cholesky_from_standard(const double* pi, double* x) {
   const Eigen::Matrix4d J = pseudo_inertia(pi);
   // J = U Uᵀ with U upper triangular: the Cholesky factor of J with its
@@ -225,11 +239,7 @@ PhysicalFit physical_fit(const Regression& reg, const BaseParameters& base,
       const Eigen::Vector4d lam = je.eigenvalues().cwiseMax(1e-4 * top);
       const Eigen::Matrix4d J2 =
           je.eigenvectors() * lam.asDiagonal() * je.eigenvectors().transpose();
-      const Eigen::Matrix3d S = J2.topLeftCorner<3, 3>();
-      const Eigen::Matrix3d I = S.trace() * Eigen::Matrix3d::Identity() - S;
-      Eigen::Matrix<double, 10, 1> pi;
-      pi << I(0, 0), I(0, 1), I(0, 2), I(1, 1), I(1, 2), I(2, 2), J2(0, 3), J2(1, 3), J2(2, 3),
-          J2(3, 3);
+      const Eigen::Matrix<double, 10, 1> pi = standard_from_pseudo_inertia(J2);
       if (!log_cholesky_from_standard(pi.data(), x[static_cast<std::size_t>(l)].data()))
         throw InputError("--physical: link " + std::to_string(l + 1) +
                          "'s parameters cannot be made a rigid body to start from");
@@ -314,10 +324,11 @@ PhysicalFit physical_fit(const Regression& reg, const BaseParameters& base,
     standard_from_log_cholesky(x[static_cast<std::size_t>(l)].data(), f.standard.data() + 10 * l);
   f.standard.tail(tail) = t;
   f.beta = base.combination * f.standard;
-  f.link_min_eigenvalue = link_feasibility(f.standard, links);
-  for (int l = 0; l < links; ++l) {
+  f.link_min_eigenvalue.resize(links);
+  for (int l = 0; l < links; ++l) {  // link_feasibility, with the largest eigenvalue too
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> je(
         pseudo_inertia(f.standard.data() + 10 * l), Eigen::EigenvaluesOnly);
+    f.link_min_eigenvalue(l) = je.eigenvalues()(0);
     if (je.eigenvalues()(0) <= 1e-9 * je.eigenvalues()(3)) f.edge_links.push_back(l + 1);
   }
   f.data_cost = data_cost(f.beta);
