@@ -223,21 +223,20 @@ TEST_F(BadSpatialFile, EveryRuleNamesItsField) {
             std::string::npos);
 }
 
-// Identification of a 7-joint arm on base parameters: a simulated Panda
-// excitation with torque noise, ML with covariance, at least 90 % of the
-// base parameters within 3σ of the truth, and a model file that reads back
-// to the same predictions.
-TEST(SpatialIdentification, RecoversThePandaBaseParametersWithCalibratedCovariance) {
-  hosmo::Scenario sc;
-  sc.robot = hosmo::load_robot(config("configs/robots/franka_panda.yaml"));
+/// A 20 s Panda excitation as the ML tests log it: five harmonics per joint
+/// of amplitude ±0.25 (coefficients from `gen`), computed torque, no
+/// Coulomb friction or offset, torque noise of variance 0.01 N²m².
+hosmo::Scenario panda_excitation(const RobotDescription& robot, std::uint64_t seed,
+                                 std::mt19937& gen) {
   constexpr int N = 7;
+  hosmo::Scenario sc;
+  sc.robot = robot;
   sc.duration = 20;
-  sc.seed = 42;
+  sc.seed = seed;
   sc.trajectory.base_frequency = 0.1;
   sc.trajectory.q0 = Eigen::VectorXd::Zero(N);
   sc.trajectory.q0(3) = -1.6;
   sc.trajectory.q0(5) = 1.6;
-  std::mt19937 gen(7);
   std::uniform_real_distribution<double> u(-0.25, 0.25);
   sc.trajectory.a = Eigen::MatrixXd(N, 5);
   sc.trajectory.b = Eigen::MatrixXd(N, 5);
@@ -249,6 +248,18 @@ TEST(SpatialIdentification, RecoversThePandaBaseParametersWithCalibratedCovarian
   sc.plant.initial_offset = Eigen::VectorXd::Zero(N);
   sc.sensors.torque_noise_variance = 0.01;
   sc.sensors.torque_noise_site = hosmo::SensorSpec::NoiseSite::measurement;
+  return sc;
+}
+
+// Identification of a 7-joint arm on base parameters: a simulated Panda
+// excitation with torque noise, ML with covariance, at least 90 % of the
+// base parameters within 3σ of the truth, and a model file that reads back
+// to the same predictions.
+TEST(SpatialIdentification, RecoversThePandaBaseParametersWithCalibratedCovariance) {
+  constexpr int N = 7;
+  std::mt19937 gen(7);
+  const hosmo::Scenario sc =
+      panda_excitation(hosmo::load_robot(config("configs/robots/franka_panda.yaml")), 42, gen);
   const hosmo::SimulationResult r = hosmo::simulate(sc);
   hosmo::JointLog log;
   log.source = "panda.csv";
@@ -532,26 +543,9 @@ TEST(PhysicalConsistency, APandaFitIsARigidBodyPerLinkAndRecoversTheTruth) {
   ASSERT_TRUE((hosmo::link_feasibility(pi, N).array() > 0).all()) << "the nominal Panda";
   for (int l = 0; l < N; ++l) pi.segment<10>(10 * l) *= scale(gen);  // each link denser or lighter
   ASSERT_TRUE((hosmo::link_feasibility(pi, N).array() > 0).all());
-  hosmo::Scenario sc;
-  sc.robot = nominal;
-  sc.robot.parameters = nominal.base->combination * pi;  // the plant
-  sc.duration = 20;
-  sc.seed = 43;
-  sc.trajectory.base_frequency = 0.1;
-  sc.trajectory.q0 = Eigen::VectorXd::Zero(N);
-  sc.trajectory.q0(3) = -1.6;
-  sc.trajectory.q0(5) = 1.6;
-  std::uniform_real_distribution<double> u(-0.25, 0.25);
-  sc.trajectory.a = Eigen::MatrixXd(N, 5);
-  sc.trajectory.b = Eigen::MatrixXd(N, 5);
-  for (int i = 0; i < N; ++i)
-    for (int l = 0; l < 5; ++l) sc.trajectory.a(i, l) = u(gen), sc.trajectory.b(i, l) = u(gen);
-  sc.controller.kp = Eigen::VectorXd::Constant(N, 400);
-  sc.controller.kd = Eigen::VectorXd::Constant(N, 40);
-  sc.plant.coulomb = Eigen::VectorXd::Zero(N);
-  sc.plant.initial_offset = Eigen::VectorXd::Zero(N);
-  sc.sensors.torque_noise_variance = 0.01;
-  sc.sensors.torque_noise_site = hosmo::SensorSpec::NoiseSite::measurement;
+  RobotDescription plant = nominal;
+  plant.parameters = nominal.base->combination * pi;
+  const hosmo::Scenario sc = panda_excitation(plant, 43, gen);
   const hosmo::SimulationResult r = hosmo::simulate(sc);
   hosmo::JointLog log;
   log.source = "panda.csv";
