@@ -18,7 +18,7 @@ name: double pendulum (DFKI design A.0)
 joints: 2
 lengths: [0.3, 0.2]
 gravity: 9.81
-sample_time: 0.0033            # nominal; the logs are irregular (about 3.3 ms)
+sample_time: 0.002             # nominal; the logs are at 2.0 ms, with a few gaps of 2.4-3.6 ms
 coulomb_velocity: 0.015707963267948967
 torque_limits: [10, 10]
 reducer_ratios: [6, 6]
