@@ -204,6 +204,42 @@ TEST(Cli, IdentifyBadInputsExitTwoAndWriteNothing) {
   fs::remove_all(dir);
 }
 
+// Real data (datasets/double_pendulum): fitted with the defaults on
+// trajectory_01, the run of smaller joint-2 motion and lower speeds, the
+// model predicts trajectory_00's measured torques no worse than the lab's
+// published parameters do on the same preprocessing (docs/identification.md,
+// "Real data: the double pendulum"; 0.315 against 0.351 when measured).
+double relative_torque_error(const std::string& output) {
+  const std::string key = "relative torque error ";
+  const std::size_t at = output.find(key);
+  if (at == std::string::npos) return -1.0;
+  return std::stod(output.substr(at + key.size()));
+}
+
+TEST(Cli, DoublePendulumFitOnTheSmallerRunPredictsTheWiderOneNoWorseThanThePublishedModel) {
+  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_dp";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string robot = config("configs/robots/double_pendulum.yaml"),
+                    fit = config("datasets/double_pendulum/trajectory_01.csv"),
+                    held_out = config("datasets/double_pendulum/trajectory_00.csv"),
+                    model = (dir / "m.yaml").string(), pred = (dir / "p.csv").string();
+  auto r = run("identify -q --robot " + robot + " --torque-sampled --out " + model + " " + fit);
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run("predict --model " + model + " --torque-sampled --out " + pred + " " + held_out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const double identified = relative_torque_error(r.output);
+  // The published parameters, through the same (default) preprocessing.
+  r = run("predict --robot " + robot + " --torque-sampled --out " + pred + " " + held_out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const double published = relative_torque_error(r.output);
+  ASSERT_GT(identified, 0.0);
+  ASSERT_GT(published, 0.0);
+  EXPECT_LT(identified, published);  // strictly: a copy of the nominal values would tie
+  std::printf("double pendulum 01 -> 00: identified %.4f, published %.4f\n", identified, published);
+  fs::remove_all(dir);
+}
+
 TEST(Cli, ExciteWritesATrajectory) {
   const fs::path out = fs::temp_directory_path() / "hosmo_cli_traj.yaml";
   fs::remove(out);
