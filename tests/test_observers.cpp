@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cstdlib>
+#include <limits>
 
 #include "eigen_matchers.hpp"
 #include "hosmo/core/diagnoser.hpp"
@@ -53,6 +54,39 @@ TEST(CholeskySolve, MatchesEigenLltForSpdMatricesAndFlagsTheRest) {
   check_cholesky_solve<3>();
   check_cholesky_solve<4>();
   check_cholesky_solve<6>();
+}
+
+// all_finite (the observers' input and divergence checks) against Eigen's
+// allFinite and std::isfinite, with every kind of special value in every
+// position: ±∞, NaN, the largest and smallest doubles, subnormals, −0.
+TEST(AllFinite, AgreesWithEigenOnEverySpecialValueInEveryPosition) {
+  using V7 = Eigen::Matrix<double, 7, 1>;
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<double> special = {inf,
+                                       -inf,
+                                       std::numeric_limits<double>::quiet_NaN(),
+                                       -std::numeric_limits<double>::quiet_NaN(),
+                                       std::numeric_limits<double>::max(),
+                                       -std::numeric_limits<double>::max(),
+                                       std::numeric_limits<double>::denorm_min(),
+                                       -0.0,
+                                       1e308,
+                                       -1e-320};
+  int finite = 0, not_finite = 0;
+  for (int pos = 0; pos < 7; ++pos)
+    for (const double x : special)
+      for (const double base : {0.0, 1.0, 1e300, -1e300}) {
+        V7 v = V7::Constant(base);
+        v(pos) = x;
+        const bool expect = std::isfinite(x);
+        ASSERT_EQ(hosmo::all_finite(v), expect) << "x = " << x << " at " << pos;
+        ASSERT_EQ(hosmo::all_finite(v), v.allFinite());
+        (expect ? finite : not_finite) += 1;
+      }
+  EXPECT_GT(finite, 0);
+  EXPECT_GT(not_finite, 0);
+  EXPECT_TRUE(hosmo::all_finite(V7::Constant(std::numeric_limits<double>::max())));  // no overflow
+  EXPECT_TRUE(hosmo::all_finite(Eigen::Matrix<double, 3, 3>::Random()));
 }
 
 TEST(FirstOrderLowPass, UnitDcGainAndTimeConstant) {

@@ -7,6 +7,18 @@
 
 namespace hosmo {
 
+/// True when every entry of `v` is finite: Eigen's allFinite(), in one pass
+/// of multiply-adds.  x·0 is 0 for a finite x and NaN for ±∞ or NaN (IEEE
+/// 754, without -ffast-math), and a NaN survives the sum.  Eigen's form
+/// ((v − v) == (v − v)).all() was not inlined and took 5 % of a 7-joint
+/// Sub-Optimal replay (docs/benchmarks.md).
+template <class Derived>
+[[nodiscard]] inline bool all_finite(const Eigen::MatrixBase<Derived>& v) noexcept {
+  typename Derived::Scalar acc(0);
+  for (Eigen::Index i = 0; i < v.size(); ++i) acc += v.coeff(i) * typename Derived::Scalar(0);
+  return acc == acc;
+}
+
 /// The LDLᵀ factor (no square roots) of a symmetric positive definite
 /// N × N matrix, N ≥ 4, kept so that several right-hand sides, or several
 /// replays of one log (the tuner), share one factorisation: factor(A) then

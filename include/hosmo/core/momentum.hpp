@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "hosmo/core/linalg.hpp"
 #include "hosmo/core/model_interface.hpp"
 #include "hosmo/core/planar_arm.hpp"
 #include "hosmo/core/step_terms.hpp"
@@ -41,7 +42,7 @@ class MomentumObserverFor {
   }
 
   ObserverStatus step(const Vec& q, const Vec& tau) noexcept {
-    if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
+    if (!all_finite(q) || !all_finite(tau)) return ObserverStatus::non_finite_input;
     dq_ = (q - q_prev_) / h_;
     q_prev_ = q;
     // ṗ = τ + Δτ + Cᵀq̇ − g − friction, and n = C q̇ + g + friction, so the
@@ -74,7 +75,7 @@ class MomentumObserverFor {
   /// after the same previous step): the same numbers, bit for bit.
   ObserverStatus step(const Vec& q, const Vec& tau,
                       const MomentumTerms<N>& t) noexcept requires MomentumTermsModel<M, Vec> {
-    if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
+    if (!all_finite(q) || !all_finite(tau)) return ObserverStatus::non_finite_input;
     dq_ = (q - q_prev_) / h_;
     q_prev_ = q;
     const Vec beta = tau - t.n + t.bdot_dq;
@@ -90,7 +91,7 @@ class MomentumObserverFor {
     const Vec pre = integral_ + h_ * beta;
     r_ = k_implicit_.cwiseProduct(p - pre - p0_);  // K/(1 + K h) (p − I_{k−1} − hβ − p0)
     integral_ = pre + h_ * r_;
-    return r_.allFinite() ? ObserverStatus::ok : ObserverStatus::diverged;
+    return all_finite(r_) ? ObserverStatus::ok : ObserverStatus::diverged;
   }
 
  public:

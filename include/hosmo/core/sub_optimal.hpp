@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "hosmo/core/linalg.hpp"
 #include "hosmo/core/model_interface.hpp"
 #include "hosmo/core/planar_arm.hpp"
 #include "hosmo/core/super_twisting.hpp"
@@ -56,7 +57,7 @@ class SubOptimalObserverFor {
   }
 
   ObserverStatus step(const Vec& q, const Vec& tau) noexcept {
-    if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
+    if (!all_finite(q) || !all_finite(tau)) return ObserverStatus::non_finite_input;
     Vec nb;
     model_.inertia_and_bias(q, x2_, B_, nb);
     return advance(q, cholesky_solve<N>(B_, tau - nb));
@@ -71,7 +72,7 @@ class SubOptimalObserverFor {
   /// the same numbers, bit for bit.
   ObserverStatus step(const Vec& q, const Vec& tau, const InertiaTerms<N>& t) noexcept
       requires(N >= 4) {
-    if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
+    if (!all_finite(q) || !all_finite(tau)) return ObserverStatus::non_finite_input;
     B_ = t.B;
     return advance(q, t.factor.solve(tau - bias_from_terms(model_, q, x2_, t)));
   }
@@ -118,7 +119,7 @@ class SubOptimalObserverFor {
       x2_(i) += h * (u(i) + z2_(i));
     }
     started_ = true;
-    if (!x1_.allFinite() || !x2_.allFinite() || !z2_.allFinite() ||
+    if (!all_finite(x1_) || !all_finite(x2_) || !all_finite(z2_) ||
         e1_.cwiseAbs().maxCoeff() > bound_)
       return ObserverStatus::diverged;
     return ObserverStatus::ok;

@@ -58,7 +58,7 @@ class SuperTwistingObserverFor {
   /// One sample: q_k measured, τ_k commanded.  Updates x̂1, x̂2 and the
   /// injection z2 (rad/s²).  Also leaves B(q_k) for the fault estimate.
   ObserverStatus step(const Vec& q, const Vec& tau) noexcept {
-    if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
+    if (!all_finite(q) || !all_finite(tau)) return ObserverStatus::non_finite_input;
     Vec nb;
     model_.inertia_and_bias(q, x2_, B_, nb);
     return advance(q, cholesky_solve<N>(B_, tau - nb));  // f̂(τ, q, x̂2), held over the step
@@ -73,7 +73,7 @@ class SuperTwistingObserverFor {
   /// the same numbers, bit for bit.
   ObserverStatus step(const Vec& q, const Vec& tau, const InertiaTerms<N>& t) noexcept
       requires(N >= 4) {
-    if (!q.allFinite() || !tau.allFinite()) return ObserverStatus::non_finite_input;
+    if (!all_finite(q) || !all_finite(tau)) return ObserverStatus::non_finite_input;
     B_ = t.B;
     return advance(q, t.factor.solve(tau - bias_from_terms(model_, q, x2_, t)));
   }
@@ -111,7 +111,7 @@ class SuperTwistingObserverFor {
         x2_(i) = x2n;
       }
     }
-    if (!x1_.allFinite() || !x2_.allFinite() || e1_.cwiseAbs().maxCoeff() > bound_)
+    if (!all_finite(x1_) || !all_finite(x2_) || e1_.cwiseAbs().maxCoeff() > bound_)
       return ObserverStatus::diverged;
     return ObserverStatus::ok;
   }
