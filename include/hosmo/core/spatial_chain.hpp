@@ -470,6 +470,24 @@ class SpatialChain {
     return K;
   }
 
+  /// A x for a 3 × 3 A, inlined: Eigen's kernel for this product was an
+  /// out-of-line call, 6 % of a 7-joint replay (docs/benchmarks.md).  For
+  /// doubles it sums in the order Eigen 3.4's kernel does with SSE2 (rows 0
+  /// and 1 as (p0 + p1) + p2, row 2 as p0 + (p1 + p2)), so the results are
+  /// Eigen's to the last bit (the verb digests and the Panda outputs were
+  /// compared); other scalars (ceres::Jet) keep Eigen's product.
+  static Vec3 mv(const Mat3& A, const Vec3& x) noexcept {
+    if constexpr (std::is_same_v<Scalar, double>) {
+      Vec3 r;
+      r(0) = (A(0, 0) * x(0) + A(0, 1) * x(1)) + A(0, 2) * x(2);
+      r(1) = (A(1, 0) * x(0) + A(1, 1) * x(1)) + A(1, 2) * x(2);
+      r(2) = A(2, 0) * x(0) + (A(2, 1) * x(1) + A(2, 2) * x(2));
+      return r;
+    } else {
+      return A * x;
+    }
+  }
+
   /// Joint i's frame from q_i and, for a revolute joint, cos q_i and sin q_i.
   void joint_frame(int i, const Scalar& qi, const Scalar& ct, const Scalar& st,
                    Frames& f) const noexcept {
@@ -517,15 +535,15 @@ class SpatialChain {
     for (int i = 0; i < N; ++i) {
       const auto s = static_cast<std::size_t>(i);
       const Mat3 Rt = f.R[s].transpose();
-      const Vec3 a_i = Rt * (a + dw.cross(f.p[s]) + w.cross(w.cross(f.p[s])));
+      const Vec3 a_i = mv(Rt, a + dw.cross(f.p[s]) + w.cross(w.cross(f.p[s])));
       if (geo_.joints[s].type == JointType::revolute) {
-        const Vec3 w_in = Rt * w;
+        const Vec3 w_in = mv(Rt, w);
         w = w_in + dq(i) * z;
-        dw = Rt * dw + w_in.cross(dq(i) * z) + ddq(i) * z;
+        dw = mv(Rt, dw) + w_in.cross(dq(i) * z) + ddq(i) * z;
         a = a_i;
       } else {
-        w = Rt * w;
-        dw = Rt * dw;
+        w = mv(Rt, w);
+        dw = mv(Rt, dw);
         a = a_i + Scalar(2) * w.cross(dq(i) * z) + ddq(i) * z;
       }
       k.w[s] = w, k.dw[s] = dw, k.a[s] = a;
@@ -547,10 +565,10 @@ class SpatialChain {
       const Vec3& a = k.a[s];
       const Vec3& h = l.first_moment;
       const Vec3 f_i = l.mass * a + dw.cross(h) + w.cross(w.cross(h));
-      const Vec3 n_i = l.inertia * dw + w.cross(l.inertia * w) + h.cross(a);
+      const Vec3 n_i = mv(l.inertia, dw) + w.cross(mv(l.inertia, w)) + h.cross(a);
       if (i + 1 < N) {  // the child's wrench, carried into this frame
-        const Vec3 RF = f.R[s + 1] * F;
-        M = n_i + f.R[s + 1] * M + f.p[s + 1].cross(RF);
+        const Vec3 RF = mv(f.R[s + 1], F);
+        M = n_i + mv(f.R[s + 1], M) + f.p[s + 1].cross(RF);
         F = f_i + RF;
       } else {
         F = f_i, M = n_i;
