@@ -72,7 +72,6 @@ TEST(AllFinite, AgreesWithEigenOnEverySpecialValueInEveryPosition) {
                                        -0.0,
                                        1e308,
                                        -1e-320};
-  int finite = 0, not_finite = 0;
   for (int pos = 0; pos < 7; ++pos)
     for (const double x : special)
       for (const double base : {0.0, 1.0, 1e300, -1e300}) {
@@ -81,10 +80,7 @@ TEST(AllFinite, AgreesWithEigenOnEverySpecialValueInEveryPosition) {
         const bool expect = std::isfinite(x);
         ASSERT_EQ(hosmo::all_finite(v), expect) << "x = " << x << " at " << pos;
         ASSERT_EQ(hosmo::all_finite(v), v.allFinite());
-        (expect ? finite : not_finite) += 1;
       }
-  EXPECT_GT(finite, 0);
-  EXPECT_GT(not_finite, 0);
   EXPECT_TRUE(hosmo::all_finite(V7::Constant(std::numeric_limits<double>::max())));  // no overflow
   EXPECT_TRUE(hosmo::all_finite(Eigen::Matrix<double, 3, 3>::Random()));
 }
