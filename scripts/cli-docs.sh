@@ -14,7 +14,7 @@ hosmo=build/release/hosmo
   echo "  line, field and rule); 1 another failure (for example gnuplot failing in"
   echo "  \`report\`)."
   echo "- **Streams**: logs, progress and summaries go to stderr. Data goes to files,"
-  echo "  or to stdout with \`--out -\` (\`observe\`, \`predict\`), \`--json\` (\`identify\`,"
+  echo "  or to stdout with \`--out -\` (\`observe\`, \`predict\`), \`--json\` (\`identify\`, \`predict\`,"
   echo "  \`tune\`, \`evaluate\`, \`campaign\`) or the tables of \`evaluate\`. Under \`mpirun\`,"
   echo "  rank 0 alone prints and writes (docs/campaigns.md)."
   echo "- **Progress**: long work (\`identify --monte-carlo\`, \`tune\`, \`excite\`) shows"

@@ -9,8 +9,8 @@
 #   tune deployable observers against fault-injected runs (and write the
 #   rule-based start for comparison) -> observe and evaluate the paper's fault
 #   runs -> tune the Super-Twisting observer with each decision kind and compare them
-#   -> tune the Panda's Super-Twisting observer, observe and evaluate its fault
-#   run -> compare rule-based and tuned observers -> a tuning campaign of 8
+#   -> tune the Panda's Super-Twisting and momentum observers, observe and evaluate
+#   its fault run -> compare rule-based and tuned observers -> a tuning campaign of 8
 #   items (over 2 MPI ranks when available) -> report (figures and
 #   out/report/index.html).
 set -euo pipefail
@@ -80,10 +80,15 @@ mkdir -p "$out/diagnosis/decision"
   --decision all --calibrate datasets/comau/excitation.csv --out "$out/diagnosis/decision/decision.yaml" \
   --scores "$out/diagnosis/decision/scores.csv" --json > "$out/diagnosis/decision/decision.json"
 scripts/decision-comparison.sh "$out/diagnosis/decision" | tee "$out/diagnosis/decision/decisions.md"
-echo "== the Panda: tune the Super-Twisting observer on simulated runs around its identified model"
-echo "   (configs/tuning/panda_default.yaml, about 3 min), observe its bundled fault run (never used), evaluate"
-for kind in super_twisting; do
+echo "== the Panda: tune the Super-Twisting observer (fixed thresholds) and the momentum observer"
+echo "   (motion-dependent thresholds) on simulated runs around its identified model"
+echo "   (configs/tuning/panda_default.yaml, about 3 and 2 min), observe its bundled fault run (never"
+echo "   used), evaluate (docs/spatial.md: these two meet the Panda's targets; Sub-Optimal does not)"
+for kind in super_twisting momentum; do
+  decision=threshold
+  [ "$kind" = momentum ] && decision=motion
   "$hosmo" tune --model "$out/identification/panda_model.yaml" --observer "$kind" --seed 1 \
+    --decision "$decision" \
     --scenarios configs/tuning/panda_default.yaml --calibrate datasets/panda/excitation.csv \
     --out "$out/diagnosis/panda_observer_$kind.yaml" \
     --history "$out/diagnosis/panda_tune_${kind}_history.csv" --json > "$out/diagnosis/panda_tune_$kind.json"
@@ -127,9 +132,11 @@ for run in paper_exp slow_faults; do
                   --config "$out/diagnosis/decision/decision.$kind.yaml")
   done
 done
-report_args+=(--diag "$out/diagnosis/panda_faults_super_twisting.csv" --truth datasets/panda/faults.csv
-              --config "$out/diagnosis/panda_observer_super_twisting.yaml"
-              --history "$out/diagnosis/panda_tune_super_twisting_history.csv")
+for kind in super_twisting momentum; do
+  report_args+=(--diag "$out/diagnosis/panda_faults_$kind.csv" --truth datasets/panda/faults.csv
+                --config "$out/diagnosis/panda_observer_$kind.yaml"
+                --history "$out/diagnosis/panda_tune_${kind}_history.csv")
+done
 "$hosmo" report --out "$out/report" "${report_args[@]}" \
   --prediction "$out/identification/paper_exp_prediction.csv" \
   --prediction "$out/identification/double_pendulum_prediction.csv" \

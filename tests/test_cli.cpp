@@ -184,6 +184,16 @@ TEST(Cli, IdentifyBadInputsExitTwoAndWriteNothing) {
   };
   std::ofstream(dir / "short.csv")
       << "t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,0,0,0\n0.001,0,0,0,0,0,0\n";
+  {
+    // Stamped in ms: 1000 × the robot file's sample_time, a unit error.
+    std::ofstream ms(dir / "ms.csv");
+    ms << "t,q1,q2,q3,tau1,tau2,tau3\n";
+    for (int k = 0; k < 200; ++k) ms << k << ",0,0,0,0,0,0\n";
+    // A Panda log without dq, for a robot file whose sensors.velocity is measured.
+    std::ofstream nodq(dir / "nodq.csv");
+    nodq << "t,q1,q2,q3,q4,q5,q6,q7,tau1,tau2,tau3,tau4,tau5,tau6,tau7\n";
+    for (int k = 0; k < 2000; ++k) nodq << k * 0.001 << ",0,0,0,-1,0,1,0,0,0,0,0,0,0,0\n";
+  }
   const std::vector<Case> cases = {
       // A 2-joint robot file for a 3-joint log: its columns do not match.
       {"--robot " + config("configs/robots/double_pendulum.yaml") + " " +
@@ -194,6 +204,12 @@ TEST(Cli, IdentifyBadInputsExitTwoAndWriteNothing) {
       {"--robot " + comau + " " + (dir / "short.csv").string(), "at least 16 are needed"},
       {"--robot " + comau + " --extras friction " + config("datasets/comau/paper_exp.csv"),
        "unknown extra 'friction'"},
+      {"--robot " + config("configs/robots/franka_panda.yaml") + " " + (dir / "nodq.csv").string(),
+       "nodq.csv: field 'dq': the log has no velocity columns, which the robot file's "
+       "sensors.velocity: measured"},
+      {"--robot " + comau + " " + (dir / "ms.csv").string(),
+       "ms.csv:2: field 't': the median time step 1000 ms of column 't' is 1000 × the robot "
+       "file's sample_time 1 ms"},
   };
   for (const auto& c : cases) {
     const auto r = run("identify --out " + out + " " + c.args);
@@ -210,7 +226,9 @@ TEST(Cli, IdentifyBadInputsExitTwoAndWriteNothing) {
 // published parameters do on the same preprocessing (docs/identification.md,
 // "Real data: the double pendulum"; 0.315 against 0.351 when measured).
 double relative_torque_error(const std::string& output) {
-  const std::string key = "relative torque error ";
+  // predict --json (hosmo-predict/1) on stdout.
+  EXPECT_EQ(output.rfind("{\"format\": \"hosmo-predict/1\"", 0), 0u) << output;
+  const std::string key = "\"relative_error_total\": ";
   const std::size_t at = output.find(key);
   if (at == std::string::npos) return -1.0;
   return std::stod(output.substr(at + key.size()));
@@ -226,11 +244,13 @@ TEST(Cli, DoublePendulumFitOnTheSmallerRunPredictsTheWiderOneNoWorseThanThePubli
                     model = (dir / "m.yaml").string(), pred = (dir / "p.csv").string();
   auto r = run("identify -q --robot " + robot + " --torque-sampled --out " + model + " " + fit);
   ASSERT_EQ(r.code, 0) << r.output;
-  r = run("predict --model " + model + " --torque-sampled --out " + pred + " " + held_out);
+  r = run("predict -q --json --model " + model + " --torque-sampled --out " + pred + " " +
+          held_out);
   ASSERT_EQ(r.code, 0) << r.output;
   const double identified = relative_torque_error(r.output);
   // The published parameters, through the same (default) preprocessing.
-  r = run("predict --robot " + robot + " --torque-sampled --out " + pred + " " + held_out);
+  r = run("predict -q --json --robot " + robot + " --torque-sampled --out " + pred + " " +
+          held_out);
   ASSERT_EQ(r.code, 0) << r.output;
   const double published = relative_torque_error(r.output);
   ASSERT_GT(identified, 0.0);

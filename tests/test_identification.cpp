@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 
 #include "eigen_matchers.hpp"
@@ -103,6 +104,65 @@ TEST(Preprocess, DerivativesOfAKnownMotionAndResampling) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("not below Nyquist"), std::string::npos) << e.what();
   }
+}
+
+// A log's stamps against the robot file's sample_time: a factor of 50 or
+// more either way is a unit error (ms or sample numbers for s), refused with
+// the log, its first sample's line and the column; 25 % or more is a warning.
+TEST(Preprocess, LogRateUnlikeTheRobotFilesIsAWarningOrAUnitError) {
+  JointLog log;
+  log.source = "r.csv";
+  log.first_line = 7;
+  auto stamped = [&](double step) {
+    log.t = Eigen::VectorXd::LinSpaced(101, 0.0, 100 * step);
+    return log;
+  };
+  EXPECT_EQ(check_log_rate(stamped(1e-3), 1e-3), "");
+  EXPECT_EQ(check_log_rate(stamped(1.2e-3), 1e-3), "");  // within 25 %
+  EXPECT_EQ(check_log_rate(stamped(1e-3), 0.0), "");     // no sample_time: not checked
+  const std::string w = check_log_rate(stamped(2e-3), 1e-3);
+  EXPECT_NE(w.find("r.csv"), std::string::npos) << w;
+  EXPECT_NE(w.find("2 ms"), std::string::npos) << w;
+  EXPECT_NE(w.find("2 × the robot file's sample_time 1 ms"), std::string::npos) << w;
+  EXPECT_NE(check_log_rate(stamped(0.7e-3), 1e-3), "");
+  EXPECT_NE(check_log_rate(stamped(40e-3), 1e-3), "");  // 40×: slow, but possible
+  for (const double step : {1.0, 1e-3 * 51, 1e-3 / 51, 1e-9}) {
+    try {
+      (void)check_log_rate(stamped(step), 1e-3);
+      ADD_FAILURE() << "step " << step << " accepted";
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("r.csv:7: field 't'"), std::string::npos) << m;
+      EXPECT_NE(m.find("time_scale"), std::string::npos) << m;
+    }
+  }
+  // The median, not the mean: lost samples do not move it.
+  log.t = Eigen::VectorXd::LinSpaced(101, 0.0, 0.1);
+  log.t.tail(10).array() += 5.0;
+  EXPECT_EQ(check_log_rate(log, 1e-3), "");
+}
+
+// Angles far outside the position limits (10 % of the range) are a warning
+// that names the joint and the likely mistake; within them, none.
+TEST(Preprocess, AnglesFarOutsideThePositionLimitsAreAWarning) {
+  JointLog log;
+  log.source = "deg.csv";
+  log.t = Eigen::VectorXd::LinSpaced(50, 0.0, 0.049);
+  log.q = Eigen::MatrixXd::Zero(3, 50);
+  log.q.row(0) = Eigen::RowVectorXd::LinSpaced(50, -1.0, 1.0);
+  log.q.row(1) = Eigen::RowVectorXd::LinSpaced(50, -57.3, 57.3);  // ±1 rad in degrees
+  log.q.row(2) = Eigen::RowVectorXd::LinSpaced(50, 0.0, 2.25);    // 0.25 over a range of 3: within
+  const Eigen::Vector3d lo(-2.0, -2.0, -1.0), hi(2.0, 2.0, 2.0);
+  const auto w = check_log_positions(log, lo, hi);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("deg.csv: q2 spans [-57.3, 57.3] against its position limits [-2, 2]"),
+            std::string::npos)
+      << w[0];
+  EXPECT_NE(w[0].find("degrees"), std::string::npos) << w[0];
+  log.q(2, 49) = 2.31;  // 0.31 over a range of 3: beyond 10 %
+  EXPECT_EQ(check_log_positions(log, lo, hi).size(), 2u);
+  const Eigen::Vector3d inf = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(check_log_positions(log, -inf, inf).empty());  // no limits: not checked
 }
 
 /// A linear regression with a known θ and per-joint noise, laid out as the

@@ -98,6 +98,31 @@ TEST(Csv, TextInANumberFieldNamesLineAndColumn) {
                      {"bad.csv:3", "field 'q1'", "'abc' is not a number"});
 }
 
+// Headers as other tools write them: pandas' unnamed row index first, names
+// in double quotes; what is refused says what to fix.
+TEST(Csv, HeadersOfPandasAndQuotedNamesAreReadAndSemicolonsNamed) {
+  const CsvTable p = parse_csv(",t,q1\n0,0,1.5\n1,0.001,2\n", "p.csv");
+  ASSERT_EQ(p.columns.size(), 2u);  // the index is not read
+  EXPECT_EQ(p.columns[0], "t");
+  EXPECT_EQ(p.values[0][1], 0.001);
+  EXPECT_EQ(p.values[1][1], 2.0);
+  const CsvTable q = parse_csv("\"t\", \"q1\"\n0,1.5\n", "q.csv");
+  ASSERT_EQ(q.columns.size(), 2u);
+  EXPECT_EQ(q.columns[1], "q1");
+  EXPECT_EQ(q.values[1][0], 1.5);
+  expect_input_error([] { (void)parse_csv("t,,q1\n0,0,1\n", "e.csv"); },
+                     {"e.csv:1", "empty column name", "only the first column may be unnamed"});
+  expect_input_error([] { (void)parse_csv(",\n0,0\n", "e.csv"); }, {"e.csv:1", "empty column"});
+  expect_input_error([] { (void)parse_csv("\"t,q1\"\n0,1\n", "u.csv"); },
+                     {"u.csv:1", "quote or a comma inside"});
+  expect_input_error([] { (void)parse_csv("t;q1;q2\n0;1;2\n", "s.csv"); },
+                     {"s.csv:1", "one column holding ';'", "comma-separated"});
+  expect_input_error([] { (void)parse_csv("t\tq1\n0\t1\n", "b.csv"); },
+                     {"b.csv:1", "one column holding '\\t'"});
+  expect_input_error([] { (void)parse_csv("t,\"t\"\n0,1\n", "d.csv"); },
+                     {"d.csv:1", "field 't'", "twice"});
+}
+
 TEST(Csv, RaggedRowsAreRejected) {
   expect_input_error([] { (void)parse_csv("t,q1,q2\n0,1\n", "r.csv"); },
                      {"r.csv:2", "2 fields", "header has 3"});
@@ -131,6 +156,23 @@ TEST(Log, MissingColumnNaNAndTimeOrderAreRejected) {
             parse_csv("t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n", "o.csv"), robot);
       },
       {"o.csv:3", "field 't'", "not strictly increasing"});
+  // Epoch stamps (libfranka's): the message shows the two stamps in full, not
+  // as one rounded figure twice.
+  expect_input_error(
+      [&] {
+        (void)to_joint_log(parse_csv("t,q1,q2,q3,tau1,tau2,tau3\n1765000000.002,0,0,0,0,0,0\n"
+                                     "1765000000.001,0,0,0,0,0,0\n",
+                                     "e.csv"),
+                           robot);
+      },
+      {"e.csv:3", "field 't'", "(1765000000.001 after 1765000000.002)"});
+  // The message names the whole header, also columns the log does not need.
+  expect_input_error(
+      [&] {
+        (void)to_joint_log(parse_csv("time,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,0,0,0\n", "h.csv"),
+                           robot);
+      },
+      {"h.csv", "field 't'", "header has: time,q1,", "log_columns"});
 }
 
 TEST(Log, DoublePendulumColumnMapAndOffset) {

@@ -204,6 +204,44 @@ TEST(StampGrid, PutsJitteredStampsOnTheGridAndCountsLostSamples) {
   EXPECT_GT(checked, 17000);
 }
 
+// A log stamped by a PC clock that runs at another rate than the robot's:
+// the grid follows the drift (a grid of fixed period refused a 50 ppm clock
+// after 6 s of the bundled fault run), over a minute at 1 kHz, with jitter
+// and lost samples; a 5 % rate error is still refused.
+TEST(StampGrid, FollowsAClockThatDriftsAgainstTheControllersRate) {
+  const double h = 0.001;
+  for (const double ppm : {-1000.0, -100.0, 50.0, 100.0, 1000.0}) {
+    std::mt19937 gen(7);
+    std::uniform_real_distribution<double> jitter(-0.3 * h, 0.3 * h), u(0.0, 1.0);
+    StampGrid grid(h);
+    const double period = h * (1.0 + ppm * 1e-6);  // a robot period on the stamps' clock
+    long last = 0;
+    EXPECT_EQ(grid.advance(0.0, "d.csv", 2, "t"), 0);
+    for (long slot = 1; slot < 60000; ++slot) {
+      if (u(gen) < 0.1) continue;  // lost
+      const double t = static_cast<double>(slot) * period + jitter(gen);
+      ASSERT_EQ(grid.advance(t, "d.csv", 2 + slot, "t"), slot - last)
+          << ppm << " ppm, at slot " << slot;
+      last = slot;
+    }
+  }
+  for (const double rate : {1.05, 0.95}) {
+    const std::string err = error_of([&] {
+      StampGrid grid(h);
+      for (long k = 0; k < 5000; ++k) (void)grid.advance(k * rate * h, "d.csv", 2 + k, "t");
+    });
+    EXPECT_NE(err.find("d.csv:"), std::string::npos) << rate << ": " << err;
+  }
+  // 0.3 %, regular: no stamp is off the grid, the rate is what is refused.
+  const std::string err = error_of([&] {
+    StampGrid grid(h);
+    for (long k = 0; k < 5000; ++k) (void)grid.advance(k * 1.003 * h, "d.csv", 2 + k, "t");
+  });
+  EXPECT_NE(err.find("ppm off the config's sample_time 1 ms (at most 2000 ppm is followed)"),
+            std::string::npos)
+      << err;
+}
+
 TEST(StampGrid, RefusesStampsOffTheGridInOnePeriodOrBeyondAGapOrAtAnotherRate) {
   const double h = 0.001;
   auto run = [&](const std::vector<double>& t) {

@@ -393,7 +393,7 @@ void add_predict(CLI::App& app, Action& action) {
   struct PredictOptions {
     std::string model, robot, out, log;
     PreprocessOptions pre;
-    bool quiet = false;
+    bool quiet = false, json = false;
   };
   auto o = std::make_shared<PredictOptions>();
   CLI::App* sub = app.add_subcommand(
@@ -412,12 +412,17 @@ void add_predict(CLI::App& app, Action& action) {
   model->excludes(robot);
   sub->add_option("--out,-o", o->out, "output CSV; '-' for standard output")->required();
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
+  sub->add_flag("--json", o->json,
+                "print the errors as JSON on stdout (hosmo-predict/1; not with --out -)");
   sub->add_option("log", o->log, "log (CSV)")->required()->check(existing_input());
   add_preprocess_options(sub, o->pre);
   sub->callback([&action, o] {
     action = [o]() -> int {
       if (o->model.empty() == o->robot.empty())
         throw InputError("predict: give exactly one of --model or --robot");
+      if (o->json && o->out == "-")
+        throw InputError(
+            "predict: --json and --out - would both write to standard output; give --out a file");
       OutputPlan plan;
       plan.input(o->model);
       plan.input(o->robot);
@@ -453,8 +458,26 @@ void add_predict(CLI::App& app, Action& action) {
               std::vector<double>(c.data(), c.data() + c.size()));
       }
       write_output(o->out, format_csv(t));
-      if (o->quiet) return 0;
+      for (const auto& w : pr.warnings) std::fprintf(stderr, "predict: warning: %s\n", w.c_str());
       const Validation& v = pr.validation;
+      if (o->json) {
+        Json j;
+        j.begin_object()
+            .string("format", "hosmo-predict/1")
+            .string("log", o->log)
+            .string("out", o->out)
+            .integer("samples", pr.samples())
+            .number("relative_error_total", v.relative_error_total)
+            .begin_array("relative_error");
+        for (long i = 0; i < v.relative_error.size(); ++i) j.number(v.relative_error(i));
+        j.end_array().begin_array("nrmse");
+        for (long i = 0; i < v.nrmse.size(); ++i) j.number(v.nrmse(i));
+        j.end_array().begin_array("warnings");
+        for (const auto& w : pr.warnings) j.string(w);
+        j.end_array().end_object();
+        std::printf("%s\n", j.text().c_str());
+      }
+      if (o->quiet) return 0;
       std::fprintf(stderr,
                    "predict: %ld samples, relative torque error %.4f (per joint:", pr.samples(),
                    v.relative_error_total);

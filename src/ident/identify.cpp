@@ -202,10 +202,29 @@ void nominal_prior(const RobotDescription& robot, const RegressorExtras& extras,
   }
 }
 
+namespace {
+/// A log against its robot file (check_log_rate, and check_log_positions for
+/// a spatial arm's limits): throws on a unit error, appends the warnings.
+void check_log(const JointLog& log, const RobotDescription& robot,
+               std::vector<std::string>& warnings) {
+  if (std::string w = check_log_rate(log, robot.sample_time); !w.empty())
+    warnings.push_back(std::move(w));
+  if (robot.is_spatial())
+    for (auto& w :
+         check_log_positions(log, robot.spatial->position_min, robot.spatial->position_max))
+      warnings.push_back(std::move(w));
+}
+}  // namespace
+
 IdentifySummary identify(const RobotDescription& robot, const std::vector<LogInput>& inputs,
                          const std::vector<LogInput>& validation, const IdentifyOptions& o) {
   if (inputs.empty()) throw InputError("identify: no log to fit");
   const PreprocessOptions& pre = o.preprocess;
+  // A unit error in the stamps fails here, before any work; stamps or angles
+  // that look wrong are warnings.
+  std::vector<std::string> log_warnings;
+  for (const auto* group : {&inputs, &validation})
+    for (const auto& in : *group) check_log(in.log, robot, log_warnings);
   std::vector<PreprocessedLog> logs;
   for (const auto& in : inputs) logs.push_back(preprocess(in.log, pre));
   std::optional<ExtrasSelection> selection;
@@ -299,6 +318,7 @@ IdentifySummary identify(const RobotDescription& robot, const std::vector<LogInp
           " %");
     }
   }
+  m.warnings.insert(m.warnings.begin(), log_warnings.begin(), log_warnings.end());
   m.samples = reg.samples();
   m.condition_number = est.identifiability.condition_number;
   m.rank = est.identifiability.rank;
@@ -387,11 +407,12 @@ Prediction predict(const ModelFile& m, const JointLog& log, PreprocessOptions pr
   const RobotDescription robot = m.identified_robot();
   if (pre.cutoff_hz <= 0) pre.cutoff_hz = m.cutoff_hz;
   if (pre.decimate <= 0) pre.decimate = 1;
+  Prediction p;
+  check_log(log, robot, p.warnings);
   const PreprocessedLog l = preprocess(log, pre);
   const Regression reg = build_regression(robot, m.extras, {l});
   const Eigen::VectorXd pred = reg.A * m.values;
   const int n = robot.joints;
-  Prediction p;
   p.t = l.t;
   p.tau.resize(l.samples(), n);
   p.tau_pred.resize(l.samples(), n);

@@ -141,6 +141,47 @@ Eigen::Matrix3d derivative_noise_gain(int order, double cutoff_hz, double h) {
   return G;
 }
 
+std::string check_log_rate(const JointLog& log, double sample_time) {
+  if (!(sample_time > 0) || log.samples() < 2) return "";
+  const double h = median_step(log.t);
+  const double ratio = h / sample_time;
+  const std::string said = "the median time step " + format_significant(h * 1e3, 4) +
+                           " ms of column 't' is " + format_significant(ratio, 4) +
+                           " × the robot file's sample_time " +
+                           format_significant(sample_time * 1e3, 4) + " ms";
+  if (ratio > 50.0 || ratio < 1.0 / 50.0)
+    throw InputError::at(
+        log.source, log.first_line, "t",
+        said +
+            ": 't' must be in seconds (for a log stamped in ms, µs or ns set the robot "
+            "file's log_columns.time_scale to 1e-3, 1e-6 or 1e-9), or the robot file's "
+            "sample_time is wrong");
+  if (ratio > 1.25 || ratio < 0.8)
+    return log.source + ": " + said +
+           "; identification uses the log's step (check the robot file's sample_time: the "
+           "observer runs at it)";
+  return "";
+}
+
+std::vector<std::string> check_log_positions(const JointLog& log, const Eigen::VectorXd& lo,
+                                             const Eigen::VectorXd& hi) {
+  std::vector<std::string> w;
+  if (log.samples() == 0 || lo.size() != log.q.rows() || hi.size() != log.q.rows()) return w;
+  for (long i = 0; i < log.q.rows(); ++i) {
+    if (!std::isfinite(lo(i)) || !std::isfinite(hi(i))) continue;
+    const double margin = 0.1 * (hi(i) - lo(i));
+    const double a = log.q.row(i).minCoeff(), b = log.q.row(i).maxCoeff();
+    if (a >= lo(i) - margin && b <= hi(i) + margin) continue;
+    w.push_back(log.source + ": q" + std::to_string(i + 1) + " spans [" + format_significant(a, 4) +
+                ", " + format_significant(b, 4) + "] against its position limits [" +
+                format_significant(lo(i), 4) + ", " + format_significant(hi(i), 4) +
+                "]: is the log in degrees (log_columns.angle_scale: 0.017453292519943295), its "
+                "angle zero not the robot file's (joint_convention.offset), or the column "
+                "another joint's?");
+  }
+  return w;
+}
+
 PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& o) {
   PreprocessedLog out;
   out.source = log.source;
@@ -188,7 +229,11 @@ PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& o) {
   const long n = q.rows();
   Eigen::MatrixXd v(n, mm), a(n, mm);
   if (o.use_logged_velocity) {
-    if (!dq.size()) throw InputError::at(log.source, 0, "dq", "the log has no velocity columns");
+    if (!dq.size())
+      throw InputError::at(log.source, 0, "dq",
+                           "the log has no velocity columns, which the robot file's "
+                           "sensors.velocity: measured (or --use-logged-velocity) asks for: add "
+                           "them, or set sensors.velocity: none to differentiate q instead");
     v = filter_rows(sos, dq);
     for (long k = 1; k + 1 < mm; ++k) a.col(k) = (v.col(k + 1) - v.col(k - 1)) / (2 * h);
   } else {

@@ -35,10 +35,11 @@ int CsvTable::require(std::string_view name) const {
   if (c < 0)
     throw InputError::at(
         source, 0, std::string(name), "required column is missing (header has: " + [&] {
+          // The whole header, not only the columns kept (parse_csv's keep).
           std::string s;
-          for (const auto& n : columns) s += (s.empty() ? "" : ",") + n;
+          for (const auto& n : header.empty() ? columns : header) s += (s.empty() ? "" : ",") + n;
           return s;
-        }() + ")");
+        }() + "; a log of another layout is mapped by the robot file's log_columns)");
   return c;
 }
 
@@ -111,14 +112,31 @@ std::vector<std::string> parse_csv_header(std::string_view line, const std::stri
   std::size_t p = 0;
   while (true) {
     const std::size_t c = line.find(',', p);
-    const std::string_view name =
+    std::string_view name =
         trim(line.substr(p, c == std::string_view::npos ? std::string_view::npos : c - p));
-    if (name.empty())
-      throw InputError::at(source, line_no, "", "empty column name in the header row");
+    // A name in double quotes (CSV quoting, as Python's csv.QUOTE_ALL writes)
+    // is the name inside; quotes anywhere else are refused.
+    if (name.size() >= 2 && name.front() == '"' && name.back() == '"')
+      name = trim(name.substr(1, name.size() - 2));
+    if (name.find('"') != std::string_view::npos)
+      throw InputError::at(source, line_no, std::string(name),
+                           "a column name with a quote or a comma inside is not supported");
+    // The first column may be unnamed: pandas' to_csv writes its row index so.
+    // Such a column is never read.
+    if (name.empty() && !(names.empty() && c != std::string_view::npos))
+      throw InputError::at(source, line_no, "",
+                           "empty column name in the header row (only the first column may be "
+                           "unnamed, as pandas' row index)");
     names.emplace_back(name);
     if (c == std::string_view::npos) break;
     p = c + 1;
   }
+  if (names.size() == 1 && names[0].find_first_of(";\t") != std::string::npos)
+    throw InputError::at(source, line_no, "",
+                         "the header row is one column holding '" +
+                             std::string(names[0].find(';') != std::string::npos ? ";" : "\\t") +
+                             "': hosmo reads comma-separated logs (write them with ',' between "
+                             "fields)");
   for (std::size_t i = 0; i < names.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (names[i] == names[j])
@@ -195,7 +213,7 @@ CsvTable parse_csv(std::string_view text, const std::string& source,
       const std::size_t ncol = t.header.size();
       slot.assign(ncol, -1);
       for (std::size_t c = 0; c < ncol; ++c) {
-        bool wanted = keep == nullptr;
+        bool wanted = keep == nullptr && !t.header[c].empty();  // an unnamed index: not read
         if (keep)
           for (const auto& k : *keep) wanted = wanted || k == t.header[c];
         if (wanted) {

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/number.hpp"
 
 namespace hosmo {
 
@@ -104,34 +105,47 @@ void check_time_step(const Eigen::VectorXd& t, double sample_time, const std::st
 
 int StampGrid::advance(double t, const std::string& source, long line, const std::string& column) {
   auto ms = [](double s) { return g(s * 1e3) + " ms"; };
-  if (!started_) {
-    started_ = true;
+  if (count_ == 0) {  // the first stamp: the grid's origin
     t0_ = prev_t_ = t;
-    c_ = 1.0;
+    count_ = 1;
     return 0;
   }
-  const double x = (t - t0_) / h_;
-  const double frac = x - std::round(x);
-  c_ += std::cos(2 * M_PI * frac);
-  s_ += std::sin(2 * M_PI * frac);
-  const double phase = std::atan2(s_, c_) / (2 * M_PI);
-  const long slot = std::lround(x - phase);
-  const double off = x - phase - static_cast<double>(slot);
+  // The grid is a line t = t0 + mean_y + b (slot − mean_u) fitted to the
+  // stamps against their periods by least squares that forget (over all
+  // stamps at first, then over about the last kMemory), so that it follows a
+  // recorder whose clock runs at another rate than the controller's (a PC
+  // clock 50 ppm fast drifts one period in 20 s). Its slope b is the nominal
+  // period until kSlopeStart stamps are in.
+  const double y = t - t0_;
+  const double b = count_ >= kSlopeStart && cuu_ > 0 ? cuy_ / cuu_ : h_;
+  const double x = mean_u_ + (y - mean_y_) / b;  // the stamp's place on the grid, in periods
+  const long slot = std::lround(x);
+  const double off = x - static_cast<double>(slot);
   if (std::abs(off) > 0.45)
-    throw InputError::at(source, line, column,
-                         "stamp " + g(t) + " s is " + ms(std::abs(off) * h_) + " off the " +
-                             ms(h_) + " grid of the earlier samples (jittered stamps may be off " +
-                             "by up to 0.45 periods)");
+    throw InputError::at(
+        source, line, column,
+        "stamp " + format_number(t) + " s is " + ms(std::abs(off) * h_) + " off the " + ms(h_) +
+            " grid of the earlier samples (jittered stamps may be off by up to 0.45 periods)");
   const long step = slot - last_;
   if (step < 1)
     throw InputError::at(source, line, column,
-                         "two samples in one " + ms(h_) + " period (" + g(prev_t_) + " and " +
-                             g(t) + " s): the log is faster than the config's sample_time");
+                         "two samples in one " + ms(h_) + " period (" + format_number(prev_t_) +
+                             " and " + format_number(t) +
+                             " s): the log is faster than the config's sample_time");
   if (step > kMaxGap)
     throw InputError::at(source, line, column,
                          "a gap of " + ms(t - prev_t_) + " (" + std::to_string(step - 1) +
                              " lost samples, at most " + std::to_string(kMaxGap - 1) +
                              " are bridged): split the log there");
+  // The fitted period against the controller's: the stamps' clock rate.
+  const double rate = b / h_ - 1.0;
+  if (count_ >= kMemory && std::abs(rate) > kMaxClockRate)
+    throw InputError::at(
+        source, line, column,
+        "the stamps' period is " + g(rate * 1e6) + " ppm off the config's sample_time " + ms(h_) +
+            " (at most " + g(kMaxClockRate * 1e6) +
+            " ppm is followed): the log's clock or rate is not the config's; resample it, or "
+            "export/tune a config for its rate");
   if (step > 1) {
     if (run_++ == 0) run_line_ = line;
     if (run_ >= 10)
@@ -143,6 +157,14 @@ int StampGrid::advance(double t, const std::string& source, long line, const std
   } else {
     run_ = 0;
   }
+  // This stamp into the fit (exponentially weighted means and covariances).
+  ++count_;
+  const double w = 1.0 / static_cast<double>(std::min(count_, kMemory));
+  const double du = static_cast<double>(slot) - mean_u_, dy = y - mean_y_;
+  mean_u_ += w * du;
+  mean_y_ += w * dy;
+  cuu_ = (1.0 - w) * (cuu_ + w * du * du);
+  cuy_ = (1.0 - w) * (cuy_ + w * du * dy);
   last_ = slot;
   prev_t_ = t;
   return static_cast<int>(step);
@@ -183,9 +205,9 @@ JointLog to_joint_log(const CsvTable& table, const RobotDescription& robot, long
   log.t = columns(table, {cm.t}, cm.time_scale).row(0).transpose();
   for (long r = 1; r < rows; ++r)
     if (!(log.t(r) > log.t(r - 1)))
-      throw InputError::at(
-          table.source, header_line(table) + 1 + r, cm.t,
-          "time is not strictly increasing (" + g(log.t(r)) + " after " + g(log.t(r - 1)) + ")");
+      throw InputError::at(table.source, header_line(table) + 1 + r, cm.t,
+                           "time is not strictly increasing (" + format_number(log.t(r)) +
+                               " after " + format_number(log.t(r - 1)) + ")");
   log.q = columns(table, cm.q, cm.angle_scale);
   for (int i = 0; i < n; ++i)
     log.q.row(i) = (log.q.row(i).array() * robot.joint_sign(i) + robot.joint_offset(i)).matrix();
@@ -275,9 +297,9 @@ LogStream::Line LogStream::feed(std::string_view line, long line_no) {
   check_sample(robot_, source_, line_no, q_, tau_);
   if (started_) {
     if (!(t > t_prev_))
-      throw InputError::at(
-          source_, line_no, cm.t,
-          "time is not strictly increasing (" + g(t) + " after " + g(t_prev_) + ")");
+      throw InputError::at(source_, line_no, cm.t,
+                           "time is not strictly increasing (" + format_number(t) + " after " +
+                               format_number(t_prev_) + ")");
     if (sample_time_ > 0 && !robot_.jittered_stamps)
       check_step(t - t_prev_, sample_time_, source_, line_no, cm.t, 0.1);
   }

@@ -146,9 +146,10 @@ IdentifySummary identify(const RobotDescription& robot, const std::vector<LogInp
 /// preprocessing as identification.
 struct Prediction {
   Eigen::VectorXd t;
-  Eigen::MatrixXd tau;       ///< the log's torques after preprocessing (samples × joints)
-  Eigen::MatrixXd tau_pred;  ///< Φ θ (samples × joints)
-  Validation validation;     ///< errors of tau_pred against tau
+  Eigen::MatrixXd tau;                ///< the log's torques after preprocessing (samples × joints)
+  Eigen::MatrixXd tau_pred;           ///< Φ θ (samples × joints)
+  Validation validation;              ///< errors of tau_pred against tau
+  std::vector<std::string> warnings;  ///< e.g. a log rate unlike the robot file's (check_log_rate)
   [[nodiscard]] long samples() const { return t.size(); }
 };
 

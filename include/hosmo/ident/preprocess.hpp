@@ -57,6 +57,22 @@ struct PreprocessedLog {
 /// white noise through a zero-phase Butterworth and central differences at step h.
 Eigen::Matrix3d derivative_noise_gain(int order, double cutoff_hz, double h);
 
+/// The log's median time step against the robot file's `sample_time` (s):
+/// throws InputError (naming the log, its first sample's line and `t`) when
+/// they differ by more than 50× either way, which is a unit error (stamps in
+/// ms, µs, ns or sample numbers), and returns a warning when they differ by
+/// more than 25 % (identification then uses the log's own step); "" otherwise.
+/// A sample_time ≤ 0 or a log of fewer than two samples is not checked.
+std::string check_log_rate(const JointLog& log, double sample_time);
+
+/// The log's joint angles against the robot file's position limits [lo, hi]
+/// (after the joint convention): one warning per joint whose angles leave
+/// the limits by more than 10 % of their range, which is a unit or zero
+/// error (degrees, a wrong joint_convention offset) or a wrong column, not a
+/// motion the arm can make.  Joints without finite limits are not checked.
+std::vector<std::string> check_log_positions(const JointLog& log, const Eigen::VectorXd& lo,
+                                             const Eigen::VectorXd& hi);
+
 /// Preprocesses one log.  Throws InputError (naming the log) when the cut-off
 /// is not below Nyquist or the log is too short for the filter and the trim.
 PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& options);

@@ -46,7 +46,9 @@ NumberError parse_number(std::string_view field, double& v);
 /// The rule an error breaks, for a message ("'1e999' is out of range ...").
 std::string number_rule(NumberError e, std::string_view field);
 
-/// Parses a header row into its column names (no empty or repeated name).
+/// Parses a header row into its column names: no repeated name, a name in
+/// double quotes is the name inside, and only the first column may be
+/// unnamed (pandas' row index; its name is "" and it is never read).
 std::vector<std::string> parse_csv_header(std::string_view line, const std::string& source,
                                           long line_no);
 

@@ -36,24 +36,35 @@ void check_time_step(const Eigen::VectorXd& t, double sample_time, const std::st
                      long first_line, double tolerance = 0.1);
 
 /// Puts jittered time stamps on the controller's grid of period h (robot
-/// sensors.stamps: jittered, as libfranka logs).  The grid's phase is the
-/// circular mean of the stamps' offsets so far; each stamp must lie within
-/// ±0.45 h of its grid instant, in a later period than the previous one,
-/// at most kMaxGap periods after it, and no 10 steps in a row may skip a
-/// period (that is a log at another rate).  Errors name the line and say
-/// which rule broke.
+/// sensors.stamps: jittered, as libfranka logs).  The grid is a line fitted
+/// to the earlier stamps against their periods (forgetting least squares),
+/// so it follows a recorder's clock that runs a little off the robot's; each
+/// stamp must lie within ±0.45 h of its grid instant, in a later period than
+/// the previous one, at most kMaxGap periods after it, the fitted period
+/// within kMaxClockRate of h, and no 10 steps in a row may skip a period
+/// (that is a log at another rate).  Errors name the line and say which
+/// rule broke.
 class StampGrid {
  public:
   static constexpr int kMaxGap = 50;  ///< largest gap bridged (periods)
+  /// Stamps the grid's line is fitted over, once that many are in (a
+  /// forgetting least squares): a clock off by a constant rate is followed
+  /// without lag, and the line's place moves by about jitter/√kMemory.
+  static constexpr long kMemory = 1000;
+  /// Stamps before the line's slope is fitted (the nominal period until then).
+  static constexpr long kSlopeStart = 50;
+  /// The largest clock rate error followed (relative), checked once kMemory
+  /// stamps are in: beyond it the log is refused as one at another rate.
+  static constexpr double kMaxClockRate = 2e-3;
   explicit StampGrid(double h) : h_(h) {}
   /// Periods from the previous stamp to `t` (0 for the first stamp).
   int advance(double t, const std::string& source, long line, const std::string& column);
 
  private:
-  double h_, t0_ = 0.0, c_ = 0.0, s_ = 0.0, prev_t_ = 0.0;
-  long last_ = 0, run_line_ = 0;
+  double h_, t0_ = 0.0, prev_t_ = 0.0;
+  double mean_u_ = 0.0, mean_y_ = 0.0, cuu_ = 0.0, cuy_ = 0.0;  // the fit (stamps − t0)
+  long last_ = 0, run_line_ = 0, count_ = 0;                    // count_: stamps seen (0: none yet)
   int run_ = 0;
-  bool started_ = false;
 };
 
 /// The sample-time rule of a log for `robot`'s observer at `sample_time`:
