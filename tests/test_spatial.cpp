@@ -10,11 +10,13 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/QR>
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <type_traits>
 
 #include "hosmo/core/base_parameters.hpp"
+#include "hosmo/core/error.hpp"
 #include "hosmo/core/model_interface.hpp"
 #include "hosmo/core/momentum.hpp"
 #include "hosmo/core/planar_arm.hpp"
@@ -360,6 +362,63 @@ TEST(BaseParameters, ThePandaHas43InertialBaseParameters) {
   const hosmo::BaseParameters b = hosmo::base_parameters(chain, lo, hi, 2.0, 5.0, 300);
   EXPECT_EQ(b.rank, 50);
   expect_base_parameters_reproduce_the_torques(chain, b);
+}
+
+// Any independent set of the regressor's columns that spans it is a base
+// set (base_parameters_with): exchanging a base parameter for a column
+// folded into it keeps one, with the same torques; a set that is not
+// independent, or misses a direction, is refused.
+TEST(BaseParameters, AnotherIndependentSetOfThePandaIsABaseSetWithTheSameTorques) {
+  const SpatialChain<double, 7> chain(panda_geometry(), random_parameters<7>(23));
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(7, -M_PI), hi = -lo;
+  const Eigen::MatrixXd W = hosmo::stacked_regressor(chain, lo, hi, 2.0, 5.0, 300, 1);
+  const auto names = chain.parameter_names();
+  const hosmo::BaseParameters a = hosmo::base_parameters_from(W, names);
+  ASSERT_EQ(a.rank, 50);
+  // The same selection gives the same base set (a second derivation of P).
+  const hosmo::BaseParameters same = hosmo::base_parameters_with(W, names, a.independent);
+  EXPECT_EQ(same.names, a.names);
+  EXPECT_LT((same.combination - a.combination).cwiseAbs().maxCoeff(), 1e-9);
+  // Exchange every base parameter that has a folded column with that column.
+  int exchanged = 0;
+  std::vector<int> other = a.independent;
+  for (int i = 0; i < a.rank; ++i) {
+    for (long j = 0; j < a.combination.cols(); ++j) {
+      const bool free = std::find(other.begin(), other.end(), j) == other.end();
+      if (free && j != a.independent[static_cast<std::size_t>(i)] &&
+          std::abs(a.combination(i, j)) > 0.1) {
+        std::vector<int> trial = other;
+        trial[static_cast<std::size_t>(i)] = static_cast<int>(j);
+        try {
+          (void)hosmo::base_parameters_with(W, names, trial);
+          other = trial;
+          ++exchanged;
+        } catch (const hosmo::InputError&) {
+        }
+        break;
+      }
+    }
+  }
+  EXPECT_GE(exchanged, 10);
+  const hosmo::BaseParameters b = hosmo::base_parameters_with(W, names, other);
+  EXPECT_EQ(b.rank, 50);
+  EXPECT_NE(b.names, a.names);
+  expect_base_parameters_reproduce_the_torques(chain, b);
+  // β_b of a θ gives the torques of β_a of the same θ (W₁ᵃ Pᵃ θ = W₁ᵇ Pᵇ θ).
+  const Eigen::VectorXd theta = chain.parameters().to_theta(chain.extras());
+  EXPECT_LT((W * a.embed(a.combination * theta) - W * b.embed(b.combination * theta)).norm(),
+            1e-8 * (W * theta).norm());
+  // Not a base set: one parameter too few, or two that are dependent.
+  std::vector<int> short_set(a.independent.begin(), a.independent.end() - 1);
+  EXPECT_THROW((void)hosmo::base_parameters_with(W, names, short_set), hosmo::InputError);
+  std::vector<int> twice = a.independent;
+  twice[1] = twice[0];
+  EXPECT_THROW((void)hosmo::base_parameters_with(W, names, twice), hosmo::InputError);
+  // XX1 has no effect at all (link 1 turns about its z axis: only ZZ1 acts).
+  std::vector<int> dependent = a.independent;
+  const int xx1 = static_cast<int>(std::find(names.begin(), names.end(), "XX1") - names.begin());
+  dependent[0] = xx1;
+  EXPECT_THROW((void)hosmo::base_parameters_with(W, names, dependent), hosmo::InputError);
 }
 
 TEST(SpatialChain, InertiaRateIsTheDerivativeOfBAlongTheVelocity) {

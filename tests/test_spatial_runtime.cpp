@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -181,6 +182,42 @@ TEST_F(SpatialObserverFile, KeepsTheIdentifiedBaseParameters) {
   const std::string err = error_of([&] { (void)load_observer(g); });
   EXPECT_NE(err.find("parameters.names"), std::string::npos) << err;
   EXPECT_NE(err.find("base set of these frames"), std::string::npos) << err;
+}
+
+// A file written by a build whose rounding pivoted onto other columns names
+// another base set of the same frames: it loads, with the same torques.
+TEST_F(SpatialObserverFile, LoadsAnotherBaseSetOfTheSameFrames) {
+  ObserverConfig c = panda_config(ObserverKind::super_twisting);
+  const auto arm = ModelFactory<SpatialModel<double, 7>>::make(c.robot);
+  const Eigen::VectorXd hi = Eigen::VectorXd::Constant(7, M_PI);
+  const Eigen::MatrixXd W = stacked_regressor(arm.full(), -hi, hi, 2.0, 5.0, 400, 1);
+  const BaseParameters& a = *c.robot.base;
+  std::vector<int> other = a.independent;
+  for (long j = 0; j < a.combination.cols(); ++j)  // the first column folded into row 0
+    if (std::find(other.begin(), other.end(), j) == other.end() &&
+        std::abs(a.combination(0, j)) > 0.1) {
+      other[0] = static_cast<int>(j);
+      break;
+    }
+  ASSERT_NE(other, a.independent);
+  const BaseParameters b = base_parameters_with(W, a.standard_names, other);
+  ASSERT_NE(b.names, a.names);
+  c.robot.parameter_names = b.names;
+  c.robot.parameters = b.combination * a.embed(c.robot.parameters);
+  c.robot.variances = Eigen::VectorXd::Constant(b.rank, 1e-6);
+  const std::string f = (dir_ / "observer.yaml").string();
+  save_observer(f, c, ObserverProvenance{}, {});
+  const ObserverConfig back = load_observer(f);
+  EXPECT_EQ(back.robot.parameter_names, b.names);
+  const auto again = ModelFactory<SpatialModel<double, 7>>::make(back.robot);
+  std::mt19937 gen(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int s = 0; s < 5; ++s) {
+    Vec7 q, dq, ddq;
+    for (int i = 0; i < 7; ++i) q(i) = 3 * u(gen), dq(i) = 2 * u(gen), ddq(i) = 5 * u(gen);
+    const Vec7 tau = arm.inverse_dynamics(q, dq, ddq);
+    EXPECT_LT((again.inverse_dynamics(q, dq, ddq) - tau).norm(), 1e-9 * (1 + tau.norm()));
+  }
 }
 
 // --- stamps ---------------------------------------------------------------

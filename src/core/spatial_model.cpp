@@ -3,6 +3,7 @@
 /// one instantiation of ReducedModel for double.
 #include "hosmo/core/spatial_model.hpp"
 
+#include <algorithm>
 #include <mutex>
 #include <vector>
 
@@ -30,20 +31,54 @@ Eigen::VectorXd select_standard(int n, const Eigen::VectorXd& standard,
   return out;
 }
 
-std::shared_ptr<const BaseParameters> spatial_base(const SpatialDescription& s,
-                                                   const RegressorExtras& extras,
-                                                   double coulomb_velocity) {
+namespace {
+/// The regressor spatial_base factors: 400 seeded states, q in ±π.
+Eigen::MatrixXd spatial_samples(const SpatialDescription& s, const RegressorExtras& extras,
+                                double coulomb_velocity, std::vector<std::string>& names) {
   const int n = static_cast<int>(s.joints.size());
   return dispatch_chain_joints(n, [&](auto nc) {
     constexpr int N = decltype(nc)::value;
     const SpatialChain<double, N> chain(chain_geometry<N>(s, coulomb_velocity),
                                         ChainParameters<double, N>{}, extras);
     const Eigen::VectorXd hi = Eigen::VectorXd::Constant(N, M_PI);
-    auto b =
-        std::make_shared<BaseParameters>(base_parameters(chain, -hi, hi, 2.0, 5.0, 400, 1, 1e-8));
-    b->extras = extras;
-    return std::shared_ptr<const BaseParameters>(std::move(b));
+    names = chain.parameter_names();
+    return stacked_regressor(chain, -hi, hi, 2.0, 5.0, 400, 1);
   });
+}
+}  // namespace
+
+std::shared_ptr<const BaseParameters> spatial_base(const SpatialDescription& s,
+                                                   const RegressorExtras& extras,
+                                                   double coulomb_velocity) {
+  std::vector<std::string> names;
+  const Eigen::MatrixXd W = spatial_samples(s, extras, coulomb_velocity, names);
+  auto b = std::make_shared<BaseParameters>(base_parameters_from(W, names, 1e-8));
+  b->extras = extras;
+  return b;
+}
+
+std::shared_ptr<const BaseParameters> spatial_base_named(const SpatialDescription& s,
+                                                         const RegressorExtras& extras,
+                                                         double coulomb_velocity,
+                                                         const std::vector<std::string>& base) {
+  std::vector<std::string> names;
+  const Eigen::MatrixXd W = spatial_samples(s, extras, coulomb_velocity, names);
+  std::vector<int> independent;
+  for (const std::string& full : base) {
+    std::string own = full;
+    auto it = std::find(names.begin(), names.end(), own);
+    if (it == names.end() && !own.empty() && own.back() == 'R') {
+      own.pop_back();
+      it = std::find(names.begin(), names.end(), own);
+    }
+    if (it == names.end()) throw InputError("'" + full + "' is not a standard parameter");
+    independent.push_back(static_cast<int>(it - names.begin()));
+  }
+  auto b = std::make_shared<BaseParameters>(base_parameters_with(W, names, independent, 1e-8));
+  if (b->rank != static_cast<int>(base.size()) || b->names != base)
+    throw InputError("the names do not say which parameters are folded into which");
+  b->extras = extras;
+  return b;
 }
 
 std::shared_ptr<const BaseParameters> base_for(const RobotDescription& r,

@@ -406,10 +406,18 @@ void parse_spatial(YamlMap& top, RobotDescription& r, bool has_torque_limits) {
                       "a spatial arm given by a DH table or a URDF has no 'parameters': its θ is "
                       "the base set of its links' parameters");
     auto p = top.map("parameters");
-    if (p.strings("names") != r.parameter_names) {
-      std::string expect;
-      for (const auto& name : r.parameter_names) expect += (expect.empty() ? "" : ", ") + name;
-      throw p.error("names", "must be the base set of these frames and extras, [" + expect + "]");
+    if (const auto names = p.strings("names"); names != r.parameter_names) {
+      // Another build may pivot onto other columns where norms tie to
+      // rounding; any base set of the same regressor is as good.
+      try {
+        r.base = spatial_base_named(*r.spatial, extras, r.coulomb_velocity, names);
+        r.parameter_names = names;
+      } catch (const InputError& why) {
+        std::string expect;
+        for (const auto& name : r.parameter_names) expect += (expect.empty() ? "" : ", ") + name;
+        throw p.error("names", "must be a base set of these frames and extras (" +
+                                   std::string(why.what()) + "), such as [" + expect + "]");
+      }
     }
     const long np = static_cast<long>(r.parameter_names.size());
     r.parameters = sized(p, "values", np);

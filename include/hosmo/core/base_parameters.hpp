@@ -48,12 +48,22 @@ struct BaseParameters {
 BaseParameters base_parameters_from(const Eigen::MatrixXd& W, const std::vector<std::string>& names,
                                     double tolerance = 1e-8);
 
-/// Samples the model at `samples` states, q uniform in [lo, hi] per joint,
-/// q̇ and q̈ uniform in ±velocity and ±acceleration, seeded.
+/// The base set of W whose independent parameters are `independent`
+/// (indices into `names`), when they are one: the chosen columns are
+/// linearly independent and every other column is a combination of them
+/// (to `tolerance`, relative, on unit columns).  Its combination matrix is
+/// then unique.  This is how a file's own base set is read back by a build
+/// whose rounding would have pivoted another way.  Throws InputError when
+/// the columns are not a base set.
+BaseParameters base_parameters_with(const Eigen::MatrixXd& W, const std::vector<std::string>& names,
+                                    const std::vector<int>& independent, double tolerance = 1e-8);
+
+/// The regressor stacked over `samples` states, q uniform in [lo, hi] per
+/// joint, q̇ and q̈ uniform in ±velocity and ±acceleration, seeded.
 template <ArmModel M>
-BaseParameters base_parameters(const M& model, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
-                               double velocity, double acceleration, int samples = 200,
-                               std::uint64_t seed = 1, double tolerance = 1e-8) {
+Eigen::MatrixXd stacked_regressor(const M& model, const Eigen::VectorXd& lo,
+                                  const Eigen::VectorXd& hi, double velocity, double acceleration,
+                                  int samples, std::uint64_t seed) {
   constexpr int N = M::kJoints;
   const int p = model.parameter_count();
   Eigen::MatrixXd W(static_cast<long>(samples) * N, p);
@@ -69,7 +79,18 @@ BaseParameters base_parameters(const M& model, const Eigen::VectorXd& lo, const 
     model.regressor(q, dq, ddq, Phi);
     W.middleRows(static_cast<long>(s) * N, N) = Phi;
   }
-  return base_parameters_from(W, model.parameter_names(), tolerance);
+  return W;
+}
+
+/// Samples the model at `samples` states (stacked_regressor), seeded, and
+/// finds its base set by Gautier's QR.
+template <ArmModel M>
+BaseParameters base_parameters(const M& model, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
+                               double velocity, double acceleration, int samples = 200,
+                               std::uint64_t seed = 1, double tolerance = 1e-8) {
+  return base_parameters_from(
+      stacked_regressor(model, lo, hi, velocity, acceleration, samples, seed),
+      model.parameter_names(), tolerance);
 }
 
 }  // namespace hosmo

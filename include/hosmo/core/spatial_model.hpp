@@ -67,6 +67,16 @@ std::shared_ptr<const BaseParameters> spatial_base(const SpatialDescription& s,
                                                    const RegressorExtras& extras,
                                                    double coulomb_velocity);
 
+/// The base set of a spatial robot for `extras` whose names are `names`
+/// (say, read from a file that another build wrote), when those are a base
+/// set of the same regressor: spatial_base may pivot onto other columns
+/// where norms tie to rounding, and any independent set that spans the
+/// regressor is equally valid.  Throws InputError (the reason) when not.
+std::shared_ptr<const BaseParameters> spatial_base_named(const SpatialDescription& s,
+                                                         const RegressorExtras& extras,
+                                                         double coulomb_velocity,
+                                                         const std::vector<std::string>& names);
+
 /// The base set θ of a spatial robot is expressed in for `extras`: the
 /// robot's own when it was found for them, else spatial_base.
 std::shared_ptr<const BaseParameters> base_for(const RobotDescription& r,
