@@ -160,7 +160,11 @@ TEST_F(SpatialObserverFile, KeepsTheIdentifiedBaseParameters) {
   const Eigen::VectorXd nominal = c.robot.parameters;
   std::mt19937 gen(7);
   std::uniform_real_distribution<double> u(0.9, 1.1);
-  for (long i = 0; i < c.robot.parameters.size(); ++i) c.robot.parameters(i) *= u(gen);
+  // Each link scaled as a whole (still a physical body), then reduced to the
+  // base set: another θ with a positive definite B.
+  Eigen::VectorXd pi = select_standard(7, c.robot.spatial->standard, c.robot.extras);
+  for (int l = 0; l < 7; ++l) pi.segment(10 * l, 10) *= u(gen);
+  c.robot.parameters = c.robot.base->combination * pi;
   c.robot.variances = 1e-4 * c.robot.parameters.cwiseAbs2();
   const std::string f = (dir_ / "observer.yaml").string();
   save_observer(f, c, ObserverProvenance{}, {});

@@ -2,6 +2,7 @@
 /// Numerical base parameters (see base_parameters.hpp).
 #include "hosmo/core/base_parameters.hpp"
 
+#include <Eigen/Householder>
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
@@ -51,49 +52,51 @@ Eigen::VectorXd column_scales(const Eigen::MatrixXd& W) {
 
 BaseParameters base_parameters_from(const Eigen::MatrixXd& W, const std::vector<std::string>& names,
                                     double tolerance) {
-  const long p = W.cols();
+  const long m = W.rows(), p = W.cols();
   if (static_cast<long>(names.size()) != p)
     throw InputError("base parameters: " + std::to_string(names.size()) + " names for " +
                      std::to_string(p) + " regressor columns");
-  // Scale the columns to unit norm so that the rank decision does not depend
-  // on units; a zero column (a parameter with no effect) stays zero.
-  const Eigen::VectorXd scale = column_scales(W);
-  const Eigen::MatrixXd Ws = W * scale.asDiagonal();
-  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Ws);
-  const Eigen::MatrixXd R =
-      qr.matrixR().topLeftCorner(std::min(W.rows(), p), p).template triangularView<Eigen::Upper>();
-  const double r0 = std::abs(R(0, 0));
-  int r = 0;
-  while (r < std::min<long>(W.rows(), p) && std::abs(R(r, r)) > tolerance * r0) ++r;
-  BaseParameters b;
-  b.rank = r;
-  b.standard_names = names;
-  const auto perm = qr.colsPermutation().indices();
-  // K in scaled units: R11⁻¹ R12 (W_dep s_dep = W_ind s_ind K); in standard
-  // units the coefficient of θ_dep in β_ind is K_ij · s_ind / s_dep.
-  const Eigen::MatrixXd K =
-      R.topLeftCorner(r, r).triangularView<Eigen::Upper>().solve(R.block(0, r, r, p - r));
-  // β in the standard parameters' order (the pivot order is the QR's business).
-  std::vector<int> order(static_cast<std::size_t>(r));
-  for (int i = 0; i < r; ++i) order[static_cast<std::size_t>(i)] = i;
-  std::sort(order.begin(), order.end(), [&](int x, int y) { return perm(x) < perm(y); });
-  b.combination = Eigen::MatrixXd::Zero(r, p);
-  for (int row = 0; row < r; ++row) {
-    const int i = order[static_cast<std::size_t>(row)];
-    const int ind = perm(i);
-    b.independent.push_back(ind);
-    b.combination(row, ind) = 1.0;
-    for (long j = 0; j < p - r; ++j) {
-      const int dep = perm(r + j);
-      if (scale(dep) == 0.0) continue;  // no effect at all: not part of any base parameter
-      const double k = K(i, j) * scale(ind) / scale(dep);
-      if (std::abs(K(i, j)) > 1e-9) b.combination(row, dep) = k;
+  // Householder QR with column pivoting of the unit-column regressor (so
+  // that the rank decision does not depend on units; a column with no
+  // effect stays zero).  The pivot is the column of largest residual norm;
+  // columns within a relative kTie of it are a tie, broken by the lower
+  // standard index.  Many ties are exact (columns that differ by a
+  // symmetry of the chain), and breaking them by rounding made the base set
+  // depend on the last bits of the regressor: on how a build sums.
+  constexpr double kTie = 1e-6;
+  Eigen::MatrixXd A = W * column_scales(W).asDiagonal();
+  std::vector<int> perm(static_cast<std::size_t>(p));
+  for (long j = 0; j < p; ++j) perm[static_cast<std::size_t>(j)] = static_cast<int>(j);
+  Eigen::VectorXd norms(p);
+  double r0 = 0.0;
+  long r = 0;
+  for (long k = 0; k < std::min(m, p); ++k) {
+    for (long j = k; j < p; ++j) norms(j) = A.col(j).tail(m - k).norm();
+    const double best = norms.segment(k, p - k).maxCoeff();
+    if (k == 0) r0 = best;
+    if (!(best > tolerance * r0) || best == 0.0) break;
+    long pick = -1;
+    for (long j = k; j < p; ++j)
+      if (norms(j) >= (1.0 - kTie) * best &&
+          (pick < 0 || perm[static_cast<std::size_t>(j)] < perm[static_cast<std::size_t>(pick)]))
+        pick = j;
+    if (pick != k) {
+      A.col(k).swap(A.col(pick));
+      std::swap(perm[static_cast<std::size_t>(k)], perm[static_cast<std::size_t>(pick)]);
     }
+    double tau = 0.0, beta = 0.0;
+    Eigen::VectorXd essential(m - k - 1);
+    A.col(k).tail(m - k).makeHouseholder(essential, tau, beta);
+    A(k, k) = beta;
+    A.col(k).tail(m - k - 1).setZero();
+    if (k + 1 < p) {
+      Eigen::VectorXd work(p - k - 1);
+      A.block(k, k + 1, m - k, p - k - 1).applyHouseholderOnTheLeft(essential, tau, work.data());
+    }
+    r = k + 1;
   }
-  name_base_parameters(b, names);
-  const Eigen::VectorXd d = R.diagonal().head(r).cwiseAbs();
-  b.condition_number = r > 0 ? d.maxCoeff() / d.minCoeff() : 0.0;
-  return b;
+  const std::vector<int> independent(perm.begin(), perm.begin() + r);
+  return base_parameters_with(W, names, independent, tolerance);
 }
 
 BaseParameters base_parameters_with(const Eigen::MatrixXd& W, const std::vector<std::string>& names,

@@ -1,9 +1,11 @@
 /// @file
 /// Base (identifiable) parameters of any model of the interface, found
 /// numerically (Gautier 1990): the regressor stacked over random states is
-/// factored by QR with column pivoting, W Π = Q R.  Its rank r is the number
-/// of base parameters; the first r pivoted columns are kept, and every
-/// other standard parameter is folded into them: β = θ₁ + R₁₁⁻¹ R₁₂ θ₂, so
+/// factored by QR with column pivoting, W Π = Q R, whose ties (residual
+/// norms within a relative 1e-6) go to the lower standard index, so that
+/// the choice does not depend on rounding.  Its rank r is the number of
+/// base parameters; the first r pivoted columns are kept, and every other
+/// standard parameter is folded into them: β = θ₁ + K θ₂ with W₂ = W₁ K, so
 /// that Φ θ = Φ₁ β for every state.  β = P θ with P = combination.
 #pragma once
 

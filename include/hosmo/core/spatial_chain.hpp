@@ -387,6 +387,30 @@ class SpatialChain {
     Kinematics k;
     kinematics(f, dq, ddq, true, k);
     Phi.setZero(N, parameter_count());
+    // Every frame in the base: R0[i], its origin o[i]; joint j's axis z_j
+    // and o_j × z_j, so that a wrench (F, M about the base origin) acts on
+    // joint j as z_j·M + (o_j × z_j)·F (revolute) or z_j·F (prismatic).
+    std::array<Mat3, N> R0;
+    std::array<Vec3, N> o;
+    Eigen::Matrix<Scalar, N, 3> Zm, Zf;
+    for (int i = 0; i < N; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      if (i == 0) {
+        R0[u] = f.R[u];
+        o[u] = f.p[u];
+      } else {
+        R0[u] = R0[u - 1] * f.R[u];
+        o[u] = o[u - 1] + R0[u - 1] * f.p[u];
+      }
+      const Vec3 z = R0[u].col(2);
+      if (geo_.joints[u].type == JointType::revolute) {
+        Zm.row(i) = z.transpose();
+        Zf.row(i) = o[u].cross(z).transpose();
+      } else {
+        Zm.row(i).setZero();
+        Zf.row(i) = z.transpose();
+      }
+    }
     for (int i = 0; i < N; ++i) {
       // Wrench at frame i's origin per unit of each of link i's parameters.
       Eigen::Matrix<Scalar, 3, 10> F = Eigen::Matrix<Scalar, 3, 10>::Zero();
@@ -400,19 +424,13 @@ class SpatialChain {
       M.template middleCols<3>(6) = -skew(a);
       F.template middleCols<3>(6) = skew(dw) + skew(w) * skew(w);
       F.col(9) = a;
-      // Carry it inward to every joint j ≤ i and project on its axis.
-      for (int j = i; j >= 0; --j) {
-        for (int c = 0; c < 10; ++c)
-          Phi(j, 10 * i + c) = geo_.joints[static_cast<std::size_t>(j)].type == JointType::revolute
-                                   ? M(2, c)
-                                   : F(2, c);
-        if (j == 0) break;
-        // From frame j to frame j−1: F' = R F, M' = R M + p × (R F).
-        const Mat3& R = f.R[j];
-        const Vec3& p = f.p[j];
-        F = R * F;
-        M = R * M + skew(p) * F;
-      }
+      // In the base frame, the moment about the base origin; then onto
+      // every joint j ≤ i at once.
+      const auto u = static_cast<std::size_t>(i);
+      const Eigen::Matrix<Scalar, 3, 10> F0 = R0[u] * F;
+      const Eigen::Matrix<Scalar, 3, 10> M0 = R0[u] * M + skew(o[u]) * F0;
+      for (int j = 0; j <= i; ++j)
+        Phi.template block<1, 10>(j, 10 * i) = Zm.row(j) * M0 + Zf.row(j) * F0;
     }
     int at = 10 * N;
     for (int i = 0; i < N; ++i) Phi(i, at + i) = dq(i);
