@@ -5,6 +5,8 @@
 /// COMAU arm recovered from a fresh simulated excitation.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -247,6 +249,34 @@ TEST(Estimate, RankDeficiencyNamesTheParameters) {
     EXPECT_NE(m.find("rank deficient"), std::string::npos) << m;
     EXPECT_NE(m.find("fc3"), std::string::npos) << m;  // joint 3 never reverses: no Coulomb
     EXPECT_NE(m.find("reverse joint 3"), std::string::npos) << m;
+  }
+}
+
+// ML's white-noise covariance is (AᵀWA + Λ)⁻¹ with W the final per-joint
+// weights 1/σ̂_i² and Λ the prior's inverse variances: checked against the
+// normal equations solved here (a second derivation), over more rows than
+// one 3000-row block of the QR, with and without a prior on two parameters.
+TEST(Estimate, MlWhiteCovarianceIsTheInverseOfTheWeightedNormalEquations) {
+  const Eigen::VectorXd theta = (Eigen::VectorXd(5) << 1.0, -2.0, 0.5, 3.0, 0.01).finished();
+  std::mt19937 g(3);
+  const Regression r = synthetic_regression(g, theta, 2500, Eigen::Vector3d(0.5, 2.0, 5.0));
+  for (const bool prior : {false, true}) {
+    EstimateOptions o;
+    o.method = Method::ml;
+    if (prior) {
+      o.prior_mean = theta;
+      o.prior_variance = (Eigen::VectorXd(5) << 1e-4, 0, 0, 2e-5, 0).finished();
+    }
+    const Estimate e = estimate(r, {"a", "b", "c", "d", "e"}, o);
+    Eigen::MatrixXd N = Eigen::MatrixXd::Zero(5, 5);
+    for (long k = 0; k < r.y.size(); ++k)
+      N += r.A.row(k).transpose() * r.A.row(k) / e.noise_variance(k % 3);
+    if (prior)
+      for (long j = 0; j < 5; ++j)
+        if (o.prior_variance(j) > 0) N(j, j) += 1.0 / o.prior_variance(j);
+    const Eigen::MatrixXd want = N.inverse();
+    EXPECT_LT((e.covariance_white - want).cwiseAbs().maxCoeff(), 1e-9 * want.cwiseAbs().maxCoeff())
+        << (prior ? "with" : "without") << " a prior";
   }
 }
 

@@ -4,12 +4,12 @@
 #include "hosmo/ident/estimate.hpp"
 
 #include <ceres/ceres.h>
-#include <ceres/covariance.h>
 #include <glog/logging.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <vector>
 
@@ -177,6 +177,52 @@ void weighted_qr(const Regression& reg, const Eigen::VectorXd& w, Eigen::VectorX
   const Eigen::MatrixXd Rinv =
       R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(p, p));
   bread = Rinv * Rinv.transpose();
+}
+
+/// (AᵀWA + Λ)⁻¹, Λ the prior's inverse variances (none when `prior` is
+/// null): a Householder QR of the whitened rows, 3000 at a time, each block
+/// stacked under the R so far, then the prior's rows.  Eigen only, so the
+/// same bits on every machine.  False when R is numerically singular
+/// (σ_min ≤ 20 (m + p) ε σ_max, SuiteSparseQR's default rank tolerance).
+bool whitened_bread(const Regression& reg, const Eigen::VectorXd& w, const Eigen::VectorXd* prior,
+                    Eigen::MatrixXd& bread) {
+  const long p = reg.A.cols(), rows = reg.y.size();
+  const long chunk = std::max<long>(3000, 2 * p);
+  Eigen::MatrixXd R(0, p), M;
+  auto fold = [&] {  // M holds R's rows on top, the new rows below them
+    M.topRows(R.rows()) = R;
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(M);
+    const long k = std::min<long>(p, M.rows());
+    R = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
+  };
+  for (long b = 0; b < rows; b += chunk) {
+    const long len = std::min(rows, b + chunk) - b;
+    M.resize(R.rows() + len, p);
+    M.bottomRows(len) = w.segment(b, len).asDiagonal() * reg.A.middleRows(b, len);
+    fold();
+  }
+  if (prior != nullptr) {
+    std::vector<long> held;
+    for (long j = 0; j < p; ++j)
+      if ((*prior)(j) > 0) held.push_back(j);
+    const long h = static_cast<long>(held.size());
+    M.resize(R.rows() + h, p);
+    M.bottomRows(h).setZero();
+    for (long k = 0; k < h; ++k) {
+      const long j = held[static_cast<std::size_t>(k)];
+      M(R.rows() + k, j) = 1.0 / std::sqrt((*prior)(j));
+    }
+    fold();
+  }
+  if (R.rows() < p || !R.allFinite()) return false;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(R);
+  const Eigen::VectorXd sv = svd.singularValues();
+  const double eps = std::numeric_limits<double>::epsilon();
+  if (!(sv(p - 1) > 20.0 * static_cast<double>(rows + p) * eps * sv(0))) return false;
+  const Eigen::MatrixXd Rinv =
+      R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(p, p));
+  bread = Rinv * Rinv.transpose();
+  return true;
 }
 
 /// Smallest lag beyond which every joint's residual autocorrelation stays
@@ -398,22 +444,16 @@ Estimate estimate(const Regression& reg, const std::vector<std::string>& names,
     est.iterations = std::min(est.iterations, o.max_iterations);
     w = row_weights(reg, var);
     est.noise_variance = known ? joint_variance(reg, res, 0.0) : var;
-    ceres::Covariance::Options co;
-    co.algorithm_type = ceres::SPARSE_QR;
-    co.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-    co.num_threads = 1;
-    ceres::Covariance cov(co);
-    std::vector<std::pair<const double*, const double*>> blocks = {
-        {est.theta.data(), est.theta.data()}};
-    if (!cov.Compute(blocks, &problem))
+    // (AᵀWA + Λ)⁻¹ by Eigen alone: ceres::Covariance's SPARSE_QR runs
+    // SuiteSparse on the system's BLAS and LAPACK, whose last bits differed
+    // between machines of the same kind (model files not byte for byte).
+    if (!whitened_bread(reg, w, map ? &o.prior_variance : nullptr, bread))
       throw InputError(
           "the covariance of the parameters cannot be computed: the regressor of these logs is "
           "numerically rank deficient. To excite every parameter: " +
           (est.identifiability.advice.empty()
                ? std::string("record a richer motion (hosmo excite designs one)")
                : est.identifiability.advice));
-    bread.resize(p, p);
-    cov.GetCovarianceBlock(est.theta.data(), est.theta.data(), bread.data());
   }
   // White-noise covariance: (ΦᵀWΦ)⁻¹ (times the pooled variance for OLS).
   est.covariance_white = bread;
