@@ -4,7 +4,10 @@
 # is compared with tests/data/verb_digests.txt.  Paths never enter the files:
 # the verbs run in a scratch folder that links the repository's configs/,
 # datasets/ and tests/data/, with relative paths.  Timings go to stderr and
-# are not hashed.
+# are not hashed.  The digests are of x86-64 machines with FMA: glibc's libm
+# picks its sin/cos/exp by the CPU (GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA
+# changes 10 of the outputs in the last bits).  Nothing else here depends on
+# the machine since the ML covariance left SuiteSparse (2026-12-19).
 #   tests/verb_digests.sh HOSMO SOURCE_DIR           check
 #   tests/verb_digests.sh HOSMO SOURCE_DIR --update  rewrite the digests
 set -euo pipefail
