@@ -280,6 +280,32 @@ TEST(SpatialIdentification, RecoversThePandaBaseParametersWithCalibratedCovarian
   const fs::path f = fs::temp_directory_path() / ("hosmo_panda_" + std::to_string(::getpid()));
   hosmo::save_model(f.string(), m, {});
   const hosmo::ModelFile back = hosmo::load_model(f.string());
+  // A base section whose P is not the one these frames give is refused,
+  // naming the entry: one folded coefficient 1 % off.
+  {
+    hosmo::ModelFile bad = m;
+    auto edited = std::make_shared<hosmo::BaseParameters>(*m.base);
+    long row = -1, col = -1;
+    for (long i = 0; i < edited->rank && row < 0; ++i)
+      for (long j = 0; j < edited->combination.cols() && row < 0; ++j)
+        if (std::find(edited->independent.begin(), edited->independent.end(), j) ==
+                edited->independent.end() &&
+            std::abs(edited->combination(i, j)) > 0.05)
+          row = i, col = j;
+    ASSERT_GE(row, 0);
+    edited->combination(row, col) *= 1.01;
+    bad.base = edited;
+    hosmo::save_model(f.string(), bad, {});
+    try {
+      (void)hosmo::load_model(f.string());
+      ADD_FAILURE() << "an edited base combination was read";
+    } catch (const hosmo::InputError& e) {
+      const std::string w = e.what();
+      EXPECT_NE(w.find("combination"), std::string::npos) << w;
+      EXPECT_NE(w.find("row " + std::to_string(row + 1)), std::string::npos) << w;
+      EXPECT_NE(w.find("must be those of this robot"), std::string::npos) << w;
+    }
+  }
   fs::remove(f);
   ASSERT_TRUE(back.robot.is_spatial());
   ASSERT_TRUE(back.robot.base != nullptr);

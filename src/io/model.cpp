@@ -15,6 +15,7 @@
 
 #include "hosmo/core/dispatch.hpp"
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/number.hpp"
 #include "hosmo/core/spatial_model.hpp"
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/robot.hpp"
@@ -151,6 +152,28 @@ std::shared_ptr<const BaseParameters> read_base(detail::YamlMap& top, const Robo
     const bool folded = (base->combination.row(i).array() != 0).count() > 1;
     base->names.push_back(folded ? own + "R" : own);
   }
+  // P must be the one the robot's own frames give for this independent set:
+  // a P edited by hand, or a base section pasted from another robot, would
+  // turn θ into other link parameters without a word.
+  std::shared_ptr<const BaseParameters> chain;
+  try {
+    chain = spatial_base_named(*r.spatial, extras, r.coulomb_velocity, base->names);
+  } catch (const InputError& why) {
+    throw b.error("independent",
+                  "is not a base set of the robot's frames (" + std::string(why.what()) + ")");
+  }
+  const double scale = std::max(1.0, chain->combination.cwiseAbs().maxCoeff());
+  for (int i = 0; i < base->rank; ++i)
+    for (long j = 0; j < p; ++j)
+      if (!(std::abs(base->combination(i, j) - chain->combination(i, j)) <= 1e-6 * scale))
+        throw b.error("combination", "row " + std::to_string(i + 1) + " (" +
+                                         base->names[static_cast<std::size_t>(i)] + "), entry " +
+                                         std::to_string(j + 1) + " (" +
+                                         sn[static_cast<std::size_t>(j)] + ") is " +
+                                         format_significant(base->combination(i, j), 10) +
+                                         ", but the robot's frames give " +
+                                         format_significant(chain->combination(i, j), 10) +
+                                         ": the base parameters must be those of this robot");
   b.finish();
   return base;
 }
