@@ -683,3 +683,34 @@ TEST(Identification, ErrorsInVariablesRemovesTheBiasOfNoisyPositions) {
 }
 
 }  // namespace
+
+// Eigen plans the blocking of its large products from the cache sizes it
+// reads with cpuid, and the blocking orders the sums: the identified model's
+// last bits moved between two CI machines (32 KiB and 48 KiB L1).  Every
+// hosmo program plans with the same sizes (hosmo/core/eigen_blocking.hpp),
+// set before main().  Here: the pin is in effect, and a QR of the size
+// identification factors gives other bits under the other machine's sizes,
+// the same bits again once pinned.
+TEST(Determinism, EigenPlansItsProductsWithHosmosCacheSizes) {
+  EXPECT_EQ(Eigen::l1CacheSize(), kEigenL1);
+  EXPECT_EQ(Eigen::l2CacheSize(), kEigenL2);
+  EXPECT_EQ(Eigen::l3CacheSize(), kEigenL3);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g;
+  Eigen::MatrixXd A(3000, 120);
+  for (long j = 0; j < A.cols(); ++j)
+    for (long i = 0; i < A.rows(); ++i) A(i, j) = g(rng);
+  auto r_factor = [&] {
+    Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+    return Eigen::MatrixXd(qr.matrixQR().triangularView<Eigen::Upper>());
+  };
+  const Eigen::MatrixXd pinned = r_factor();
+  Eigen::setCpuCacheSizes(48 * 1024, 1024 * 1024, 508 * 1024 * 1024);  // the EPYC VM's
+  const Eigen::MatrixXd other = r_factor();
+  pin_eigen_blocking();
+  const Eigen::MatrixXd again = r_factor();
+  EXPECT_EQ(Eigen::l1CacheSize(), kEigenL1);
+  EXPECT_TRUE(other.isApprox(pinned, 1e-12));              // the same QR ...
+  EXPECT_NE((other - pinned).cwiseAbs().maxCoeff(), 0.0);  // ... in other last bits
+  EXPECT_EQ((again - pinned).cwiseAbs().maxCoeff(), 0.0);
+}

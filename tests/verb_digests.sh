@@ -7,7 +7,10 @@
 # are not hashed.  The digests are of x86-64 machines with FMA: glibc's libm
 # picks its sin/cos/exp by the CPU (GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA
 # changes 10 of the outputs in the last bits).  Nothing else here depends on
-# the machine since the ML covariance left SuiteSparse (2026-12-19).
+# the machine since the ML covariance left SuiteSparse (2026-12-19) and
+# Eigen's product blocking stopped following the CPU's cache sizes
+# (hosmo/core/eigen_blocking.hpp, 2026-12-20: a 48 KiB-L1 machine gave 9
+# other outputs).
 #   tests/verb_digests.sh HOSMO SOURCE_DIR           check
 #   tests/verb_digests.sh HOSMO SOURCE_DIR --update  rewrite the digests
 set -euo pipefail

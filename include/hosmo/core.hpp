@@ -4,6 +4,7 @@
 
 #include "hosmo/core/diagnoser.hpp"
 #include "hosmo/core/dispatch.hpp"
+#include "hosmo/core/eigen_blocking.hpp"
 #include "hosmo/core/error.hpp"
 #include "hosmo/core/filters.hpp"
 #include "hosmo/core/linalg.hpp"

@@ -13,6 +13,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "hosmo/core/eigen_blocking.hpp"
 #include "hosmo/core/model_interface.hpp"
 #include "hosmo/core/planar_arm.hpp"
 
