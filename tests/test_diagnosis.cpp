@@ -131,6 +131,20 @@ TEST(ObserverConfig, RoundTripAndValidation) {
   bad("momentum_gain: [50, 50, 50]", "momentum_gain: [50, -1, 50]", "observer.momentum_gain");
   bad("momentum_gain: [50, 50, 50]", "momentum_gain: [50, 50]", "momentum_gain");
   bad("thresholds: [", "thresholds: [1, ", "thresholds");
+  // filter.stages: absent is the paper's one stage; 2 round-trips; others are refused.
+  EXPECT_EQ(good.find("stages"), std::string::npos);
+  EXPECT_EQ(load_observer((dir / "obs.yaml").string()).filter_stages, 1);
+  {
+    ObserverConfig two = load_observer((dir / "obs.yaml").string());
+    two.filter_stages = 2;
+    save_observer((dir / "two.yaml").string(), two, {}, {});
+    EXPECT_EQ(load_observer((dir / "two.yaml").string()).filter_stages, 2);
+    std::ifstream tin(dir / "two.yaml");
+    const std::string t((std::istreambuf_iterator<char>(tin)), std::istreambuf_iterator<char>());
+    refused(t, "stages: 2", "stages: 3", "filter.stages");
+    refused(t, "stages: 2", "stages: 4294967297", "filter.stages");
+    refused(t, "stages: 2", "stages: 0", "filter.stages");
+  }
 
   // Each decision kind round-trips; a broken decision section names its field.
   const Scenario quiet_exc = exc;

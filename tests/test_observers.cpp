@@ -96,6 +96,31 @@ TEST(FirstOrderLowPass, UnitDcGainAndTimeConstant) {
   EXPECT_NEAR(y(0), 1.0, 1e-12);
 }
 
+// Eq. (16) with two stages in cascade, each z̄ ← c z̄ + (1 − c) u
+// (c = e^(−h/p)), on a unit step from rest: the second stage's output after
+// k samples is 1 − c^k − k(1 − c)c^k (the discrete counterpart of
+// 1 − e^(−t/p)(1 + t/p)); one stage gives 1 − c^k. Seen through the fault
+// estimator with B = I and eq. (18) off.
+TEST(FaultEstimator, TwoStageFilterIsTheClosedFormCascade) {
+  const double h = 1e-3, p = 0.01, c = std::exp(-h / p);
+  for (int stages : {1, 2}) {
+    ResidualSettings<3> rs;
+    rs.p = Vec3(p, p, 0.0);
+    rs.stages = stages;
+    rs.a.setZero();
+    rs.threshold = Vec3::Constant(10.0);
+    FaultEstimator<3> fe(rs, h);
+    fe.reset();
+    for (int k = 1; k <= 300; ++k) {
+      fe.step(Eigen::Matrix3d::Identity(), Vec3::Ones());
+      const double ck = std::pow(c, k);
+      const double expect = stages == 1 ? 1.0 - ck : 1.0 - ck - k * (1.0 - c) * ck;
+      ASSERT_NEAR(fe.fault_estimate()(0), expect, 1e-13) << "stages " << stages << ", k " << k;
+      ASSERT_EQ(fe.fault_estimate()(2), 1.0);  // p = 0 passes through, in both stages
+    }
+  }
+}
+
 TEST(FifthOrderLowPass, UnitDcGainStableAndMonotoneStep) {
   for (double a : {0.0, 0.05, 0.15, 0.19}) {
     FifthOrderLowPass<3> f(Vec3::Constant(a));

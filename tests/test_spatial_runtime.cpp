@@ -67,36 +67,38 @@ std::string error_of(const std::function<void()>& f) {
 
 TEST(SpatialDiagnoser, EverySevenJointObserverStepsWithoutAllocating) {
   using Dg = DiagnoserFor<SpatialModel<double, 7>>;
-  for (DecisionKind dk :
-       {DecisionKind::threshold, DecisionKind::adaptive, DecisionKind::motion, DecisionKind::cusum})
-    for (ObserverKind k :
-         {ObserverKind::super_twisting, ObserverKind::sub_optimal, ObserverKind::momentum}) {
-      ObserverConfig c = panda_config(k);
-      {
-        const long P = c.robot.parameters.size();
-        DecisionConfig& d = c.decision;
-        d.kind = dk;
-        d.t0 = d.c = d.kv = d.drift = Eigen::VectorXd::Constant(7, 0.5);
-        d.ka = Eigen::VectorXd::Constant(7, 0.01);
-        d.noise_variance = Eigen::VectorXd::Constant(7, 0.1);
-        d.limit = Eigen::VectorXd::Constant(7, 3.0);
-        d.covariance = 1e-4 * Eigen::MatrixXd::Identity(P, P);
+  for (int stages : {1, 2})  // eq. (16): the paper's one stage, or two in cascade
+    for (DecisionKind dk : {DecisionKind::threshold, DecisionKind::adaptive, DecisionKind::motion,
+                            DecisionKind::cusum})
+      for (ObserverKind k :
+           {ObserverKind::super_twisting, ObserverKind::sub_optimal, ObserverKind::momentum}) {
+        ObserverConfig c = panda_config(k);
+        c.filter_stages = stages;
+        {
+          const long P = c.robot.parameters.size();
+          DecisionConfig& d = c.decision;
+          d.kind = dk;
+          d.t0 = d.c = d.kv = d.drift = Eigen::VectorXd::Constant(7, 0.5);
+          d.ka = Eigen::VectorXd::Constant(7, 0.01);
+          d.noise_variance = Eigen::VectorXd::Constant(7, 0.1);
+          d.limit = Eigen::VectorXd::Constant(7, 3.0);
+          d.covariance = 1e-4 * Eigen::MatrixXd::Identity(P, P);
+        }
+        std::string err;
+        ASSERT_TRUE(c.is_valid(&err)) << err;
+        Dg dg(c);
+        const Vec7 q = (Vec7() << 0.1, -0.3, 0.2, -1.8, 0.1, 1.6, 0.3).finished();
+        const auto arm = ModelFactory<SpatialModel<double, 7>>::make(c.robot);
+        const Vec7 tau = arm.inverse_dynamics(q, Vec7::Zero(), Vec7::Zero());  // holds q still
+        dg.reset(q);
+        Eigen::internal::set_is_malloc_allowed(false);
+        dg.bridge(q, tau, q, tau, 5);  // four lost samples bridged
+        for (int i = 0; i < 2000; ++i) (void)dg.step(q, tau);
+        Eigen::internal::set_is_malloc_allowed(true);
+        // At rest under its own gravity torque the estimate settles at zero.
+        EXPECT_LT(dg.fault_estimate().cwiseAbs().maxCoeff(), 1e-6) << observer_kind_name(k);
+        EXPECT_FALSE(dg.alarms().any()) << decision_kind_name(dk);
       }
-      std::string err;
-      ASSERT_TRUE(c.is_valid(&err)) << err;
-      Dg dg(c);
-      const Vec7 q = (Vec7() << 0.1, -0.3, 0.2, -1.8, 0.1, 1.6, 0.3).finished();
-      const auto arm = ModelFactory<SpatialModel<double, 7>>::make(c.robot);
-      const Vec7 tau = arm.inverse_dynamics(q, Vec7::Zero(), Vec7::Zero());  // holds q still
-      dg.reset(q);
-      Eigen::internal::set_is_malloc_allowed(false);
-      dg.bridge(q, tau, q, tau, 5);  // four lost samples bridged
-      for (int i = 0; i < 2000; ++i) (void)dg.step(q, tau);
-      Eigen::internal::set_is_malloc_allowed(true);
-      // At rest under its own gravity torque the estimate settles at zero.
-      EXPECT_LT(dg.fault_estimate().cwiseAbs().maxCoeff(), 1e-6) << observer_kind_name(k);
-      EXPECT_FALSE(dg.alarms().any()) << decision_kind_name(dk);
-    }
   static_assert(
       noexcept(std::declval<Dg&>().step(std::declval<const Vec7&>(), std::declval<const Vec7&>())));
   static_assert(noexcept(

@@ -99,6 +99,12 @@ void add_rule_options(CLI::App* sub, RuleOptions& o, bool allow_all) {
                   "rule-based gains)")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 2.0));
+  sub->add_option("--filter-stages", o.filter_stages,
+                  "eq. (16) low-pass on the injection: 1 (the paper's first order) | 2 (two "
+                  "stages in cascade, the same time constant p each: a sharper cut for the "
+                  "chattering Sub-Optimal injection)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({1, 2}));
   std::vector<std::string> kinds = {"threshold", "adaptive", "motion", "cusum"};
   if (allow_all) kinds.push_back("all");
   sub->add_option("--decision", o.decision,
@@ -118,6 +124,7 @@ ObserverConfig rule_start(const ModelFile& model, const RuleOptions& o) {
       model, observer_kind_from(o.observer),
       o.discretization == "explicit" ? Discretization::explicit_euler : Discretization::implicit,
       o.fault_fraction);
+  c.filter_stages = o.filter_stages;
   if (o.decision != "all") start_decision(c, decision_kind_from(o.decision), model);
   return c;
 }

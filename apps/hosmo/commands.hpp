@@ -57,10 +57,11 @@ struct RuleOptions {
   std::string model, out, observer = "super_twisting", discretization = "implicit";
   double fault_fraction = 0.25;
   std::string decision = "threshold";
+  int filter_stages = 1;
 };
 
-/// Registers --model, --out, --observer, --discretization, --fault-fraction
-/// and --decision (with `all` among its values when `allow_all`).
+/// Registers --model, --out, --observer, --discretization, --fault-fraction,
+/// --filter-stages and --decision (with `all` among its values when `allow_all`).
 void add_rule_options(CLI::App* sub, RuleOptions& o, bool allow_all = false);
 
 /// DecisionKind of a --decision value (not `all`).

@@ -48,6 +48,9 @@ void save_observer(const std::string& path, const ObserverConfig& c, const Obser
   e << YAML::Key << "filter" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "p" << YAML::Value, emit_numbers(e, c.p);
   e << YAML::Key << "a" << YAML::Value, emit_numbers(e, c.a);
+  // One stage is the paper's eq. (16) and writes no key (earlier files stay
+  // byte-identical).
+  if (c.filter_stages != 1) e << YAML::Key << "stages" << YAML::Value << c.filter_stages;
   e << YAML::EndMap;
   e << YAML::Key << "thresholds" << YAML::Value, emit_numbers(e, c.threshold);
   e << YAML::Key << "debounce" << YAML::Value << c.debounce;
@@ -199,6 +202,10 @@ ObserverConfig load_observer(const std::string& path) {
     auto f = o.map("filter");
     c.p = detail::sized(f, "p", n);
     c.a = detail::sized(f, "a", n);
+    const long stages = f.integer("stages", 1);
+    if (stages != 1 && stages != 2)
+      throw f.error("stages", "must be 1 (the paper's eq. 16) or 2 (two such stages in cascade)");
+    c.filter_stages = static_cast<int>(stages);
     f.finish();
   }
   c.threshold = vec("thresholds");

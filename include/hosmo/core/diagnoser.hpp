@@ -68,6 +68,7 @@ struct ObserverConfig {
   Eigen::VectorXd momentum_gain;  ///< K per joint (1/s)
   // fault estimation and residual evaluation
   Eigen::VectorXd p;              ///< eq. (16) time constant per joint (s), 0 = off
+  int filter_stages = 1;          ///< eq. (16) stages in cascade (1: the paper's; 2: second order)
   Eigen::VectorXd a;              ///< eq. (18) coefficient per joint, 0 ≤ a < 0.2
   Eigen::VectorXd threshold;      ///< T_i (N·m)
   int debounce = 1;               ///< consecutive samples over T_i to raise the alarm
@@ -296,6 +297,7 @@ class DiagnoserFor {
   static ResidualSettings<N> settings(const ObserverConfig& c) {
     ResidualSettings<N> s;
     s.p = c.p;
+    s.stages = c.filter_stages;
     s.a = c.a;
     s.threshold = c.threshold;
     s.debounce = c.debounce;

@@ -15,6 +15,7 @@ template <int N>
 struct ResidualSettings {
   using Vec = Eigen::Matrix<double, N, 1>;
   Vec p = Vec::Zero();          ///< eq. (16) time constant per joint (s); 0 = off
+  int stages = 1;               ///< eq. (16) stages in cascade, each with time constant p: 1 or 2
   Vec a = Vec::Constant(0.15);  ///< eq. (18) coefficient per joint, 0 ≤ a < 0.2; 0 = off
   Vec threshold = Vec::Ones();  ///< T_i (N·m), > 0
   int debounce = 1;             ///< consecutive samples above T_i before the alarm rises
@@ -34,10 +35,11 @@ class FaultEstimator {
 
   FaultEstimator() = default;
   FaultEstimator(const ResidualSettings<N>& s, double h) noexcept
-      : s_(s), pre_(s.p, h), ell_(s.a) {}
+      : s_(s), pre_(s.p, h), pre2_(s.p, h), ell_(s.a) {}
 
   void reset() noexcept {
     pre_.reset();
+    pre2_.reset();
     ell_.reset();
     for (auto& c : count_) c.clear();
     alarm_.setConstant(false);
@@ -46,12 +48,12 @@ class FaultEstimator {
   /// One sample from the observer's injection z2 and B(q): Δτ̂ = ℓ * (B z̄2).
   void step(const Mat& B, const Vec& z2) noexcept { step(B, z2, s_.threshold); }
   /// The same with this sample's thresholds T_i(t) (adaptive and motion kinds).
-  void step(const Mat& B, const Vec& z2, const Vec& T) noexcept { evaluate(B * pre_.step(z2), T); }
+  void step(const Mat& B, const Vec& z2, const Vec& T) noexcept { evaluate(B * prefilter(z2), T); }
 
   /// One sample from a residual that is already a torque (momentum observer):
   /// Δτ̂ = ℓ * (filtered r), without the B(q) product.
   void step_torque(const Vec& r) noexcept { step_torque(r, s_.threshold); }
-  void step_torque(const Vec& r, const Vec& T) noexcept { evaluate(pre_.step(r), T); }
+  void step_torque(const Vec& r, const Vec& T) noexcept { evaluate(prefilter(r), T); }
 
   [[nodiscard]] const Vec& fault_estimate() const noexcept { return est_; }  ///< Δτ̂ (N·m)
   [[nodiscard]] const Alarms& alarms() const noexcept { return alarm_; }     ///< r_i
@@ -67,8 +69,15 @@ class FaultEstimator {
     }
   }
 
+  /// Eq. (16): one first-order stage, or two in cascade (the second takes
+  /// the first's new output), each z̄ ← c z̄ + (1 − c) u with c = exp(−h/p).
+  const Vec& prefilter(const Vec& u) noexcept {
+    const Vec& once = pre_.step(u);
+    return s_.stages > 1 ? pre2_.step(once) : once;
+  }
+
   ResidualSettings<N> s_{};
-  FirstOrderLowPass<N> pre_{};
+  FirstOrderLowPass<N> pre_{}, pre2_{};
   FifthOrderLowPass<N> ell_{};
   Vec est_ = Vec::Zero();
   AlarmCounter count_[N] = {};
