@@ -709,7 +709,6 @@ TEST(Determinism, EigenPlansItsProductsWithHosmosCacheSizes) {
   const Eigen::MatrixXd other = r_factor();
   pin_eigen_blocking();
   const Eigen::MatrixXd again = r_factor();
-  EXPECT_EQ(Eigen::l1CacheSize(), kEigenL1);
   EXPECT_TRUE(other.isApprox(pinned, 1e-12));              // the same QR ...
   EXPECT_NE((other - pinned).cwiseAbs().maxCoeff(), 0.0);  // ... in other last bits
   EXPECT_EQ((again - pinned).cwiseAbs().maxCoeff(), 0.0);

@@ -202,10 +202,7 @@ ObserverConfig load_observer(const std::string& path) {
     auto f = o.map("filter");
     c.p = detail::sized(f, "p", n);
     c.a = detail::sized(f, "a", n);
-    const long stages = f.integer("stages", 1);
-    if (stages != 1 && stages != 2)
-      throw f.error("stages", "must be 1 (the paper's eq. 16) or 2 (two such stages in cascade)");
-    c.filter_stages = static_cast<int>(stages);
+    c.filter_stages = f.small_integer("stages", 1);  // 1 or 2: is_valid() below
     f.finish();
   }
   c.threshold = vec("thresholds");

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "hosmo/io/csv.hpp"
@@ -96,6 +97,13 @@ long YamlMap::integer(const std::string& key) {
 
 long YamlMap::integer(const std::string& key, long fallback) {
   return has(key) ? integer(key) : (used_.insert(key), fallback);
+}
+
+int YamlMap::small_integer(const std::string& key, int fallback) {
+  const long v = integer(key, fallback);
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+    throw error(key, std::to_string(v) + " is out of range");
+  return static_cast<int>(v);
 }
 
 bool YamlMap::boolean(const std::string& key, bool fallback) {

@@ -40,6 +40,8 @@ class YamlMap {
   double number(const std::string& key, double fallback);
   long integer(const std::string& key);
   long integer(const std::string& key, long fallback);
+  /// An integer that fits an int (a larger one is an error, not truncated).
+  int small_integer(const std::string& key, int fallback);
   bool boolean(const std::string& key, bool fallback);
   std::string string(const std::string& key);
   std::string string(const std::string& key, const std::string& fallback);
