@@ -131,6 +131,8 @@ TEST(ObserverConfig, RoundTripAndValidation) {
   bad("momentum_gain: [50, 50, 50]", "momentum_gain: [50, -1, 50]", "observer.momentum_gain");
   bad("momentum_gain: [50, 50, 50]", "momentum_gain: [50, 50]", "momentum_gain");
   bad("thresholds: [", "thresholds: [1, ", "thresholds");
+  bad("debounce: 1", "debounce: 4294967297", "4294967297 is out of range");  // not read as 1
+  bad("hold: 0", "hold: 4294967296", "4294967296 is out of range");          // not read as 0
   // filter.stages: absent is the paper's one stage; 2 round-trips; others are refused.
   EXPECT_EQ(good.find("stages"), std::string::npos);
   EXPECT_EQ(load_observer((dir / "obs.yaml").string()).filter_stages, 1);

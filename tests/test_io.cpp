@@ -236,6 +236,9 @@ TEST(Robot, BadInputsNameFileLineFieldAndRule) {
                "links:\n  - {mass: -1, com: 0.1}\n  - {mass: 1, com: 0.1}\n"),
        {"links[0].mass", "non-negative"}},
       {std::string("a: [1, 2"), {"not valid YAML"}},
+      // 2^32 + 16 is refused, not read as 16.
+      {std::string(kRobot) + "sensors: {resolver_bits: 4294967312}\n",
+       {"resolver_bits", "4294967312 is out of range"}},
   };
   int i = 0;
   for (const auto& [text, frags] : cases) {
@@ -300,6 +303,8 @@ TEST(Scenario, BadInputsNameFileLineFieldAndRule) {
        {"trajectory.kind", "unknown trajectory kind"}},
       {replace(kScenario, "robot.yaml", "nothere.yaml"), {"nothere.yaml", "no such file"}},
       {replace(kScenario, "controller:", "controler:"), {"field 'controller'", "missing"}},
+      {replace(kScenario, "duration: 1", "substeps: 4294967300\nduration: 1"),
+       {"field 'substeps'", "4294967300 is out of range"}},
   };
   int i = 0;
   for (const auto& [text, frags] : cases) {

@@ -338,14 +338,14 @@ ModelFile load_model(const std::string& path) {
     m.method = id.string("method", "");
     m.samples = id.integer("samples", 0);
     m.condition_number = id.number("condition_number", 0);
-    m.rank = static_cast<int>(id.integer("rank", 0));
-    m.correlation_lag = static_cast<int>(id.integer("correlation_lag", 0));
+    m.rank = id.small_integer("rank", 0);
+    m.correlation_lag = id.small_integer("correlation_lag", 0);
     m.min_inertia_eigenvalue = id.number("min_inertia_eigenvalue", 0);
     if (id.has("preprocessing")) {
       auto pp = id.map("preprocessing");
       m.cutoff_hz = pp.number("cutoff_hz", 0);
-      m.filter_order = static_cast<int>(pp.integer("filter_order", 0));
-      m.decimate = static_cast<int>(pp.integer("decimate", 1));
+      m.filter_order = pp.small_integer("filter_order", 0);
+      m.decimate = pp.small_integer("decimate", 1);
       pp.finish();
     }
     if (id.has("inputs") && id.node()["inputs"].size() > 0)
@@ -360,7 +360,7 @@ ModelFile load_model(const std::string& path) {
     m.warnings = id.strings("warnings", {});
     if (id.has("monte_carlo")) {
       auto mc = id.map("monte_carlo");
-      m.monte_carlo_runs = static_cast<int>(mc.integer("runs"));
+      m.monte_carlo_runs = mc.small_integer("runs");
       m.monte_carlo_kind = mc.string("kind");
       m.monte_carlo_mean = detail::sized(mc, "mean", m.values.size());
       m.monte_carlo_variance = detail::sized(mc, "variance", m.values.size());

@@ -206,8 +206,8 @@ ObserverConfig load_observer(const std::string& path) {
     f.finish();
   }
   c.threshold = vec("thresholds");
-  c.debounce = static_cast<int>(o.integer("debounce", 1));
-  c.hold = static_cast<int>(o.integer("hold", 0));
+  c.debounce = o.small_integer("debounce", 1);
+  c.hold = o.small_integer("hold", 0);
   c.divergence_bound = o.number("divergence_bound", 1.0);
   if (o.has("decision")) {
     auto d = o.map("decision");

@@ -110,8 +110,8 @@ RobotDescription detail::parse_robot(detail::YamlMap& top) {
   r.reducer_ratios = detail::sized(top, "reducer_ratios", n, 1.0);
   if (top.has("sensors")) {
     auto s = top.map("sensors");
-    r.resolver_bits = static_cast<int>(s.integer("resolver_bits", 0));
-    r.dac_bits = static_cast<int>(s.integer("dac_bits", 0));
+    r.resolver_bits = s.small_integer("resolver_bits", 0);
+    r.dac_bits = s.small_integer("dac_bits", 0);
     r.measured_torque =
         s.one_of("torque", {{"commanded", "held over each period"},
                             {"measured", "sampled, as libfranka's tau_J"}}) == "measured";

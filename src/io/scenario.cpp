@@ -175,7 +175,7 @@ Scenario load_scenario(const std::string& path) {
   const long n = s.robot.joints;
   s.duration = top.number("duration");
   if (!(s.duration > 0)) throw top.error("duration", "must be positive (s)");
-  s.substeps = static_cast<int>(top.integer("substeps", 4));
+  s.substeps = top.small_integer("substeps", 4);
   if (s.substeps < 1 || s.substeps > 1000) throw top.error("substeps", "must be 1..1000");
   const long seed = top.integer("seed", 1);
   if (seed < 0) throw top.error("seed", "must be non-negative");

@@ -99,11 +99,18 @@ long YamlMap::integer(const std::string& key, long fallback) {
   return has(key) ? integer(key) : (used_.insert(key), fallback);
 }
 
-int YamlMap::small_integer(const std::string& key, int fallback) {
-  const long v = integer(key, fallback);
+namespace {
+int narrow(const YamlMap& m, const std::string& key, long v) {
   if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
-    throw error(key, std::to_string(v) + " is out of range");
+    throw m.error(key, std::to_string(v) + " is out of range");
   return static_cast<int>(v);
+}
+}  // namespace
+
+int YamlMap::small_integer(const std::string& key) { return narrow(*this, key, integer(key)); }
+
+int YamlMap::small_integer(const std::string& key, int fallback) {
+  return narrow(*this, key, integer(key, fallback));
 }
 
 bool YamlMap::boolean(const std::string& key, bool fallback) {

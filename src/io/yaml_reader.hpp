@@ -41,6 +41,7 @@ class YamlMap {
   long integer(const std::string& key);
   long integer(const std::string& key, long fallback);
   /// An integer that fits an int (a larger one is an error, not truncated).
+  int small_integer(const std::string& key);
   int small_integer(const std::string& key, int fallback);
   bool boolean(const std::string& key, bool fallback);
   std::string string(const std::string& key);
