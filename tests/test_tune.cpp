@@ -4,6 +4,7 @@
 /// replay, and the optimiser's determinism and effect.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstring>
@@ -222,6 +223,19 @@ TEST(TuningSet, BadInputNamesTheFieldAndTheRule) {
       error_of(replace(kSmallSet, "fault_duration", "fault_durration")).find("fault_durration"),
       std::string::npos);
   EXPECT_EQ(error_of(kSmallSet), "");
+  // A deadline is a positive, finite number of seconds.
+  const auto deadline = [](const char* v) {
+    return replace(kSmallSet, "magnitude: [", std::string("deadline: ") + v + ", magnitude: [");
+  };
+  for (const char* bad : {"0", "-0.02", "1e999", "11", ".nan"}) {
+    const std::string e = error_of(deadline(bad));
+    EXPECT_NE(e.find("deadline"), std::string::npos) << bad << ": " << e;
+  }
+  const TuningSet d = load_tuning_set(write_set("deadline.yaml", deadline("0.02")));
+  EXPECT_EQ(d.faults[0].deadline, 0.02);
+  for (const auto& r : expand_group(d, d.tuning, "tuning", comau_model()))
+    EXPECT_EQ(r.deadline, r.fault_free ? 0.0 : 0.02) << r.name;
+  EXPECT_EQ(load_tuning_set(write_set("ok.yaml", kSmallSet)).faults[0].deadline, 0.0);
 }
 
 TEST(TuningSet, ModelOfAnotherRobotIsRejected) {
@@ -382,6 +396,55 @@ TEST(Objective, ScoresAreTheEvaluationOfTheRuntimeReplay) {
               P * violations + 10 * P * excess + 1000 * fa_time + (1 - w) * mean + w * tail_mean,
               1e-9 * std::max(1.0, s.objective));
   EXPECT_GT(s.events, 0);
+}
+
+TEST(Objective, ALateDetectionCostsItsLatenessOverTheDeadline) {
+  const Fixture& f = fixture();
+  ThreadPool pool(2);
+  ObserverConfig c = f.start;
+  const Eigen::VectorXd margin = Eigen::Vector3d(1.2, 1.3, 1.4);
+  Evaluator plain(f.tuning, f.set.objective, f.set.scoring, pool);
+  const SetScore s0 = plain.score_calibrated(c, margin);
+  EXPECT_FALSE(s0.deadlines);
+  EXPECT_EQ(s0.late, 0);
+  // The median detection delay as every fault run's deadline: about half
+  // the events are late, some by more than the deadline itself (capped at 1).
+  std::vector<double> delays;
+  for (const RunScore& r : s0.per_run)
+    for (const FaultEvent& e : r.evaluation.events)
+      if (e.detection_delay >= 0) delays.push_back(e.detection_delay);
+  ASSERT_GE(delays.size(), 4u);
+  std::nth_element(delays.begin(), delays.begin() + static_cast<long>(delays.size() / 2),
+                   delays.end());
+  const double d = delays[delays.size() / 2];
+  std::vector<TuningRun> runs = f.tuning;
+  for (TuningRun& r : runs)
+    if (!r.fault_free) r.deadline = d;
+  Evaluator timed(runs, f.set.objective, f.set.scoring, pool);
+  ObserverConfig c1 = f.start;
+  const SetScore s1 = timed.score_calibrated(c1, margin);
+  EXPECT_EQ(c1.threshold, c.threshold);
+  int late = 0;
+  double lateness = 0;
+  for (const RunScore& r : s0.per_run)
+    for (const FaultEvent& e : r.evaluation.events)
+      if (e.detection_delay > d) ++late, lateness += std::min(1.0, (e.detection_delay - d) / d);
+  EXPECT_TRUE(s1.deadlines);
+  EXPECT_GT(late, 0);
+  EXPECT_EQ(s1.late, late);
+  EXPECT_NEAR(s1.lateness, lateness, 1e-12);
+  // Everything else is the same: J grows by P per unit of lateness.
+  EXPECT_EQ(s1.violations, s0.violations);
+  EXPECT_EQ(s1.mean_delay, s0.mean_delay);
+  EXPECT_NEAR(s1.objective - s0.objective, f.set.objective.penalty * lateness, 1e-9 * s1.objective);
+  // A deadline no event misses changes nothing, to the bit.
+  for (TuningRun& r : runs)
+    if (!r.fault_free) r.deadline = 10.0;
+  Evaluator loose(runs, f.set.objective, f.set.scoring, pool);
+  ObserverConfig c2 = f.start;
+  const SetScore s2 = loose.score_calibrated(c2, margin);
+  EXPECT_EQ(s2.late, 0);
+  EXPECT_EQ(s2.objective, s0.objective);
 }
 
 TEST(Objective, QuietRatioIsThePeakOverTheThresholdOutsideFaults) {

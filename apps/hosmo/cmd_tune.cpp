@@ -38,6 +38,7 @@ TuningMetrics metrics(const SetScore& s) {
   m.missed = s.missed;
   m.not_isolated = s.not_isolated;
   m.diverged = s.diverged;
+  m.late = s.deadlines ? s.late : -1;
   m.mean_delay = s.mean_delay;
   m.max_delay = s.max_delay;
   m.mean_nrmse = s.mean_nrmse;
@@ -62,8 +63,9 @@ void json_score(Json& j, std::string_view key, const SetScore& s) {
       .number("mean_nrmse", s.mean_nrmse)
       .number("tail_score_ms", s.tail_score)
       .number("quiet_ratio", s.quiet_ratio)
-      .number("clearance_excess", s.clearance_excess)
-      .begin_array("thresholds_Nm");
+      .number("clearance_excess", s.clearance_excess);
+  if (s.deadlines) j.integer("late", s.late).number("lateness", s.lateness);
+  j.begin_array("thresholds_Nm");
   for (long i = 0; i < s.thresholds.size(); ++i) j.number(s.thresholds(i));
   j.end_array().begin_array("per_run");
   for (const RunScore& x : s.per_run) {
@@ -132,7 +134,9 @@ std::string summary(const SetScore& s) {
   char buf[200];
   std::snprintf(buf, sizeof buf, "J %.4g, delay %.2f ms, NRMSE %.1f %%, violations %d", s.objective,
                 1000.0 * s.mean_delay, 100.0 * s.mean_nrmse, s.violations);
-  return buf;
+  std::string out = buf;
+  if (s.deadlines) out += ", late " + std::to_string(s.late);
+  return out;
 }
 
 /// OUT with ".kind" before its extension: observer.yaml -> observer.cusum.yaml.

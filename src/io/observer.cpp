@@ -113,6 +113,7 @@ void save_observer(const std::string& path, const ObserverConfig& c, const Obser
       e << YAML::Key << "missed" << YAML::Value << m.missed;
       e << YAML::Key << "not_isolated" << YAML::Value << m.not_isolated;
       e << YAML::Key << "diverged" << YAML::Value << m.diverged;
+      if (m.late >= 0) e << YAML::Key << "late" << YAML::Value << m.late;
       // A mean over no event (every event missed, none scored) is undefined:
       // null, on purpose, never a silent NaN.
       auto maybe = [&](double v) {

@@ -56,6 +56,14 @@ FaultTemplate load_template(detail::YamlMap m, long n) {
   if (f.kind == K::loss_of_effectiveness && !(f.magnitude.array() <= 1).all())
     throw m.error("magnitude", "loss of effectiveness is a fraction in (0, 1]");
   detail::fault_shape(m, f.kind, f.frequency, f.phase, f.ramp_time, f.period, f.duty);
+  if (m.has("deadline")) {
+    f.deadline = m.number("deadline");
+    if (!(f.deadline > 0 && f.deadline <= 10))
+      throw m.error("deadline",
+                    "must be in (0, 10] s (the longest detection delay this fault is allowed), "
+                    "got " +
+                        format_number(f.deadline));
+  }
   m.finish();
   return f;
 }

@@ -444,7 +444,10 @@ SetScore Evaluator::finish(const ObserverConfig& c) {
   std::vector<double> event_scores;
   double delay_sum = 0, nrmse_sum = 0, fa_time = 0;
   int detected = 0, scored = 0;
-  for (const RunScore& s : scores_) {
+  for (std::size_t u = 0; u < scores_.size(); ++u) {
+    const RunScore& s = scores_[u];
+    const double deadline = runs_[u].deadline;
+    if (deadline > 0) out.deadlines = true;
     out.false_alarms += s.false_alarms;
     out.missed += s.missed;
     out.not_isolated += s.not_isolated;
@@ -456,6 +459,10 @@ SetScore Evaluator::finish(const ObserverConfig& c) {
       ++out.events;
       event_scores.push_back(event_score(e, weights_, scoring_));
       if (e.detection_delay >= 0) {
+        if (deadline > 0 && e.detection_delay > deadline) {
+          ++out.late;
+          out.lateness += std::min(1.0, (e.detection_delay - deadline) / deadline);
+        }
         delay_sum += e.detection_delay;
         out.max_delay = std::max(out.max_delay, e.detection_delay);
         ++detected;
@@ -477,7 +484,7 @@ SetScore Evaluator::finish(const ObserverConfig& c) {
     for (std::size_t i = 0; i < tail; ++i) out.tail_score += event_scores[i];
     out.tail_score /= static_cast<double>(tail);
   }
-  out.objective = weights_.penalty * out.violations +
+  out.objective = weights_.penalty * out.violations + weights_.penalty * out.lateness +
                   10.0 * weights_.penalty * out.clearance_excess + 1000.0 * fa_time +
                   (1.0 - weights_.tail_weight) * mean + weights_.tail_weight * out.tail_score;
   out.per_run = scores_;

@@ -113,6 +113,7 @@ std::vector<TuningRun> expand_group(const TuningSet& set, const RunGroup& g,
         f.duty = t.duty;
         (void)n;
         add(std::string(kind_name(t.kind)) + "/j" + std::to_string(j + 1), {f});
+        runs.back().deadline = t.deadline;
       }
     }
   }

@@ -37,7 +37,8 @@ struct RunScore {
 
 /// Scores of a set of runs and the objective J.
 struct SetScore {
-  /// J = P·V + 10·P·clearance excess + false-alarm ms + (1 − w)·mean(s_e) + w·tail mean(s_e)
+  /// J = P·V + P·lateness + 10·P·clearance excess + false-alarm ms + (1 − w)·mean(s_e) +
+  /// w·tail mean(s_e)
   double objective = 0;
   int runs = 0, events = 0;
   int violations = 0;  ///< V = false alarms + missed + not isolated + diverged runs
@@ -48,6 +49,9 @@ struct SetScore {
   double tail_score = 0;        ///< mean of the worst tail_fraction of event scores (ms)
   double quiet_ratio = 0;       ///< worst RunScore::quiet_ratio
   double clearance_excess = 0;  ///< Σ over runs of max(0, quiet_ratio − clearance)
+  bool deadlines = false;       ///< some run has a detection deadline (TuningRun::deadline)
+  int late = 0;                 ///< events detected after their run's deadline
+  double lateness = 0;          ///< Σ over late events of min(1, (delay − deadline)/deadline)
   Eigen::VectorXd thresholds;
   std::vector<RunScore> per_run;
 };

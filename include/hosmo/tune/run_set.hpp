@@ -21,7 +21,8 @@ struct TuningRun {
   std::string name;  ///< e.g. "tuning/s1/abrupt/j2"
   Scenario scenario;
   bool fault_free = false;
-  JointLog log;  ///< t, q, τ and the true Δτ
+  double deadline = 0;  ///< s, its fault template's detection deadline; 0: none
+  JointLog log;         ///< t, q, τ and the true Δτ
 };
 
 /// Checks that `model` was identified for the set's robot (name, joints,

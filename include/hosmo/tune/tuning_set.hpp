@@ -23,6 +23,9 @@ struct FaultTemplate {
   Eigen::VectorXd magnitude;  ///< per joint: fraction of the torque limit (of τ for loss of
                               ///< effectiveness)
   double frequency = 1.0, phase = 0.0, ramp_time = 0.5, period = 0.5, duty = 0.5;
+  /// s; 0: none.  A detection of one of these faults later than this adds
+  /// P·min(1, (delay − deadline)/deadline) to J (docs/tuning.md, Objective).
+  double deadline = 0;
 };
 
 /// One group of runs: a base scenario (robot, trajectory, controller,
