@@ -159,6 +159,17 @@ grep -q ',ok,' f/campaign.csv || fail "the good item is missing"
 grep -q ',failed,' f/campaign.csv || fail "the failed item is not recorded"
 grep -q '"status": "failed"' f/items/001-*/item.json || fail "no failure in item.json"
 echo "campaign.sh: a failing item is recorded and the other finishes"
+# tune.filter_stages reaches every item's config (and its key).
+cat > data/campaign_two.yaml << EOF
+format: hosmo-campaign/1
+models: [model.yaml]
+observers: [sub_optimal]
+tuning_sets: [tuning_small.yaml]
+tune: {max_evals: 0, filter_stages: 2}
+EOF
+"$hosmo" campaign -q data/campaign_two.yaml --out two
+grep -q '^    stages: 2$' two/items/000-*/observer.yaml || fail "filter_stages 2 is not in the item's config"
+echo "campaign.sh: tune.filter_stages reaches the items"
 
 # --- 4. malformed campaign files -----------------------------------------
 bad() {  # bad NAME EXPECTED_MESSAGE_PART (the file is data/NAME.yaml)
@@ -187,6 +198,8 @@ printf '%s\nobservers: [super_twisting]\ntune: {max_evalz: 3}\n' "$head_ok" > da
 bad badkey "max_evalz"
 printf '%s\nobservers: [super_twisting]\ntune: {global: GN_NOPE}\n' "$head_ok" > data/badalgo.yaml
 bad badalgo "GN_NOPE"
+printf '%s\nobservers: [super_twisting]\ntune: {filter_stages: 3}\n' "$head_ok" > data/badstages.yaml
+bad badstages "filter_stages"
 printf 'format: hosmo-campaign/1\nmodels: [missing.yaml]\ntuning_sets: [tuning_small.yaml]\nobservers: [momentum]\n' > data/nomodel.yaml
 bad nomodel "missing.yaml"
 printf '%s\nobservers: []\n' "$head_ok" > data/noobserver.yaml

@@ -108,6 +108,8 @@ std::string item_key(const Campaign& c, const CampaignItem& it, const TuningSet&
        o.global_algorithm + "\nlocal " + o.local_algorithm + "\nglobal_share " +
        num(o.global_share) + "\ndiscretization " + o.discretization + "\nfault_fraction " +
        num(o.fault_fraction) + "\n";
+  // Written only when not the default, so the keys of earlier campaigns hold.
+  if (o.filter_stages != 1) k += "filter_stages " + std::to_string(o.filter_stages) + "\n";
   return sha256_text(k);
 }
 
@@ -174,6 +176,7 @@ ItemResult run_item(const Campaign& c, const CampaignItem& it, const ModelFile& 
   rule.decision = it.decision;
   rule.discretization = c.tune.discretization;
   rule.fault_fraction = c.tune.fault_fraction;
+  rule.filter_stages = c.tune.filter_stages;
   ObserverConfig start = rule_start(model, rule);
   TuningSessionOptions so;
   const std::vector<FileDigest> calibration = read_calibration_logs(c.calibrate, robot, so);

@@ -123,6 +123,11 @@ Campaign load_campaign(const std::string& path) {
     o.fault_fraction = t.number("fault_fraction", o.fault_fraction);
     if (!(o.fault_fraction > 0.0 && o.fault_fraction <= 1.0))
       throw t.error("fault_fraction", "must be in (0, 1]");
+    o.filter_stages = t.small_integer("filter_stages", o.filter_stages);
+    if (o.filter_stages != 1 && o.filter_stages != 2)
+      throw t.error("filter_stages",
+                    "must be 1 (the paper's eq. 16) or 2 (two stages in cascade), got " +
+                        std::to_string(o.filter_stages));
     t.finish();
   }
   top.finish();
