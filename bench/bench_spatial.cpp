@@ -23,6 +23,7 @@
 #include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/robot.hpp"
+#include "panda_observer.hpp"
 #include "states.hpp"
 
 namespace {
@@ -158,26 +159,8 @@ namespace runtime {
 using K = hosmo::ObserverKind;
 using Vec7 = Eigen::Matrix<double, 7, 1>;
 
-/// The bundled Panda as it is deployed: the robot file's nominal base
-/// parameters, gains of the order the export rule gives it.
-hosmo::ObserverConfig panda_config(K kind) {
-  hosmo::ObserverConfig c;
-  c.robot = hosmo::load_robot(std::string(HOSMO_SOURCE_DIR) + "/configs/robots/franka_panda.yaml");
-  c.kind = kind;
-  c.sample_time = c.robot.sample_time;
-  const Eigen::VectorXd one = Eigen::VectorXd::Ones(7);
-  c.lambda = 25 * one;
-  c.alpha = 400 * one;
-  c.gain = 2000 * one;
-  c.alpha_star = 0.5 * one;
-  c.beta = 20 * one;
-  c.differentiator_bound = 50 * one;
-  c.momentum_gain = 50 * one;
-  c.p = 0.02 * one;
-  c.a = 0.15 * one;
-  c.threshold = one;
-  return c;
-}
+/// The bundled Panda as it is deployed (tests/panda_observer.hpp).
+hosmo::ObserverConfig panda_config(K kind) { return hosmo::test::panda_observer_config(kind); }
 
 /// B and n of a 7-joint chain from Orocos KDL (ChainDynParam: JntToMass,
 /// JntToCoriolis, JntToGravity), as a model of the runtime interface so
@@ -313,14 +296,7 @@ void BM_SpatialStepWorst(benchmark::State& st, K kind) {
 /// The 7-joint Super-Twisting step with each decision kind.
 void BM_SpatialDecisionStep(benchmark::State& st, hosmo::DecisionKind kind) {
   hosmo::ObserverConfig c = panda_config(K::super_twisting);
-  hosmo::DecisionConfig& d = c.decision;
-  const long P = c.robot.parameters.size();
-  d.kind = kind;
-  d.t0 = d.c = d.kv = d.drift = Eigen::VectorXd::Constant(7, 0.5);
-  d.ka = Eigen::VectorXd::Constant(7, 0.01);
-  d.noise_variance = Eigen::VectorXd::Constant(7, 0.1);
-  d.limit = Eigen::VectorXd::Constant(7, 3.0);
-  d.covariance = 1e-4 * Eigen::MatrixXd::Identity(P, P);
+  hosmo::test::set_sample_decision(c, kind);
   Deployed dg(c);
   step_mean(st, dg, Inputs(c));
 }

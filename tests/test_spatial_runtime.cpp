@@ -26,6 +26,7 @@
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/sim/simulator.hpp"
+#include "panda_observer.hpp"
 
 namespace {
 
@@ -35,26 +36,7 @@ using Vec7 = Eigen::Matrix<double, 7, 1>;
 
 std::string config(const std::string& rel) { return std::string(HOSMO_SOURCE_DIR) + "/" + rel; }
 
-/// A Super-Twisting config of the nominal Panda (gains of the order the
-/// export rule gives it).
-ObserverConfig panda_config(ObserverKind kind) {
-  ObserverConfig c;
-  c.robot = load_robot(config("configs/robots/franka_panda.yaml"));
-  c.kind = kind;
-  c.sample_time = c.robot.sample_time;
-  const Eigen::VectorXd one = Eigen::VectorXd::Ones(7);
-  c.lambda = 25 * one;
-  c.alpha = 400 * one;
-  c.gain = 2000 * one;
-  c.alpha_star = 0.5 * one;
-  c.beta = 20 * one;
-  c.differentiator_bound = 50 * one;
-  c.momentum_gain = 50 * one;
-  c.p = 0.02 * one;
-  c.a = 0.15 * one;
-  c.threshold = one;
-  return c;
-}
+ObserverConfig panda_config(ObserverKind kind) { return test::panda_observer_config(kind); }
 
 std::string error_of(const std::function<void()>& f) {
   try {
@@ -74,16 +56,7 @@ TEST(SpatialDiagnoser, EverySevenJointObserverStepsWithoutAllocating) {
            {ObserverKind::super_twisting, ObserverKind::sub_optimal, ObserverKind::momentum}) {
         ObserverConfig c = panda_config(k);
         c.filter_stages = stages;
-        {
-          const long P = c.robot.parameters.size();
-          DecisionConfig& d = c.decision;
-          d.kind = dk;
-          d.t0 = d.c = d.kv = d.drift = Eigen::VectorXd::Constant(7, 0.5);
-          d.ka = Eigen::VectorXd::Constant(7, 0.01);
-          d.noise_variance = Eigen::VectorXd::Constant(7, 0.1);
-          d.limit = Eigen::VectorXd::Constant(7, 3.0);
-          d.covariance = 1e-4 * Eigen::MatrixXd::Identity(P, P);
-        }
+        test::set_sample_decision(c, dk);
         std::string err;
         ASSERT_TRUE(c.is_valid(&err)) << err;
         Dg dg(c);
