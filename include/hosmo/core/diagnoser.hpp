@@ -249,17 +249,26 @@ class DiagnoserFor {
       for (int i = 0; i < N; ++i) t_now_(i) = t0_(i) + kv_(i) * std::abs(vf(i)) + ka_(i) * an;
       return t_now_;
     }
-    // adaptive: s_i² = σ²_i + ‖(Φ F)_i‖², Cov = F Fᵀ.
+    // adaptive: s_i² = σ²_i + ‖(Φ F)_i‖², Cov = F Fᵀ.  Column k of Φ F is
+    // Σ_j Φ_j F_jk, summed over j in order for every i at once (Φ's columns
+    // and F's are contiguous): the sums of the row-by-row loop, in the same
+    // order, so the same bits (1.6× faster on 7 joints: docs/benchmarks.md).
     model_.regressor(q, vf, af, phi_);
     const long p = factor_.rows(), r = factor_.cols();
-    for (int i = 0; i < N; ++i) {
-      double s2 = noise_(i);
-      for (long k = 0; k < r; ++k) {
-        double w = 0;
-        for (long j = 0; j < p; ++j) w += phi_(i, j) * factor_(j, k);
-        s2 += w * w;
+    double s2[N], w[N];
+    for (int i = 0; i < N; ++i) s2[i] = noise_(i);
+    for (long k = 0; k < r; ++k) {
+      const double* f = factor_.data() + k * p;
+      for (int i = 0; i < N; ++i) w[i] = 0;
+      for (long j = 0; j < p; ++j) {
+        const double* phi = phi_.data() + j * N;
+        const double fj = f[j];
+        for (int i = 0; i < N; ++i) w[i] += phi[i] * fj;
       }
-      scale_(i) = std::sqrt(s2);
+      for (int i = 0; i < N; ++i) s2[i] += w[i] * w[i];
+    }
+    for (int i = 0; i < N; ++i) {
+      scale_(i) = std::sqrt(s2[i]);
       t_now_(i) = t0_(i) + c_(i) * scale_(i);
     }
     return t_now_;
