@@ -16,8 +16,8 @@ namespace hosmo {
 struct TuningMetrics {
   double objective = 0;
   int runs = 0, events = 0, false_alarms = 0, missed = 0, not_isolated = 0, diverged = 0;
-  int late =
-      -1;  ///< events detected after their deadline; < 0: the set has no deadline (unwritten)
+  /// Events detected after their deadline; < 0: the set has no deadline (not written).
+  int late = -1;
   double mean_delay = 0, max_delay = 0, mean_nrmse = 0;  ///< s, s, fraction
 };
 
