@@ -10,8 +10,8 @@
 # The momentum observer is tuned with the motion-dependent threshold
 # (--decision motion): with fixed thresholds it raises two false alarms on
 # the fault run. super_twisting and momentum are bundled: they meet the
-# Panda targets. sub_optimal misses the 20 ms delay on joint 6 and
-# isolation on joint 4 (docs/spatial.md).
+# Panda targets. sub_optimal misses the 20 ms delay on joint 6 (42 ms;
+# docs/spatial.md has what was tried).
 # Usage: scripts/make-panda-observers.sh [path/to/hosmo] [kind...]
 #   (default kinds: super_twisting momentum)
 set -euo pipefail
