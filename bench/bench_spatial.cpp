@@ -160,7 +160,7 @@ using K = hosmo::ObserverKind;
 using Vec7 = Eigen::Matrix<double, 7, 1>;
 
 /// The bundled Panda as it is deployed (tests/panda_observer.hpp).
-hosmo::ObserverConfig panda_config(K kind) { return hosmo::test::panda_observer_config(kind); }
+using hosmo::test::panda_config;
 
 /// B and n of a 7-joint chain from Orocos KDL (ChainDynParam: JntToMass,
 /// JntToCoriolis, JntToGravity), as a model of the runtime interface so

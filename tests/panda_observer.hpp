@@ -14,7 +14,7 @@
 namespace hosmo::test {
 
 /// The bundled Panda as it is deployed (HOSMO_SOURCE_DIR: the source tree).
-inline ObserverConfig panda_observer_config(ObserverKind kind) {
+inline ObserverConfig panda_config(ObserverKind kind) {
   ObserverConfig c;
   c.robot = load_robot(std::string(HOSMO_SOURCE_DIR) + "/configs/robots/franka_panda.yaml");
   c.kind = kind;

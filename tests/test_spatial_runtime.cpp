@@ -36,7 +36,7 @@ using Vec7 = Eigen::Matrix<double, 7, 1>;
 
 std::string config(const std::string& rel) { return std::string(HOSMO_SOURCE_DIR) + "/" + rel; }
 
-ObserverConfig panda_config(ObserverKind kind) { return test::panda_observer_config(kind); }
+using test::panda_config;
 
 std::string error_of(const std::function<void()>& f) {
   try {

@@ -85,9 +85,7 @@ bool ObserverConfig::is_valid(std::string* error, std::string* field_out) const 
       !per_joint(a, "observer.filter.a", 0, false, 0.2) ||
       !per_joint(threshold, "observer.thresholds", 0, true))
     return false;
-  if (filter_stages != 1 && filter_stages != 2)
-    return fail("observer.filter.stages",
-                "must be 1 (the paper's eq. 16) or 2 (two such stages in cascade)");
+  if (!valid_filter_stages(filter_stages)) return fail("observer.filter.stages", kFilterStagesRule);
   if (debounce < 1) return fail("observer.debounce", "must be at least 1");
   if (hold < 0) return fail("observer.hold", "must be non-negative");
   if (!(divergence_bound > 0)) return fail("observer.divergence_bound", "must be positive");

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "hosmo/core/number.hpp"
+#include "hosmo/core/residual.hpp"
 #include "yaml_reader.hpp"
 
 namespace hosmo {
@@ -124,10 +125,9 @@ Campaign load_campaign(const std::string& path) {
     if (!(o.fault_fraction > 0.0 && o.fault_fraction <= 1.0))
       throw t.error("fault_fraction", "must be in (0, 1]");
     o.filter_stages = t.small_integer("filter_stages", o.filter_stages);
-    if (o.filter_stages != 1 && o.filter_stages != 2)
+    if (!valid_filter_stages(o.filter_stages))
       throw t.error("filter_stages",
-                    "must be 1 (the paper's eq. 16) or 2 (two stages in cascade), got " +
-                        std::to_string(o.filter_stages));
+                    std::string(kFilterStagesRule) + ", got " + std::to_string(o.filter_stages));
     t.finish();
   }
   top.finish();

@@ -11,6 +11,12 @@
 
 namespace hosmo {
 
+/// The eq. (16) stage counts the runtime runs: 1 (the paper's) or 2 (in
+/// cascade); the one statement of the rule, for every reader.
+constexpr bool valid_filter_stages(int stages) noexcept { return stages == 1 || stages == 2; }
+inline constexpr const char* kFilterStagesRule =
+    "must be 1 (the paper's eq. 16) or 2 (two such stages in cascade)";
+
 template <int N>
 struct ResidualSettings {
   using Vec = Eigen::Matrix<double, N, 1>;
