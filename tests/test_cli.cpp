@@ -688,6 +688,13 @@ TEST(Cli, BadInputTableEveryVerb) {
       {"simulate --out OUT " +
            file("s_long.yaml", edited(scenario, "duration: 13", "duration: 1e9")),
        "GiB of memory"},
+      // --filter-stages: the observer file's rule (valid_filter_stages), in its words
+      {"export --filter-stages 3 --out OUT --model " + model,
+       "--filter-stages: '3' must be 1 (the paper's eq. 16) or 2"},
+      {"tune --max-evals 0 --filter-stages 0 --out OUT --model " + model + " --scenarios " +
+           config("tests/data/tuning_small.yaml"),
+       "--filter-stages: '0' must be 1"},
+      {"export --filter-stages 2.0 --out OUT --model " + model, "'2.0' must be 1"},
       {"export --out OUT --model " + file("m_asym.yaml", asymmetric(slurp(model))),
        "is not symmetric"},
       {"tune --out OUT --scenarios " + config("tests/data/tuning_small.yaml") + " --model " +

@@ -6,14 +6,17 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <exception>
 #include <iostream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "commands.hpp"
 #include "hosmo/core/error.hpp"
+#include "hosmo/core/residual.hpp"
 #include "hosmo/io/output.hpp"
 #include "parallel.hpp"
 
@@ -67,6 +70,19 @@ CLI::Validator existing_input(bool allow_stdin) {
         return {};  // reported together once parsing is done
       },
       "FILE");
+}
+
+CLI::Validator filter_stages_rule() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        int stages = 0;
+        const char* end = value.data() + value.size();
+        const auto [ptr, ec] = std::from_chars(value.data(), end, stages);
+        if (ec != std::errc{} || ptr != end || !valid_filter_stages(stages))
+          return "'" + value + "' " + kFilterStagesRule;
+        return {};
+      },
+      "{1,2}");
 }
 
 }  // namespace hosmo::cli

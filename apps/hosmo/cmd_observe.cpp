@@ -104,14 +104,14 @@ void add_rule_options(CLI::App* sub, RuleOptions& o, bool allow_all) {
                   "stages in cascade, the same time constant p each: a sharper cut for the "
                   "chattering Sub-Optimal injection)")
       ->capture_default_str()
-      ->check(CLI::IsMember({1, 2}));
+      ->check(filter_stages_rule());
   std::vector<std::string> kinds = {"threshold", "adaptive", "motion", "cusum"};
   if (allow_all) kinds.push_back("all");
   sub->add_option("--decision", o.decision,
                   std::string("how the fault estimate becomes alarms: threshold (the paper's "
                               "fixed T_i, eq. 19) | adaptive (T0 + c·sqrt(σ² + [Φ Cov Φᵀ]_ii), "
                               "from the model's covariance) | motion (T0 + kv|q̇| + ka‖q̈‖) | "
-                              "cusum (CUSUM on |Δτ̂|/T_i)") +
+                              "cusum (two-sided CUSUM on Δτ̂/T_i less a slow bias estimate)") +
                       (allow_all ? " | all (tunes each on the same runs, writes each, and the "
                                    "best on the hold-out runs to --out)"
                                  : ""))

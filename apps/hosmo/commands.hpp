@@ -30,6 +30,10 @@ using Action = std::function<int()>;
 /// With allow_stdin, "-" (standard input) passes.
 CLI::Validator existing_input(bool allow_stdin = false);
 
+/// Validator of an eq. (16) stage count: valid_filter_stages, the rule the
+/// observer file and the campaign reader apply (hosmo/core/residual.hpp).
+CLI::Validator filter_stages_rule();
+
 void add_simulate(CLI::App& app, Action& action);
 void add_identify(CLI::App& app, Action& action);
 void add_predict(CLI::App& app, Action& action);

@@ -212,11 +212,12 @@ ObserverConfig load_observer(const std::string& path) {
   c.divergence_bound = o.number("divergence_bound", 1.0);
   if (o.has("decision")) {
     auto d = o.map("decision");
-    const std::string k =
-        d.one_of("kind", {{"threshold", "|dtau_i| > T_i, the paper's eq. (19)"},
-                          {"adaptive", "T0_i + c_i sqrt(noise_variance_i + [Phi Cov Phi^T]_ii)"},
-                          {"motion", "T0_i + kv_i |dq_i| + ka_i |ddq|"},
-                          {"cusum", "CUSUM on |dtau_i|/T_i with drift and limit"}});
+    const std::string k = d.one_of(
+        "kind",
+        {{"threshold", "|dtau_i| > T_i, the paper's eq. (19)"},
+         {"adaptive", "T0_i + c_i sqrt(noise_variance_i + [Phi Cov Phi^T]_ii)"},
+         {"motion", "T0_i + kv_i |dq_i| + ka_i |ddq|"},
+         {"cusum", "two-sided CUSUM on dtau_i/T_i less a bias estimate, with drift and limit"}});
     DecisionConfig& dc = c.decision;
     dc.kind = k == "adaptive" ? DecisionKind::adaptive
               : k == "motion" ? DecisionKind::motion

@@ -26,10 +26,10 @@ struct ResidualSettings {
   Vec threshold = Vec::Ones();  ///< T_i (N·m), > 0
   int debounce = 1;             ///< consecutive samples above T_i before the alarm rises
   int hold = 0;                 ///< samples the alarm stays up after the residual falls
-  bool cusum = false;           ///< CUSUM on |Δτ̂_i|/T_i instead of the crossing (decision.hpp)
-  Vec drift = Vec::Zero();      ///< CUSUM ν_i (in units of T_i per sample)
-  Vec limit = Vec::Ones();      ///< CUSUM h_i (in units of T_i · samples), > 0
-  double bias_gain = 0;         ///< CUSUM bias estimate gain κ per sample (0: none)
+  bool cusum = false;  ///< two-sided CUSUM on Δτ̂_i/T_i instead of the crossing (decision.hpp)
+  Vec drift = Vec::Zero();  ///< CUSUM ν_i (in units of T_i per sample)
+  Vec limit = Vec::Ones();  ///< CUSUM h_i (in units of T_i · samples), > 0
+  double bias_gain = 0;     ///< CUSUM bias estimate gain κ per sample (0: none)
 };
 
 template <int N>
