@@ -5,6 +5,7 @@
 #include <dirent.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -35,8 +36,33 @@ namespace hosmo::cli {
 
 namespace {
 
-/// The columns of the comparison table, in order (campaign.csv's header).
-const std::vector<const char*> kColumns = {
+/// The columns of the comparison table, in order: a Row's indices.
+enum Column : std::size_t {
+  kItem,
+  kModel,
+  kObserver,
+  kDecision,
+  kTuningSet,
+  kSeed,
+  kStatus,
+  kChosen,
+  kEvaluations,
+  kHoldoutObjective,  // the hold-out metrics of the chosen config: kHoldoutObjective..kMeanNrmse
+  kViolations,
+  kFalseAlarms,
+  kMissed,
+  kNotIsolated,
+  kDiverged,
+  kMeanDelay,
+  kMaxDelay,
+  kMeanNrmse,
+  kStartObjective,
+  kError,
+  kColumnCount
+};
+
+/// The columns' names (campaign.csv's header and the JSON keys).
+const std::array<const char*, kColumnCount> kColumns = {
     "item",          "model",        "observer",   "decision",        "tuning_set",
     "seed",          "status",       "chosen",     "evaluations",     "holdout_objective",
     "violations",    "false_alarms", "missed",     "not_isolated",    "diverged",
@@ -121,12 +147,12 @@ struct ItemResult {
 
 Row base_row(const CampaignItem& it) {
   Row r(kColumns.size());
-  r[0] = it.id;
-  r[1] = it.model;
-  r[2] = it.observer;
-  r[3] = it.decision;
-  r[4] = it.tuning_set;
-  r[5] = std::to_string(it.seed);
+  r[kItem] = it.id;
+  r[kModel] = it.model;
+  r[kObserver] = it.observer;
+  r[kDecision] = it.decision;
+  r[kTuningSet] = it.tuning_set;
+  r[kSeed] = std::to_string(it.seed);
   return r;
 }
 
@@ -148,15 +174,13 @@ std::string item_json(const CampaignItem& it, const std::string& key, const Row&
   if (!error.empty()) {
     j.string("error", error);
   } else {
-    j.string("observer_config", "observer.yaml").string("chosen", row[7]);
+    j.string("observer_config", "observer.yaml").string("chosen", row[kChosen]);
     j.begin_object("holdout");
-    for (std::size_t c = 9; c + 1 < kColumns.size(); ++c) {
-      if (c == 18) continue;
+    for (std::size_t c = kHoldoutObjective; c <= kMeanNrmse; ++c)
       j.raw(kColumns[c], row[c].empty() ? "null" : row[c]);
-    }
     j.end_object();
-    j.raw("start_holdout_objective", row[18].empty() ? "null" : row[18]);
-    j.integer("evaluations", std::stol(row[8]));
+    j.raw("start_holdout_objective", row[kStartObjective].empty() ? "null" : row[kStartObjective]);
+    j.integer("evaluations", std::stol(row[kEvaluations]));
   }
   j.end_object();
   return j.text() + "\n";
@@ -191,19 +215,19 @@ ItemResult run_item(const Campaign& c, const CampaignItem& it, const ModelFile& 
   const SetScore& h = s.start_kept ? s.start_holdout : s.best_holdout;
   const std::string chosen = s.start_kept || s.result.evaluations == 0 ? "start" : "optimum";
   Row& r = res.row;
-  r[6] = "ok";
-  r[7] = chosen;
-  r[8] = std::to_string(s.result.evaluations);
-  r[9] = num(h.objective);
-  r[10] = std::to_string(h.violations);
-  r[11] = std::to_string(h.false_alarms);
-  r[12] = std::to_string(h.missed);
-  r[13] = std::to_string(h.not_isolated);
-  r[14] = std::to_string(h.diverged);
-  r[15] = num(1000.0 * h.mean_delay);
-  r[16] = num(1000.0 * h.max_delay);
-  r[17] = num(h.mean_nrmse);
-  r[18] = num(s.start_holdout.objective);
+  r[kStatus] = "ok";
+  r[kChosen] = chosen;
+  r[kEvaluations] = std::to_string(s.result.evaluations);
+  r[kHoldoutObjective] = num(h.objective);
+  r[kViolations] = std::to_string(h.violations);
+  r[kFalseAlarms] = std::to_string(h.false_alarms);
+  r[kMissed] = std::to_string(h.missed);
+  r[kNotIsolated] = std::to_string(h.not_isolated);
+  r[kDiverged] = std::to_string(h.diverged);
+  r[kMeanDelay] = num(1000.0 * h.mean_delay);
+  r[kMaxDelay] = num(1000.0 * h.max_delay);
+  r[kMeanNrmse] = num(h.mean_nrmse);
+  r[kStartObjective] = num(s.start_holdout.objective);
   if (comm.rank() == 0) {
     TunedInputs in;
     in.model = it.model;
@@ -262,21 +286,24 @@ std::string markdown(const Campaign& c, const std::vector<Row>& rows) {
     return std::string(b);
   };
   for (const Row& r : rows) {
-    const std::string status = r[6] == "failed" ? "failed: " + r[19] : r[6];
-    md += "| " + r[0] + " | " + r[2] + " | " + r[3] + " | " +
-          std::filesystem::path(r[4]).stem().string() + " | " + r[5] + " | " + status + " | " +
-          (r[7].empty() ? "—" : r[7]) + " | " + fixed(r[9], "%.4g") + " | " +
-          (r[10].empty() ? "—" : r[10]) + " | " + (r[11].empty() ? "—" : r[11]) + " | " +
-          (r[12].empty() ? "—" : r[12]) + " | " + fixed(r[15], "%.1f") + " | " +
-          fixed(r[16], "%.1f") + " | " + fixed(r[17], "%.1f %%", 100.0) + " |\n";
+    const std::string status = r[kStatus] == "failed" ? "failed: " + r[kError] : r[kStatus];
+    md += "| " + r[kItem] + " | " + r[kObserver] + " | " + r[kDecision] + " | " +
+          std::filesystem::path(r[kTuningSet]).stem().string() + " | " + r[kSeed] + " | " + status +
+          " | " + (r[kChosen].empty() ? "—" : r[kChosen]) + " | " +
+          fixed(r[kHoldoutObjective], "%.4g") + " | " +
+          (r[kViolations].empty() ? "—" : r[kViolations]) + " | " +
+          (r[kFalseAlarms].empty() ? "—" : r[kFalseAlarms]) + " | " +
+          (r[kMissed].empty() ? "—" : r[kMissed]) + " | " + fixed(r[kMeanDelay], "%.1f") + " | " +
+          fixed(r[kMaxDelay], "%.1f") + " | " + fixed(r[kMeanNrmse], "%.1f %%", 100.0) + " |\n";
   }
   int best = -1;
   for (std::size_t i = 0; i < rows.size(); ++i)
-    if (rows[i][6] == "ok" && !rows[i][9].empty() &&
-        (best < 0 || std::stod(rows[i][9]) < std::stod(rows[static_cast<std::size_t>(best)][9])))
+    if (rows[i][kStatus] == "ok" && !rows[i][kHoldoutObjective].empty() &&
+        (best < 0 || std::stod(rows[i][kHoldoutObjective]) <
+                         std::stod(rows[static_cast<std::size_t>(best)][kHoldoutObjective])))
       best = static_cast<int>(i);
   if (best >= 0)
-    md += "\nLowest hold-out objective: " + rows[static_cast<std::size_t>(best)][0] + ".\n";
+    md += "\nLowest hold-out objective: " + rows[static_cast<std::size_t>(best)][kItem] + ".\n";
   return md;
 }
 
@@ -314,7 +341,7 @@ std::string json_table(const Campaign& c, const std::vector<Row>& rows) {
   for (const Row& r : rows) {
     j.begin_object();
     for (std::size_t i = 0; i < kColumns.size(); ++i) {
-      const bool text = i <= 4 || i == 6 || i == 7 || i == 19;
+      const bool text = i <= kTuningSet || i == kStatus || i == kChosen || i == kError;
       if (text)
         j.string(kColumns[i], r[i]);
       else
@@ -477,8 +504,8 @@ void add_campaign(CLI::App& app, Action& action) {
           // Recorded, and the campaign goes on.  Every rank of the group
           // meets the same error (Communicator::check).
           r.row = base_row(it);
-          r.row[6] = "failed";
-          r.row[19] = clean(e.what());
+          r.row[kStatus] = "failed";
+          r.row[kError] = clean(e.what());
           r.json = item_json(it, key, r.row, clean(e.what()));
           r.ok = false;
         }
@@ -505,7 +532,7 @@ void add_campaign(CLI::App& app, Action& action) {
                          "campaign: %s %s in %.1f s%s%s; %d/%zu done, %d failed, %d running, "
                          "ETA %.0f s\n",
                          it.id.c_str(), r.ok ? "tuned" : "FAILED", elapsed() - item_t0,
-                         r.ok ? "" : ": ", r.ok ? "" : r.row[19].c_str(), t.done, items.size(),
+                         r.ok ? "" : ": ", r.ok ? "" : r.row[kError].c_str(), t.done, items.size(),
                          t.failed, std::max(0, running), per_item * left);
           }
         }
@@ -533,7 +560,7 @@ void add_campaign(CLI::App& app, Action& action) {
         std::string line = read_text(d + "/row.tsv");
         if (!line.empty() && line.back() == '\n') line.pop_back();
         rows.push_back(parse_row(line));
-        if (rows.back()[6] == "failed") ++failed_total;
+        if (rows.back()[kStatus] == "failed") ++failed_total;
       }
       const std::string table_json = json_table(c, rows);
       write_output(o->out + "/campaign.md", markdown(c, rows));
