@@ -49,18 +49,34 @@ if [ -x build/release/hosmo ]; then
   head -c 4000 "$tmp/diag.csv" > "$corpus/diagnosis/paper_exp.csv"
   rm -rf "$tmp"
 fi
-for t in "${targets[@]}"; do
-  echo "== fuzz_$t for ${secs} s"
-  log=build/fuzz/fuzz_$t.log
-  status=0
+# The targets run side by side, one per core: each gets its own core for
+# its ${secs} s, as when they ran one after another, in 1/jobs of the time.
+fuzz_one() {
+  local t=$1
   build/fuzz/fuzz/fuzz_"$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
-    -print_final_stats=1 -artifact_prefix=build/fuzz/artifacts/"$t"- "$corpus/$t" >"$log" 2>&1 \
-    || status=$?
+    -print_final_stats=1 -artifact_prefix=build/fuzz/artifacts/"$t"- "$corpus/$t" \
+    >"build/fuzz/fuzz_$t.log" 2>&1
+}
+pids=()
+for t in "${targets[@]}"; do
+  while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do wait -n || true; done
+  echo "== fuzz_$t for ${secs} s"
+  fuzz_one "$t" &
+  pids+=($!)
+done
+failed=0
+for i in "${!targets[@]}"; do
+  t=${targets[$i]}
+  status=0
+  wait "${pids[$i]}" || status=$?
+  log=build/fuzz/fuzz_$t.log
+  echo "== fuzz_$t:"
   grep -E "stat::number_of_executed_units|stat::new_units_added" "$log" || true
   if [ "$status" -ne 0 ]; then
     tail -40 "$log" >&2
     echo "fuzz: fuzz_$t failed (exit $status); the input is in build/fuzz/artifacts/" >&2
-    exit 1
+    failed=1
   fi
 done
+[ "$failed" -eq 0 ] || exit 1
 echo "fuzz: no crash in ${targets[*]} (${secs} s each)"
