@@ -168,12 +168,17 @@ ObserverConfig DecisionSpace::apply(const std::vector<double>& x, Eigen::VectorX
 namespace {
 
 nlopt::algorithm algorithm_named(const std::string& name) {
-  const nlopt_algorithm a = nlopt_algorithm_from_string(name.c_str());
-  if (static_cast<int>(a) < 0)
-    throw InputError("unknown NLopt algorithm '" + name +
-                     "' (for example GN_CRS2_LM, GN_ISRES, GN_DIRECT_L, LN_SBPLX, LN_BOBYQA, "
-                     "LN_NELDERMEAD, or none)");
-  return static_cast<nlopt::algorithm>(a);
+  // By name against each algorithm's own: nlopt_algorithm_from_string
+  // returns -1 as an nlopt_algorithm for an unknown name, a value outside
+  // the enum's (undefined behaviour to load; clang's UBSan stops on it).
+  for (int k = 0; k < NLOPT_NUM_ALGORITHMS; ++k) {
+    const auto a = static_cast<nlopt_algorithm>(k);
+    if (const char* known = nlopt_algorithm_to_string(a); known && name == known)
+      return static_cast<nlopt::algorithm>(a);
+  }
+  throw InputError("unknown NLopt algorithm '" + name +
+                   "' (for example GN_CRS2_LM, GN_ISRES, GN_DIRECT_L, LN_SBPLX, LN_BOBYQA, "
+                   "LN_NELDERMEAD, or none)");
 }
 
 struct Search {
