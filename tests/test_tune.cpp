@@ -223,6 +223,14 @@ TEST(TuningSet, BadInputNamesTheFieldAndTheRule) {
       error_of(replace(kSmallSet, "fault_duration", "fault_durration")).find("fault_durration"),
       std::string::npos);
   EXPECT_EQ(error_of(kSmallSet), "");
+  // Seeds are positive integers; a huge one is refused before any cast
+  // (1e308 to an integer is undefined: clang's UBSan found it).
+  for (const char* bad : {"0", "1.5", "-3", "1e308", "1e16"}) {
+    const std::string e =
+        error_of(replace(kSmallSet, "seeds: [1]", std::string("seeds: [") + bad + "]"));
+    EXPECT_NE(e.find("seeds are positive integers"), std::string::npos) << bad << ": " << e;
+  }
+  EXPECT_EQ(error_of(replace(kSmallSet, "seeds: [1]", "seeds: [9007199254740992]")), "");
   // A deadline is a positive, finite number of seconds.
   const auto deadline = [](const char* v) {
     return replace(kSmallSet, "magnitude: [", std::string("deadline: ") + v + ", magnitude: [");

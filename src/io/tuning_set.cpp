@@ -2,6 +2,7 @@
 /// Tuning scenario set loader (`hosmo-tuning/1`).
 #include "hosmo/io/tuning_set.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 #include "hosmo/core/error.hpp"
@@ -89,8 +90,9 @@ RunGroup load_group(detail::YamlMap m, const std::string& path) {
                     "its robot ('" + b.name + "') differs from the scenario's ('" + a.name + "')");
   }
   for (double s : m.numbers("seeds")) {
-    if (s != static_cast<double>(static_cast<long>(s)) || s < 1)
-      throw m.error("seeds", "seeds are positive integers");
+    // Compared as doubles first: a cast of 1e308 to an integer is undefined.
+    if (!(s >= 1 && s <= 9007199254740992.0 && s == std::floor(s)))
+      throw m.error("seeds", "seeds are positive integers (at most 2^53)");
     g.seeds.push_back(static_cast<std::uint64_t>(s));
   }
   if (g.seeds.empty()) throw m.error("seeds", "needs at least one seed");
