@@ -59,29 +59,36 @@ TEST(SpatialRobot, PandaFromDhAndFromUrdfIsTheSameModel) {
   // 43 inertial base parameters plus 7 viscous frictions (see docs/model.md).
   EXPECT_EQ(dh.parameters.size(), 50);
   EXPECT_EQ(dh.parameter_names, urdf.parameter_names);
+  // Each joint count is tested in its own lambda's `if constexpr`, so that
+  // the branch for 7 is discarded for the other instantiations (clang
+  // checks a branch whose condition does not depend on its own lambda).
   hosmo::with_model(dh, [&](const auto& a) {
-    hosmo::with_model(urdf, [&](const auto& b) {
-      using A = std::decay_t<decltype(a)>;
-      using B = std::decay_t<decltype(b)>;
-      if constexpr (A::kJoints == 7 && B::kJoints == 7) {
-        using Vec = typename A::Vec;
-        for (std::uint32_t s = 0; s < 20; ++s) {
-          const Vec q = random_vector<7>(s, M_PI), dq = random_vector<7>(50 + s, 2.0),
-                    ddq = random_vector<7>(100 + s, 5.0);
-          const Vec ta = a.inverse_dynamics(q, dq, ddq), tb = b.inverse_dynamics(q, dq, ddq);
-          EXPECT_LT((ta - tb).norm(), 1e-10 * (1 + ta.norm()));
-          EXPECT_LT((a.inertia(q) - b.inertia(q)).norm(), 1e-12);
-          Eigen::Matrix3d Ra, Rb;
-          Eigen::Vector3d pa, pb;
-          a.full().flange(q, Ra, pa);
-          b.full().flange(q, Rb, pb);
-          EXPECT_LT((pa - pb).norm(), 1e-12);
-          EXPECT_LT((Ra - Rb).norm(), 1e-12);
+    using A = std::decay_t<decltype(a)>;
+    if constexpr (A::kJoints == 7) {
+      hosmo::with_model(urdf, [&](const auto& b) {
+        using B = std::decay_t<decltype(b)>;
+        if constexpr (B::kJoints == 7) {
+          using Vec = typename A::Vec;
+          for (std::uint32_t s = 0; s < 20; ++s) {
+            const Vec q = random_vector<7>(s, M_PI), dq = random_vector<7>(50 + s, 2.0),
+                      ddq = random_vector<7>(100 + s, 5.0);
+            const Vec ta = a.inverse_dynamics(q, dq, ddq), tb = b.inverse_dynamics(q, dq, ddq);
+            EXPECT_LT((ta - tb).norm(), 1e-10 * (1 + ta.norm()));
+            EXPECT_LT((a.inertia(q) - b.inertia(q)).norm(), 1e-12);
+            Eigen::Matrix3d Ra, Rb;
+            Eigen::Vector3d pa, pb;
+            a.full().flange(q, Ra, pa);
+            b.full().flange(q, Rb, pb);
+            EXPECT_LT((pa - pb).norm(), 1e-12);
+            EXPECT_LT((Ra - Rb).norm(), 1e-12);
+          }
+        } else {
+          ADD_FAILURE() << "the Panda from its URDF has 7 joints";
         }
-      } else {
-        ADD_FAILURE() << "the Panda has 7 joints";
-      }
-    });
+      });
+    } else {
+      ADD_FAILURE() << "the Panda from its DH table has 7 joints";
+    }
   });
 }
 
