@@ -18,26 +18,33 @@ namespace {
 /// (docs/benchmarks.md, "The p99.9 here measures this VM").
 void BM_MachineInterruptions(benchmark::State& st) {
   using Clock = std::chrono::steady_clock;
-  std::vector<double> gaps;
+  std::vector<double> gaps;  // the first 2^16, for the median
   gaps.reserve(1 << 16);
-  double seconds = 0;
+  double seconds = 0, longest = 0;
+  long count = 0;
   for (auto _ : st) {
     gaps.clear();
+    count = 0;
+    longest = 0;
     const auto t0 = Clock::now();
     auto prev = t0;
     for (;;) {
       const auto t = Clock::now();
       const double us = std::chrono::duration<double, std::micro>(t - prev).count();
-      if (us > 5.0 && gaps.size() < gaps.capacity()) gaps.push_back(us);
+      if (us > 5.0) {
+        ++count;
+        longest = std::max(longest, us);
+        if (gaps.size() < gaps.capacity()) gaps.push_back(us);
+      }
       prev = t;
       if (t - t0 >= std::chrono::seconds(1)) break;
     }
     seconds = std::chrono::duration<double>(prev - t0).count();
   }
   std::sort(gaps.begin(), gaps.end());
-  st.counters["interruptions_per_s"] = static_cast<double>(gaps.size()) / seconds;
+  st.counters["interruptions_per_s"] = static_cast<double>(count) / seconds;
   st.counters["median_us"] = gaps.empty() ? 0.0 : gaps[gaps.size() / 2];
-  st.counters["max_us"] = gaps.empty() ? 0.0 : gaps.back();
+  st.counters["max_us"] = longest;
 }
 BENCHMARK(BM_MachineInterruptions)->Iterations(1)->Unit(benchmark::kMillisecond);
 
