@@ -12,6 +12,8 @@
 #include <fstream>
 #include <map>
 
+#include "scratch.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -57,9 +59,9 @@ TEST(Cli, UsageErrorsExitTwo) {
 }
 
 TEST(Cli, SimulateWritesALog) {
-  const fs::path out = fs::temp_directory_path() / "hosmo_cli_sim.csv";
+  const fs::path out = hosmo::test::scratch_path("cli_sim.csv");
   fs::remove(out);
-  const fs::path sc = fs::temp_directory_path() / "hosmo_cli_short.yaml";
+  const fs::path sc = hosmo::test::scratch_path("cli_short.yaml");
   {
     std::ifstream in(config("configs/scenarios/paper_exp.yaml"));
     std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -91,7 +93,7 @@ TEST(Cli, SimulateWritesALog) {
 }
 
 TEST(Cli, BadScenarioExitsTwoAndWritesNothing) {
-  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_bad";
+  const fs::path dir = hosmo::test::scratch_path("cli_bad");
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ifstream in(config("configs/scenarios/paper_exp.yaml"));
@@ -110,7 +112,7 @@ TEST(Cli, BadScenarioExitsTwoAndWritesNothing) {
 }
 
 TEST(Cli, RefusesToOverwriteTheScenario) {
-  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_ow";
+  const fs::path dir = hosmo::test::scratch_path("cli_ow");
   fs::remove_all(dir);
   fs::create_directories(dir);
   fs::copy(config("configs/robots/comau_smart3.yaml"), dir / "comau_smart3.yaml");
@@ -134,7 +136,7 @@ TEST(Cli, RefusesToOverwriteTheScenario) {
 namespace {
 
 TEST(Cli, IdentifyWritesAModelThatPredictReads) {
-  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_ident";
+  const fs::path dir = hosmo::test::scratch_path("cli_ident");
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string robot = config("configs/robots/comau_smart3.yaml");
@@ -174,7 +176,7 @@ TEST(Cli, IdentifyWritesAModelThatPredictReads) {
 }
 
 TEST(Cli, IdentifyBadInputsExitTwoAndWriteNothing) {
-  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_ident_bad";
+  const fs::path dir = hosmo::test::scratch_path("cli_ident_bad");
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string out = (dir / "m.yaml").string();
@@ -235,7 +237,7 @@ double relative_torque_error(const std::string& output) {
 }
 
 TEST(Cli, DoublePendulumFitOnTheSmallerRunPredictsTheWiderOneNoWorseThanThePublishedModel) {
-  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_dp";
+  const fs::path dir = hosmo::test::scratch_path("cli_dp");
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string robot = config("configs/robots/double_pendulum.yaml"),
@@ -261,7 +263,7 @@ TEST(Cli, DoublePendulumFitOnTheSmallerRunPredictsTheWiderOneNoWorseThanThePubli
 }
 
 TEST(Cli, ExciteWritesATrajectory) {
-  const fs::path out = fs::temp_directory_path() / "hosmo_cli_traj.yaml";
+  const fs::path out = hosmo::test::scratch_path("cli_traj.yaml");
   fs::remove(out);
   const auto r = run("excite --robot " + config("configs/robots/comau_smart3.yaml") +
                      " --max-evals 300 --out " + out.string());
@@ -278,7 +280,7 @@ TEST(Cli, ExciteWritesATrajectory) {
 namespace {
 
 TEST(Cli, ExportObserveEvaluateAndStream) {
-  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_obs";
+  const fs::path dir = hosmo::test::scratch_path("cli_obs");
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string m = (dir / "m.yaml").string(), obs = (dir / "obs.yaml").string(),
@@ -369,7 +371,7 @@ std::string observer_section(const fs::path& p) {
 }
 
 TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
-  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_tune";
+  const fs::path dir = hosmo::test::scratch_path("cli_tune");
   fs::remove_all(dir);
   fs::create_directories(dir);
   // The paper's nine-parameter model (--extras none): on this small set its
@@ -552,7 +554,7 @@ std::map<std::string, std::string> snapshot_files(const std::vector<std::string>
 /// the command must exit 2, print the expected message (file, field or rule)
 /// and leave no output file.
 TEST(Cli, BadInputTableEveryVerb) {
-  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_bad_table";
+  const fs::path dir = hosmo::test::scratch_path("cli_bad_table");
   fs::remove_all(dir);
   fs::create_directories(dir);
   auto file = [&](const std::string& name, const std::string& text) {
@@ -771,7 +773,7 @@ TEST(Cli, BadInputTableEveryVerb) {
 
 /// Odd but valid input is accepted, and devices/FIFOs are written in place.
 TEST(Cli, OddButValidInputsAndOutputsInPlace) {
-  const fs::path dir = fs::temp_directory_path() / "hosmo_cli_odd";
+  const fs::path dir = hosmo::test::scratch_path("cli_odd");
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string comau = config("configs/robots/comau_smart3.yaml");

@@ -18,6 +18,7 @@
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/sim/simulator.hpp"
+#include "scratch.hpp"
 
 namespace {
 
@@ -91,7 +92,7 @@ TEST(ObserverConfig, RoundTripAndValidation) {
   Scenario exc = load_scenario(config("configs/scenarios/excitation_exact.yaml"));
   exc.duration = 10;
   const ModelFile model = identified_model(as_log(simulate(exc), "x"), exc.robot);
-  const auto dir = std::filesystem::temp_directory_path() / "hosmo_observer_cfg";
+  const auto dir = hosmo::test::scratch_path("observer_cfg");
   std::filesystem::create_directories(dir);
   for (ObserverKind k :
        {ObserverKind::super_twisting, ObserverKind::sub_optimal, ObserverKind::momentum}) {

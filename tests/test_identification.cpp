@@ -25,6 +25,7 @@
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/sim/simulator.hpp"
+#include "scratch.hpp"
 
 namespace {
 
@@ -574,7 +575,7 @@ TEST(Excitation, TrajectoryFileDrivesAScenario) {
   ExcitationOptions o;
   o.max_evaluations = 300;
   const ExcitationResult r = design_excitation(robot, o);
-  const auto dir = std::filesystem::temp_directory_path() / "hosmo_excite_test";
+  const auto dir = hosmo::test::scratch_path("excite_test");
   std::filesystem::create_directories(dir);
   save_trajectory((dir / "traj.yaml").string(), r.trajectory, {{"criterion", "condition"}}, {});
   std::ofstream(dir / "sc.yaml") << "format: hosmo-scenario/1\nrobot: "

@@ -34,6 +34,7 @@
 #include "hosmo/tune/run_set.hpp"
 #include "hosmo/tune/thread_pool.hpp"
 #include "hosmo/tune/tuner.hpp"
+#include "scratch.hpp"
 
 namespace {
 
@@ -63,8 +64,18 @@ const ModelFile& comau_model() {
 /// Writes `text` to a file in a fresh temporary folder next to copies of the
 /// test scenario, and returns its path.
 std::string write_set(const std::string& name, const std::string& text) {
-  // A folder per set name: ctest runs the tests of this file in parallel.
-  const fs::path dir = fs::temp_directory_path() / ("hosmo_tune_sets_" + name);
+  // A folder per process and set name: ctest runs each test in its own
+  // process, side by side, and several tests write a set of the same name.
+  const fs::path dir = hosmo::test::scratch_path("tune_sets_" + name);
+  // Removed when the test process ends.
+  static struct Folders {
+    std::set<fs::path> made;
+    ~Folders() {
+      std::error_code ec;
+      for (const auto& d : made) fs::remove_all(d, ec);
+    }
+  } folders;
+  folders.made.insert(dir);
   fs::create_directories(dir);
   fs::copy_file(source("tests/data/tune_short.yaml"), dir / "tune_short.yaml",
                 fs::copy_options::overwrite_existing);
