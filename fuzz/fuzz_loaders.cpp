@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <string_view>
 
@@ -25,10 +27,18 @@
 
 namespace {
 
-/// The YAML loaders read files: the input goes to a per-process file.
+/// The YAML loaders read files: the input goes to a per-process file in
+/// the temporary folder ($TMPDIR; scripts/fuzz.sh gives each run its own),
+/// removed when the fuzzer exits.
 std::string write_input(const uint8_t* data, size_t size) {
-  static const std::string path =
-      "/tmp/hosmo_fuzz_" + std::to_string(static_cast<long>(::getpid())) + ".yaml";
+  static const std::string path = [] {
+    std::string p = (std::filesystem::temp_directory_path() /
+                     ("hosmo_fuzz_" + std::to_string(static_cast<long>(::getpid())) + ".yaml"))
+                        .string();
+    static const std::string removed_at_exit = p;
+    std::atexit([] { std::remove(removed_at_exit.c_str()); });
+    return p;
+  }();
   FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) __builtin_trap();
   if (size) std::fwrite(data, 1, size, f);

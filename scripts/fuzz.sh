@@ -57,6 +57,10 @@ fuzz_one() {
     -print_final_stats=1 -artifact_prefix=build/fuzz/artifacts/"$t"- "$corpus/$t" \
     >"build/fuzz/fuzz_$t.log" 2>&1
 }
+# The targets write their inputs to files there; removed at the end.
+TMPDIR=$(mktemp -d)
+export TMPDIR
+trap 'rm -rf "$TMPDIR"' EXIT
 pids=()
 for t in "${targets[@]}"; do
   while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do wait -n || true; done
