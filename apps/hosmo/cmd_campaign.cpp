@@ -307,8 +307,10 @@ std::string markdown(const Campaign& c, const std::vector<Row>& rows) {
   return md;
 }
 
+/// RFC 4180: a field with a comma, a quote or a line break is quoted (the
+/// rows are clean() already, so the last never happens today).
 std::string csv_quote(const std::string& s) {
-  if (s.find_first_of(",\"") == std::string::npos) return s;
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
   std::string q = "\"";
   for (char ch : s) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
   return q + "\"";
