@@ -697,6 +697,30 @@ TEST(Cli, BadInputTableEveryVerb) {
            config("tests/data/tuning_small.yaml"),
        "--filter-stages: '0' must be 1"},
       {"export --filter-stages 2.0 --out OUT --model " + model, "'2.0' must be 1"},
+      // real-valued options: NaN, inf, 1e999, a sign or a fraction where the rule forbids it
+      // (CLI11's Range, PositiveNumber and NonNegativeNumber let NaN through)
+      {"export --margin nan --out OUT --model " + model, "--margin: 'nan' is not a finite number"},
+      {"tune --max-evals 0 --global-share nan --out OUT --model " + model + " --scenarios " +
+           config("tests/data/tuning_small.yaml"),
+       "--global-share: 'nan' is not a finite number"},
+      {"excite --robot " + comau + " --range 1 nan 1 --out OUT",
+       "--range: 'nan' is not a finite number"},
+      {"excite --robot " + comau + " --q0 0 inf 0 --out OUT", "--q0: 'inf' is not a finite number"},
+      {"excite --robot " + comau + " --velocity-limit 1 0 1 --out OUT",
+       "--velocity-limit: '0' must be > 0"},
+      {"excite --robot " + comau + " --base-frequency 1e999 --out OUT",
+       "--base-frequency: '1e999' is out of a double's range"},
+      {"excite --robot " + comau + " --max-evals 1.5 --out OUT",
+       "--max-evals: '1.5' is not a whole number"},
+      {"identify --robot " + comau + " --position-noise -1 -1 -1 --out OUT " + good_log,
+       "--position-noise: '-1' must be >= 0"},
+      {"simulate --seed 99999999999999999999 --out OUT " +
+           config("configs/scenarios/paper_exp.yaml"),
+       "--seed: '99999999999999999999' is too large"},
+      {"evaluate --settle nan --json --diag " + good_log + " --truth " + good_log,
+       "--settle: 'nan' is not a finite number"},
+      {"evaluate --warmup -1 --diag " + good_log + " --truth " + good_log,
+       "--warmup: '-1' must be >= 0"},
       {"export --out OUT --model " + file("m_asym.yaml", asymmetric(slurp(model))),
        "is not symmetric"},
       {"tune --out OUT --scenarios " + config("tests/data/tuning_small.yaml") + " --model " +

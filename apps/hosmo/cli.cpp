@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -83,6 +84,69 @@ CLI::Validator filter_stages_rule() {
         return {};
       },
       "{1,2}");
+}
+
+namespace {
+
+/// Empty when `text` is a finite double (stored in v), else the reason.
+std::string finite_reason(const std::string& text, double& v) {
+  const char* begin = text.data();
+  const char* end = begin + text.size();
+  if (begin != end && *begin == '+') ++begin;
+  const auto [ptr, ec] = std::from_chars(begin, end, v);
+  if (ec == std::errc::result_out_of_range) return "'" + text + "' is out of a double's range";
+  if (ec != std::errc{} || ptr != end || begin == end) return "'" + text + "' is not a number";
+  if (!std::isfinite(v)) return "'" + text + "' is not a finite number";
+  return {};
+}
+
+}  // namespace
+
+CLI::Validator finite_number() {
+  return CLI::Validator(
+      [](std::string& value) {
+        double v = 0;
+        return finite_reason(value, v);
+      },
+      "");
+}
+
+CLI::Validator whole_number() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        const char* begin = value.data();
+        const char* end = begin + value.size();
+        if (begin != end && *begin == '+') ++begin;
+        long long v = 0;
+        const auto [ptr, ec] = std::from_chars(begin, end, v);
+        if (ec == std::errc::result_out_of_range) return "'" + value + "' is too large";
+        if (ec != std::errc{} || ptr != end || begin == end)
+          return "'" + value + "' is not a whole number";
+        return {};
+      },
+      "");
+}
+
+CLI::Validator positive_number() {
+  return CLI::Validator(
+      [](std::string& value) {
+        double v = 0;
+        std::string why = finite_reason(value, v);
+        if (why.empty() && !(v > 0)) why = "'" + value + "' must be > 0";
+        return why;
+      },
+      "POSITIVE");
+}
+
+CLI::Validator non_negative_number() {
+  return CLI::Validator(
+      [](std::string& value) {
+        double v = 0;
+        std::string why = finite_reason(value, v);
+        if (why.empty() && !(v >= 0)) why = "'" + value + "' must be >= 0";
+        return why;
+      },
+      "NONNEGATIVE");
 }
 
 }  // namespace hosmo::cli

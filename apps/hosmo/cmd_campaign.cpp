@@ -389,6 +389,7 @@ void add_campaign(CLI::App& app, Action& action) {
   sub->add_option("--threads,-j", o->threads,
                   "worker threads per rank (0: every core); the results do not depend on it")
       ->capture_default_str()
+      ->check(whole_number())
       ->check(CLI::Range(0, 256));
   sub->add_flag("--json", o->json, "the comparison table as JSON on stdout");
   sub->add_flag("--quiet,-q", o->quiet, "no progress or summary on stderr");

@@ -33,15 +33,20 @@ void add_excite(CLI::App& app, Action& action) {
   sub->add_option("--out,-o", o->out, "trajectory file to write (hosmo-trajectory/1)")->required();
   sub->add_option("--harmonics", o->ex.harmonics, "harmonics per joint")
       ->capture_default_str()
+      ->check(whole_number())
       ->check(CLI::Range(2, 20));
   sub->add_option("--base-frequency", o->ex.base_frequency,
                   "base frequency (Hz); the period is its inverse")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--q0", o->q0, "centre of motion per joint (rad); default 0");
-  sub->add_option("--range", o->range, "max |q - q0| per joint (rad); default 1");
-  sub->add_option("--velocity-limit", o->vel, "max |dq| per joint (rad/s); default 1.5");
-  sub->add_option("--acceleration-limit", o->acc, "max |ddq| per joint (rad/s^2); default 5");
+      ->check(positive_number());
+  sub->add_option("--q0", o->q0, "centre of motion per joint (rad); default 0")
+      ->check(finite_number());
+  sub->add_option("--range", o->range, "max |q - q0| per joint (rad); default 1")
+      ->check(positive_number());
+  sub->add_option("--velocity-limit", o->vel, "max |dq| per joint (rad/s); default 1.5")
+      ->check(positive_number());
+  sub->add_option("--acceleration-limit", o->acc, "max |ddq| per joint (rad/s^2); default 5")
+      ->check(positive_number());
   sub->add_flag("--no-torque-limits", o->no_torque, "ignore the robot's torque limits");
   sub->add_option("--criterion", o->criterion, "condition | logdet")
       ->capture_default_str()
@@ -50,8 +55,11 @@ void add_excite(CLI::App& app, Action& action) {
                   "extra regressor columns to excite too: coulomb,armature,offset");
   sub->add_option("--max-evals", o->ex.max_evaluations, "NLopt evaluations")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--seed", o->seed, "seed of the global search")->capture_default_str();
+      ->check(whole_number())
+      ->check(positive_number());
+  sub->add_option("--seed", o->seed, "seed of the global search")
+      ->capture_default_str()
+      ->check(whole_number());
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->callback([&action, o] {
     action = [o]() -> int {

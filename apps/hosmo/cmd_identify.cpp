@@ -42,15 +42,17 @@ struct IdentifyFlags {
 
 void add_preprocess_options(CLI::App* sub, PreprocessOptions& pre) {
   sub->add_option("--cutoff", pre.cutoff_hz, "Butterworth cut-off (Hz); default min(5 Hz, fs/10)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   sub->add_option("--order", pre.order, "Butterworth order, applied forward and backward")
       ->capture_default_str()
+      ->check(whole_number())
       ->check(CLI::Range(1, 12));
   sub->add_option("--decimate", pre.decimate,
                   "keep every k-th sample; default: rate about 10x cut-off")
-      ->check(CLI::PositiveNumber);
+      ->check(whole_number())
+      ->check(positive_number());
   sub->add_option("--trim", pre.trim_s, "seconds dropped at each end; default 3/cut-off")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   sub->add_flag("--use-logged-velocity", pre.use_logged_velocity,
                 "differentiate the log's dq columns instead of q (the robot file's "
                 "sensors.velocity: measured sets it)");
@@ -58,9 +60,10 @@ void add_preprocess_options(CLI::App* sub, PreprocessOptions& pre) {
          "--period", pre.period_s,
          "periodic excitation: average whole periods of this length (s) and weight the fit "
          "with the noise estimated from their spread (Swevers)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   sub->add_option("--skip-periods", pre.skip_periods, "with --period: periods dropped at the start")
-      ->check(CLI::NonNegativeNumber);
+      ->check(whole_number())
+      ->check(non_negative_number());
   sub->add_flag_callback(
       "--torque-sampled", [&pre] { pre.torque_held = false; },
       "the torques are sampled measurements, not commands held over each period "
@@ -87,7 +90,8 @@ void add_identify(CLI::App& app, Action& action) {
       ->check(CLI::IsMember({"ols", "wls", "ml", "eiv"}));
   sub->add_option("--position-noise", o->position_noise,
                   "eiv: variance of the noise on each logged position (rad^2); default: from the "
-                  "spread between periods (--period)");
+                  "spread between periods (--period)")
+      ->check(non_negative_number());
   sub->add_option("--extras", o->extras,
                   "extra regressor columns: 'auto' (chosen by BIC among every combination, "
                   "printed with their scores), 'none', or a list of coulomb,armature,offset")
@@ -106,18 +110,22 @@ void add_identify(CLI::App& app, Action& action) {
                   "with --prior or --physical: multiplies the prior's precision (variances / "
                   "weight)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   sub->add_flag("--no-filter-torque", o->no_filter_torque, "do not low-pass the torques");
   sub->add_option("--monte-carlo", o->monte_carlo,
                   "repeat the fit N times and report E[θ], Var[θ] (Table II): new noise seeds of "
                   "--scenario, or a block bootstrap of the logs without it")
+      ->check(whole_number())
       ->check(CLI::Range(2, 100000));
   sub->add_option("--scenario", o->scenario, "scenario to re-simulate for --monte-carlo")
       ->check(existing_input());
-  sub->add_option("--seed", o->seed, "seed of the Monte Carlo runs")->capture_default_str();
+  sub->add_option("--seed", o->seed, "seed of the Monte Carlo runs")
+      ->capture_default_str()
+      ->check(whole_number());
   sub->add_option("--threads,-j", o->threads,
                   "worker threads for the runs (0: every core); the result does not depend on it")
       ->capture_default_str()
+      ->check(whole_number())
       ->check(CLI::Range(0, 256));
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->add_flag("--json", o->json, "print the result as JSON on stdout");

@@ -98,6 +98,7 @@ void add_rule_options(CLI::App* sub, RuleOptions& o, bool allow_all) {
                   "largest fault to track, as a fraction of the torque limit (sets L of the "
                   "rule-based gains)")
       ->capture_default_str()
+      ->check(finite_number())
       ->check(CLI::Range(0.01, 2.0));
   sub->add_option("--filter-stages", o.filter_stages,
                   "eq. (16) low-pass on the injection: 1 (the paper's first order) | 2 (two "
@@ -149,10 +150,12 @@ void add_export(CLI::App& app, Action& action) {
       ->check(existing_input());
   sub->add_option("--margin", o->margin, "thresholds = margin × peak fault-free |Δτ̂|")
       ->capture_default_str()
+      ->check(finite_number())
       ->check(CLI::Range(1.0, 100.0));
   sub->add_option("--warmup", o->warmup,
                   "seconds of each calibration log not used (the start-up transient)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative_number());
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->callback([&action, o] {
     action = [o]() -> int {
@@ -234,6 +237,7 @@ void add_observe(CLI::App& app, Action& action) {
                   "seconds at the start whose alarm onsets the summary lists as the start-up "
                   "transient (as export, tune and evaluate leave them out)")
       ->capture_default_str()
+      ->check(finite_number())
       ->check(CLI::Range(0.0, 1e6));
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr (warnings still go there)");
   sub->callback([&action, o] {
@@ -376,14 +380,18 @@ void add_evaluate(CLI::App& app, Action& action) {
       ->required()
       ->check(existing_input());
   sub->add_option("--warmup", o->eo.warmup, "seconds not scored at the start")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative_number());
   sub->add_option("--settle", o->eo.settle, "seconds after onset before the estimate is scored")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative_number());
   sub->add_option("--recovery", o->eo.recovery, "seconds after a fault's end its joint may alarm")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative_number());
   sub->add_option("--cross-window", o->eo.cross_window,
                   "seconds after another joint's onset/end counted as cross-alarm")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative_number());
   sub->add_flag("--json", o->json, "JSON on stdout instead of the table");
   sub->callback([&action, o] {
     action = [o]() -> int {

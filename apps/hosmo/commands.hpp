@@ -34,6 +34,20 @@ CLI::Validator existing_input(bool allow_stdin = false);
 /// observer file and the campaign reader apply (hosmo/core/residual.hpp).
 CLI::Validator filter_stages_rule();
 
+/// Validators of a real-valued option, applied to each value of a list.
+/// They read the text as files are read (std::from_chars: no leading
+/// space, no hexadecimal, an optional '+') and refuse NaN, ±inf and values
+/// past a double's range (1e999), which CLI11's own Range, PositiveNumber
+/// and NonNegativeNumber let through or word oddly.  finite_number() adds
+/// no label to --help; put it before a CLI::Range.
+CLI::Validator finite_number();
+CLI::Validator positive_number();      // finite and > 0, label POSITIVE
+CLI::Validator non_negative_number();  // finite and >= 0, label NONNEGATIVE
+/// A whole number in a long long's range (no label): put it before the
+/// range check of an integer option, whose conversion CLI11 words oddly
+/// ("At Most 1 required but received 2" for --max-evals 1.5).
+CLI::Validator whole_number();
+
 void add_simulate(CLI::App& app, Action& action);
 void add_identify(CLI::App& app, Action& action);
 void add_predict(CLI::App& app, Action& action);
