@@ -721,6 +721,11 @@ TEST(Cli, BadInputTableEveryVerb) {
        "--settle: 'nan' is not a finite number"},
       {"evaluate --warmup -1 --diag " + good_log + " --truth " + good_log,
        "--warmup: '-1' must be >= 0"},
+      // --extras: a list names each extra once; auto and none stand alone
+      {"identify --robot " + comau + " --extras coulomb,coulomb --out OUT " + good_log,
+       "--extras: extra 'coulomb' is given twice"},
+      {"identify --robot " + comau + " --extras auto,offset --out OUT " + good_log,
+       "--extras: 'auto' stands alone"},
       {"export --out OUT --model " + file("m_asym.yaml", asymmetric(slurp(model))),
        "is not symmetric"},
       {"tune --out OUT --scenarios " + config("tests/data/tuning_small.yaml") + " --model " +

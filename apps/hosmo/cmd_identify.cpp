@@ -142,8 +142,14 @@ void add_identify(CLI::App& app, Action& action) {
       const RobotDescription robot = load_robot(o->robot);
       hosmo::IdentifyOptions io;
       io.select_extras = o->extras == "auto";
-      if (!io.select_extras && o->extras != "none")
-        io.extras = parse_extras(split_commas(o->extras), "--extras");
+      if (!io.select_extras && o->extras != "none") {
+        const std::vector<std::string> names = split_commas(o->extras);
+        for (const char* alone : {"auto", "none"})
+          if (std::find(names.begin(), names.end(), alone) != names.end())
+            throw InputError(std::string("--extras: '") + alone +
+                             "' stands alone: give it without other extras");
+        io.extras = parse_extras(names, "--extras");
+      }
       io.method = o->method == "ols"   ? Method::ols
                   : o->method == "wls" ? Method::wls
                   : o->method == "eiv" ? Method::eiv

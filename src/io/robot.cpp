@@ -3,7 +3,6 @@
 #include "hosmo/io/robot.hpp"
 
 #include <algorithm>
-
 #include <cmath>
 
 #include "hosmo/core/dispatch.hpp"
@@ -16,7 +15,11 @@ namespace hosmo {
 
 RegressorExtras parse_extras(const std::vector<std::string>& names, const std::string& where) {
   RegressorExtras e;
-  for (const auto& n : names) {
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const std::string& n = names[i];
+    if (!n.empty() && std::find(names.begin(), names.begin() + static_cast<long>(i), n) !=
+                          names.begin() + static_cast<long>(i))
+      throw InputError(where + ": extra '" + n + "' is given twice");
     if (n == "coulomb")
       e.coulomb = true;
     else if (n == "armature")
