@@ -218,6 +218,9 @@ std::string replace(std::string s, const std::string& from, const std::string& t
 TEST(Robot, BadInputsNameFileLineFieldAndRule) {
   TempDir d;
   EXPECT_NO_THROW((void)load_robot(d.write("ok.yaml", kRobot)));
+  // An end marker or an empty document after the one is not a second one.
+  EXPECT_NO_THROW((void)load_robot(d.write("end.yaml", std::string(kRobot) + "...\n")));
+  EXPECT_NO_THROW((void)load_robot(d.write("trail.yaml", std::string(kRobot) + "---\n# c\n")));
   struct Case {
     std::string from, to;
     std::initializer_list<std::string> expect;
@@ -236,6 +239,8 @@ TEST(Robot, BadInputsNameFileLineFieldAndRule) {
                "links:\n  - {mass: -1, com: 0.1}\n  - {mass: 1, com: 0.1}\n"),
        {"links[0].mass", "non-negative"}},
       {std::string("a: [1, 2"), {"not valid YAML"}},
+      // A second document would be ignored, with the settings in it.
+      {std::string(kRobot) + "---\njoints: 3\n", {"a second YAML document"}},
       // 2^32 + 16 is refused, not read as 16.
       {std::string(kRobot) + "sensors: {resolver_bits: 4294967312}\n",
        {"resolver_bits", "4294967312 is out of range"}},

@@ -239,7 +239,15 @@ YamlMap load_yaml_file(const std::string& path) {
     text.erase(0, 3);  // a UTF-8 byte-order mark is accepted and skipped
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    // Every document is parsed: one after the first would be ignored in
+    // silence, with the settings a user put in it.
+    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
+    if (!docs.empty()) root = docs.front();
+    for (std::size_t i = 1; i < docs.size(); ++i)
+      if (docs[i] && !docs[i].IsNull())
+        throw InputError::at(path, docs[i].Mark().line + 1, "",
+                             "a second YAML document (after '---'): a hosmo file is one "
+                             "document; join them or remove the '---'");
   } catch (const YAML::Exception& e) {
     throw InputError::at(path, e.mark.line + 1, "", "not valid YAML: " + e.msg);
   }
