@@ -721,6 +721,16 @@ TEST(Cli, BadInputTableEveryVerb) {
        "--settle: 'nan' is not a finite number"},
       {"evaluate --warmup -1 --diag " + good_log + " --truth " + good_log,
        "--warmup: '-1' must be >= 0"},
+      // preprocessing: values past a long's range are compared before any cast
+      {"identify --robot " + comau + " --trim 1e300 --out OUT " + good_log,
+       "too short for trimming 1e+300 s at each end"},
+      {"identify --robot " + comau + " --cutoff 1e-300 --out OUT " + good_log,
+       "(the default --trim, 3 / cut-off)"},
+      {"identify --robot " + comau + " --period 1e300 --out OUT " + good_log,
+       "field 'period': period 1e+300 s is not a whole number"},
+      {"identify --robot " + comau + " --out OUT " +
+           file("l_gap.csv", header + rows + "1e12,0.1,0.2,0.3,1,2,3\n"),
+       "field 't': the stamps span 1e+15 median steps"},
       // --extras: a list names each extra once; auto and none stand alone
       {"identify --robot " + comau + " --extras coulomb,coulomb --out OUT " + good_log,
        "--extras: extra 'coulomb' is given twice"},

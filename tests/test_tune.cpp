@@ -242,6 +242,16 @@ TEST(TuningSet, BadInputNamesTheFieldAndTheRule) {
     EXPECT_NE(e.find("seeds are positive integers"), std::string::npos) << bad << ": " << e;
   }
   EXPECT_EQ(error_of(replace(kSmallSet, "seeds: [1]", "seeds: [9007199254740992]")), "");
+  // Joint numbers likewise (joints: [1e300] was cast to an integer before the check).
+  for (const char* bad : {"1e300", "1.5", "2.0", "99999999999999999999", "[1]"}) {
+    const std::string e = error_of(
+        replace(kSmallSet, "magnitude: [", std::string("joints: [") + bad + "], magnitude: ["));
+    EXPECT_NE(e.find("field 'faults[0].joints': joint numbers are integers"), std::string::npos)
+        << bad << ": " << e;
+  }
+  EXPECT_NE(
+      error_of(replace(kSmallSet, "magnitude: [", "joints: [0], magnitude: [")).find("joint 0"),
+      std::string::npos);
   // A deadline is a positive, finite number of seconds.
   const auto deadline = [](const char* v) {
     return replace(kSmallSet, "magnitude: [", std::string("deadline: ") + v + ", magnitude: [");

@@ -44,6 +44,14 @@ Eigen::MatrixXd filter_rows(const std::vector<Biquad>& sos, const Eigen::MatrixX
   return Y;
 }
 
+/// The default decimation, to about 10× the cut-off: fs / (10 fc) samples,
+/// at least 1 and at most `samples` (a cut-off of 1e-300 Hz would not fit
+/// an int).
+int default_decimation(double fs, double fc, long samples) {
+  const double k = std::floor(fs / (10.0 * fc));
+  return static_cast<int>(std::clamp(k, 1.0, static_cast<double>(std::max(1L, samples))));
+}
+
 /// Swevers' periodic preprocessing: average whole periods, noise from their
 /// spread, periodic (wrap-around) filtering and central differences.
 PreprocessedLog preprocess_periodic(PreprocessedLog out, const Eigen::VectorXd& t,
@@ -51,7 +59,8 @@ PreprocessedLog preprocess_periodic(PreprocessedLog out, const Eigen::VectorXd& 
                                     const Eigen::MatrixXd& tau_raw, double h, double fc,
                                     const PreprocessOptions& o) {
   const double ratio = o.period_s / h;
-  const long P = std::lround(ratio);
+  // Compared before the rounding: a ratio past a long's range has no long.
+  const long P = ratio >= 8 && ratio <= 1e15 ? std::lround(ratio) : 0;
   if (P < 8 || std::abs(ratio - static_cast<double>(P)) > 1e-3)
     throw InputError::at(out.source, 0, "period",
                          "period " + format_number(o.period_s) + " s is not a whole number of " +
@@ -102,8 +111,7 @@ PreprocessedLog preprocess_periodic(PreprocessedLog out, const Eigen::VectorXd& 
   };
   const Eigen::MatrixXd qf = periodic_filter(qa);
   const Eigen::MatrixXd tf = o.filter_torque ? periodic_filter(ta) : ta;
-  const int dec = o.decimate > 0 ? o.decimate
-                                 : std::max(1, static_cast<int>(std::floor(1.0 / h / (10.0 * fc))));
+  const int dec = o.decimate > 0 ? o.decimate : default_decimation(1.0 / h, fc, P);
   const long mk = (P + dec - 1) / dec;
   out.t.resize(mk);
   out.q.resize(n, mk), out.dq.resize(n, mk), out.ddq.resize(n, mk), out.tau.resize(n, mk);
@@ -195,7 +203,14 @@ PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& o) {
   Eigen::VectorXd t = log.t;
   Eigen::MatrixXd q = log.q, tau = log.tau, dq = log.dq;
   if (dev > o.irregular_tolerance) {
-    const long mg = static_cast<long>(std::floor((log.t(m - 1) - log.t(0)) / h)) + 1;
+    const double steps = std::floor((log.t(m - 1) - log.t(0)) / h);
+    if (!(steps < 1e9))  // also before the cast, which 1e300 would not fit
+      throw InputError::at(log.source, 0, "t",
+                           "the stamps span " + format_significant(steps) + " median steps (" +
+                               format_significant(h) +
+                               " s): resampling them to one grid would need more than 1e9 "
+                               "samples (a gap in the log, or stamps not in seconds?)");
+    const long mg = static_cast<long>(steps) + 1;
     Eigen::VectorXd tg(mg);
     for (long k = 0; k < mg; ++k) tg(k) = log.t(0) + static_cast<double>(k) * h;
     q = interpolate(log.t, log.q, tg);
@@ -242,15 +257,17 @@ PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& o) {
       a.col(k) = (qf.col(k + 1) - 2 * qf.col(k) + qf.col(k - 1)) / (h * h);
     }
   }
-  const int dec =
-      o.decimate > 0 ? o.decimate : std::max(1, static_cast<int>(std::floor(fs / (10.0 * fc))));
+  const int dec = o.decimate > 0 ? o.decimate : default_decimation(fs, fc, mm);
   const double trim = o.trim_s >= 0 ? o.trim_s : 3.0 / fc;
-  const long skip = std::max<long>(1, static_cast<long>(std::ceil(trim / h)));
+  // Compared before the cast: --trim 1e300 would not fit a long.
+  const double trim_samples = std::max(1.0, std::ceil(trim / h));
+  const long skip = trim_samples < static_cast<double>(mm) ? static_cast<long>(trim_samples) : mm;
   if (2 * skip + 2 >= mm)
     throw InputError::at(log.source, 0, "",
                          "log of " + format_significant(mm * h, 4) +
                              " s is too short for trimming " + format_number(trim) +
-                             " s at each end");
+                             " s at each end" +
+                             (o.trim_s >= 0 ? "" : " (the default --trim, 3 / cut-off)"));
   std::vector<long> keep;
   for (long k = skip; k < mm - skip; k += dec) keep.push_back(k);
   const long mk = static_cast<long>(keep.size());

@@ -36,11 +36,10 @@ FaultTemplate load_template(detail::YamlMap m, long n) {
   using K = FaultSpec::Kind;
   f.kind = detail::fault_kind(m, /*allow_stuck=*/false);
   if (m.has("joints")) {
-    for (double j : m.numbers("joints")) {
-      if (j != static_cast<double>(static_cast<long>(j)))
-        throw m.error("joints", "joint numbers are integers, got " + std::to_string(j));
-      if (j < 1 || j > static_cast<double>(n))
-        throw m.error("joints", "joint " + std::to_string(static_cast<long>(j)) +
+    // Read as integers: a double such as 1e300 cast to one is undefined.
+    for (long j : m.integers("joints", "joint numbers are integers")) {
+      if (j < 1 || j > n)
+        throw m.error("joints", "joint " + std::to_string(j) +
                                     " does not exist (the robot has joints 1.." +
                                     std::to_string(n) + ")");
       f.joints.push_back(static_cast<int>(j) - 1);
@@ -89,10 +88,9 @@ RunGroup load_group(detail::YamlMap m, const std::string& path) {
       throw m.error("calibration_scenario",
                     "its robot ('" + b.name + "') differs from the scenario's ('" + a.name + "')");
   }
-  for (double s : m.numbers("seeds")) {
-    // Compared as doubles first: a cast of 1e308 to an integer is undefined.
-    if (!(s >= 1 && s <= 9007199254740992.0 && s == std::floor(s)))
-      throw m.error("seeds", "seeds are positive integers (at most 2^53)");
+  const char* seed_rule = "seeds are positive integers (at most 2^53)";
+  for (long s : m.integers("seeds", seed_rule)) {
+    if (s < 1 || s > (1L << 53)) throw m.error("seeds", seed_rule);
     g.seeds.push_back(static_cast<std::uint64_t>(s));
   }
   if (g.seeds.empty()) throw m.error("seeds", "needs at least one seed");

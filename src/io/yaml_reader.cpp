@@ -142,6 +142,21 @@ std::vector<double> YamlMap::numbers(const std::string& key) {
   return v;
 }
 
+std::vector<long> YamlMap::integers(const std::string& key, const std::string& rule) {
+  const YAML::Node n = raw(key);
+  if (!n.IsSequence()) throw error(key, rule + " (a list, like [1, 2])");
+  std::vector<long> v;
+  for (const auto& e : n) {
+    if (!e.IsScalar()) throw error(key, rule + " (a list, like [1, 2])");
+    try {
+      v.push_back(e.as<long>());
+    } catch (const YAML::Exception&) {
+      throw error(key, rule + ", got '" + e.Scalar() + "'");
+    }
+  }
+  return v;
+}
+
 std::vector<std::string> YamlMap::strings(const std::string& key) {
   const YAML::Node n = raw(key);
   if (!n.IsSequence()) throw error(key, "expected a list of strings");

@@ -54,6 +54,9 @@ class YamlMap {
   };
   std::string one_of(const std::string& key, const std::vector<Choice>& choices);
   std::vector<double> numbers(const std::string& key);
+  /// A list of integers, each written as one ("3"; not "3.0" or "1e3").
+  /// An element that is not one is an error: `rule` + ", got '<text>'".
+  std::vector<long> integers(const std::string& key, const std::string& rule);
   std::vector<std::string> strings(const std::string& key);
   std::vector<std::string> strings(const std::string& key, std::vector<std::string> fallback);
   /// A list of lists of numbers (a matrix given row by row).
