@@ -724,8 +724,12 @@ TEST(Cli, BadInputTableEveryVerb) {
       // preprocessing: values past a long's range are compared before any cast
       {"identify --robot " + comau + " --trim 1e300 --out OUT " + good_log,
        "too short for trimming 1e+300 s at each end"},
-      {"identify --robot " + comau + " --cutoff 1e-300 --out OUT " + good_log,
+      {"identify --robot " + comau + " --cutoff 0.2 --out OUT " + good_log,
        "(the default --trim, 3 / cut-off)"},
+      {"identify --robot " + comau + " --cutoff 1e-6 --trim 0 --out OUT " + good_log,
+       "field 'cutoff': filter cut-off 1e-06 Hz is below 1/(the log's 13 s)"},
+      {"identify --robot " + comau + " --period 10 --cutoff 600 --out OUT " + good_log,
+       "field 'cutoff': filter cut-off 600 Hz is not below Nyquist"},
       {"identify --robot " + comau + " --period 1e300 --out OUT " + good_log,
        "field 'period': period 1e+300 s is not a whole number"},
       {"identify --robot " + comau + " --out OUT " +

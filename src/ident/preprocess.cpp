@@ -135,7 +135,9 @@ PreprocessedLog preprocess_periodic(PreprocessedLog out, const Eigen::VectorXd& 
 Eigen::Matrix3d derivative_noise_gain(int order, double cutoff_hz, double h) {
   const auto sos = butterworth_lowpass(order, cutoff_hz, 1.0 / h);
   // The impulse response of filtfilt, centred in a long enough zero signal.
-  const long len = std::max<long>(4001, static_cast<long>(40.0 / (cutoff_hz * h)) | 1);
+  // 40 time constants, at most 2^22 samples (compared before the cast).
+  const double want = 40.0 / (cutoff_hz * h);
+  const long len = want < 4194304.0 ? std::max<long>(4001, static_cast<long>(want) | 1) : 4194305;
   std::vector<double> x(static_cast<std::size_t>(len), 0.0);
   x[static_cast<std::size_t>(len / 2)] = 1.0;
   const std::vector<double> f = filtfilt(sos, x);
@@ -226,12 +228,20 @@ PreprocessedLog preprocess(const JointLog& log, const PreprocessOptions& o) {
   }
   const double fs = 1.0 / h;
   const double fc = o.cutoff_hz > 0 ? o.cutoff_hz : std::min(5.0, fs / 10.0);
-  if (o.period_s > 0) return preprocess_periodic(out, t, q, tau, tau_raw, h, fc, o);
   if (!(fc < 0.5 * fs))
     throw InputError::at(log.source, 0, "cutoff",
                          "filter cut-off " + format_significant(fc, 4) +
                              " Hz is not below Nyquist (" + std::to_string(0.5 * fs) +
                              " Hz) of this log");
+  // A filter slower than the log averages all of it away (and its impulse
+  // response, which the noise gain needs, would not fit in memory).
+  const double span = static_cast<double>(t.size()) * h;
+  if (!(fc * span >= 1))
+    throw InputError::at(log.source, 0, "cutoff",
+                         "filter cut-off " + format_significant(fc, 4) +
+                             " Hz is below 1/(the log's " + format_significant(span, 4) +
+                             " s): the filter would average the whole log away; raise --cutoff");
+  if (o.period_s > 0) return preprocess_periodic(out, t, q, tau, tau_raw, h, fc, o);
   if (o.order < 1 || o.order > 12)
     throw InputError::at(log.source, 0, "order", "Butterworth order must be 1..12");
   const auto sos = butterworth_lowpass(o.order, fc, fs);
