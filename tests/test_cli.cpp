@@ -771,6 +771,12 @@ TEST(Cli, BadInputTableEveryVerb) {
        "<stdin>:42: field 't': time is not strictly increasing"},
       {"observe --config " + observer + " --out OUT - < " + file("st_2ms.csv", header + rows_2ms),
        "<stdin>:3: field 't': time step"},
+      // a stream without line ends (a device) or with binary data
+      {"observe --config " + observer + " --out OUT - < /dev/zero",
+       "<stdin>:1: line longer than 1 MiB: not a CSV log"},
+      {"observe --config " + observer + " --out OUT - < " +
+           file("st_nul.csv", header + rows + std::string("0.04,0.1,0.2,\0,1,2,3\n", 21)),
+       "<stdin>:42: binary data (a NUL byte)"},
       {"identify --robot " + comau + " --out OUT " + file("l_still.csv", header + still),
        "rank deficient"},
 

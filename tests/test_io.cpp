@@ -123,6 +123,31 @@ TEST(Csv, HeadersOfPandasAndQuotedNamesAreReadAndSemicolonsNamed) {
                      {"d.csv:1", "field 't'", "twice"});
 }
 
+TEST(Csv, AMissingColumnNamesTheHeaderCutToAFewHundredBytes) {
+  // "txx": byte 300 of the header is then the second byte of an é.
+  std::string header = "txx", row = "0";
+  for (int i = 0; i < 500; ++i) header += ",é" + std::to_string(i), row += ",1";
+  const CsvTable t = parse_csv(header + "\n" + row + "\n", "wide.csv");
+  try {
+    (void)t.require("q1");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("field 'q1': required column is missing (header has: txx,é0,é1,"),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find("... (" + std::to_string(header.size()) + " bytes)"), std::string::npos) << m;
+    EXPECT_LT(m.size(), 500u) << m;
+    // The cut is at a character's start: the last character before "..." is whole.
+    const auto dots = m.find("... (");
+    auto lead = dots - 1;
+    while ((static_cast<unsigned char>(m[lead]) & 0xC0) == 0x80) --lead;
+    const unsigned char b = static_cast<unsigned char>(m[lead]);
+    const std::size_t length = b < 0x80 ? 1 : b < 0xE0 ? 2 : b < 0xF0 ? 3 : 4;
+    EXPECT_EQ(dots - lead, length) << m;
+  }
+}
+
 TEST(Csv, RaggedRowsAreRejected) {
   expect_input_error([] { (void)parse_csv("t,q1,q2\n0,1\n", "r.csv"); },
                      {"r.csv:2", "2 fields", "header has 3"});

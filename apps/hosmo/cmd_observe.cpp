@@ -8,7 +8,9 @@
 #include <limits>
 #include <memory>
 #include <sstream>
+#include <string>
 #include <type_traits>
+#include <vector>
 
 #include "commands.hpp"
 #include "hosmo/core/error.hpp"
@@ -288,6 +290,32 @@ void add_observe(CLI::App& app, Action& action) {
   });
 }
 
+namespace {
+
+/// The longest stream line read (1 MiB): a row of a log is a few hundred
+/// bytes, and a stream without line ends (a device such as /dev/zero, or a
+/// binary file) must not fill the memory.
+constexpr std::streamsize kMaxStreamLine = 1 << 20;
+
+/// Reads line `line_no` of `in` into `line` (without its '\n'); false at
+/// the end.  A line past kMaxStreamLine or with a NUL byte is an error.
+bool next_line(std::istream& in, std::vector<char>& buf, std::string& line, long line_no) {
+  buf.resize(static_cast<std::size_t>(kMaxStreamLine) + 1);
+  in.getline(buf.data(), kMaxStreamLine + 1);
+  const std::streamsize got = in.gcount();
+  if (in.fail() && !in.eof() && got == kMaxStreamLine)
+    throw InputError::at("<stdin>", line_no, "",
+                         "line longer than 1 MiB: not a CSV log (binary data, or no line ends?)");
+  if (got == 0 && (in.eof() || in.fail())) return false;
+  const bool ended = !in.eof();  // the '\n' was read, and counted in got
+  line.assign(buf.data(), static_cast<std::size_t>(got - (ended ? 1 : 0)));
+  if (line.find('\0') != std::string::npos)
+    throw InputError::at("<stdin>", line_no, "", "binary data (a NUL byte): not a CSV log");
+  return true;
+}
+
+}  // namespace
+
 int stream_observe(const ObserverConfig& c, const std::string& out_path, bool stop_on_bad,
                    const std::string& config_path) {
   // Regular files are written atomically (in place when the stream ends
@@ -297,8 +325,10 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
   LogStream stream(c.robot, c.sample_time, "<stdin>");
   const int decimals = grid_decimals(c.sample_time);
   std::string line;
+  std::vector<char> line_buf;
   long line_no = 0;
-  while (!stream.has_header() && std::getline(std::cin, line)) stream.feed(line, ++line_no);
+  while (!stream.has_header() && next_line(std::cin, line_buf, line, line_no + 1))
+    stream.feed(line, ++line_no);
   if (!stream.has_header())
     throw InputError::at("<stdin>", 0, "", "no header row: the stream is empty");
   {
@@ -317,7 +347,7 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
     bool started = false;
     Vec q_prev = Vec::Zero(), tau_prev = Vec::Zero();
     std::string buf;
-    while (std::getline(std::cin, line)) {
+    while (next_line(std::cin, line_buf, line, line_no + 1)) {
       const LogStream::Line kind = stream.feed(line, ++line_no);
       if (kind == LogStream::Line::non_finite) {
         std::fprintf(stderr, "observe: <stdin>:%ld: non-finite sample in field '%s' %s\n", line_no,

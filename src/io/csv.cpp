@@ -38,6 +38,11 @@ int CsvTable::require(std::string_view name) const {
           // The whole header, not only the columns kept (parse_csv's keep).
           std::string s;
           for (const auto& n : header.empty() ? columns : header) s += (s.empty() ? "" : ",") + n;
+          if (s.size() > 300) {  // cut at a character's start, not inside a UTF-8 one
+            std::size_t cut = 300;
+            while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;
+            s = s.substr(0, cut) + "... (" + std::to_string(s.size()) + " bytes)";
+          }
           return s;
         }() + "; a log of another layout is mapped by the robot file's log_columns)");
   return c;
