@@ -310,6 +310,15 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
       << r.output;
   EXPECT_NE(r.output.find("\"detection_delay_s\": 0.0"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\"false_alarm_time_s\": [0, 0, 0]"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+  // Another log of the same samples and stamps is scored, with a warning:
+  // the diagnosis's '# log:' line names its own, and this is another file.
+  r = run("evaluate --json --diag " + diag + " --truth " +
+          config("datasets/comau/slow_faults.csv"));
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("evaluate: warning: the diagnosis was observed on " + run_log),
+            std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("\"missed\": 0"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\"false_alarms\": [0, 0, 0]"), std::string::npos) << r.output;
   // Stream: the same rows through stdin give the same estimates as the file run.
@@ -573,6 +582,9 @@ TEST(Cli, BadInputTableEveryVerb) {
   const std::string observer = (dir / "observer.yaml").string();
   ASSERT_EQ(run("export --quiet --model " + model + " --out " + observer).code, 0);
   const std::string observer_text = slurp(observer);
+  const std::string diag = (dir / "diag.csv").string();
+  ASSERT_EQ(run("observe --quiet --config " + observer + " --out " + diag + " " + good_log).code,
+            0);
   std::string scenario = slurp(config("configs/scenarios/paper_exp.yaml"));
   scenario.replace(scenario.find("../robots/"), 10, robots);
   auto edited = [](std::string s, const std::string& from, const std::string& to) {
@@ -721,6 +733,13 @@ TEST(Cli, BadInputTableEveryVerb) {
        "--settle: 'nan' is not a finite number"},
       {"evaluate --warmup -1 --diag " + good_log + " --truth " + good_log,
        "--warmup: '-1' must be >= 0"},
+      // evaluate and report score sample by sample: the truth is the diagnosed log
+      {"evaluate --diag " + diag + " --truth " + config("datasets/comau/excitation.csv"),
+       "excitation.csv: field 't': the diagnosis (of " + good_log +
+           ") has 13001 samples, this log 40001"},
+      {"report --no-plots --out OUT --diag " + diag + " --truth " +
+           config("datasets/comau/excitation.csv"),
+       "excitation.csv: field 't': the diagnosis (of " + good_log + ") has 13001 samples"},
       // preprocessing: values past a long's range are compared before any cast
       {"identify --robot " + comau + " --trim 1e300 --out OUT " + good_log,
        "too short for trimming 1e+300 s at each end"},

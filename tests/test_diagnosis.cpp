@@ -46,6 +46,60 @@ ModelFile identified_model(const JointLog& excitation, const RobotDescription& r
   return m;
 }
 
+// evaluate scores sample by sample, so it asks for the diagnosis's own log:
+// all of it for a file's diagnosis, its start for a stream's, on the same
+// stamps either way.
+TEST(Evaluate, TheTruthMustBeTheDiagnosedLog) {
+  const long m = 3000;
+  JointLog truth;
+  truth.source = "truth.csv";
+  truth.t = Eigen::VectorXd::LinSpaced(m, 0.0, 0.001 * static_cast<double>(m - 1));
+  truth.fault = Eigen::MatrixXd::Zero(2, m);
+  truth.fault.row(1).segment(2000, 500).setConstant(5.0);
+  auto diagnosis = [&](long rows, const std::string& log) {
+    Diagnosis d;
+    d.t = truth.t.head(rows);
+    d.fault_estimate = truth.fault.leftCols(rows);
+    d.alarm = (truth.fault.leftCols(rows).array() != 0).cast<int>();
+    d.log = log;
+    return d;
+  };
+  const auto error_of = [&](const Diagnosis& d) -> std::string {
+    try {
+      (void)evaluate(d, truth, {});
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  // The whole log, from a file, from a stream or from a replay (no name).
+  for (const char* log : {"truth.csv", "-", ""}) {
+    EXPECT_EQ(error_of(diagnosis(m, log)), "") << log;
+    const Evaluation ev = evaluate(diagnosis(m, log), truth, {});
+    ASSERT_EQ(ev.events.size(), 1u);
+    EXPECT_EQ(ev.events[0].detection_delay, 0.0);
+  }
+  // The start of it: a stream that stopped, or a replay; not a file's diagnosis.
+  EXPECT_EQ(error_of(diagnosis(2500, "-")), "");
+  EXPECT_EQ(error_of(diagnosis(2500, "")), "");
+  EXPECT_NE(error_of(diagnosis(2500, "other.csv"))
+                .find("truth.csv: field 't': the diagnosis (of other.csv) has 2500 samples, "
+                      "this log 3000: give as the truth the log the diagnosis was observed on"),
+            std::string::npos)
+      << error_of(diagnosis(2500, "other.csv"));
+  // More samples than the log, or other stamps.
+  JointLog shorter = truth;
+  shorter.t = truth.t.head(2900);
+  shorter.fault = truth.fault.leftCols(2900);
+  EXPECT_THROW((void)evaluate(diagnosis(m, "-"), shorter, {}), InputError);
+  Diagnosis shifted = diagnosis(m, "-");
+  shifted.t.tail(1000).array() += 0.0005;
+  EXPECT_NE(
+      error_of(shifted).find("the diagnosis's sample 2001 is at t = 2.0005 s, this log's at 2 s"),
+      std::string::npos)
+      << error_of(shifted);
+}
+
 class PaperScenarios : public ::testing::TestWithParam<ObserverKind> {};
 
 TEST_P(PaperScenarios, AbruptFaultsDetectedIsolatedAndEstimatedWithoutFalseAlarms) {

@@ -4,7 +4,10 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -70,6 +73,25 @@ JointLog read_truth_log(const std::string& path, int n) {
     generic.columns.dq.push_back("dq" + std::to_string(i));
   }
   return read_log(path, generic, 2);
+}
+
+void warn_unless_diagnosed_log(const Diagnosis& d, const std::string& truth_path,
+                               const char* verb) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (d.log.empty() || d.log == "-" || !fs::is_regular_file(d.log, ec)) return;
+  if (fs::equivalent(d.log, truth_path, ec)) return;
+  const auto slurp = [](const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  if (fs::file_size(d.log, ec) == fs::file_size(truth_path, ec) &&
+      slurp(d.log) == slurp(truth_path))
+    return;  // a copy
+  std::fprintf(stderr,
+               "%s: warning: the diagnosis was observed on %s (its '# log:' line), and --truth "
+               "%s is another file: the scores are of another log\n",
+               verb, d.log.c_str(), truth_path.c_str());
 }
 
 ObserverKind observer_kind_from(const std::string& name) {
@@ -428,6 +450,7 @@ void add_evaluate(CLI::App& app, Action& action) {
       const Diagnosis d = read_diagnosis(o->diag);
       const int n = static_cast<int>(d.alarm.rows());
       const JointLog truth = read_truth_log(o->truth, n);
+      warn_unless_diagnosed_log(d, o->truth, "evaluate");
       const Evaluation ev = evaluate(d, truth, o->eo);
       if (o->json) {
         Json j;

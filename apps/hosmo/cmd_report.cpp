@@ -370,6 +370,7 @@ void add_report(CLI::App& app, Action& action) {
           const int n = static_cast<int>(d.alarm.rows());
           joints_here = n;
           const JointLog truth = read_truth_log(truth_file, n);
+          warn_unless_diagnosed_log(d, truth_file, "report");
           if (truth.fault.size() == 0)
             throw InputError::at(truth_file, 1, "fault1",
                                  "the truth log has no fault columns (a simulated log has)");

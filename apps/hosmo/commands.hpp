@@ -66,6 +66,12 @@ int stream_observe(const ObserverConfig& c, const std::string& out, bool stop_on
 /// A `hosmo-log/1` truth log with default column names for n joints.
 JointLog read_truth_log(const std::string& path, int n);
 
+/// Warns on stderr when the diagnosis names its log ("# log: PATH"), that
+/// file exists, and it is neither `truth_path` nor a copy of it: the scores
+/// would be of another log.  (evaluate() itself refuses a truth log of
+/// another length or other stamps.)
+void warn_unless_diagnosed_log(const Diagnosis& d, const std::string& truth_path, const char* verb);
+
 /// "super_twisting" | "sub_optimal" | "momentum" (CLI11 has checked it).
 ObserverKind observer_kind_from(const std::string& name);
 

@@ -11,6 +11,7 @@
 #include "hosmo/core/error.hpp"
 #include "hosmo/core/metrics.hpp"
 #include "hosmo/core/models.hpp"
+#include "hosmo/core/number.hpp"
 
 namespace hosmo {
 
@@ -216,6 +217,23 @@ Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationO
   if (d.fault_estimate.rows() != n)
     throw InputError("diagnosis has " + std::to_string(d.fault_estimate.rows()) +
                      " joints, the truth log " + std::to_string(n));
+  // Scored sample by sample: the diagnosis must be of this log (or of its
+  // start, for a stream that stopped), on the same stamps.
+  const auto another_log = [&](const std::string& why) {
+    return InputError::at(truth.source, 0, "t",
+                          why + ": give as the truth the log the diagnosis was observed on");
+  };
+  // Of a stream that stopped, the start of the log; of a file, all of it.
+  const bool whole = !d.log.empty() && d.log != "-";
+  if (d.t.size() > truth.samples() || (whole && d.t.size() != truth.samples()))
+    throw another_log("the diagnosis (of " + (d.log.empty() ? std::string("a log") : d.log) +
+                      ") has " + std::to_string(d.t.size()) + " samples, this log " +
+                      std::to_string(truth.samples()));
+  for (long k = 0; k < m; ++k)
+    if (!(std::abs(d.t(k) - truth.t(k)) <= 1e-6 + 1e-9 * std::abs(truth.t(k))))
+      throw another_log("the diagnosis's sample " + std::to_string(k + 1) +
+                        " is at t = " + format_number(d.t(k)) + " s, this log's at " +
+                        format_number(truth.t(k)) + " s");
   Evaluation ev;
   // Events: merge non-zero stretches separated by < 50 ms.
   for (int j = 0; j < n; ++j) {

@@ -16,6 +16,8 @@ Diagnosis diagnosis_from(const CsvTable& dt) {
   if (n < 1) throw InputError::at(path, 0, "alarm1", "not a diagnosis file (no alarm columns)");
   if (dt.rows() < 1) throw InputError::at(path, 0, "", "the diagnosis has no rows");
   Diagnosis d;
+  for (const auto& c : dt.comments)  // "# log: PATH", as observe writes it
+    if (c.rfind("log: ", 0) == 0) d.log = c.substr(5);
   const long m = static_cast<long>(dt.rows());
   d.t = Eigen::Map<const Eigen::VectorXd>(
       dt.values[static_cast<std::size_t>(dt.require("t"))].data(), m);

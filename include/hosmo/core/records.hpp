@@ -36,6 +36,10 @@ struct Diagnosis {
   Eigen::MatrixXi alarm;
   long diverged_at =
       -1;  ///< first sample whose step reported `diverged` (the observer is reset there)
+  /// The log it was observed on, as the diagnosis file names it ("-" for a
+  /// stream); empty when not known (a replay inside tuning).  evaluate then
+  /// asks for a truth log of the same samples.
+  std::string log;
 };
 
 /// The observer's start-up transient (s): it starts from rest, so alarms in
