@@ -36,6 +36,10 @@ for f in configs/tuning/*.yaml tests/data/tuning_small.yaml; do
       -e "s|scenario: tune_short.yaml|scenario: $root/tests/data/tune_short.yaml|g" \
       "$f" > "$corpus/tuning_set/$(basename "$f")"
 done
+# Inputs that once failed (tests/data/fuzz/<target>-<what>.yaml) are seeds too.
+for f in tests/data/fuzz/*; do
+  cp "$f" "$corpus/$(basename "$f" | cut -d- -f1)/"
+done
 if [ -x build/release/hosmo ]; then
   tmp=$(mktemp -d)
   build/release/hosmo identify --quiet --robot configs/robots/comau_smart3.yaml \

@@ -17,6 +17,7 @@
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/json.hpp"
 #include "hosmo/io/log.hpp"
+#include "hosmo/io/observer.hpp"
 #include "hosmo/io/output.hpp"
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
@@ -283,6 +284,15 @@ TEST(Robot, BadInputsNameFileLineFieldAndRule) {
         EXPECT_NE(m.find(f), std::string::npos) << m << "\nmissing: " << f;
     }
   }
+}
+
+// Two inputs on which YAML::LoadAll (used for one day to find a second
+// document) made empty documents without end, found by fuzz_observer and
+// fuzz_scenario: each is refused at once now (ctest's timeout fails a hang).
+TEST(Yaml, InputsThatMadeLoadAllEndlessAreRefused) {
+  const std::string dir = std::string(HOSMO_SOURCE_DIR) + "/tests/data/fuzz/";
+  EXPECT_THROW((void)load_observer(dir + "observer-loadall-endless.yaml"), InputError);
+  EXPECT_THROW((void)load_scenario(dir + "scenario-loadall-endless.yaml"), InputError);
 }
 
 TEST(Robot, PhysicalLinksGiveBaseParameters) {

@@ -2,6 +2,8 @@
 /// Strict YAML map reading (see yaml_reader.hpp).
 #include "yaml_reader.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -240,6 +242,48 @@ void check_duplicate_keys(const YAML::Node& n, const std::string& path, const st
 }
 }  // namespace
 
+namespace {
+/// Records the first node of a document (a null one, an empty document,
+/// is not content).
+class FirstContent : public YAML::EventHandler {
+ public:
+  long line = 0;  ///< 1-based; 0 for none
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { note(m); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                const std::string&) override {
+    note(m);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    note(m);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    note(m);
+  }
+  void OnMapEnd() override {}
+
+ private:
+  void note(const YAML::Mark& m) {
+    if (line == 0) line = m.line + 1;
+  }
+};
+
+/// The line of the second document's first node, 0 when there is none.
+long second_document_line(const std::string& text) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  FirstContent first, second;
+  if (!parser.HandleNextDocument(first)) return 0;
+  if (!parser.HandleNextDocument(second)) return 0;
+  return second.line;
+}
+}  // namespace
+
 YamlMap load_yaml_file(const std::string& path) {
   check_input_file(path, /*allow_stdin=*/false);
   std::ifstream in(path);
@@ -254,15 +298,15 @@ YamlMap load_yaml_file(const std::string& path) {
     text.erase(0, 3);  // a UTF-8 byte-order mark is accepted and skipped
   YAML::Node root;
   try {
-    // Every document is parsed: one after the first would be ignored in
-    // silence, with the settings a user put in it.
-    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
-    if (!docs.empty()) root = docs.front();
-    for (std::size_t i = 1; i < docs.size(); ++i)
-      if (docs[i] && !docs[i].IsNull())
-        throw InputError::at(path, docs[i].Mark().line + 1, "",
-                             "a second YAML document (after '---'): a hosmo file is one "
-                             "document; join them or remove the '---'");
+    root = YAML::Load(text);
+    // A document after the first would be ignored in silence, with the
+    // settings a user put in it.  Not by YAML::LoadAll: on some malformed
+    // input yaml-cpp 0.7 finds empty documents without end there (the
+    // fuzzer found one in 100 bytes); here at most two are parsed.
+    if (const long line = second_document_line(text); line > 0)
+      throw InputError::at(path, line, "",
+                           "a second YAML document (after '---'): a hosmo file is one "
+                           "document; join them or remove the '---'");
   } catch (const YAML::Exception& e) {
     throw InputError::at(path, e.mark.line + 1, "", "not valid YAML: " + e.msg);
   }
