@@ -728,7 +728,7 @@ TEST(Cli, BadInputTableEveryVerb) {
        "--position-noise: '-1' must be >= 0"},
       {"simulate --seed 99999999999999999999 --out OUT " +
            config("configs/scenarios/paper_exp.yaml"),
-       "--seed: '99999999999999999999' is too large"},
+       "--seed: '99999999999999999999' is past the range of a whole number"},
       {"evaluate --settle nan --json --diag " + good_log + " --truth " + good_log,
        "--settle: 'nan' is not a finite number"},
       {"evaluate --warmup -1 --diag " + good_log + " --truth " + good_log,

@@ -119,7 +119,8 @@ CLI::Validator whole_number() {
         if (begin != end && *begin == '+') ++begin;
         long long v = 0;
         const auto [ptr, ec] = std::from_chars(begin, end, v);
-        if (ec == std::errc::result_out_of_range) return "'" + value + "' is too large";
+        if (ec == std::errc::result_out_of_range)
+          return "'" + value + "' is past the range of a whole number (|x| < 9.2e18)";
         if (ec != std::errc{} || ptr != end || begin == end)
           return "'" + value + "' is not a whole number";
         return {};
