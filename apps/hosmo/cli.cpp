@@ -10,9 +10,12 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "commands.hpp"
@@ -88,11 +91,17 @@ CLI::Validator filter_stages_rule() {
 
 namespace {
 
-/// Empty when `text` is a finite double (stored in v), else the reason.
-std::string finite_reason(const std::string& text, double& v) {
+/// `text` without one leading '+', as [begin, end) for std::from_chars.
+std::pair<const char*, const char*> unsigned_text(const std::string& text) {
   const char* begin = text.data();
   const char* end = begin + text.size();
   if (begin != end && *begin == '+') ++begin;
+  return {begin, end};
+}
+
+/// Empty when `text` is a finite double (stored in v), else the reason.
+std::string finite_reason(const std::string& text, double& v) {
+  const auto [begin, end] = unsigned_text(text);
   const auto [ptr, ec] = std::from_chars(begin, end, v);
   if (ec == std::errc::result_out_of_range) return "'" + text + "' is out of a double's range";
   if (ec != std::errc{} || ptr != end || begin == end) return "'" + text + "' is not a number";
@@ -100,7 +109,27 @@ std::string finite_reason(const std::string& text, double& v) {
   return {};
 }
 
+/// A finite number above 0 (strict) or at least 0, labelled `label`.
+CLI::Validator finite_from_zero(bool strict, const char* label) {
+  return CLI::Validator(
+      [strict](std::string& value) {
+        double v = 0;
+        std::string why = finite_reason(value, v);
+        if (why.empty() && !(strict ? v > 0 : v >= 0))
+          why = "'" + value + (strict ? "' must be > 0" : "' must be >= 0");
+        return why;
+      },
+      label);
+}
+
 }  // namespace
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 CLI::Validator finite_number() {
   return CLI::Validator(
@@ -114,9 +143,7 @@ CLI::Validator finite_number() {
 CLI::Validator whole_number() {
   return CLI::Validator(
       [](std::string& value) -> std::string {
-        const char* begin = value.data();
-        const char* end = begin + value.size();
-        if (begin != end && *begin == '+') ++begin;
+        const auto [begin, end] = unsigned_text(value);
         long long v = 0;
         const auto [ptr, ec] = std::from_chars(begin, end, v);
         if (ec == std::errc::result_out_of_range)
@@ -128,27 +155,9 @@ CLI::Validator whole_number() {
       "");
 }
 
-CLI::Validator positive_number() {
-  return CLI::Validator(
-      [](std::string& value) {
-        double v = 0;
-        std::string why = finite_reason(value, v);
-        if (why.empty() && !(v > 0)) why = "'" + value + "' must be > 0";
-        return why;
-      },
-      "POSITIVE");
-}
+CLI::Validator positive_number() { return finite_from_zero(true, "POSITIVE"); }
 
-CLI::Validator non_negative_number() {
-  return CLI::Validator(
-      [](std::string& value) {
-        double v = 0;
-        std::string why = finite_reason(value, v);
-        if (why.empty() && !(v >= 0)) why = "'" + value + "' must be >= 0";
-        return why;
-      },
-      "NONNEGATIVE");
-}
+CLI::Validator non_negative_number() { return finite_from_zero(false, "NONNEGATIVE"); }
 
 }  // namespace hosmo::cli
 

@@ -104,13 +104,6 @@ Row parse_row(const std::string& line) {
   return r;
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 bool is_file(const std::string& p) {
   std::error_code ec;
   return std::filesystem::is_regular_file(p, ec);

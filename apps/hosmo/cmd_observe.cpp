@@ -5,9 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <iterator>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -81,12 +79,8 @@ void warn_unless_diagnosed_log(const Diagnosis& d, const std::string& truth_path
   std::error_code ec;
   if (d.log.empty() || d.log == "-" || !fs::is_regular_file(d.log, ec)) return;
   if (fs::equivalent(d.log, truth_path, ec)) return;
-  const auto slurp = [](const std::string& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  };
   if (fs::file_size(d.log, ec) == fs::file_size(truth_path, ec) &&
-      slurp(d.log) == slurp(truth_path))
+      read_text(d.log) == read_text(truth_path))
     return;  // a copy
   std::fprintf(stderr,
                "%s: warning: the diagnosis was observed on %s (its '# log:' line), and --truth "

@@ -63,6 +63,9 @@ void add_campaign(CLI::App& app, Action& action);
 int stream_observe(const ObserverConfig& c, const std::string& out, bool stop_on_bad,
                    const std::string& config_path);
 
+/// The whole file as bytes ("" when it cannot be read).
+std::string read_text(const std::string& path);
+
 /// A `hosmo-log/1` truth log with default column names for n joints.
 JointLog read_truth_log(const std::string& path, int n);
 

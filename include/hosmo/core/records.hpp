@@ -37,8 +37,9 @@ struct Diagnosis {
   long diverged_at =
       -1;  ///< first sample whose step reported `diverged` (the observer is reset there)
   /// The log it was observed on, as the diagnosis file names it ("-" for a
-  /// stream); empty when not known (a replay inside tuning).  evaluate then
-  /// asks for a truth log of the same samples.
+  /// stream); empty when not known (a replay inside tuning, on the log's own
+  /// stamps).  evaluate asks for a truth log of the same samples, and when
+  /// a log is named, of the same stamps.
   std::string log;
 };
 
