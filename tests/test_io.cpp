@@ -295,6 +295,40 @@ TEST(Yaml, InputsThatMadeLoadAllEndlessAreRefused) {
   EXPECT_THROW((void)load_scenario(dir + "scenario-loadall-endless.yaml"), InputError);
 }
 
+// Aliases are read as what they stand for; nested ones that stand for 10⁹
+// nodes in 300 bytes (a "billion laughs" file) are refused at once instead
+// of being walked for ever.
+TEST(Yaml, AliasesAreReadAndAnAliasBombIsRefused) {
+  TempDir d;
+  const RobotDescription r = load_robot(d.write("alias.yaml", R"(format: hosmo-robot/1
+joints: 2
+lengths: &l [0.3, 0.2]
+links:
+  - {mass: 0.5, com: 0.3, inertia: 0.01}
+  - {mass: 0.6, com: 0.18, inertia: 0.004}
+viscous: *l
+)"));
+  EXPECT_EQ(r.parameters(4), 0.3);
+  EXPECT_EQ(r.parameters(5), 0.2);
+
+  std::string bomb = "format: hosmo-robot/1\na0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+  for (int i = 1; i <= 8; ++i) {
+    bomb += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+    for (int k = 0; k < 10; ++k) bomb += (k ? ", *a" : "*a") + std::to_string(i - 1);
+    bomb += "]\n";
+  }
+  bomb += "joints: 2\nviscous: *a8\n";
+  const std::string p = d.write("bomb.yaml", bomb);
+  try {
+    (void)load_robot(p);
+    FAIL() << "an alias bomb was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("aliases ('*name') expand the document past"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Robot, PhysicalLinksGiveBaseParameters) {
   TempDir d;
   const std::string p = d.write("links.yaml", R"(format: hosmo-robot/1

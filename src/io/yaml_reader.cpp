@@ -220,8 +220,19 @@ void YamlMap::finish() const {
 
 namespace {
 // yaml-cpp keeps both entries of a repeated key and finds the first: refuse
-// a repeated key anywhere in the document, naming both lines.
-void check_duplicate_keys(const YAML::Node& n, const std::string& path, const std::string& at) {
+// a repeated key anywhere in the document, naming both lines.  Aliases are
+// walked as what they stand for, so a few nested aliases can stand for
+// 10⁹ nodes (a "billion laughs" file of 300 bytes): `budget` counts the
+// nodes walked, and running out of it is an error, not an endless walk.
+constexpr long kAliasNodeSlack = 100000;
+
+void check_duplicate_keys(const YAML::Node& n, const std::string& path, const std::string& at,
+                          long& budget, long limit) {
+  if (--budget < 0)
+    throw InputError::at(path, n.Mark().line + 1, at,
+                         "its aliases ('*name') expand the document past " + std::to_string(limit) +
+                             " nodes (its size in bytes plus " + std::to_string(kAliasNodeSlack) +
+                             "): write the values out, or nest fewer aliases");
   if (n.IsMap()) {
     std::vector<std::pair<std::string, long>> seen;
     for (const auto& kv : n) {
@@ -233,11 +244,12 @@ void check_duplicate_keys(const YAML::Node& n, const std::string& path, const st
                                "duplicate key (first given at line " + std::to_string(first) +
                                    "; give each key once)");
       seen.emplace_back(k, line);
-      check_duplicate_keys(kv.second, path, at.empty() ? k : at + "." + k);
+      check_duplicate_keys(kv.second, path, at.empty() ? k : at + "." + k, budget, limit);
     }
   } else if (n.IsSequence()) {
     std::size_t i = 0;
-    for (const auto& e : n) check_duplicate_keys(e, path, at + "[" + std::to_string(i++) + "]");
+    for (const auto& e : n)
+      check_duplicate_keys(e, path, at + "[" + std::to_string(i++) + "]", budget, limit);
   }
 }
 }  // namespace
@@ -312,7 +324,11 @@ YamlMap load_yaml_file(const std::string& path) {
   }
   if (!root || root.IsNull())
     throw InputError::at(path, 0, "", "the file is empty (no YAML mapping in it)");
-  check_duplicate_keys(root, path, "");
+  // Without aliases a node takes at least one byte of text (a value and
+  // its separator), so this budget only stops a document of many aliases.
+  const long limit = static_cast<long>(text.size()) + kAliasNodeSlack;
+  long budget = limit;
+  check_duplicate_keys(root, path, "", budget, limit);
   return YamlMap(root, path, "");
 }
 
