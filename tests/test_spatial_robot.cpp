@@ -230,6 +230,41 @@ TEST_F(BadSpatialFile, EveryRuleNamesItsField) {
             std::string::npos);
 }
 
+// urdfdom reads "nan" in some attributes as a number, and on a mass it
+// cannot read it logs an error and leaves the mass at zero: each bad value
+// of the bundled Panda URDF, put in one at a time, is an error naming it.
+TEST_F(BadSpatialFile, EveryUrdfValueIsChecked) {
+  std::stringstream ss;
+  ss << std::ifstream(config("configs/robots/urdf/franka_panda.urdf")).rdbuf();
+  const std::string good = ss.str();
+  struct Case {
+    std::string from, to, expect;
+  };
+  const std::vector<Case> cases = {
+      {"<mass value=\"0.646926\"/>", "<mass value=\"nan\"/>", "mass [nan] is not a float"},
+      {"<mass value=\"0.646926\"/>", "<mass value=\"1e999\"/>", "mass [1e999] is not a float"},
+      {"<mass value=\"0.646926\"/>", "<mass value=\"-1\"/>",
+       "link 'panda_link2': its <mass> must be a finite, non-negative number"},
+      {"ixx=\"0.007962\"", "ixx=\"-0.5\"", "link 'panda_link2': its <inertia> about the centre"},
+      {"ixx=\"0.007962\"", "ixx=\"inf\"", "ixx is not a valid double"},
+      {"lower=\"-1.7628\"", "lower=\"2\"", "joint 'panda_joint2': its <limit> lower and upper"},
+      {"effort=\"87\" velocity=\"2.175\"/>\n  </joint>\n  <link name=\"panda_link2\">",
+       "effort=\"-87\" velocity=\"2.175\"/>\n  </joint>\n  <link name=\"panda_link2\">",
+       "joint 'panda_joint1': its <limit> velocity and effort must be finite and non-negative"},
+  };
+  for (const Case& c : cases) {
+    const std::size_t at = good.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from;
+    std::string bad = good;
+    bad.replace(at, c.from.size(), c.to);
+    std::ofstream(dir_ / "panda.urdf") << bad;
+    EXPECT_NE(error_of(kUrdfHead).find(c.expect), std::string::npos)
+        << c.to << ": " << error_of(kUrdfHead);
+  }
+  std::ofstream(dir_ / "panda.urdf") << good;
+  EXPECT_EQ(error_of(kUrdfHead), "");
+}
+
 /// A 20 s Panda excitation as the ML tests log it: five harmonics per joint
 /// of amplitude ±0.25 (coefficients from `gen`), computed torque, no
 /// Coulomb friction or offset, torque noise of variance 0.01 N²m².

@@ -70,13 +70,20 @@ Vector3d vec3(YamlMap& m, const std::string& key, const Vector3d& fallback) {
   return Vector3d(v(0), v(1), v(2));
 }
 
+/// A body's inertia about its centre of mass: finite, positive
+/// semi-definite, and the triangle inequality of its principal moments.
+bool physical_inertia(const Matrix3d& I) {
+  if (!I.allFinite()) return false;
+  Eigen::SelfAdjointEigenSolver<Matrix3d> es(I, Eigen::EigenvaluesOnly);
+  const Vector3d e = es.eigenvalues();
+  return !(e(0) < 0 || e(0) + e(1) < e(2) * (1 - 1e-9));
+}
+
 Matrix3d inertia6(YamlMap& m, const std::string& key) {
   const Eigen::VectorXd v = sized(m, key, 6);
   Matrix3d I;
   I << v(0), v(1), v(2), v(1), v(3), v(4), v(2), v(4), v(5);
-  Eigen::SelfAdjointEigenSolver<Matrix3d> es(I, Eigen::EigenvaluesOnly);
-  const Vector3d e = es.eigenvalues();
-  if (e(0) < 0 || e(0) + e(1) < e(2) * (1 - 1e-9))
+  if (!physical_inertia(I))
     throw m.error(key,
                   "[ixx, ixy, ixz, iyy, iyz, izz] about the centre of mass must be positive "
                   "semi-definite and satisfy the triangle inequality");
@@ -160,9 +167,19 @@ class CollectingHandler : public console_bridge::OutputHandler {
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
     if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN)
       messages += (messages.empty() ? "" : "; ") + text;
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) ++errors;
   }
   std::string messages;
+  int errors = 0;  ///< urdfdom may log an error and go on (a bad <mass> becomes 0)
 };
+
+bool finite_pose(const urdf::Pose& u) {
+  double x, y, z, w;
+  u.rotation.getQuaternion(x, y, z, w);
+  const double q2 = x * x + y * y + z * z + w * w;
+  return std::isfinite(u.position.x) && std::isfinite(u.position.y) &&
+         std::isfinite(u.position.z) && std::isfinite(q2) && q2 > 0;
+}
 
 Pose pose_of(const urdf::Pose& u) {
   double x, y, z, w;
@@ -191,7 +208,9 @@ void read_urdf(YamlMap& k, const std::string& robot_file, SpatialDescription& s,
   console_bridge::useOutputHandler(&handler);
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(ss.str());
   console_bridge::restorePreviousOutputHandler();
-  if (!model)
+  // urdfdom logs some errors and returns a model anyway: an <inertial>
+  // whose mass or inertia is not a number is left at zero, in silence.
+  if (!model || handler.errors > 0)
     throw InputError::at(
         file, 0, "",
         "not a valid URDF (urdfdom: " +
@@ -215,14 +234,18 @@ void read_urdf(YamlMap& k, const std::string& robot_file, SpatialDescription& s,
   std::vector<double> lo, hi, vel, eff;
   for (const auto& child : path) {
     const urdf::JointSharedPtr& j = child->parent_joint;
-    const Pose origin = pose_of(j->parent_to_joint_origin_transform);
     const std::string where = rel + ": joint '" + j->name + "'";
+    // urdfdom reads "nan" and "inf" as numbers: every value used is checked.
+    if (!finite_pose(j->parent_to_joint_origin_transform))
+      throw k.error("urdf", where + ": its <origin> xyz and rpy must be finite numbers");
+    const Pose origin = pose_of(j->parent_to_joint_origin_transform);
     if (j->type == urdf::Joint::FIXED) {
       link_in_chain = link_in_chain * origin;
     } else if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS ||
                j->type == urdf::Joint::PRISMATIC) {
       if (j->mimic) throw k.error("urdf", where + " mimics another joint: not fully actuated");
       Vector3d axis(j->axis.x, j->axis.y, j->axis.z);
+      if (!axis.allFinite()) throw k.error("urdf", where + ": its <axis> must be finite numbers");
       if (!(axis.norm() > 0)) throw k.error("urdf", where + " has a zero axis");
       axis.normalize();
       const Matrix3d Ra =
@@ -234,6 +257,16 @@ void read_urdf(YamlMap& k, const std::string& robot_file, SpatialDescription& s,
       link_in_chain = Pose{Ra.transpose(), Vector3d::Zero()};
       ++moving;
       const bool limited = j->type != urdf::Joint::CONTINUOUS && j->limits;
+      if (limited && !(std::isfinite(j->limits->lower) && std::isfinite(j->limits->upper) &&
+                       j->limits->lower <= j->limits->upper))
+        throw k.error("urdf", where +
+                                  ": its <limit> lower and upper must be finite, lower <= "
+                                  "upper (a joint without position limits is 'continuous')");
+      if (j->limits && !(std::isfinite(j->limits->velocity) && j->limits->velocity >= 0 &&
+                         std::isfinite(j->limits->effort) && j->limits->effort >= 0))
+        throw k.error("urdf", where +
+                                  ": its <limit> velocity and effort must be finite and "
+                                  "non-negative (0: not given)");
       lo.push_back(limited ? j->limits->lower : -kInf);
       hi.push_back(limited ? j->limits->upper : kInf);
       vel.push_back(j->limits && j->limits->velocity > 0 ? j->limits->velocity : kInf);
@@ -245,9 +278,18 @@ void read_urdf(YamlMap& k, const std::string& robot_file, SpatialDescription& s,
     }
     if (moving >= 0 && child->inertial) {
       const urdf::Inertial& in = *child->inertial;
-      const Pose X = link_in_chain * pose_of(in.origin);
+      const std::string link = rel + ": link '" + child->name + "'";
+      if (!(std::isfinite(in.mass) && in.mass >= 0))
+        throw k.error("urdf", link + ": its <mass> must be a finite, non-negative number");
+      if (!finite_pose(in.origin))
+        throw k.error("urdf", link + ": its <inertial> <origin> must be finite numbers");
       Matrix3d Ic;
       Ic << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+      if (!physical_inertia(Ic))
+        throw k.error("urdf", link +
+                                  ": its <inertia> about the centre of mass must be finite, "
+                                  "positive semi-definite and satisfy the triangle inequality");
+      const Pose X = link_in_chain * pose_of(in.origin);
       bodies.back().add(in.mass, X.p, X.R * Ic * X.R.transpose());
     }
   }
