@@ -1,8 +1,9 @@
 /// @file
 /// libFuzzer targets for the input readers.  One source, one target per
 /// reader (HOSMO_FUZZ_TARGET): csv, robot, scenario, model, observer,
-/// tuning_set, stream (observe's stream-mode line reader, LogStream) and
-/// diagnosis (the reader of observe's output, used by evaluate and report).  A reader may reject
+/// tuning_set, stream (observe's stream-mode line reader, LogStream),
+/// diagnosis (the reader of observe's output, used by evaluate and report)
+/// and urdf (a robot file's URDF).  A reader may reject
 /// its input only with hosmo::InputError (file, line, field, rule); any other exception, a crash, a
 /// leak or undefined behaviour is a finding.
 #include <unistd.h>
@@ -27,22 +28,37 @@
 
 namespace {
 
-/// The YAML loaders read files: the input goes to a per-process file in
-/// the temporary folder ($TMPDIR; scripts/fuzz.sh gives each run its own),
-/// removed when the fuzzer exits.
-std::string write_input(const uint8_t* data, size_t size) {
-  static const std::string path = [] {
-    std::string p = (std::filesystem::temp_directory_path() /
-                     ("hosmo_fuzz_" + std::to_string(static_cast<long>(::getpid())) + ".yaml"))
-                        .string();
-    static const std::string removed_at_exit = p;
-    std::atexit([] { std::remove(removed_at_exit.c_str()); });
-    return p;
-  }();
+/// A per-process file NAME in the temporary folder ($TMPDIR; scripts/fuzz.sh
+/// gives each run its own), removed when the fuzzer exits.  Each call site
+/// keeps the path in a static: at most a few files are registered.
+std::string temp_file(const std::string& name) {
+  const std::string p =
+      (std::filesystem::temp_directory_path() /
+       ("hosmo_fuzz_" + std::to_string(static_cast<long>(::getpid())) + "_" + name))
+          .string();
+  static std::string removed_at_exit[4];
+  static int registered = 0;
+  if (registered == 4) __builtin_trap();
+  removed_at_exit[registered++] = p;
+  if (registered == 1)
+    std::atexit([] {
+      for (const std::string& f : removed_at_exit)
+        if (!f.empty()) std::remove(f.c_str());
+    });
+  return p;
+}
+
+void write_file(const std::string& path, const uint8_t* data, size_t size) {
   FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) __builtin_trap();
   if (size) std::fwrite(data, 1, size, f);
   std::fclose(f);
+}
+
+/// The YAML loaders read files: the input goes to a per-process file.
+std::string write_input(const uint8_t* data, size_t size) {
+  static const std::string path = temp_file("input.yaml");
+  write_file(path, data, size);
   return path;
 }
 
@@ -84,6 +100,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 #elif HOSMO_FUZZ_TARGET == 7  // diagnosis: observe's output as evaluate and report read it
     const hosmo::Diagnosis d = hosmo::parse_diagnosis(text, "fuzz_diag.csv");
     if (!d.fault_estimate.allFinite() || !d.t.allFinite()) __builtin_trap();
+#elif HOSMO_FUZZ_TARGET == 8  // urdf: the URDF of a 7-joint robot file (urdfdom, then the chain)
+    static const std::string urdf = temp_file("robot.urdf");
+    static const std::string robot = [] {
+      const std::string p = temp_file("robot.yaml");
+      const std::string text = "format: hosmo-robot/1\njoints: 7\nkinematics:\n  urdf: " +
+                               std::filesystem::path(urdf).filename().string() +
+                               "\n  base_link: panda_link0\n  tip_link: panda_link8\n";
+      write_file(p, reinterpret_cast<const uint8_t*>(text.data()), text.size());
+      return p;
+    }();
+    write_file(urdf, data, size);
+    (void)hosmo::load_robot(robot);
 #else
     const std::string path = write_input(data, size);
 #if HOSMO_FUZZ_TARGET == 1

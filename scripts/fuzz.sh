@@ -10,7 +10,7 @@ bash scripts/install-deps.sh
 jobs=$(nproc 2>/dev/null || echo 2)
 secs=${HOSMO_FUZZ_SECONDS:-30}
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(csv robot scenario model observer tuning_set stream diagnosis)
+[ ${#targets[@]} -gt 0 ] || targets=(csv robot scenario model observer tuning_set stream diagnosis urdf)
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j "$jobs" --target "${targets[@]/#/fuzz_}"
 
@@ -19,7 +19,7 @@ cmake --build --preset fuzz -j "$jobs" --target "${targets[@]/#/fuzz_}"
 # from the release build when there is one.
 corpus=build/fuzz/corpus
 rm -rf "$corpus"
-mkdir -p "$corpus"/{csv,robot,scenario,model,observer,tuning_set,stream,diagnosis} build/fuzz/artifacts
+mkdir -p "$corpus"/{csv,robot,scenario,model,observer,tuning_set,stream,diagnosis,urdf} build/fuzz/artifacts
 root=$PWD
 for f in datasets/comau/*.csv; do
   head -c 4000 "$f" > "$corpus/csv/$(basename "$f")"
@@ -28,6 +28,7 @@ done
 printf 't,q1,q2,q3,tau1,tau2,tau3\r\n0,0.1,0.2,0.3,1,2,3\r\n0.001,0.1,0.2,0.3,1,2,nan\r\n' \
   > "$corpus/stream/crlf_nan.csv"
 cp configs/robots/*.yaml "$corpus/robot/"
+cp configs/robots/urdf/*.urdf "$corpus/urdf/"
 for f in configs/scenarios/*.yaml; do
   sed "s|: \.\./|: $root/configs/|" "$f" > "$corpus/scenario/$(basename "$f")"
 done
@@ -61,6 +62,8 @@ fuzz_one() {
     -print_final_stats=1 -artifact_prefix=build/fuzz/artifacts/"$t"- "$corpus/$t" \
     >"build/fuzz/fuzz_$t.log" 2>&1
 }
+# A dependency's own leaks are not findings (fuzz/lsan.supp says which).
+export LSAN_OPTIONS="suppressions=$root/fuzz/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 # The targets write their inputs to files there; removed at the end.
 TMPDIR=$(mktemp -d)
 export TMPDIR
