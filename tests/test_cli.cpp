@@ -71,6 +71,14 @@ TEST(Cli, SimulateWritesALog) {
   }
   const RunResult r = run("simulate " + sc.string() + " --out " + out.string());
   EXPECT_EQ(r.code, 0) << r.output;
+  // paper_exp's faults start at 3, 6 and 9 s, after this run's end: each
+  // is named, since none of them acts.
+  EXPECT_NE(r.output.find("warning: " + sc.string() +
+                          ": faults[0] (joint 1) starts at 3 s, at or after the run's end "
+                          "(duration 0.5 s): it never acts"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("faults[2] (joint 3) starts at 9 s"), std::string::npos) << r.output;
   std::ifstream in(out);
   std::string first;
   std::getline(in, first);

@@ -49,6 +49,15 @@ void add_simulate(CLI::App& app, Action& action) {
       if (!sc.trajectory.file.empty()) plan.input(sc.trajectory.file);
       plan.check();
       if (opt->seed >= 0) sc.seed = static_cast<std::uint64_t>(opt->seed);
+      // A fault the run ends before is most likely a shortened duration.
+      for (std::size_t i = 0; i < sc.faults.size(); ++i)
+        if (sc.faults[i].start >= sc.duration)
+          std::fprintf(stderr,
+                       "simulate: warning: %s: faults[%zu] (joint %d) starts at %g s, at or after "
+                       "the run's end (duration %g s): it never acts, and the log has no fault "
+                       "there\n",
+                       opt->scenario.c_str(), i, sc.faults[i].joint + 1, sc.faults[i].start,
+                       sc.duration);
       const bool tty = stderr_is_terminal() && !opt->quiet;
       const auto t0 = std::chrono::steady_clock::now();
       const SimulationResult r = simulate(sc, [&](long k, long total) {
