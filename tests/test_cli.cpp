@@ -281,6 +281,17 @@ TEST(Cli, ExciteWritesATrajectory) {
   EXPECT_NE(s.find("format: hosmo-trajectory/1"), std::string::npos);
   EXPECT_NE(s.find("kind: fourier"), std::string::npos);
   fs::remove(out);
+  // No feasible design: the message names the limit it misses most, and
+  // the way out that suits that limit (a fast motion: its acceleration).
+  const auto f = run("excite --robot " + config("configs/robots/comau_smart3.yaml") +
+                     " --base-frequency 20 --max-evals 100 --out " + out.string());
+  EXPECT_EQ(f.code, 1) << f.output;
+  EXPECT_NE(f.output.find("the worst excess is over joint 3's acceleration limit"),
+            std::string::npos)
+      << f.output;
+  EXPECT_NE(f.output.find("lower --base-frequency; nothing written"), std::string::npos)
+      << f.output;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 }  // namespace
@@ -732,6 +743,12 @@ TEST(Cli, BadInputTableEveryVerb) {
        "--base-frequency: '1e999' is out of a double's range"},
       {"excite --robot " + comau + " --max-evals 1.5 --out OUT",
        "--max-evals: '1.5' is not a whole number"},
+      // a period past 10^4 s (the positions a/(l·ω) overflow: NaN), or
+      // harmonics past the Nyquist frequency of the robot's 1 kHz
+      {"excite --robot " + comau + " --base-frequency 1e-300 --out OUT",
+       "--base-frequency 1e-300 Hz must be at least 1e-4 Hz"},
+      {"excite --robot " + comau + " --base-frequency 101 --out OUT",
+       "its 5 harmonics at most the Nyquist frequency 500 Hz"},
       {"identify --robot " + comau + " --position-noise -1 -1 -1 --out OUT " + good_log,
        "--position-noise: '-1' must be >= 0"},
       {"simulate --seed 99999999999999999999 --out OUT " +

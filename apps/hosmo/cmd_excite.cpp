@@ -1,5 +1,6 @@
 /// @file
 /// `hosmo excite`: designs an optimal excitation trajectory.
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 
@@ -36,7 +37,8 @@ void add_excite(CLI::App& app, Action& action) {
       ->check(whole_number())
       ->check(CLI::Range(2, 20));
   sub->add_option("--base-frequency", o->ex.base_frequency,
-                  "base frequency (Hz); the period is its inverse")
+                  "base frequency (Hz); the period is its inverse. From 1e-4 Hz to the "
+                  "robot's Nyquist frequency over --harmonics")
       ->capture_default_str()
       ->check(positive_number());
   sub->add_option("--q0", o->q0, "centre of motion per joint (rad); default 0")
@@ -92,11 +94,20 @@ void add_excite(CLI::App& app, Action& action) {
       o->ex.seed = static_cast<std::uint64_t>(o->seed);
       const ExcitationResult r = design_excitation(robot, o->ex);
       if (r.max_violation > 1e-3) {
-        std::fprintf(
-            stderr,
-            "excite: no design met every limit (worst excess %.1f%%) after %d evaluations: "
-            "raise --max-evals, widen the limits or lower --base-frequency; nothing written\n",
-            100 * r.max_violation, r.evaluations);
+        // The coefficients are velocity amplitudes: a slower motion travels
+        // further (position ∝ 1/ω), a faster one accelerates harder (∝ ω).
+        static const char* const limit[] = {"position range", "velocity limit",
+                                            "acceleration limit", "torque limit (90 %)"};
+        static const char* const advice[] = {
+            "widen --range, or raise --base-frequency (a slower motion travels further)",
+            "raise --max-evals or --velocity-limit",
+            "raise --acceleration-limit, or lower --base-frequency",
+            "lower --base-frequency or the motion's --range, or give --no-torque-limits"};
+        const int k = std::clamp(r.worst_limit, 0, 3);
+        std::fprintf(stderr,
+                     "excite: no design met every limit after %d evaluations: the worst excess "
+                     "is over joint %d's %s, by %.1f%%; %s; nothing written\n",
+                     r.evaluations, r.worst_joint + 1, limit[k], 100 * r.max_violation, advice[k]);
         return 1;
       }
       save_trajectory(o->out, r.trajectory,

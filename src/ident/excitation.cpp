@@ -81,7 +81,10 @@ void assess(const Context& c, const TrajectorySpec& t, ExcitationResult& r, doub
     const Eigen::VectorXd sv = svd.singularValues();
     r.condition_number = sv(sv.size() - 1) > 0 ? sv(0) / sv(sv.size() - 1) : 1e300;
     r.log_det = 2.0 * sv.array().max(1e-300).log().sum();
-    r.max_violation = worst.maxCoeff();
+    Eigen::Index wi = 0, wj = 0;
+    r.max_violation = worst.maxCoeff(&wi, &wj);
+    r.worst_joint = static_cast<int>(wi);
+    r.worst_limit = static_cast<int>(wj);
     if (violations)
       for (int i = 0; i < N; ++i)
         for (int j = 0; j < 4; ++j) violations[4 * i + j] = worst(i, j);
@@ -143,6 +146,16 @@ ExcitationOptions with_defaults(const RobotDescription& robot, ExcitationOptions
           o.velocity_limit(i) = std::min(1.5, 0.8 * s->velocity_limits(i));
   }
   if (o.acceleration_limit.size() != n) o.acceleration_limit = Eigen::VectorXd::Constant(n, 5.0);
+  // Within [1e-4 Hz, the Nyquist frequency / harmonics]: a period of at most
+  // 10⁴ s (far slower, the positions a/(l·ω) overflow), and a top harmonic
+  // the robot's sample rate can carry.
+  const double nyquist = 0.5 / robot.sample_time;
+  if (!(o.base_frequency >= 1e-4) || !(o.base_frequency * o.harmonics <= nyquist))
+    throw InputError("excite: --base-frequency " + format_number(o.base_frequency) +
+                     " Hz must be at least 1e-4 Hz (a period of at most 10^4 s) and its " +
+                     std::to_string(o.harmonics) + " harmonics at most the Nyquist frequency " +
+                     format_number(nyquist) + " Hz of the robot's sample_time " +
+                     format_number(robot.sample_time) + " s (" + robot.source + ")");
   if (limited)
     for (long i = 0; i < n; ++i) {
       const double lo = o.q0(i) - o.position_range(i), hi = o.q0(i) + o.position_range(i);

@@ -34,6 +34,8 @@ struct ExcitationResult {
   double condition_number = 0;  ///< of the column-scaled Φ over one period
   double log_det = 0;           ///< log det of ΦᵀΦ (column-scaled)
   double max_violation = 0;     ///< worst relative excess over a limit (≤ 0: feasible)
+  int worst_joint = 0;          ///< the joint (0-based) of max_violation
+  int worst_limit = 0;  ///< its limit: 0 position range, 1 velocity, 2 acceleration, 3 torque
   int evaluations = 0;
 };
 
