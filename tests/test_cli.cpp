@@ -734,6 +734,20 @@ TEST(Cli, BadInputTableEveryVerb) {
       {"tune --max-evals 0 --global-share nan --out OUT --model " + model + " --scenarios " +
            config("tests/data/tuning_small.yaml"),
        "--global-share: 'nan' is not a finite number"},
+      // tune's objective has no gradient, and a bad local algorithm is
+      // refused before the global phase (it used to fail only after it)
+      {"tune --max-evals 40 --local LD_LBFGS --out OUT --model " + model + " --scenarios " +
+           config("tests/data/tuning_small.yaml"),
+       "'LD_LBFGS' needs gradients"},
+      {"tune --max-evals 40 --global GD_STOGO --out OUT --model " + model + " --scenarios " +
+           config("tests/data/tuning_small.yaml"),
+       "'GD_STOGO' needs gradients"},
+      {"tune --max-evals 40 --global AUGLAG --out OUT --model " + model + " --scenarios " +
+           config("tests/data/tuning_small.yaml"),
+       "'AUGLAG' needs a subsidiary optimizer"},
+      {"tune --max-evals 40 --local LN_FOO --out OUT --model " + model + " --scenarios " +
+           config("tests/data/tuning_small.yaml"),
+       "unknown NLopt algorithm 'LN_FOO'"},
       {"excite --robot " + comau + " --range 1 nan 1 --out OUT",
        "--range: 'nan' is not a finite number"},
       {"excite --robot " + comau + " --q0 0 inf 0 --out OUT", "--q0: 'inf' is not a finite number"},

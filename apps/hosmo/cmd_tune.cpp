@@ -304,6 +304,10 @@ void add_tune(CLI::App& app, Action& action) {
         }
       if (!o->write_logs.empty()) plan.output_dir(o->write_logs, "--write-logs");
       plan.check();
+      // Before any simulation: a bad local algorithm used to fail only
+      // after the global phase.
+      check_algorithm(o->global);
+      check_algorithm(o->local);
       const ModelFile model = load_model(o->rule.model);
       const TuningSet set = load_tuning_set(o->scenarios);
       for (const std::string& f : {set.tuning.scenario_file, set.tuning.calibration_file,

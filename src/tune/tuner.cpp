@@ -173,8 +173,20 @@ nlopt::algorithm algorithm_named(const std::string& name) {
   // the enum's (undefined behaviour to load; clang's UBSan stops on it).
   for (int k = 0; k < NLOPT_NUM_ALGORITHMS; ++k) {
     const auto a = static_cast<nlopt_algorithm>(k);
-    if (const char* known = nlopt_algorithm_to_string(a); known && name == known)
+    if (const char* known = nlopt_algorithm_to_string(a); known && name == known) {
+      // The objective is a batch of simulations: no gradient.  NLopt would
+      // call a gradient-based algorithm's objective for one, get none, and
+      // stop or fail ("nlopt invalid argument") after a few evaluations.
+      if (name.rfind("GD_", 0) == 0 || name.rfind("LD_", 0) == 0)
+        throw InputError("NLopt algorithm '" + name +
+                         "' needs gradients, and tune's objective (simulated runs) has none: "
+                         "give a derivative-free one (GN_* global, LN_* local)");
+      if (name.rfind("AUGLAG", 0) == 0 || name.rfind("G_MLSL", 0) == 0)
+        throw InputError("NLopt algorithm '" + name +
+                         "' needs a subsidiary optimizer, which tune does not set: give a "
+                         "GN_* global or LN_* local algorithm");
       return static_cast<nlopt::algorithm>(a);
+    }
   }
   throw InputError("unknown NLopt algorithm '" + name +
                    "' (for example GN_CRS2_LM, GN_ISRES, GN_DIRECT_L, LN_SBPLX, LN_BOBYQA, "
