@@ -270,6 +270,27 @@ TEST(Cli, DoublePendulumFitOnTheSmallerRunPredictsTheWiderOneNoWorseThanThePubli
   fs::remove_all(dir);
 }
 
+// A --validate log that is also a fit log (here through a symbolic link)
+// gives no held-out figures: said, and the model is still written.
+TEST(Cli, IdentifyWarnsWhenAValidationLogIsAFitLog) {
+  const std::string log = config("datasets/comau/excitation.csv");
+  const fs::path link = hosmo::test::scratch_path("cli_fit_link.csv");
+  const fs::path out = hosmo::test::scratch_path("cli_fit_model.yaml");
+  fs::remove(link);
+  fs::create_symlink(log, link);
+  const auto r =
+      run("identify -q --extras none --robot " + config("configs/robots/comau_smart3.yaml") +
+          " --out " + out.string() + " " + log + " --validate " + link.string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(
+      r.output.find("identify: warning: --validate " + link.string() + " is also a log of the fit"),
+      std::string::npos)
+      << r.output;
+  EXPECT_TRUE(fs::exists(out));
+  fs::remove(link);
+  fs::remove(out);
+}
+
 TEST(Cli, ExciteWritesATrajectory) {
   const fs::path out = hosmo::test::scratch_path("cli_traj.yaml");
   fs::remove(out);
@@ -763,6 +784,16 @@ TEST(Cli, BadInputTableEveryVerb) {
        "--base-frequency 1e-300 Hz must be at least 1e-4 Hz"},
       {"excite --robot " + comau + " --base-frequency 101 --out OUT",
        "its 5 harmonics at most the Nyquist frequency 500 Hz"},
+      // one log twice would count its samples twice (a covariance too small)
+      {"identify --robot " + comau + " --out OUT " + good_log + " " + good_log,
+       "given twice (also as '" + good_log + "'): each log counts once in the fit"},
+      // an int option past its range; 3 periods skipped of 13 s's 1 (the
+      // product skip · period was once a long's overflow)
+      {"identify --robot " + comau + " --decimate 9999999999 --out OUT " + good_log,
+       "--decimate: Value 9999999999 not in range 1 to 1000000000"},
+      {"identify --robot " + comau + " --period 10 --skip-periods 1000000000 --out OUT " + good_log,
+       "needs at least 2 whole periods of 10 s after skipping 1000000000; the log has 1 (13.001 "
+       "s)"},
       {"identify --robot " + comau + " --position-noise -1 -1 -1 --out OUT " + good_log,
        "--position-noise: '-1' must be >= 0"},
       {"simulate --seed 99999999999999999999 --out OUT " +

@@ -58,7 +58,7 @@ void add_excite(CLI::App& app, Action& action) {
   sub->add_option("--max-evals", o->ex.max_evaluations, "NLopt evaluations")
       ->capture_default_str()
       ->check(whole_number())
-      ->check(positive_number());
+      ->check(CLI::Range(1, 100000000));
   sub->add_option("--seed", o->seed, "seed of the global search")
       ->capture_default_str()
       ->check(whole_number());

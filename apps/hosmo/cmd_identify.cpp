@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -50,7 +51,7 @@ void add_preprocess_options(CLI::App* sub, PreprocessOptions& pre) {
   sub->add_option("--decimate", pre.decimate,
                   "keep every k-th sample; default: rate about 10x cut-off")
       ->check(whole_number())
-      ->check(positive_number());
+      ->check(CLI::Range(1, 1000000000));
   sub->add_option("--trim", pre.trim_s, "seconds dropped at each end; default 3/cut-off")
       ->check(non_negative_number());
   sub->add_flag("--use-logged-velocity", pre.use_logged_velocity,
@@ -63,7 +64,7 @@ void add_preprocess_options(CLI::App* sub, PreprocessOptions& pre) {
       ->check(positive_number());
   sub->add_option("--skip-periods", pre.skip_periods, "with --period: periods dropped at the start")
       ->check(whole_number())
-      ->check(non_negative_number());
+      ->check(CLI::Range(0, 1000000000));
   sub->add_flag_callback(
       "--torque-sampled", [&pre] { pre.torque_held = false; },
       "the torques are sampled measurements, not commands held over each period "
@@ -139,6 +140,25 @@ void add_identify(CLI::App& app, Action& action) {
       for (const auto& f : o->validate) plan.input(f);
       plan.output(o->out, "--out");
       plan.check();
+      // One file twice (by name, link or path) would count its samples twice:
+      // a covariance half as large as the data give.
+      const auto same = [](const std::string& a, const std::string& b) {
+        std::error_code ec;
+        return std::filesystem::equivalent(a, b, ec) && !ec;
+      };
+      for (std::size_t i = 0; i < o->logs.size(); ++i)
+        for (std::size_t j = 0; j < i; ++j)
+          if (same(o->logs[i], o->logs[j]))
+            throw InputError::at(
+                o->logs[i], 0, "logs",
+                "given twice (also as '" + o->logs[j] + "'): each log counts once in the fit");
+      for (const auto& v : o->validate)
+        for (const auto& f : o->logs)
+          if (same(v, f))
+            std::fprintf(stderr,
+                         "identify: warning: --validate %s is also a log of the fit: its "
+                         "prediction errors are not held-out figures\n",
+                         v.c_str());
       const RobotDescription robot = load_robot(o->robot);
       hosmo::IdentifyOptions io;
       io.select_extras = o->extras == "auto";

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "hosmo/core/error.hpp"
 #include "hosmo/core/number.hpp"
@@ -65,14 +66,18 @@ PreprocessedLog preprocess_periodic(PreprocessedLog out, const Eigen::VectorXd& 
     throw InputError::at(out.source, 0, "period",
                          "period " + format_number(o.period_s) + " s is not a whole number of " +
                              std::to_string(h) + " s samples");
-  const long start = static_cast<long>(o.skip_periods) * P;
-  const long M = (t.size() - start) / P;
-  if (M < 2)
+  // Counted in periods first: skip_periods · P may be past a long's range.
+  const long whole = static_cast<long>(t.size()) / P;
+  const long M = whole - std::min<long>(o.skip_periods, whole);
+  if (M < 2) {
+    char secs[32];
+    std::snprintf(secs, sizeof secs, "%.6g", static_cast<double>(t.size()) * h);
     throw InputError::at(out.source, 0, "period",
                          "needs at least 2 whole periods of " + format_number(o.period_s) +
                              " s after skipping " + std::to_string(o.skip_periods) +
-                             "; the log has " +
-                             std::to_string(static_cast<double>(t.size() - start) * h) + " s");
+                             "; the log has " + std::to_string(whole) + " (" + secs + " s)");
+  }
+  const long start = static_cast<long>(o.skip_periods) * P;
   const long n = q.rows();
   Eigen::MatrixXd qa = Eigen::MatrixXd::Zero(n, P), ta = Eigen::MatrixXd::Zero(n, P);
   for (long r = 0; r < M; ++r) {
