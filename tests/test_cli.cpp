@@ -789,6 +789,8 @@ TEST(Cli, BadInputTableEveryVerb) {
        "given twice (also as '" + good_log + "'): each log counts once in the fit"},
       // an int option past its range; 3 periods skipped of 13 s's 1 (the
       // product skip · period was once a long's overflow)
+      {"identify --robot " + comau + " --prior --prior-weight 1e50 --out OUT " + good_log,
+       "--prior-weight: '1e50' is outside [1e-12, 1e+12]"},
       {"identify --robot " + comau + " --decimate 9999999999 --out OUT " + good_log,
        "--decimate: Value 9999999999 not in range 1 to 1000000000"},
       {"identify --robot " + comau + " --period 10 --skip-periods 1000000000 --out OUT " + good_log,

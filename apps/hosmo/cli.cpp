@@ -155,6 +155,23 @@ CLI::Validator whole_number() {
       "");
 }
 
+CLI::Validator number_in(double lo, double hi) {
+  char label[64];
+  std::snprintf(label, sizeof label, "in [%g, %g]", lo, hi);
+  return CLI::Validator(
+      [lo, hi](std::string& value) {
+        double v = 0;
+        std::string why = finite_reason(value, v);
+        if (why.empty() && !(v >= lo && v <= hi)) {
+          char range[96];
+          std::snprintf(range, sizeof range, "' is outside [%g, %g]", lo, hi);
+          why = "'" + value + range;
+        }
+        return why;
+      },
+      label);
+}
+
 CLI::Validator positive_number() { return finite_from_zero(true, "POSITIVE"); }
 
 CLI::Validator non_negative_number() { return finite_from_zero(false, "NONNEGATIVE"); }

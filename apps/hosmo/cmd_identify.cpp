@@ -109,9 +109,9 @@ void add_identify(CLI::App& app, Action& action) {
                 "parameters as a prior of weight --prior-weight");
   sub->add_option("--prior-weight", o->prior_weight,
                   "with --prior or --physical: multiplies the prior's precision (variances / "
-                  "weight)")
+                  "weight); from 1e-12 to 1e12 (past 1e50 the solver fails)")
       ->capture_default_str()
-      ->check(positive_number());
+      ->check(number_in(1e-12, 1e12));
   sub->add_flag("--no-filter-torque", o->no_filter_torque, "do not low-pass the torques");
   sub->add_option("--monte-carlo", o->monte_carlo,
                   "repeat the fit N times and report E[θ], Var[θ] (Table II): new noise seeds of "

@@ -47,6 +47,8 @@ CLI::Validator non_negative_number();  // finite and >= 0, label NONNEGATIVE
 /// range check of an integer option, whose conversion CLI11 words oddly
 /// ("At Most 1 required but received 2" for --max-evals 1.5).
 CLI::Validator whole_number();
+/// A finite number within [lo, hi] (the message prints the bounds as %g).
+CLI::Validator number_in(double lo, double hi);
 
 void add_simulate(CLI::App& app, Action& action);
 void add_identify(CLI::App& app, Action& action);
