@@ -124,6 +124,26 @@ TEST(Csv, HeadersOfPandasAndQuotedNamesAreReadAndSemicolonsNamed) {
                      {"d.csv:1", "field 't'", "twice"});
 }
 
+// The hint of a missing column fits the file: a log's says how another
+// layout is mapped, another file's asks whether it is the file expected.
+TEST(Csv, AMissingColumnsHintFitsTheFile) {
+  const CsvTable t = parse_csv("t,alarm1\n0,0\n", "d.csv");
+  const auto message = [&](std::string_view kind) {
+    try {
+      (void)t.require("fault_est1", kind);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message({}).find("mapped by the robot file's log_columns)"), std::string::npos);
+  const std::string m = message("observe's output (hosmo-diagnosis/1)");
+  EXPECT_NE(m.find("(header has: t,alarm1; is it observe's output (hosmo-diagnosis/1)?)"),
+            std::string::npos)
+      << m;
+  EXPECT_EQ(m.find("log_columns"), std::string::npos) << m;
+}
+
 TEST(Csv, AMissingColumnNamesTheHeaderCutToAFewHundredBytes) {
   // "txx": byte 300 of the header is then the second byte of an é.
   std::string header = "txx", row = "0";
@@ -318,6 +338,16 @@ viscous: *l
     bomb += "]\n";
   }
   bomb += "joints: 2\nviscous: *a8\n";
+  // Nesting past yaml-cpp's depth limit is said as such (it says "bad file").
+  const std::string deep =
+      "format: hosmo-robot/1\njoints: " + std::string(3000, '[') + std::string(3000, ']') + "\n";
+  try {
+    (void)load_robot(d.write("deep.yaml", deep));
+    FAIL() << "3000 levels of nesting were read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("levels deep, past yaml-cpp's limit"), std::string::npos)
+        << e.what();
+  }
   const std::string p = d.write("bomb.yaml", bomb);
   try {
     (void)load_robot(p);

@@ -519,13 +519,13 @@ void add_report(CLI::App& app, Action& action) {
         html += "<h3>" + html_escape(o->prediction[p]) +
                 "</h3>\n<table><tr><th>joint</th>"
                 "<th>RMS error (N·m)</th><th>NRMSE (RMSE / peak |τ|)</th></tr>\n";
-        const auto& tt = t.values[static_cast<std::size_t>(t.require("t"))];
+        const auto& tt = t.values[static_cast<std::size_t>(t.require("t", "predict's output"))];
         (void)tt;
         for (int i = 1; i <= n; ++i) {
-          const auto& meas =
-              t.values[static_cast<std::size_t>(t.require("tau" + std::to_string(i)))];
-          const auto& pred =
-              t.values[static_cast<std::size_t>(t.require("tau_pred" + std::to_string(i)))];
+          const auto& meas = t.values[static_cast<std::size_t>(
+              t.require("tau" + std::to_string(i), "predict's output"))];
+          const auto& pred = t.values[static_cast<std::size_t>(
+              t.require("tau_pred" + std::to_string(i), "predict's output"))];
           Nrmse err;
           for (std::size_t k = 0; k < meas.size(); ++k) err.add(pred[k], meas[k]);
           const double nrmse = err.value();
@@ -593,7 +593,7 @@ void add_report(CLI::App& app, Action& action) {
             "'evaluation'\nset ylabel 'J'\nplot ";
         for (std::size_t h = 0; h < o->history.size(); ++h) {
           const CsvTable t = read_csv(o->history[h]);
-          (void)t.require("best");
+          (void)t.require("best", "a tune --history CSV");
           const std::string link = "data/history" + std::to_string(h + 1) + ".csv";
           fs::create_symlink(fs::absolute(o->history[h]), plot.dir / link);
           body += std::string(h ? ", " : "") + "'" + link + "' u 1:2 w p pt 7 ps 0.3 t '" +

@@ -30,21 +30,27 @@ int CsvTable::find(std::string_view name) const {
   return -1;
 }
 
-int CsvTable::require(std::string_view name) const {
+int CsvTable::require(std::string_view name, std::string_view kind) const {
   const int c = find(name);
   if (c < 0)
     throw InputError::at(
-        source, 0, std::string(name), "required column is missing (header has: " + [&] {
-          // The whole header, not only the columns kept (parse_csv's keep).
-          std::string s;
-          for (const auto& n : header.empty() ? columns : header) s += (s.empty() ? "" : ",") + n;
-          if (s.size() > 300) {  // cut at a character's start, not inside a UTF-8 one
-            std::size_t cut = 300;
-            while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;
-            s = s.substr(0, cut) + "... (" + std::to_string(s.size()) + " bytes)";
-          }
-          return s;
-        }() + "; a log of another layout is mapped by the robot file's log_columns)");
+        source, 0, std::string(name),
+        "required column is missing (header has: " +
+            [&] {
+              // The whole header, not only the columns kept (parse_csv's keep).
+              std::string s;
+              for (const auto& n : header.empty() ? columns : header)
+                s += (s.empty() ? "" : ",") + n;
+              if (s.size() > 300) {  // cut at a character's start, not inside a UTF-8 one
+                std::size_t cut = 300;
+                while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;
+                s = s.substr(0, cut) + "... (" + std::to_string(s.size()) + " bytes)";
+              }
+              return s;
+            }() +
+            (kind.empty() ? std::string("; a log of another layout is mapped by the robot "
+                                        "file's log_columns)")
+                          : "; is it " + std::string(kind) + "?)"));
   return c;
 }
 

@@ -9,6 +9,8 @@
 namespace hosmo {
 
 namespace {
+constexpr const char* kDiagnosisKind = "observe's output (hosmo-diagnosis/1)";
+
 Diagnosis diagnosis_from(const CsvTable& dt) {
   const std::string& path = dt.source;
   int n = 0;
@@ -20,17 +22,17 @@ Diagnosis diagnosis_from(const CsvTable& dt) {
     if (c.rfind("log: ", 0) == 0) d.log = c.substr(5);
   const long m = static_cast<long>(dt.rows());
   d.t = Eigen::Map<const Eigen::VectorXd>(
-      dt.values[static_cast<std::size_t>(dt.require("t"))].data(), m);
+      dt.values[static_cast<std::size_t>(dt.require("t", kDiagnosisKind))].data(), m);
   for (long k = 1; k < m; ++k)
     if (!(d.t(k) > d.t(k - 1)))
       throw InputError::at(path, first_data_line(dt) + k, "t", "time is not strictly increasing");
   d.alarm.resize(n, m);
   d.fault_estimate.resize(n, m);
   for (int i = 0; i < n; ++i) {
-    const auto& a =
-        dt.values[static_cast<std::size_t>(dt.require("alarm" + std::to_string(i + 1)))];
-    const auto& f =
-        dt.values[static_cast<std::size_t>(dt.require("fault_est" + std::to_string(i + 1)))];
+    const auto& a = dt.values[static_cast<std::size_t>(
+        dt.require("alarm" + std::to_string(i + 1), kDiagnosisKind))];
+    const auto& f = dt.values[static_cast<std::size_t>(
+        dt.require("fault_est" + std::to_string(i + 1), kDiagnosisKind))];
     for (long k = 0; k < m; ++k) {
       const double alarm = a[static_cast<std::size_t>(k)];
       if (alarm != 0.0 && alarm != 1.0)

@@ -68,12 +68,13 @@ TrajectorySpec load_trajectory(detail::YamlMap m, long n) {
     tr.kind = TrajectorySpec::Kind::csv;
     tr.file = detail::resolve_relative(m.file(), m.string("file"));
     const CsvTable t = read_csv(tr.file);
-    const auto& T = t.values[static_cast<std::size_t>(t.require("t"))];
+    const auto& T =
+        t.values[static_cast<std::size_t>(t.require("t", "a trajectory CSV (t, q1..qn)"))];
     if (T.size() < 2) throw InputError::at(tr.file, 0, "t", "needs at least two samples");
     std::vector<const std::vector<double>*> qc;
     for (long i = 1; i <= n; ++i)
-      qc.push_back(
-          &t.values[static_cast<std::size_t>(t.require(std::string("q") + std::to_string(i)))]);
+      qc.push_back(&t.values[static_cast<std::size_t>(
+          t.require(std::string("q") + std::to_string(i), "a trajectory CSV (t, q1..qn)"))]);
     for (std::size_t r = 0; r < T.size(); ++r) {
       if (r > 0 && !(T[r] > T[r - 1]))
         throw InputError::at(tr.file, static_cast<long>(t.comments.size() + r + 2), "t",

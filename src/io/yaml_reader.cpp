@@ -2,6 +2,7 @@
 /// Strict YAML map reading (see yaml_reader.hpp).
 #include "yaml_reader.hpp"
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/parser.h>
 #include <algorithm>
@@ -319,6 +320,11 @@ YamlMap load_yaml_file(const std::string& path) {
       throw InputError::at(path, line, "",
                            "a second YAML document (after '---'): a hosmo file is one "
                            "document; join them or remove the '---'");
+  } catch (const YAML::DeepRecursion& e) {
+    // yaml-cpp stops at its depth limit (500 levels in 0.7) with "bad file".
+    throw InputError::at(path, e.mark.line + 1, "",
+                         "nested " + std::to_string(e.depth()) +
+                             " levels deep, past yaml-cpp's limit: a hosmo file needs a few");
   } catch (const YAML::Exception& e) {
     throw InputError::at(path, e.mark.line + 1, "", "not valid YAML: " + e.msg);
   }

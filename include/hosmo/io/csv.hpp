@@ -28,7 +28,10 @@ struct CsvTable {
   /// Index of a column by name, or -1.
   [[nodiscard]] int find(std::string_view name) const;
   /// Index of a column by name; InputError naming the file when missing.
-  [[nodiscard]] int require(std::string_view name) const;
+  /// The index of column `name`, or an InputError naming the header.  `kind`
+  /// names the file the reader expects (say "a tune --history CSV"); empty,
+  /// the hint is how a log of another layout is mapped (log_columns).
+  [[nodiscard]] int require(std::string_view name, std::string_view kind = {}) const;
   /// Appends a column (its size must equal rows() unless the table is empty).
   void add(std::string name, std::vector<double> column);
 };
