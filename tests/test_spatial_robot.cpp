@@ -261,6 +261,15 @@ TEST_F(BadSpatialFile, EveryUrdfValueIsChecked) {
     EXPECT_NE(error_of(kUrdfHead).find(c.expect), std::string::npos)
         << c.to << ": " << error_of(kUrdfHead);
   }
+  // Joint 3's parent made link 3, its own child: urdfdom builds the tree,
+  // and the walk from the tip up its parents used to run for ever.
+  std::ofstream(dir_ / "panda.urdf") << [&] {
+    std::string loop = good;
+    const std::string from = "<parent link=\"panda_link2\"/>";
+    loop.replace(loop.find(from), from.size(), "<parent link=\"panda_link3\"/>");
+    return loop;
+  }();
+  EXPECT_NE(error_of(kUrdfHead).find("form a loop"), std::string::npos) << error_of(kUrdfHead);
   std::ofstream(dir_ / "panda.urdf") << good;
   EXPECT_EQ(error_of(kUrdfHead), "");
 }

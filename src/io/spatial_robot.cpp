@@ -222,6 +222,11 @@ void read_urdf(YamlMap& k, const std::string& robot_file, SpatialDescription& s,
   if (!link) throw k.error("tip_link", "no link '" + tip + "' in " + rel);
   std::vector<urdf::LinkConstSharedPtr> path;  // tip … first link after base
   while (link && link->name != base) {
+    // urdfdom accepts a joint whose parent is its own descendant: the
+    // parents then loop, and this walk would not end (fuzz_urdf found it).
+    if (path.size() >= model->links_.size())
+      throw k.error("tip_link", "the parent links above '" + tip + "' form a loop in " + rel +
+                                    " (a joint's parent is one of its own descendants)");
     path.push_back(link);
     link = link->getParent();
   }
