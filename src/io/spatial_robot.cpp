@@ -208,6 +208,18 @@ void read_urdf(YamlMap& k, const std::string& robot_file, SpatialDescription& s,
   console_bridge::useOutputHandler(&handler);
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(ss.str());
   console_bridge::restorePreviousOutputHandler();
+  // A link holds its children by shared_ptr: parent links that loop (a
+  // joint whose parent is its own descendant, which urdfdom accepts) would
+  // keep each other alive.  The links' child lists are cleared on the way
+  // out, also when an error is thrown.
+  struct BreakCycles {
+    urdf::ModelInterfaceSharedPtr m;
+    ~BreakCycles() {
+      if (m)
+        for (auto& entry : m->links_)
+          if (entry.second) entry.second->child_links.clear(), entry.second->child_joints.clear();
+    }
+  } break_cycles{model};
   // urdfdom logs some errors and returns a model anyway: an <inertial>
   // whose mass or inertia is not a number is left at zero, in silence.
   if (!model || handler.errors > 0)
