@@ -787,10 +787,11 @@ TEST(Cli, BadInputTableEveryVerb) {
       // one log twice would count its samples twice (a covariance too small)
       {"identify --robot " + comau + " --out OUT " + good_log + " " + good_log,
        "given twice (also as '" + good_log + "'): each log counts once in the fit"},
-      // an int option past its range; 3 periods skipped of 13 s's 1 (the
-      // product skip · period was once a long's overflow)
+      // a prior weight past the solver's reach (Ceres failed past 1e50)
       {"identify --robot " + comau + " --prior --prior-weight 1e50 --out OUT " + good_log,
        "--prior-weight: '1e50' is outside [1e-12, 1e+12]"},
+      // an int option past its range; 10^9 periods skipped of the 13 s log's
+      // one (the product skip · period was once a long's overflow)
       {"identify --robot " + comau + " --decimate 9999999999 --out OUT " + good_log,
        "--decimate: Value 9999999999 not in range 1 to 1000000000"},
       {"identify --robot " + comau + " --period 10 --skip-periods 1000000000 --out OUT " + good_log,
