@@ -228,12 +228,12 @@ namespace {
 constexpr long kAliasNodeSlack = 100000;
 
 void check_duplicate_keys(const YAML::Node& n, const std::string& path, const std::string& at,
-                          long& budget, long limit) {
+                          long& budget) {
   if (--budget < 0)
     throw InputError::at(path, n.Mark().line + 1, at,
-                         "its aliases ('*name') expand the document past " + std::to_string(limit) +
-                             " nodes (its size in bytes plus " + std::to_string(kAliasNodeSlack) +
-                             "): write the values out, or nest fewer aliases");
+                         "its aliases ('*name') expand the document past its size in bytes plus " +
+                             std::to_string(kAliasNodeSlack) +
+                             " nodes: write the values out, or nest fewer aliases");
   if (n.IsMap()) {
     std::vector<std::pair<std::string, long>> seen;
     for (const auto& kv : n) {
@@ -245,12 +245,12 @@ void check_duplicate_keys(const YAML::Node& n, const std::string& path, const st
                                "duplicate key (first given at line " + std::to_string(first) +
                                    "; give each key once)");
       seen.emplace_back(k, line);
-      check_duplicate_keys(kv.second, path, at.empty() ? k : at + "." + k, budget, limit);
+      check_duplicate_keys(kv.second, path, at.empty() ? k : at + "." + k, budget);
     }
   } else if (n.IsSequence()) {
     std::size_t i = 0;
     for (const auto& e : n)
-      check_duplicate_keys(e, path, at + "[" + std::to_string(i++) + "]", budget, limit);
+      check_duplicate_keys(e, path, at + "[" + std::to_string(i++) + "]", budget);
   }
 }
 }  // namespace
@@ -332,9 +332,8 @@ YamlMap load_yaml_file(const std::string& path) {
     throw InputError::at(path, 0, "", "the file is empty (no YAML mapping in it)");
   // Without aliases a node takes at least one byte of text (a value and
   // its separator), so this budget only stops a document of many aliases.
-  const long limit = static_cast<long>(text.size()) + kAliasNodeSlack;
-  long budget = limit;
-  check_duplicate_keys(root, path, "", budget, limit);
+  long budget = static_cast<long>(text.size()) + kAliasNodeSlack;
+  check_duplicate_keys(root, path, "", budget);
   return YamlMap(root, path, "");
 }
 
