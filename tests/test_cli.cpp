@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -402,6 +403,62 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
   r = run("observe --config " + obs + " --out - - < " + (dir / "bad.csv").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("<stdin>:3: non-finite sample"), std::string::npos) << r.output;
+  // With --on-nonfinite skip, a NaN sample of the §VII run writes no row
+  // and its period is bridged from the next sample (it once ended the
+  // stream there: "time step 2 ms differs from the config's sample_time").
+  // The rows before it are the file run's; evaluate matches the stream's
+  // rows to the log's by stamp and finds every fault.
+  {
+    std::ifstream src(run_log);
+    std::ofstream dst(dir / "one_nan.csv");
+    std::string line;
+    for (int data = -1; std::getline(src, line);) {
+      if (!line.empty() && line[0] != '#' && ++data == 500) {  // t = 0.499: q1 is NaN
+        const std::size_t a = line.find(',') + 1;
+        line.replace(a, line.find(',', a) - a, "nan");
+      }
+      dst << line << '\n';
+    }
+  }
+  const std::string nan_log = (dir / "one_nan.csv").string(),
+                    skip_diag = (dir / "skip.csv").string();
+  r = run("observe --on-nonfinite skip --config " + obs + " --out " + skip_diag + " - < " +
+          nan_log);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find(":506: non-finite sample in field 'q1' (skipped: its period is "
+                          "bridged from the next sample)"),
+            std::string::npos)
+      << r.output;
+  const std::string skipped = slurp(skip_diag), whole = slurp(diag);
+  EXPECT_EQ(std::count(skipped.begin(), skipped.end(), '\n') + 1,
+            std::count(whole.begin(), whole.end(), '\n'));
+  // The header and the 499 rows before the NaN sample.
+  const auto head = [](const std::string& s) {
+    const std::size_t from = s.find("t,alarm1");
+    std::size_t at = from;
+    for (int k = 0; k < 500; ++k) at = s.find('\n', at) + 1;
+    return s.substr(from, at - from);
+  };
+  EXPECT_EQ(head(skipped), head(whole));
+  EXPECT_NE(whole.find("\n0.499,"), std::string::npos);
+  EXPECT_EQ(skipped.find("\n0.499,"), std::string::npos);
+  r = run("evaluate --json --diag " + skip_diag + " --truth " + run_log);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"missed\": 0"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"false_alarms\": [0, 0, 0]"), std::string::npos) << r.output;
+  // More than 49 skipped in a row is a lost signal, not a gap to bridge.
+  std::ofstream(dir / "nans.csv") << "t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,600,50,3\n";
+  {
+    std::ofstream more(dir / "nans.csv", std::ios::app);
+    for (int k = 1; k <= 50; ++k) more << k * 1e-3 << ",0,nan,0,600,50,3\n";
+    more << "0.051,0,0,0,600,50,3\n";
+  }
+  r = run("observe --on-nonfinite skip --config " + obs + " --out - - < " +
+          (dir / "nans.csv").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("<stdin>:53: field 't': 50 non-finite samples in a row were skipped"),
+            std::string::npos)
+      << r.output;
   // A config of another format version is refused.
   std::ofstream(dir / "v2.yaml") << "format: hosmo-observer/2\n";
   r = run("observe --config " + (dir / "v2.yaml").string() + " --out " + (dir / "x.csv").string() +

@@ -47,8 +47,8 @@ ModelFile identified_model(const JointLog& excitation, const RobotDescription& r
 }
 
 // evaluate scores sample by sample, so it asks for the diagnosis's own log:
-// all of it for a file's diagnosis, its start for a stream's, on the same
-// stamps either way.
+// all of it for a file's diagnosis, on the same stamps; for a stream's, its
+// start, with a row at some of the log's stamps (those it did not skip).
 TEST(Evaluate, TheTruthMustBeTheDiagnosedLog) {
   const long m = 3000;
   JointLog truth;
@@ -92,12 +92,41 @@ TEST(Evaluate, TheTruthMustBeTheDiagnosedLog) {
   shorter.t = truth.t.head(2900);
   shorter.fault = truth.fault.leftCols(2900);
   EXPECT_THROW((void)evaluate(diagnosis(m, "-"), shorter, {}), InputError);
-  Diagnosis shifted = diagnosis(m, "-");
+  Diagnosis shifted = diagnosis(m, "truth.csv");
   shifted.t.tail(1000).array() += 0.0005;
   EXPECT_NE(
       error_of(shifted).find("the diagnosis's sample 2001 is at t = 2.0005 s, this log's at 2 s"),
       std::string::npos)
       << error_of(shifted);
+  shifted.log = "-";
+  EXPECT_NE(error_of(shifted).find("the diagnosis's sample 2001 is at t = 2.0005 s, which is not "
+                                   "a stamp of this log (its next is at 2.001 s)"),
+            std::string::npos)
+      << error_of(shifted);
+  // A stream without the rows of samples it skipped (observe --on-nonfinite
+  // skip): its rows are matched to the log's by stamp, and it scores as the
+  // whole diagnosis where it has rows.  Row 2100 is in the fault (onset 2 s).
+  const Diagnosis all = diagnosis(m, "-");
+  Diagnosis gaps = all;
+  const std::vector<long> keep = [&] {
+    std::vector<long> k;
+    for (long i = 0; i < m; ++i)
+      if (i != 5 && i != 2100 && i != 2101) k.push_back(i);
+    return k;
+  }();
+  gaps.t = all.t(keep);
+  gaps.fault_estimate = all.fault_estimate(Eigen::all, keep);
+  gaps.alarm = all.alarm(Eigen::all, keep);
+  EXPECT_EQ(truth_rows(gaps, truth), keep);
+  const Evaluation ev_all = evaluate(all, truth, {}), ev_gaps = evaluate(gaps, truth, {});
+  ASSERT_EQ(ev_gaps.events.size(), 1u);
+  EXPECT_EQ(ev_gaps.events[0].onset, ev_all.events[0].onset);
+  EXPECT_EQ(ev_gaps.events[0].detection_delay, 0.0);
+  EXPECT_EQ(ev_gaps.events[0].nrmse, 0.0);  // the estimate is the truth at every kept row
+  // A file's diagnosis must have every sample.
+  gaps.log = "truth.csv";
+  EXPECT_NE(error_of(gaps).find("has 2997 samples, this log 3000"), std::string::npos)
+      << error_of(gaps);
 }
 
 class PaperScenarios : public ::testing::TestWithParam<ObserverKind> {};

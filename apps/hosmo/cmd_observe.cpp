@@ -245,7 +245,9 @@ void add_observe(CLI::App& app, Action& action) {
   sub->add_option("--out,-o", o->out, "diagnosis CSV; '-' for standard output")->required();
   sub->add_option("--on-nonfinite", o->on_nonfinite,
                   "stream: a sample with NaN/inf is reported on stderr with its line; 'stop' ends "
-                  "the stream (exit 2), 'skip' leaves the observer untouched and writes no row")
+                  "the stream (exit 2), 'skip' writes no row for it and bridges its period from "
+                  "the next sample, as a lost sample (at most " +
+                      std::to_string(StampGrid::kMaxGap - 1) + " in a row)")
       ->capture_default_str()
       ->check(CLI::IsMember({"stop", "skip"}));
   sub->add_option("log", o->log, "log (CSV), or '-' for a stream on standard input")
@@ -366,9 +368,10 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
     while (next_line(std::cin, line_buf, line, line_no + 1)) {
       const LogStream::Line kind = stream.feed(line, ++line_no);
       if (kind == LogStream::Line::non_finite) {
-        std::fprintf(stderr, "observe: <stdin>:%ld: non-finite sample in field '%s' %s\n", line_no,
-                     stream.bad_field().c_str(),
-                     stop_on_bad ? "(stopping)" : "(skipped, observer unchanged)");
+        std::fprintf(
+            stderr, "observe: <stdin>:%ld: non-finite sample in field '%s' %s\n", line_no,
+            stream.bad_field().c_str(),
+            stop_on_bad ? "(stopping)" : "(skipped: its period is bridged from the next sample)");
         if (stop_on_bad) return 2;
         continue;
       }

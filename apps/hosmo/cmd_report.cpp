@@ -401,12 +401,14 @@ void add_report(CLI::App& app, Action& action) {
             dat += " fault" + std::to_string(i) + " est" + std::to_string(i) + " alarm" +
                    std::to_string(i);
           dat += "\n";
-          const long m = std::min<long>(d.t.size(), truth.samples());
+          // Truth row at[k] is diagnosis sample k (a stream's may skip some).
+          const std::vector<long> at = truth_rows(d, truth);
+          const long m = static_cast<long>(at.size());
           for (long k = 0; k < m; ++k) {
             append_number(dat, d.t(k));
             for (int i = 0; i < n; ++i) {
               dat += ' ';
-              append_number(dat, truth.fault(i, k));
+              append_number(dat, truth.fault(i, at[static_cast<std::size_t>(k)]));
               dat += ' ';
               append_number(dat, d.fault_estimate(i, k));
               dat += ' ';
@@ -427,8 +429,8 @@ void add_report(CLI::App& app, Action& action) {
             // (inside the warm-up) would flatten everything else.
             for (long k = 0; k < m; ++k)
               if (d.t(k) - d.t(0) >= EvaluationOptions{}.warmup)
-                peak =
-                    std::max({peak, std::abs(truth.fault(i, k)), std::abs(d.fault_estimate(i, k))});
+                peak = std::max({peak, std::abs(truth.fault(i, at[static_cast<std::size_t>(k)])),
+                                 std::abs(d.fault_estimate(i, k))});
             if (std::isfinite(T(i))) peak = std::max(peak, T(i));
             const double top = 1.15 * std::max(peak, 1e-9);
             body += "set ylabel 'joint " + std::to_string(i + 1) + " (N·m)'\nset yrange [" +

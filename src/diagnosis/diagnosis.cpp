@@ -209,45 +209,71 @@ double Evaluation::mean_nrmse() const {
   return n ? s / n : NAN;
 }
 
-Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationOptions& o) {
-  if (!truth.fault.size())
-    throw InputError::at(truth.source, 0, "fault1", "the truth log has no fault columns");
+std::vector<long> truth_rows(const Diagnosis& d, const JointLog& truth) {
   const long m = std::min<long>(d.t.size(), truth.samples());
-  const int n = static_cast<int>(truth.fault.rows());
-  if (d.fault_estimate.rows() != n)
-    throw InputError("diagnosis has " + std::to_string(d.fault_estimate.rows()) +
-                     " joints, the truth log " + std::to_string(n));
-  // Scored sample by sample: the diagnosis must be of this log (or of its
-  // start, for a stream that stopped), on the same stamps.
+  std::vector<long> rows(static_cast<std::size_t>(m));
+  // A replay inside tuning (no log named) has the log's own stamps: the
+  // tuner's inner loop is spared the comparison.
+  if (d.log.empty()) {
+    for (long k = 0; k < m; ++k) rows[static_cast<std::size_t>(k)] = k;
+    return rows;
+  }
   const auto another_log = [&](const std::string& why) {
     return InputError::at(truth.source, 0, "t",
                           why + ": give as the truth the log the diagnosis was observed on");
   };
-  // Of a stream that stopped, the start of the log; of a file, all of it.
-  const bool whole = !d.log.empty() && d.log != "-";
-  if (d.t.size() > truth.samples() || (whole && d.t.size() != truth.samples()))
-    throw another_log("the diagnosis (of " + (d.log.empty() ? std::string("a log") : d.log) +
-                      ") has " + std::to_string(d.t.size()) + " samples, this log " +
-                      std::to_string(truth.samples()));
-  // A replay inside tuning (no log named) has the log's own stamps: the
-  // tuner's inner loop is spared the comparison.
-  for (long k = 0; k < (d.log.empty() ? 0 : m); ++k)
-    if (!(std::abs(d.t(k) - truth.t(k)) <= 1e-6 + 1e-9 * std::abs(truth.t(k))))
+  const auto same_stamp = [&](long k, long i) {
+    return std::abs(d.t(k) - truth.t(i)) <= 1e-6 + 1e-9 * std::abs(truth.t(i));
+  };
+  // Of a file, every sample; of a stream, which may stop early and has no
+  // row for a sample `--on-nonfinite skip` dropped, a subsequence.
+  const bool stream = d.log == "-";
+  if (d.t.size() > truth.samples() || (!stream && d.t.size() != truth.samples()))
+    throw another_log("the diagnosis (of " + d.log + ") has " + std::to_string(d.t.size()) +
+                      " samples, this log " + std::to_string(truth.samples()));
+  long i = 0;
+  for (long k = 0; k < d.t.size(); ++k, ++i) {
+    if (stream)
+      while (i < truth.samples() && truth.t(i) < d.t(k) && !same_stamp(k, i)) ++i;
+    if (i >= truth.samples() || !same_stamp(k, i))
       throw another_log("the diagnosis's sample " + std::to_string(k + 1) +
-                        " is at t = " + format_number(d.t(k)) + " s, this log's at " +
-                        format_number(truth.t(k)) + " s");
+                        " is at t = " + format_number(d.t(k)) + " s, " +
+                        (i >= truth.samples()
+                             ? "after this log's last stamp (" +
+                                   format_number(truth.t(truth.samples() - 1)) + " s)"
+                         : stream ? "which is not a stamp of this log (its next is at " +
+                                        format_number(truth.t(i)) + " s)"
+                                  : "this log's at " + format_number(truth.t(i)) + " s"));
+    rows[static_cast<std::size_t>(k)] = i;
+  }
+  return rows;
+}
+
+Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationOptions& o) {
+  if (!truth.fault.size())
+    throw InputError::at(truth.source, 0, "fault1", "the truth log has no fault columns");
+  const int n = static_cast<int>(truth.fault.rows());
+  if (d.fault_estimate.rows() != n)
+    throw InputError("diagnosis has " + std::to_string(d.fault_estimate.rows()) +
+                     " joints, the truth log " + std::to_string(n));
+  // Scored sample by sample: truth row `at[k]` is diagnosis sample k.
+  const std::vector<long> at = truth_rows(d, truth);
+  const long m = static_cast<long>(at.size());
+  // The truth's rows up to the last diagnosed one: events of a stream that
+  // stopped early are those it saw start.
+  const long tm = m ? at.back() + 1 : 0;
   Evaluation ev;
   // Events: merge non-zero stretches separated by < 50 ms.
   for (int j = 0; j < n; ++j) {
     long k = 0;
-    while (k < m) {
-      while (k < m && truth.fault(j, k) == 0.0) ++k;
-      if (k >= m) break;
+    while (k < tm) {
+      while (k < tm && truth.fault(j, k) == 0.0) ++k;
+      if (k >= tm) break;
       FaultEvent e;
       e.joint = j;
       e.onset = truth.t(k);
       long last = k;
-      for (long i = k; i < m; ++i) {
+      for (long i = k; i < tm; ++i) {
         if (truth.fault(j, i) != 0.0) {
           last = i;
           e.peak = std::max(e.peak, std::abs(truth.fault(j, i)));
@@ -283,7 +309,8 @@ Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationO
         }
       }
       if (t >= e.onset + o.settle && t <= e.end) {
-        err.add_error(d.fault_estimate(e.joint, k), truth.fault(e.joint, k));
+        err.add_error(d.fault_estimate(e.joint, k),
+                      truth.fault(e.joint, at[static_cast<std::size_t>(k)]));
       }
     }
     e.isolated = e.detection_delay >= 0 && !wrong_first;

@@ -286,6 +286,9 @@ LogStream::Line LogStream::feed(std::string_view line, long line_no) {
                                  /*allow_nonfinite=*/true);
   if (bad >= 0) {
     bad_field_ = header_[static_cast<std::size_t>(bad)];
+    // A sample the caller skips is a lost period: the next one is bridged
+    // over it (regular stamps; the jittered grid counts periods itself).
+    if (started_) ++skipped_;
     return Line::non_finite;
   }
   const double t = row_[0] * cm.time_scale;
@@ -300,11 +303,32 @@ LogStream::Line LogStream::feed(std::string_view line, long line_no) {
       throw InputError::at(source_, line_no, cm.t,
                            "time is not strictly increasing (" + format_number(t) + " after " +
                                format_number(t_prev_) + ")");
-    if (sample_time_ > 0 && !robot_.jittered_stamps)
-      check_step(t - t_prev_, sample_time_, source_, line_no, cm.t, 0.1);
+    if (sample_time_ > 0 && !robot_.jittered_stamps) {
+      if (skipped_ == 0) {
+        check_step(t - t_prev_, sample_time_, source_, line_no, cm.t, 0.1);
+      } else {
+        // After skipped samples: the step spans them, each within 10 %.
+        const int periods = skipped_ + 1;
+        if (periods > StampGrid::kMaxGap)
+          throw InputError::at(source_, line_no, cm.t,
+                               std::to_string(skipped_) +
+                                   " non-finite samples in a row were skipped (at most " +
+                                   std::to_string(StampGrid::kMaxGap - 1) +
+                                   " are bridged): the stream has lost its signal");
+        if (std::abs(t - t_prev_ - periods * sample_time_) > 0.1 * sample_time_)
+          throw InputError::at(source_, line_no, cm.t,
+                               "time step " + g((t - t_prev_) * 1e3) + " ms over " +
+                                   std::to_string(skipped_) + " skipped sample(s) is not " +
+                                   std::to_string(periods) + " × the config's sample_time " +
+                                   g(sample_time_ * 1e3) + " ms within 10 % of a period");
+      }
+    }
   }
-  steps_ = robot_.jittered_stamps && sample_time_ > 0 ? grid_.advance(t, source_, line_no, cm.t)
-                                                      : (started_ ? 1 : 0);
+  if (robot_.jittered_stamps && sample_time_ > 0)
+    steps_ = grid_.advance(t, source_, line_no, cm.t);
+  else
+    steps_ = started_ ? 1 + skipped_ : 0;
+  skipped_ = 0;
   started_ = true;
   t_prev_ = t;
   t_ = t;

@@ -90,6 +90,14 @@ struct Evaluation {
   [[nodiscard]] double mean_nrmse() const;            ///< over scored events
 };
 
+/// The truth log's row of each diagnosis sample.  A diagnosis of a file
+/// has every sample of its log, on the same stamps; a stream's (`# log: -`)
+/// may stop early and has no row for a sample `observe --on-nonfinite skip`
+/// dropped, so its samples are matched to the log's by stamp.  A diagnosis
+/// with no log named (a replay inside tuning) is taken as row for row.
+/// Throws InputError when the diagnosis is not of this log.
+std::vector<long> truth_rows(const Diagnosis& diag, const JointLog& truth);
+
 /// Scores a diagnosis against the true faults (truth.fault must be present).
 Evaluation evaluate(const Diagnosis& diag, const JointLog& truth, const EvaluationOptions& o);
 

@@ -108,7 +108,8 @@ class LogStream {
   [[nodiscard]] const Eigen::VectorXd& tau() const { return tau_; }
   [[nodiscard]] const std::string& bad_field() const { return bad_field_; }
   /// Controller periods since the previous sample (1, or more after lost
-  /// samples of a jittered-stamp robot; 0 for the first sample).
+  /// samples of a jittered-stamp robot or after non-finite samples the
+  /// caller skipped; 0 for the first sample).
   [[nodiscard]] int steps() const { return steps_; }
 
  private:
@@ -121,7 +122,7 @@ class LogStream {
   Eigen::VectorXd q_, tau_;
   double t_ = 0.0, t_prev_ = 0.0;
   bool started_ = false;
-  int steps_ = 0;
+  int steps_ = 0, skipped_ = 0;  ///< skipped_: non-finite samples since the last sample
   StampGrid grid_;
 };
 
