@@ -522,6 +522,11 @@ TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
                              "hold-out runs (J "),
             std::string::npos)
       << said.output;
+  // Its stderr is a pipe here, not a terminal: the progress still starts
+  // with the simulation line (it used to be written on a terminal alone).
+  EXPECT_NE(said.output.find("tune: simulating 7 tuning and 7 hold-out runs on 1 rank(s)"),
+            std::string::npos)
+      << said.output;
 
   // --max-evals 0 writes the rule-based start: export on the same fault-free
   // runs plus the same measured log writes the same observer, for every kind.

@@ -320,7 +320,11 @@ void add_tune(CLI::App& app, Action& action) {
       ThreadPool pool(o->threads);
       so.comm = &comm;
       so.simulate_all = !o->write_logs.empty();
-      if (tty)
+      // Progress: on a terminal one line redrawn; in a log (a pipe, nohup,
+      // a Slurm job's output) a line at each tenth of the evaluations, at
+      // most one each 5 s.
+      const bool talk = !quiet;
+      if (talk)
         so.before_simulation = [&pool, &comm](std::size_t tuning, std::size_t holdout) {
           std::fprintf(stderr,
                        "tune: simulating %zu tuning and %zu hold-out runs on %d rank(s) x %d "
@@ -354,15 +358,27 @@ void add_tune(CLI::App& app, Action& action) {
       to.global_algorithm = o->global;
       to.local_algorithm = o->local;
       to.global_share = o->global_share;
-      double last_print = -1;
-      if (tty)
+      double last_print = 0;
+      long last_tenth = 0;
+      const int total_evals = o->max_evals * static_cast<int>(kinds.size());
+      if (talk && total_evals > 0)
         to.progress = [&](int evals, double best) {
           const double t = elapsed();
-          if (t - last_print < 0.25 && evals < o->max_evals) return;
+          if (tty) {
+            if (t - last_print < 0.25 && evals < total_evals) return;
+            last_print = t;
+            std::fprintf(stderr, "\rtune: %d/%d evaluations, best J %.5g, %.1f s   ", evals,
+                         total_evals, best, t);
+            std::fflush(stderr);
+            return;
+          }
+          // A short tune gets no lines: at most one each 5 s.
+          const long tenth = 10L * evals / total_evals;
+          if (tenth <= last_tenth || t - last_print < 5.0) return;
+          last_tenth = tenth;
           last_print = t;
-          std::fprintf(stderr, "\rtune: %d/%d evaluations, best J %.5g, %.1f s   ", evals,
-                       o->max_evals * static_cast<int>(kinds.size()), best, t);
-          std::fflush(stderr);
+          std::fprintf(stderr, "tune: %d/%d evaluations, best J %.5g, %.1f s\n", evals, total_evals,
+                       best, t);
         };
       so.start_margin = Eigen::VectorXd::Constant(robot.joints, o->margin);
       const Eigen::VectorXd so_margin = so.start_margin;
