@@ -140,6 +140,19 @@ echo "campaign.sh: killed with $done_before/$total items done; the rerun compute
 # A third run has nothing to do.
 "$hosmo" campaign data/campaign_kill.yaml --out k_run 2> again.err
 grep -q "items: 0 computed now, 8 already" again.err || fail "a finished campaign recomputed items"
+# A finished item whose row.tsv was cut short (a copy of DIR that stopped
+# halfway) is tuned again, with a warning; it was once tabled as an empty row.
+victim=$(find k_run/items -mindepth 1 -maxdepth 1 -type d | sort | head -1)
+head -c 40 "$victim/row.tsv" > row.cut
+mv row.cut "$victim/row.tsv"
+"$hosmo" campaign data/campaign_kill.yaml --out k_run 2> cut.err
+grep -q "warning: item $(basename "$victim"): its row.tsv is cut short" cut.err ||
+  fail "no warning for a cut row.tsv: $(cat cut.err)"
+grep -q "items: 1 computed now, 7 already" cut.err || fail "the cut item was not tuned again"
+for f in campaign.md campaign.csv campaign.json; do
+  cmp "k_ref/$f" "k_run/$f" || fail "after the cut item's rerun $f differs"
+done
+echo "campaign.sh: a finished item with a cut row.tsv is tuned again, same tables"
 
 # --- 3. a failing item does not stop the others ---------------------------
 # The Panda's tuning set with a COMAU model: that item cannot be tuned.

@@ -241,10 +241,40 @@ ItemResult run_item(const Campaign& c, const CampaignItem& it, const ModelFile& 
 }
 
 /// The finished items in DIR: item.json present with this key.
-bool finished(const std::string& dir, const std::string& key) {
+/// Why the files of item `id`, written as finished, cannot be tabled (""
+/// when they can): a row.tsv cut short or changed by hand (a copy of DIR
+/// that stopped halfway, an editor), or the config of an item that is ok.
+std::string damage(const std::string& dir, const std::string& id) {
+  const std::string f = dir + "/row.tsv";
+  if (!is_file(f)) return "its row.tsv is missing or not a file";
+  std::string line = read_text(f);
+  if (line.empty() || line.back() != '\n') return "its row.tsv is cut short (no line end)";
+  line.pop_back();
+  if (line.find('\n') != std::string::npos) return "its row.tsv has more than one line";
+  const auto fields = static_cast<std::size_t>(std::count(line.begin(), line.end(), '\t')) + 1;
+  if (fields != kColumnCount)
+    return "its row.tsv has " + std::to_string(fields) + " fields, not " +
+           std::to_string(kColumnCount);
+  const Row r = parse_row(line);
+  if (r[kItem] != id) return "its row.tsv is of item '" + r[kItem] + "'";
+  if (r[kStatus] != "ok" && r[kStatus] != "failed")
+    return "its row.tsv has status '" + r[kStatus] + "', not ok or failed";
+  if (r[kStatus] == "ok" && !is_file(dir + "/observer.yaml"))
+    return "its observer.yaml is missing or not a file";
+  return "";
+}
+
+/// Has item `id` (in `dir`) been finished for `key`, with files that can be
+/// tabled?  `why`, when given, gets the damage of an item whose item.json
+/// says it is finished but whose files cannot be used.
+bool finished(const std::string& dir, const std::string& id, const std::string& key,
+              std::string* why = nullptr) {
   const std::string f = dir + "/item.json";
   if (!is_file(f)) return false;
-  return read_text(f).find("\"key\": \"" + key + "\"") != std::string::npos;
+  if (read_text(f).find("\"key\": \"" + key + "\"") == std::string::npos) return false;
+  const std::string d = damage(dir, id);
+  if (why) *why = d;
+  return d.empty();
 }
 
 struct Tally {
@@ -257,7 +287,7 @@ Tally tally(const std::string& items_dir, const std::vector<CampaignItem>& items
   Tally t;
   for (std::size_t i = 0; i < items.size(); ++i) {
     const std::string d = items_dir + "/" + items[i].id;
-    if (!finished(d, keys[i])) continue;
+    if (!finished(d, items[i].id, keys[i])) continue;
     ++t.done;
     if (read_text(d + "/row.tsv").find("\tfailed\t") != std::string::npos) ++t.failed;
   }
@@ -443,9 +473,14 @@ void add_campaign(CLI::App& app, Action& action) {
       if (root) {
         try {
           std::filesystem::create_directories(items_dir);
-          for (std::size_t i = 0; i < items.size(); ++i)
-            if (!finished(items_dir + "/" + items[i].id, keys[i]))
-              pending_text += std::to_string(i) + "\n";
+          for (std::size_t i = 0; i < items.size(); ++i) {
+            std::string why;
+            if (finished(items_dir + "/" + items[i].id, items[i].id, keys[i], &why)) continue;
+            if (!why.empty())
+              std::fprintf(stderr, "campaign: warning: item %s: %s; it is tuned again\n",
+                           items[i].id.c_str(), why.c_str());
+            pending_text += std::to_string(i) + "\n";
+          }
         } catch (const std::exception& e) {
           pending_text = std::string("error: ") + o->out + ": " + e.what();
         }
@@ -551,7 +586,7 @@ void add_campaign(CLI::App& app, Action& action) {
       int failed_total = 0;
       for (std::size_t i = 0; i < items.size(); ++i) {
         const std::string d = items_dir + "/" + items[i].id;
-        if (!finished(d, keys[i]))
+        if (!finished(d, items[i].id, keys[i]))
           throw std::runtime_error("campaign: item " + items[i].id + " has no result in " + d);
         std::string line = read_text(d + "/row.tsv");
         if (!line.empty() && line.back() == '\n') line.pop_back();
