@@ -705,6 +705,16 @@ TEST(Cli, BadInputTableEveryVerb) {
   fs::create_directories(dir / "adir");
   ASSERT_EQ(::mkfifo((dir / "fifo").c_str(), 0644), 0);
 
+  // A campaign.csv of one ok item whose hold-out J is `j`.
+  const auto campaign_table = [](const std::string& j) {
+    return "# format: hosmo-campaign-table/1\n"
+           "item,model,observer,decision,tuning_set,seed,status,chosen,evaluations,"
+           "holdout_objective,violations,false_alarms,missed,not_isolated,diverged,mean_delay_ms,"
+           "max_delay_ms,mean_nrmse,start_objective,error\n"
+           "000-m-super_twisting-threshold-s-s1,m.yaml,super_twisting,threshold,s.yaml,1,ok,"
+           "optimum,20," +
+           j + ",0,0,0,0,0,35,72,0.028,3554,\n";
+  };
   struct Case {
     std::string command;  // "OUT" is replaced by the output path
     std::string expect;
@@ -875,6 +885,12 @@ TEST(Cli, BadInputTableEveryVerb) {
       {"report --no-plots --out OUT --diag " + diag + " --truth " +
            config("datasets/comau/excitation.csv"),
        "excitation.csv: field 't': the diagnosis (of " + good_log + ") has 13001 samples"},
+      // report --campaign: a metric is a number or empty (none); NaN and
+      // text were once passed to the page and its data as they stood
+      {"report --no-plots --out OUT --campaign " + file("c_nan.csv", campaign_table("nan")),
+       "c_nan.csv:3: field 'holdout_objective': 'nan' is not a finite number"},
+      {"report --no-plots --out OUT --campaign " + file("c_text.csv", campaign_table("abc")),
+       "c_text.csv:3: field 'holdout_objective': 'abc' is not a number"},
       // preprocessing: values past a long's range are compared before any cast
       {"identify --robot " + comau + " --trim 1e300 --out OUT " + good_log,
        "too short for trimming 1e+300 s at each end"},

@@ -197,9 +197,11 @@ std::string campaign_page(const std::string& path, Plotter& plot) {
   std::string line;
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
+  std::vector<long> row_line;  // the file line of rows[i]
   long no = 0;
   while (std::getline(in, line)) {
     ++no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     std::vector<std::string> f = csv_fields(line);
     if (header.empty()) {
@@ -211,6 +213,7 @@ std::string campaign_page(const std::string& path, Plotter& plot) {
                            "expected " + std::to_string(header.size()) +
                                " fields (as the header), got " + std::to_string(f.size()));
     rows.push_back(std::move(f));
+    row_line.push_back(no);
   }
   auto col = [&](const char* name) {
     const auto it = std::find(header.begin(), header.end(), name);
@@ -222,8 +225,25 @@ std::string campaign_page(const std::string& path, Plotter& plot) {
                     c_seed = col("seed"), c_status = col("status"), c_j = col("holdout_objective"),
                     c_j0 = col("start_objective"), c_v = col("violations"),
                     c_d = col("mean_delay_ms"), c_n = col("mean_nrmse"), c_err = col("error");
-  auto number = [](const std::string& s) {
-    return s.empty() ? NAN : std::strtod(s.c_str(), nullptr);
+  // A metric is empty where it has no value (a failed item, an NRMSE
+  // without scored events): "—" in the table, gnuplot's NaN in the data.
+  // Anything else must be a number by the readers' policy.
+  auto number = [&](std::size_t i, std::size_t c) {
+    const std::string& s = rows[i][c];
+    double v = NAN;
+    if (s.empty()) return v;
+    if (const NumberError e = parse_number(s, v); e != NumberError::none)
+      throw InputError::at(path, row_line[i], header[c], number_rule(e, s));
+    return v;
+  };
+  auto data = [&](std::size_t i, std::size_t c) {
+    const double v = number(i, c);
+    std::string t;
+    if (std::isnan(v))
+      t = "NaN";
+    else
+      append_number(t, v);
+    return t;
   };
   std::string html =
       "<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>hosmo campaign</title>\n"
@@ -240,16 +260,17 @@ std::string campaign_page(const std::string& path, Plotter& plot) {
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto& r = rows[i];
     const bool ok = r[c_status] == "ok";
+    (void)number(i, c_v);  // a count, checked as the other metrics
     html += "<tr><td>" + std::to_string(i + 1) + "</td><td>" + html_escape(r[c_item]) +
             "</td><td>" + html_escape(r[c_obs]) + "</td><td>" + html_escape(r[c_dec]) +
             "</td><td>" + html_escape(r[c_seed]) + "</td><td>" +
             html_escape(ok ? r[c_status] : r[c_status] + ": " + r[c_err]) + "</td><td>" +
-            fmt(number(r[c_j0])) + "</td><td>" + fmt(number(r[c_j])) + "</td><td>" +
-            html_escape(r[c_v]) + "</td><td>" + fmt(number(r[c_d]), "%.1f") + "</td><td>" +
-            fmt(100.0 * number(r[c_n]), "%.1f %%") + "</td></tr>\n";
+            fmt(number(i, c_j0)) + "</td><td>" + fmt(number(i, c_j)) + "</td><td>" +
+            html_escape(r[c_v]) + "</td><td>" + fmt(number(i, c_d), "%.1f") + "</td><td>" +
+            fmt(100.0 * number(i, c_n), "%.1f %%") + "</td></tr>\n";
     if (!ok) continue;
-    dat += std::to_string(i + 1) + " " + r[c_j0] + " " + r[c_j] + " " + r[c_d] + " " +
-           (r[c_n].empty() ? "NaN" : r[c_n]) + "\n";
+    dat += std::to_string(i + 1) + " " + data(i, c_j0) + " " + data(i, c_j) + " " + data(i, c_d) +
+           " " + data(i, c_n) + "\n";
   }
   html += "</table>\n";
   write_output((plot.dir / "data/campaign.dat").string(), dat);
