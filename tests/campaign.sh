@@ -152,7 +152,19 @@ grep -q "items: 1 computed now, 7 already" cut.err || fail "the cut item was not
 for f in campaign.md campaign.csv campaign.json; do
   cmp "k_ref/$f" "k_run/$f" || fail "after the cut item's rerun $f differs"
 done
-echo "campaign.sh: a finished item with a cut row.tsv is tuned again, same tables"
+# ...and so is one whose row.tsv has a metric that is not a number (it
+# went into campaign.json as it stood).
+victim=$(find k_run/items -mindepth 1 -maxdepth 1 -type d | sort | tail -1)
+awk 'BEGIN { FS = OFS = "\t" } { $10 = "nan"; print }' "$victim/row.tsv" > row.nan
+mv row.nan "$victim/row.tsv"
+"$hosmo" campaign data/campaign_kill.yaml --out k_run 2> nan.err
+grep -q "warning: item $(basename "$victim"): its row.tsv's holdout_objective: 'nan' is not a finite" \
+  nan.err || fail "no warning for a NaN in row.tsv: $(cat nan.err)"
+grep -q "items: 1 computed now, 7 already" nan.err || fail "the NaN item was not tuned again"
+for f in campaign.md campaign.csv campaign.json; do
+  cmp "k_ref/$f" "k_run/$f" || fail "after the NaN item's rerun $f differs"
+done
+echo "campaign.sh: a finished item with a cut row.tsv or a NaN in it is tuned again, same tables"
 
 # --- 3. a failing item does not stop the others ---------------------------
 # The Panda's tuning set with a COMAU model: that item cannot be tuned.

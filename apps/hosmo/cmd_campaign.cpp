@@ -71,6 +71,13 @@ const std::array<const char*, kColumnCount> kColumns = {
 /// One item's row: the values of kColumns as text ("" for none).
 using Row = std::vector<std::string>;
 
+/// A numeric field of a checked row (damage() has passed it).
+double value(const std::string& field) {
+  double v = 0;
+  (void)parse_number(field, v);
+  return v;
+}
+
 std::string num(double v) {
   if (!std::isfinite(v)) return "";
   std::string s;
@@ -257,6 +264,13 @@ std::string damage(const std::string& dir, const std::string& id) {
            std::to_string(kColumnCount);
   const Row r = parse_row(line);
   if (r[kItem] != id) return "its row.tsv is of item '" + r[kItem] + "'";
+  // The numbers go into the tables and campaign.json as they stand.
+  for (std::size_t c = kEvaluations; c <= kStartObjective; ++c) {
+    double v = 0;
+    if (const NumberError e = parse_number(r[c], v);
+        e != NumberError::none && e != NumberError::empty)
+      return "its row.tsv's " + std::string(kColumns[c]) + ": " + number_rule(e, r[c]);
+  }
   if (r[kStatus] != "ok" && r[kStatus] != "failed")
     return "its row.tsv has status '" + r[kStatus] + "', not ok or failed";
   if (r[kStatus] == "ok" && !is_file(dir + "/observer.yaml"))
@@ -305,7 +319,7 @@ std::string markdown(const Campaign& c, const std::vector<Row>& rows) {
   auto fixed = [](const std::string& v, const char* fmt, double scale = 1.0) {
     if (v.empty()) return std::string("—");
     char b[64];
-    std::snprintf(b, sizeof b, fmt, scale * std::stod(v));
+    std::snprintf(b, sizeof b, fmt, scale * value(v));
     return std::string(b);
   };
   for (const Row& r : rows) {
@@ -322,8 +336,8 @@ std::string markdown(const Campaign& c, const std::vector<Row>& rows) {
   int best = -1;
   for (std::size_t i = 0; i < rows.size(); ++i)
     if (rows[i][kStatus] == "ok" && !rows[i][kHoldoutObjective].empty() &&
-        (best < 0 || std::stod(rows[i][kHoldoutObjective]) <
-                         std::stod(rows[static_cast<std::size_t>(best)][kHoldoutObjective])))
+        (best < 0 || value(rows[i][kHoldoutObjective]) <
+                         value(rows[static_cast<std::size_t>(best)][kHoldoutObjective])))
       best = static_cast<int>(i);
   if (best >= 0)
     md += "\nLowest hold-out objective: " + rows[static_cast<std::size_t>(best)][kItem] + ".\n";
