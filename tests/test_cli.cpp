@@ -891,6 +891,17 @@ TEST(Cli, BadInputTableEveryVerb) {
        "c_nan.csv:3: field 'holdout_objective': 'nan' is not a finite number"},
       {"report --no-plots --out OUT --campaign " + file("c_text.csv", campaign_table("abc")),
        "c_text.csv:3: field 'holdout_objective': 'abc' is not a number"},
+      // report: the figures' axes (a prediction's time, a history's
+      // evaluations in tune's column order) were not checked
+      {"report --no-plots --out OUT --prediction " +
+           file("p_t.csv", "t,tau1,tau_pred1\n0,1,1\n0.002,1,1\n0.001,1,1\n"),
+       "p_t.csv:4: field 't': time is not strictly increasing (0.001 after 0.002)"},
+      {"report --no-plots --out OUT --history " +
+           file("h_order.csv", "objective,evaluation,best\n5,0,5\n"),
+       "h_order.csv:1: field 'evaluation': the columns must be evaluation,objective,best"},
+      {"report --no-plots --out OUT --history " +
+           file("h_back.csv", "evaluation,objective,best\n0,5,5\n2,4,4\n1,3,3\n"),
+       "h_back.csv:4: field 'evaluation': the evaluations are not increasing (1 after 2)"},
       // preprocessing: values past a long's range are compared before any cast
       {"identify --robot " + comau + " --trim 1e300 --out OUT " + good_log,
        "too short for trimming 1e+300 s at each end"},

@@ -542,8 +542,13 @@ void add_report(CLI::App& app, Action& action) {
         html += "<h3>" + html_escape(o->prediction[p]) +
                 "</h3>\n<table><tr><th>joint</th>"
                 "<th>RMS error (N·m)</th><th>NRMSE (RMSE / peak |τ|)</th></tr>\n";
+        // The figures' time axis.
         const auto& tt = t.values[static_cast<std::size_t>(t.require("t", "predict's output"))];
-        (void)tt;
+        for (std::size_t k = 1; k < tt.size(); ++k)
+          if (!(tt[k] > tt[k - 1]))
+            throw InputError::at(o->prediction[p], first_data_line(t) + static_cast<long>(k), "t",
+                                 "time is not strictly increasing (" + format_number(tt[k]) +
+                                     " after " + format_number(tt[k - 1]) + ")");
         for (int i = 1; i <= n; ++i) {
           const auto& meas = t.values[static_cast<std::size_t>(
               t.require("tau" + std::to_string(i), "predict's output"))];
@@ -616,7 +621,21 @@ void add_report(CLI::App& app, Action& action) {
             "'evaluation'\nset ylabel 'J'\nplot ";
         for (std::size_t h = 0; h < o->history.size(); ++h) {
           const CsvTable t = read_csv(o->history[h]);
-          (void)t.require("best", "a tune --history CSV");
+          // The figure reads columns 1-3 by place, in tune's order.
+          const std::vector<std::string> order = {"evaluation", "objective", "best"};
+          for (std::size_t c = 0; c < order.size(); ++c)
+            if ((void)t.require(order[c], "a tune --history CSV"),
+                t.header.size() <= c || t.header[c] != order[c])
+              throw InputError::at(o->history[h], first_data_line(t) - 1, order[c],
+                                   "the columns must be evaluation,objective,best in this order "
+                                   "(as tune --history writes them)");
+          const auto& ev = t.values[static_cast<std::size_t>(t.require("evaluation"))];
+          for (std::size_t k = 1; k < ev.size(); ++k)
+            if (!(ev[k] > ev[k - 1]))
+              throw InputError::at(o->history[h], first_data_line(t) + static_cast<long>(k),
+                                   "evaluation",
+                                   "the evaluations are not increasing (" + format_number(ev[k]) +
+                                       " after " + format_number(ev[k - 1]) + ")");
           const std::string link = "data/history" + std::to_string(h + 1) + ".csv";
           fs::create_symlink(fs::absolute(o->history[h]), plot.dir / link);
           body += std::string(h ? ", " : "") + "'" + link + "' u 1:2 w p pt 7 ps 0.3 t '" +
