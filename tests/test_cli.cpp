@@ -292,6 +292,27 @@ TEST(Cli, IdentifyWarnsWhenAValidationLogIsAFitLog) {
   fs::remove(out);
 }
 
+// A log with more joints than the robot file (the Panda's excitation given
+// with the COMAU robot) is most likely a mix-up: identify (and every
+// reader of logs) says so; a log of the robot's own joints gets no warning.
+TEST(Cli, ALogOfAnotherArmIsWarnedAbout) {
+  const fs::path out = hosmo::test::scratch_path("cli_other_arm.yaml");
+  const std::string comau = config("configs/robots/comau_smart3.yaml");
+  auto r = run("identify -q --extras none --robot " + comau + " --out " + out.string() + " " +
+               config("datasets/panda/excitation.csv"));
+  EXPECT_NE(r.output.find("hosmo: warning: " + config("datasets/panda/excitation.csv") +
+                          " has joint columns past the robot's 3 joints (q4, tau4; the robot "
+                          "file is " +
+                          comau + "): is it a log of another arm?"),
+            std::string::npos)
+      << r.output;
+  r = run("identify -q --extras none --robot " + comau + " --out " + out.string() + " " +
+          config("datasets/comau/excitation.csv"));
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("past the robot's"), std::string::npos) << r.output;
+  fs::remove(out);
+}
+
 TEST(Cli, ExciteWritesATrajectory) {
   const fs::path out = hosmo::test::scratch_path("cli_traj.yaml");
   fs::remove(out);

@@ -4,6 +4,7 @@
 
 #include "hosmo/core/random.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -187,6 +188,34 @@ void check_sample_times(JointLog& log, const RobotDescription& robot, double sam
   if (gaps) log.steps = std::move(steps);
 }
 
+namespace {
+
+/// A log with joint columns past the robot's n (q{n+1} or tau{n+1}, under
+/// the default names) is most likely one of another arm: a warning, since a
+/// log may carry joints the model leaves out.
+void warn_extra_joints(const std::vector<std::string>& header, const RobotDescription& robot,
+                       const std::string& source) {
+  const int n = robot.joints;
+  const ColumnMap& cm = robot.columns;
+  if (cm.q != numbered("q", n) || cm.tau != numbered("tau", n)) return;
+  std::string extra;
+  const std::string next = std::to_string(n + 1);
+  for (const std::string& prefix : {std::string("q"), std::string("tau")}) {
+    const std::string name = prefix + next;
+    if (std::find(header.begin(), header.end(), name) == header.end()) continue;
+    if (!extra.empty()) extra += ", ";
+    extra += name;
+  }
+  if (!extra.empty())
+    std::fprintf(stderr,
+                 "hosmo: warning: %s has joint columns past the robot's %d joints (%s; the robot "
+                 "file is %s): is it a log of another arm? Only q1..q%d and tau1..tau%d are read\n",
+                 source.c_str(), n, extra.c_str(),
+                 robot.source.empty() ? robot.name.c_str() : robot.source.c_str(), n, n);
+}
+
+}  // namespace
+
 JointLog to_joint_log(const CsvTable& table, const RobotDescription& robot, long min_samples) {
   const ColumnMap& cm = robot.columns;
   const int n = robot.joints;
@@ -198,6 +227,7 @@ JointLog to_joint_log(const CsvTable& table, const RobotDescription& robot, long
   (void)table.require(cm.t);
   for (const auto& c : cm.q) (void)table.require(c);
   for (const auto& c : cm.tau) (void)table.require(c);
+  warn_extra_joints(table.header, robot, table.source);
   if (rows < min_samples)
     throw InputError::at(table.source, 0, "",
                          "has " + std::to_string(rows) + " samples, at least " +
@@ -276,6 +306,7 @@ LogStream::Line LogStream::feed(std::string_view line, long line_no) {
     slot[col(cm.t)] = 0;
     for (int i = 0; i < n; ++i) slot[col(cm.q[static_cast<std::size_t>(i)])] = 1 + i;
     for (int i = 0; i < n; ++i) slot[col(cm.tau[static_cast<std::size_t>(i)])] = 1 + n + i;
+    warn_extra_joints(names, robot_, source_);
     header_ = std::move(names);
     slot_ = std::move(slot);
     row_.assign(static_cast<std::size_t>(1 + 2 * n), 0.0);
