@@ -8,6 +8,7 @@
 #include <unistd.h>
 #include <algorithm>
 #include <array>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -487,6 +488,86 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("expected 'hosmo-observer/1'"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "x.csv"));
+  fs::remove_all(dir);
+}
+
+// Ctrl-C ends a live stream, not its diagnosis: the rows written so far are
+// kept in the regular --out file (it was removed with the temporary file,
+// and a session's diagnosis lost), and observe exits with 128 + SIGINT.
+// Deterministic: the test holds the stream's pipe open, waits until the
+// rows it sent are written, then signals.
+TEST(Cli, AnInterruptedStreamKeepsItsRows) {
+  const fs::path dir = hosmo::test::scratch_path("cli_sigint");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string m = (dir / "m.yaml").string(), obs = (dir / "obs.yaml").string(),
+                    out = (dir / "diag.csv").string(), log = config("datasets/comau/paper_exp.csv");
+  ASSERT_EQ(run("identify -q --robot " + config("configs/robots/comau_smart3.yaml") + " --out " +
+                m + " " + config("datasets/comau/excitation.csv"))
+                .code,
+            0);
+  ASSERT_EQ(run("export -q --model " + m + " --out " + obs).code, 0);
+  std::string head;  // the log's comments, header and 500 samples
+  {
+    std::ifstream in(log);
+    std::string line;
+    for (int data = -1; data < 500 && std::getline(in, line);) {
+      if (!line.empty() && line[0] != '#') ++data;
+      head += line + '\n';
+    }
+  }
+  int to_child[2], from_child[2];
+  ASSERT_EQ(::pipe(to_child), 0);
+  ASSERT_EQ(::pipe(from_child), 0);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::dup2(to_child[0], STDIN_FILENO);
+    ::dup2(from_child[1], STDERR_FILENO);
+    for (int fd : {to_child[0], to_child[1], from_child[0], from_child[1]}) ::close(fd);
+    ::execl(HOSMO_BINARY, HOSMO_BINARY, "observe", "--config", obs.c_str(), "--out", out.c_str(),
+            "-", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::close(to_child[0]);
+  ::close(from_child[1]);
+  ASSERT_EQ(::write(to_child[1], head.data(), head.size()), static_cast<ssize_t>(head.size()));
+  // The rows go to a temporary file next to --out until the stream ends.
+  const auto rows_written = [&] {
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind(".diag.csv.tmp.", 0) != 0) continue;
+      const std::string s = slurp(e.path());
+      return std::count(s.begin(), s.end(), '\n') - 4;  // less the tag lines and the header
+    }
+    return std::ptrdiff_t{0};
+  };
+  for (int k = 0; k < 3000 && rows_written() < 500; ++k) ::usleep(10000);
+  ASSERT_EQ(rows_written(), 500);
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  std::string err;
+  std::array<char, 4096> buf{};
+  for (ssize_t n; (n = ::read(from_child[0], buf.data(), buf.size())) > 0;)
+    err.append(buf.data(), static_cast<std::size_t>(n));
+  ::close(to_child[1]);
+  ::close(from_child[0]);
+  ASSERT_TRUE(WIFEXITED(status)) << err;
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << err;
+  EXPECT_NE(err.find("observe: stopped by signal 2"), std::string::npos) << err;
+  // The kept file is the stream's first 500 rows, as the whole stream writes them.
+  const RunResult whole = run("observe --config " + obs + " --out - - < " + log);
+  ASSERT_EQ(whole.code, 0);
+  const std::string kept = slurp(out);
+  ASSERT_FALSE(kept.empty());
+  const std::size_t start = whole.output.find("t,alarm1");
+  ASSERT_NE(start, std::string::npos);
+  std::size_t end = start;
+  for (int k = 0; k < 501; ++k) end = whole.output.find('\n', end) + 1;  // header, 500 rows
+  EXPECT_EQ(kept.substr(kept.find("t,alarm1")), whole.output.substr(start, end - start));
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
   fs::remove_all(dir);
 }
 

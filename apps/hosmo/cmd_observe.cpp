@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -236,7 +237,8 @@ void add_observe(CLI::App& app, Action& action) {
   CLI::App* sub = app.add_subcommand(
       "observe",
       "Runs the observer over a log, or over standard input as a stream ('-': one line in, one "
-      "line out, flushed). Writes t, alarm1..n (eq. 19), fault_est1..n (eq. 20).\n"
+      "line out, flushed; Ctrl-C ends the stream and keeps the rows written). Writes t, "
+      "alarm1..n (eq. 19), fault_est1..n (eq. 20).\n"
       "Example: hosmo observe --config observer.yaml --out diag.csv datasets/comau/paper_exp.csv\n"
       "Stream:  controller | hosmo observe --config observer.yaml --out - -");
   sub->add_option("--config", o->config, "observer config (hosmo-observer/1)")
@@ -339,14 +341,19 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
   // Regular files are written atomically (in place when the stream ends
   // cleanly); '-', FIFOs and devices in place, one flushed row per sample.
   OutputFile out(out_path);
+  // Ctrl-C (or SIGTERM, SIGHUP) ends a live stream: the rows so far are a
+  // diagnosis of its start, and a regular file keeps them (exit 128 + sig).
+  install_stream_stop_handlers();
   const int n = c.robot.joints;
   LogStream stream(c.robot, c.sample_time, "<stdin>");
   const int decimals = grid_decimals(c.sample_time);
   std::string line;
   std::vector<char> line_buf;
   long line_no = 0;
-  while (!stream.has_header() && next_line(std::cin, line_buf, line, line_no + 1))
+  while (!stream.has_header() && next_line(std::cin, line_buf, line, line_no + 1) &&
+         stream_stop_signal() == 0)
     stream.feed(line, ++line_no);
+  if (stream_stop_signal() != 0) return 128 + stream_stop_signal();  // nothing written yet
   if (!stream.has_header())
     throw InputError::at("<stdin>", 0, "", "no header row: the stream is empty");
   {
@@ -366,6 +373,7 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
     Vec q_prev = Vec::Zero(), tau_prev = Vec::Zero();
     std::string buf;
     while (next_line(std::cin, line_buf, line, line_no + 1)) {
+      if (stream_stop_signal() != 0) break;  // the line the signal cut into is not read
       const LogStream::Line kind = stream.feed(line, ++line_no);
       if (kind == LogStream::Line::non_finite) {
         std::fprintf(
@@ -406,6 +414,14 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
       out.write(buf);
     }
     out.commit();
+    if (const int sig = stream_stop_signal(); sig != 0) {
+      std::fprintf(stderr,
+                   "observe: stopped by signal %d (%s) after %ld input line(s); %s holds every "
+                   "row written\n",
+                   sig, strsignal(sig), line_no,
+                   out_path == "-" ? "standard output" : out_path.c_str());
+      return 128 + sig;
+    }
     return 0;
   });
 }

@@ -120,6 +120,28 @@ void install_cleanup_handlers() {
   for (int s : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(s, &sa, nullptr);
 }
 
+namespace {
+volatile std::sig_atomic_t g_stream_stop = 0;
+
+extern "C" void hosmo_stream_stop_handler(int sig) {
+  if (g_stream_stop != 0) {
+    hosmo_cleanup_handler(sig);  // the second: as a process without a stream
+    return;
+  }
+  g_stream_stop = sig;
+}
+}  // namespace
+
+void install_stream_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = hosmo_stream_stop_handler;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: a blocked read returns with EINTR
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(s, &sa, nullptr);
+}
+
+int stream_stop_signal() noexcept { return static_cast<int>(g_stream_stop); }
+
 void clean_stale_temps(const std::string& target) {
   const fs::path t(target);
   const fs::path dir = parent_of(t);

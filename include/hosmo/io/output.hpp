@@ -80,6 +80,15 @@ void unregister_temp(int slot);
 /// temporary files and folders and then end the process with the signal.
 void install_cleanup_handlers();
 
+/// For a stream (observe's '-'): the first SIGINT, SIGTERM or SIGHUP ends
+/// the stream instead of the process, so that the rows written so far are
+/// kept (every row is whole); a second one removes the temporary files and
+/// ends the process, as install_cleanup_handlers().  A blocked read of
+/// standard input returns (no SA_RESTART).
+void install_stream_stop_handlers();
+/// The signal that asked a stream to stop, 0 while none has.
+[[nodiscard]] int stream_stop_signal() noexcept;
+
 /// Removes stale `.NAME.tmp.PID` files or folders next to `target` whose PID
 /// is no longer running, naming each on stderr.
 void clean_stale_temps(const std::string& target);
