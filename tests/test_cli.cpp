@@ -993,6 +993,9 @@ TEST(Cli, BadInputTableEveryVerb) {
        "c_nan.csv:3: field 'holdout_objective': 'nan' is not a finite number"},
       {"report --no-plots --out OUT --campaign " + file("c_text.csv", campaign_table("abc")),
        "c_text.csv:3: field 'holdout_objective': 'abc' is not a number"},
+      // '-' where only a file is read: said so, not "no such file"
+      {"predict --model " + model + " --out OUT -",
+       "-: standard input is not read here (only observe reads a stream): give a file"},
       // report: the figures' axes (a prediction's time, a history's
       // evaluations in tune's column order) were not checked
       {"report --no-plots --out OUT --prediction " +

@@ -67,7 +67,10 @@ CLI::Validator existing_input(bool allow_stdin) {
       [allow_stdin](std::string& path) -> std::string {
         if (allow_stdin && path == "-") return {};
         struct stat st {};
-        if (::stat(path.c_str(), &st) != 0)
+        if (path == "-")
+          missing_inputs().push_back(
+              "-: standard input is not read here (only observe reads a stream): give a file");
+        else if (::stat(path.c_str(), &st) != 0)
           missing_inputs().push_back(path + ": no such file");
         else if (S_ISDIR(st.st_mode))
           missing_inputs().push_back(path + ": is a directory, not a file");
