@@ -302,11 +302,29 @@ TEST(Cli, ALogOfAnotherArmIsWarnedAbout) {
   auto r = run("identify -q --extras none --robot " + comau + " --out " + out.string() + " " +
                config("datasets/panda/excitation.csv"));
   EXPECT_NE(r.output.find("hosmo: warning: " + config("datasets/panda/excitation.csv") +
-                          " has joint columns past the robot's 3 joints (q4, tau4; the robot "
-                          "file is " +
-                          comau + "): is it a log of another arm?"),
+                          " has joint columns past the 3 joints of the robot file " + comau +
+                          " (q4, tau4): is it a log of another arm?"),
             std::string::npos)
       << r.output;
+  // evaluate reads its truth for the diagnosis's joints: it says so too.
+  const fs::path diag = hosmo::test::scratch_path("cli_other_arm_diag.csv");
+  ASSERT_EQ(run("identify -q --robot " + comau + " --out " + out.string() + " " +
+                config("datasets/comau/excitation.csv"))
+                .code,
+            0);
+  const fs::path obs = hosmo::test::scratch_path("cli_other_arm_obs.yaml");
+  ASSERT_EQ(run("export -q --model " + out.string() + " --out " + obs.string()).code, 0);
+  ASSERT_EQ(run("observe -q --config " + obs.string() + " --out " + diag.string() + " " +
+                config("datasets/comau/paper_exp.csv"))
+                .code,
+            0);
+  r = run("evaluate --diag " + diag.string() + " --truth " + config("datasets/panda/faults.csv"));
+  EXPECT_EQ(r.code, 2) << r.output;  // and it is not the diagnosed log
+  EXPECT_NE(r.output.find(" has joint columns past the 3 joints of the diagnosis (q4, tau4)"),
+            std::string::npos)
+      << r.output;
+  fs::remove(diag);
+  fs::remove(obs);
   r = run("identify -q --extras none --robot " + comau + " --out " + out.string() + " " +
           config("datasets/comau/excitation.csv"));
   EXPECT_EQ(r.code, 0) << r.output;

@@ -63,6 +63,7 @@ std::string delay_ms(double seconds) {
 JointLog read_truth_log(const std::string& path, int n) {
   // A hosmo-log/1 file: default column names.
   RobotDescription generic;
+  generic.name = "the diagnosis";  // in a warning about the log's joints
   generic.joints = n;
   generic.joint_offset = Eigen::VectorXd::Zero(n);
   generic.joint_sign = Eigen::VectorXd::Ones(n);

@@ -206,12 +206,14 @@ void warn_extra_joints(const std::vector<std::string>& header, const RobotDescri
     if (!extra.empty()) extra += ", ";
     extra += name;
   }
-  if (!extra.empty())
-    std::fprintf(stderr,
-                 "hosmo: warning: %s has joint columns past the robot's %d joints (%s; the robot "
-                 "file is %s): is it a log of another arm? Only q1..q%d and tau1..tau%d are read\n",
-                 source.c_str(), n, extra.c_str(),
-                 robot.source.empty() ? robot.name.c_str() : robot.source.c_str(), n, n);
+  if (extra.empty()) return;
+  const std::string whose = !robot.source.empty() ? "the robot file " + robot.source
+                            : !robot.name.empty() ? robot.name
+                                                  : std::string("the robot");
+  std::fprintf(stderr,
+               "hosmo: warning: %s has joint columns past the %d joints of %s (%s): is it a log "
+               "of another arm? Only q1..q%d and tau1..tau%d are read\n",
+               source.c_str(), n, whose.c_str(), extra.c_str(), n, n);
 }
 
 }  // namespace
