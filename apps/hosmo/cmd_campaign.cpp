@@ -251,7 +251,7 @@ ItemResult run_item(const Campaign& c, const CampaignItem& it, const ModelFile& 
 /// Why the files of item `id`, written as finished, cannot be tabled (""
 /// when they can): a row.tsv cut short or changed by hand (a copy of DIR
 /// that stopped halfway, an editor), or the config of an item that is ok.
-std::string damage(const std::string& dir, const std::string& id) {
+std::string damage(const std::string& dir, const std::string& id, Row& r) {
   const std::string f = dir + "/row.tsv";
   if (!is_file(f)) return "its row.tsv is missing or not a file";
   std::string line = read_text(f);
@@ -262,7 +262,7 @@ std::string damage(const std::string& dir, const std::string& id) {
   if (fields != kColumnCount)
     return "its row.tsv has " + std::to_string(fields) + " fields, not " +
            std::to_string(kColumnCount);
-  const Row r = parse_row(line);
+  r = parse_row(line);
   if (r[kItem] != id) return "its row.tsv is of item '" + r[kItem] + "'";
   // The numbers go into the tables and campaign.json as they stand.
   for (std::size_t c = kEvaluations; c <= kStartObjective; ++c) {
@@ -280,14 +280,17 @@ std::string damage(const std::string& dir, const std::string& id) {
 
 /// Has item `id` (in `dir`) been finished for `key`, with files that can be
 /// tabled?  `why`, when given, gets the damage of an item whose item.json
-/// says it is finished but whose files cannot be used.
+/// says it is finished but whose files cannot be used; `row`, when given,
+/// the row read (row.tsv is read once).
 bool finished(const std::string& dir, const std::string& id, const std::string& key,
-              std::string* why = nullptr) {
+              std::string* why = nullptr, Row* row = nullptr) {
   const std::string f = dir + "/item.json";
   if (!is_file(f)) return false;
   if (read_text(f).find("\"key\": \"" + key + "\"") == std::string::npos) return false;
-  const std::string d = damage(dir, id);
+  Row r;
+  const std::string d = damage(dir, id, r);
   if (why) *why = d;
+  if (row) *row = std::move(r);
   return d.empty();
 }
 
@@ -301,9 +304,10 @@ Tally tally(const std::string& items_dir, const std::vector<CampaignItem>& items
   Tally t;
   for (std::size_t i = 0; i < items.size(); ++i) {
     const std::string d = items_dir + "/" + items[i].id;
-    if (!finished(d, items[i].id, keys[i])) continue;
+    Row r;
+    if (!finished(d, items[i].id, keys[i], nullptr, &r)) continue;
     ++t.done;
-    if (read_text(d + "/row.tsv").find("\tfailed\t") != std::string::npos) ++t.failed;
+    if (r[kStatus] == "failed") ++t.failed;
   }
   return t;
 }
@@ -600,12 +604,11 @@ void add_campaign(CLI::App& app, Action& action) {
       int failed_total = 0;
       for (std::size_t i = 0; i < items.size(); ++i) {
         const std::string d = items_dir + "/" + items[i].id;
-        if (!finished(d, items[i].id, keys[i]))
+        Row r;
+        if (!finished(d, items[i].id, keys[i], nullptr, &r))
           throw std::runtime_error("campaign: item " + items[i].id + " has no result in " + d);
-        std::string line = read_text(d + "/row.tsv");
-        if (!line.empty() && line.back() == '\n') line.pop_back();
-        rows.push_back(parse_row(line));
-        if (rows.back()[kStatus] == "failed") ++failed_total;
+        if (r[kStatus] == "failed") ++failed_total;
+        rows.push_back(std::move(r));
       }
       const std::string table_json = json_table(c, rows);
       write_output(o->out + "/campaign.md", markdown(c, rows));

@@ -256,12 +256,16 @@ Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationO
   if (d.fault_estimate.rows() != n)
     throw InputError("diagnosis has " + std::to_string(d.fault_estimate.rows()) +
                      " joints, the truth log " + std::to_string(n));
-  // Scored sample by sample: truth row `at[k]` is diagnosis sample k.
-  const std::vector<long> at = truth_rows(d, truth);
-  const long m = static_cast<long>(at.size());
+  // Scored sample by sample: truth row row(k) is diagnosis sample k.  A
+  // replay inside tuning (no log named) is row for row, with no map built:
+  // the tuner's inner loop calls this for every run of every candidate.
+  const std::vector<long> at = d.log.empty() ? std::vector<long>{} : truth_rows(d, truth);
+  const long m =
+      d.log.empty() ? std::min<long>(d.t.size(), truth.samples()) : static_cast<long>(at.size());
+  const auto row = [&](long k) { return at.empty() ? k : at[static_cast<std::size_t>(k)]; };
   // The truth's rows up to the last diagnosed one: events of a stream that
   // stopped early are those it saw start.
-  const long tm = m ? at.back() + 1 : 0;
+  const long tm = m ? row(m - 1) + 1 : 0;
   Evaluation ev;
   // Events: merge non-zero stretches separated by < 50 ms.
   for (int j = 0; j < n; ++j) {
@@ -309,8 +313,7 @@ Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationO
         }
       }
       if (t >= e.onset + o.settle && t <= e.end) {
-        err.add_error(d.fault_estimate(e.joint, k),
-                      truth.fault(e.joint, at[static_cast<std::size_t>(k)]));
+        err.add_error(d.fault_estimate(e.joint, k), truth.fault(e.joint, row(k)));
       }
     }
     e.isolated = e.detection_delay >= 0 && !wrong_first;
