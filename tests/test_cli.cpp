@@ -485,6 +485,12 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
   r = run("evaluate --json --diag " + skip_diag + " --truth " + run_log);
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("\"missed\": 0"), std::string::npos) << r.output;
+  // ... and says that the skipped sample is not scored.
+  EXPECT_NE(r.output.find("evaluate: warning: 1 of the log's samples within the diagnosis (of a "
+                          "stream) have no row (samples observe skipped)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("ends at"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\"false_alarms\": [0, 0, 0]"), std::string::npos) << r.output;
   // More than 49 skipped in a row is a lost signal, not a gap to bridge.
   std::ofstream(dir / "nans.csv") << "t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,600,50,3\n";
@@ -586,6 +592,20 @@ TEST(Cli, AnInterruptedStreamKeepsItsRows) {
   EXPECT_EQ(kept.substr(kept.find("t,alarm1")), whole.output.substr(start, end - start));
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+  // evaluate scores the kept rows and says how much of the log they cover;
+  // the whole stream's diagnosis gets no such warning.
+  RunResult r = run("evaluate --diag " + out + " --truth " + log);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("evaluate: warning: the diagnosis (of a stream) ends at t = 0.499 s, "
+                          "the log at t = 13 s: 500 of its 13001 samples are scored; the faults "
+                          "after its end (joints 1, 2, 3) are not scored"),
+            std::string::npos)
+      << r.output;
+  const std::string all = (dir / "all.csv").string();
+  ASSERT_EQ(run("observe --config " + obs + " --out " + all + " - < " + log).code, 0);
+  r = run("evaluate --diag " + all + " --truth " + log);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
   fs::remove_all(dir);
 }
 

@@ -90,6 +90,42 @@ void warn_unless_diagnosed_log(const Diagnosis& d, const std::string& truth_path
                verb, d.log.c_str(), truth_path.c_str());
 }
 
+void warn_if_stream_covers_part(const Diagnosis& d, const JointLog& truth, const char* verb) {
+  if (d.log != "-" || truth.samples() == 0) return;
+  // The truth's row of each diagnosed sample (refuses a log that is not the
+  // stream's, so this runs after the same check evaluate() makes).
+  const std::vector<long> rows = truth_rows(d, truth);
+  const long n = truth.samples();
+  const long last = rows.empty() ? -1 : rows.back();
+  const long skipped = last + 1 - static_cast<long>(rows.size());
+  if (last + 1 < n) {
+    std::string after;  // joints with a fault after the diagnosis ends
+    int joints = 0;
+    for (long j = 0; j < truth.fault.rows(); ++j)
+      for (long k = last + 1; k < n; ++k)
+        if (truth.fault(j, k) != 0.0) {
+          after += (joints++ ? ", " : "") + std::to_string(j + 1);
+          break;
+        }
+    const std::string end =
+        rows.empty() ? "has no rows" : "ends at t = " + format_number(d.t(d.t.size() - 1)) + " s";
+    const std::string unscored = after.empty() ? ""
+                                               : "; the faults after its end (joint" +
+                                                     std::string(joints > 1 ? "s " : " ") + after +
+                                                     ") are not scored";
+    std::fprintf(stderr,
+                 "%s: warning: the diagnosis (of a stream) %s, the log at t = %s s: %zu of its %ld "
+                 "samples are scored%s\n",
+                 verb, end.c_str(), format_number(truth.t(n - 1)).c_str(), rows.size(), n,
+                 unscored.c_str());
+  }
+  if (skipped > 0)
+    std::fprintf(stderr,
+                 "%s: warning: %ld of the log's samples within the diagnosis (of a stream) have "
+                 "no row (samples observe skipped); they are not scored\n",
+                 verb, skipped);
+}
+
 ObserverKind observer_kind_from(const std::string& name) {
   return name == "sub_optimal" ? ObserverKind::sub_optimal
          : name == "momentum"  ? ObserverKind::momentum
@@ -465,6 +501,7 @@ void add_evaluate(CLI::App& app, Action& action) {
       const int n = static_cast<int>(d.alarm.rows());
       const JointLog truth = read_truth_log(o->truth, n);
       warn_unless_diagnosed_log(d, o->truth, "evaluate");
+      warn_if_stream_covers_part(d, truth, "evaluate");
       const Evaluation ev = evaluate(d, truth, o->eo);
       if (o->json) {
         Json j;

@@ -395,6 +395,7 @@ void add_report(CLI::App& app, Action& action) {
           if (truth.fault.size() == 0)
             throw InputError::at(truth_file, 1, "fault1",
                                  "the truth log has no fault columns (a simulated log has)");
+          warn_if_stream_covers_part(d, truth, "report");
           Eigen::VectorXd T = Eigen::VectorXd::Constant(n, NAN);
           std::string kind = stem(o->diag[r]);
           if (!o->config.empty()) {
