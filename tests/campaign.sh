@@ -132,6 +132,15 @@ kept=$(sed 's/.*items: \([0-9]*\) computed now, \([0-9]*\) already.*/\2/' <<< "$
 for f in campaign.md campaign.csv campaign.json; do
   cmp "k_ref/$f" "k_run/$f" || fail "the resumed $f differs from an uninterrupted run's"
 done
+# The progress lines count the finished items on disk, the kept ones too:
+# the first counts them and one more (two ranks: one or two more), the item
+# finished last counts all.
+first=$(grep -o '[0-9]*/[0-9]* done' resume.err | head -1)
+most=$(grep -o '[0-9]*/[0-9]* done' resume.err | sort -n | tail -1)
+first_n=${first%%/*}
+[ "$first_n" -gt "$done_before" ] && [ "$first_n" -le $((done_before + 1 + mpi)) ] ||
+  fail "the first progress line says '$first', $done_before items were finished before it"
+[ "$most" = "$total/$total done" ] || fail "the progress lines end at '$most' of $total items"
 for d in k_ref/items/*; do
   cmp "$d/observer.yaml" "k_run/items/$(basename "$d")/observer.yaml" ||
     fail "resumed item $(basename "$d") differs"

@@ -296,20 +296,26 @@ bool finished(const std::string& dir, const std::string& id, const std::string& 
 
 struct Tally {
   int done = 0, failed = 0;
+  /// Per item: 0 not yet seen finished, 1 finished, 2 finished and failed.
+  /// A finished item stays so while the campaign runs, so each call reads
+  /// the files of the items not yet seen finished only (the calls were
+  /// O(items) file reads each, O(items²) over a campaign).
+  std::vector<signed char> seen;
 };
 
 /// Items finished on disk (any rank's), for the progress line.
-Tally tally(const std::string& items_dir, const std::vector<CampaignItem>& items,
-            const std::vector<std::string>& keys) {
-  Tally t;
+void tally(const std::string& items_dir, const std::vector<CampaignItem>& items,
+           const std::vector<std::string>& keys, Tally& t) {
+  t.seen.resize(items.size(), 0);
   for (std::size_t i = 0; i < items.size(); ++i) {
+    if (t.seen[i] != 0) continue;
     const std::string d = items_dir + "/" + items[i].id;
     Row r;
     if (!finished(d, items[i].id, keys[i], nullptr, &r)) continue;
+    t.seen[i] = r[kStatus] == "failed" ? 2 : 1;
     ++t.done;
-    if (r[kStatus] == "failed") ++t.failed;
+    if (t.seen[i] == 2) ++t.failed;
   }
-  return t;
 }
 
 std::string markdown(const Campaign& c, const std::vector<Row>& rows) {
@@ -529,6 +535,7 @@ void add_campaign(CLI::App& app, Action& action) {
       for (std::size_t k = 0; k < pending.size(); ++k)
         if (static_cast<int>(k % static_cast<std::size_t>(groups)) == color) ++mine_total;
       int mine_done = 0;
+      Tally progress;  // the progress line's count of finished items, kept between items
       std::string write_error;
       for (std::size_t k = 0; k < pending.size(); ++k) {
         if (static_cast<int>(k % static_cast<std::size_t>(groups)) != color) continue;
@@ -573,16 +580,16 @@ void add_campaign(CLI::App& app, Action& action) {
           ++computed;
           if (!r.ok) ++failed_now;
           if (talk) {
-            const Tally t = tally(items_dir, items, keys);
+            tally(items_dir, items, keys, progress);
             const double per_item = (elapsed()) / mine_done;
             const int left = mine_total - mine_done;
-            const int running = std::min(groups, static_cast<int>(items.size()) - t.done);
+            const int running = std::min(groups, static_cast<int>(items.size()) - progress.done);
             std::fprintf(stderr,
                          "campaign: %s %s in %.1f s%s%s; %d/%zu done, %d failed, %d running, "
                          "ETA %.0f s\n",
                          it.id.c_str(), r.ok ? "tuned" : "FAILED", elapsed() - item_t0,
-                         r.ok ? "" : ": ", r.ok ? "" : r.row[kError].c_str(), t.done, items.size(),
-                         t.failed, std::max(0, running), per_item * left);
+                         r.ok ? "" : ": ", r.ok ? "" : r.row[kError].c_str(), progress.done,
+                         items.size(), progress.failed, std::max(0, running), per_item * left);
           }
         }
       }
