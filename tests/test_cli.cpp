@@ -515,6 +515,49 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
   fs::remove_all(dir);
 }
 
+/// `s` without its lines that contain `part`.
+std::string without_lines(const std::string& s, const std::string& part) {
+  std::istringstream in(s);
+  std::string out, line;
+  while (std::getline(in, line))
+    if (line.find(part) == std::string::npos) out += line + '\n';
+  return out;
+}
+
+// identify and predict read a log from standard input ('-') as they read
+// the file: the same model and prediction, but for the name of the log.
+TEST(Cli, IdentifyAndPredictReadALogFromStandardInput) {
+  const fs::path dir = hosmo::test::scratch_path("cli_stdin");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string robot = config("configs/robots/comau_smart3.yaml"),
+                    excitation = config("datasets/comau/excitation.csv"),
+                    log = config("datasets/comau/paper_exp.csv"), m = (dir / "m.yaml").string(),
+                    ms = (dir / "ms.yaml").string();
+  ASSERT_EQ(run("identify -q --robot " + robot + " --out " + m + " " + excitation).code, 0);
+  RunResult r = run("identify -q --robot " + robot + " --out " + ms + " - < " + excitation);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("terminal"), std::string::npos) << r.output;  // a file, not a terminal
+  const std::string file_model = slurp(m), stdin_model = slurp(ms);
+  EXPECT_NE(stdin_model.find("file: \"-\""), std::string::npos);
+  EXPECT_NE(file_model, stdin_model);
+  EXPECT_EQ(without_lines(file_model, "file:"), without_lines(stdin_model, "file:"));
+  // The digest is of the text read: the file's.
+  const auto digest = [](const std::string& s) {
+    const std::size_t a = s.find("sha256: ");
+    return a == std::string::npos ? std::string() : s.substr(a, 72);
+  };
+  EXPECT_FALSE(digest(file_model).empty());
+  EXPECT_EQ(digest(file_model), digest(stdin_model));
+  const std::string p = (dir / "p.csv").string(), ps = (dir / "ps.csv").string();
+  ASSERT_EQ(run("predict -q --model " + m + " --out " + p + " " + log).code, 0);
+  r = run("predict -q --model " + m + " --out " + ps + " - < " + log);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(slurp(ps).find("# log: -\n"), std::string::npos);
+  EXPECT_EQ(without_lines(slurp(p), "# log:"), without_lines(slurp(ps), "# log:"));
+  fs::remove_all(dir);
+}
+
 // Ctrl-C ends a live stream, not its diagnosis: the rows written so far are
 // kept in the regular --out file (it was removed with the temporary file,
 // and a session's diagnosis lost), and observe exits with 128 + SIGINT.
@@ -1032,8 +1075,15 @@ TEST(Cli, BadInputTableEveryVerb) {
       {"report --no-plots --out OUT --campaign " + file("c_text.csv", campaign_table("abc")),
        "c_text.csv:3: field 'holdout_objective': 'abc' is not a number"},
       // '-' where only a file is read: said so, not "no such file"
-      {"predict --model " + model + " --out OUT -",
-       "-: standard input is not read here (only observe reads a stream): give a file"},
+      {"export --model - --out OUT",
+       "-: standard input is not read here (only the logs of observe, identify and predict are): "
+       "give a file"},
+      // standard input holds one log
+      {"identify --robot " + config("configs/robots/comau_smart3.yaml") +
+           " --out OUT --validate - - < " + config("datasets/comau/excitation.csv"),
+       "-: field 'logs': standard input is given as more than one log; it holds one"},
+      {"predict --model " + model + " --out OUT - < " + file("stdin_q1.csv", "t,q1\n0,1\n"),
+       "<stdin>: field 'q2': required column is missing"},
       // report: the figures' axes (a prediction's time, a history's
       // evaluations in tune's column order) were not checked
       {"report --no-plots --out OUT --prediction " +

@@ -26,6 +26,13 @@
 
 namespace hosmo::cli {
 bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) != 0; }
+void note_stdin_terminal(const char* verb) {
+  if (::isatty(STDIN_FILENO))
+    std::fprintf(stderr,
+                 "%s: reading the log from standard input, a terminal: paste it and end with "
+                 "Ctrl-D, or pipe a file (%s ... - < log.csv)\n",
+                 verb, verb);
+}
 std::vector<std::string> split_commas(const std::string& s) {
   std::vector<std::string> v;
   std::size_t p = 0;
@@ -69,7 +76,8 @@ CLI::Validator existing_input(bool allow_stdin) {
         struct stat st {};
         if (path == "-")
           missing_inputs().push_back(
-              "-: standard input is not read here (only observe reads a stream): give a file");
+              "-: standard input is not read here (only the logs of observe, identify and "
+              "predict are): give a file");
         else if (::stat(path.c_str(), &st) != 0)
           missing_inputs().push_back(path + ": no such file");
         else if (S_ISDIR(st.st_mode))

@@ -97,8 +97,10 @@ void add_identify(CLI::App& app, Action& action) {
                   "extra regressor columns: 'auto' (chosen by BIC among every combination, "
                   "printed with their scores), 'none', or a list of coulomb,armature,offset")
       ->capture_default_str();
-  sub->add_option("--validate", o->validate, "held-out logs to report prediction errors on")
-      ->check(existing_input());
+  sub->add_option("--validate", o->validate,
+                  "held-out logs to report prediction errors on ('-' reads one from standard "
+                  "input)")
+      ->check(existing_input(/*allow_stdin=*/true));
   add_preprocess_options(sub, o->pre);
   sub->add_flag("--prior", o->prior,
                 "MAP: the robot file's nominal parameters and variances as a Gaussian prior "
@@ -130,7 +132,9 @@ void add_identify(CLI::App& app, Action& action) {
       ->check(CLI::Range(0, 256));
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->add_flag("--json", o->json, "print the result as JSON on stdout");
-  sub->add_option("logs", o->logs, "fault-free logs (CSV)")->required()->check(existing_input());
+  sub->add_option("logs", o->logs, "fault-free logs (CSV; '-' reads one from standard input)")
+      ->required()
+      ->check(existing_input(/*allow_stdin=*/true));
   sub->callback([&action, o] {
     action = [o]() -> int {
       OutputPlan plan;
@@ -146,6 +150,15 @@ void add_identify(CLI::App& app, Action& action) {
         std::error_code ec;
         return std::filesystem::equivalent(a, b, ec) && !ec;
       };
+      // Standard input is read once: one '-' among the logs and --validate.
+      {
+        std::vector<std::string> all = o->logs;
+        all.insert(all.end(), o->validate.begin(), o->validate.end());
+        if (std::count(all.begin(), all.end(), "-") > 1)
+          throw InputError::at("-", 0, "logs",
+                               "standard input is given as more than one log; it holds one");
+        if (std::count(all.begin(), all.end(), "-") == 1) note_stdin_terminal("identify");
+      }
       for (std::size_t i = 0; i < o->logs.size(); ++i)
         for (std::size_t j = 0; j < i; ++j)
           if (same(o->logs[i], o->logs[j]))
@@ -215,10 +228,16 @@ void add_identify(CLI::App& app, Action& action) {
           pool->parallel_for(count, f);
         };
       }
+      // A log from standard input ('-') is read whole; its digest is of
+      // the text read, and the model names it '-'.
+      const auto log_input = [&robot](const std::string& p) -> LogInput {
+        if (p != "-") return {read_log(p, robot, 16), p, sha256_file(p)};
+        const std::string text = read_stdin_text();
+        return {parse_log(text, "<stdin>", robot, 16), p, sha256_text(text)};
+      };
       std::vector<LogInput> fit, held_out;
-      for (const auto& p : o->logs) fit.push_back({read_log(p, robot, 16), p, sha256_file(p)});
-      for (const auto& p : o->validate)
-        held_out.push_back({read_log(p, robot, 16), p, sha256_file(p)});
+      for (const auto& p : o->logs) fit.push_back(log_input(p));
+      for (const auto& p : o->validate) held_out.push_back(log_input(p));
       const IdentifySummary summary = identify(robot, fit, held_out, io);
       if (tty && o->monte_carlo > 0 && io.simulate) std::fprintf(stderr, "\n");
       const ModelFile& m = summary.model;
@@ -448,7 +467,9 @@ void add_predict(CLI::App& app, Action& action) {
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->add_flag("--json", o->json,
                 "print the errors as JSON on stdout (hosmo-predict/1; not with --out -)");
-  sub->add_option("log", o->log, "log (CSV)")->required()->check(existing_input());
+  sub->add_option("log", o->log, "log (CSV; '-' reads it from standard input)")
+      ->required()
+      ->check(existing_input(/*allow_stdin=*/true));
   add_preprocess_options(sub, o->pre);
   sub->callback([&action, o] {
     action = [o]() -> int {
@@ -476,6 +497,7 @@ void add_predict(CLI::App& app, Action& action) {
       const RobotDescription robot = m.identified_robot();
       PreprocessOptions pre = o->pre;
       apply_sensor_defaults(robot, pre);
+      if (o->log == "-") note_stdin_terminal("predict");
       const Prediction pr = predict(m, read_log(o->log, robot, 16), pre);
       CsvTable t;
       t.comments = {"format: hosmo-prediction/1", "model: " + o->model, "log: " + o->log};

@@ -134,6 +134,10 @@ TuningMetrics metrics(const SetScore& s);
 /// True when stderr is a terminal (progress is shown only then).
 bool stderr_is_terminal();
 
+/// When standard input is a terminal, says on stderr that `verb` reads a
+/// log from it until Ctrl-D (a forgotten pipe would look like a hang).
+void note_stdin_terminal(const char* verb);
+
 /// Splits "a,b,c" at commas (an empty string gives one empty item).
 std::vector<std::string> split_commas(const std::string& s);
 

@@ -261,13 +261,15 @@ CsvTable parse_csv(std::string_view text, const std::string& source,
   return t;
 }
 
+std::string read_stdin_text() {
+  std::string text(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>{});
+  if (text.find('\0') != std::string::npos)
+    throw InputError::at("<stdin>", 0, "", "binary data: this is not a CSV text file");
+  return text;
+}
+
 CsvTable read_csv(const std::string& path, const std::vector<std::string>* keep) {
-  if (path == "-") {
-    std::string text(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>{});
-    if (text.find('\0') != std::string::npos)
-      throw InputError::at(path, 0, "", "binary data: this is not a CSV text file");
-    return parse_csv(text, path, keep);
-  }
+  if (path == "-") return parse_csv(read_stdin_text(), "<stdin>", keep);
   check_input_file(path);  // before open(): a FIFO with no writer would block
   // Map the file instead of copying it: logs run to tens of megabytes.
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK);

@@ -280,6 +280,12 @@ JointLog read_log(const std::string& path, const RobotDescription& robot, long m
   return to_joint_log(read_csv(path, &keep), robot, min_samples);
 }
 
+JointLog parse_log(std::string_view text, const std::string& source, const RobotDescription& robot,
+                   long min_samples, bool motion_only) {
+  const auto keep = log_columns(robot, motion_only);
+  return to_joint_log(parse_csv(text, source, &keep), robot, min_samples);
+}
+
 LogStream::LogStream(const RobotDescription& robot, double sample_time, std::string source)
     : robot_(robot),
       sample_time_(sample_time),

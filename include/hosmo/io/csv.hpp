@@ -75,7 +75,12 @@ long parse_csv_row(std::string_view line, const std::vector<std::string>& names,
 CsvTable parse_csv(std::string_view text, const std::string& source,
                    const std::vector<std::string>* keep = nullptr);
 
-/// Reads and parses a file ("-" reads standard input).
+/// All of standard input, as text; a NUL byte (binary data) throws
+/// InputError naming "<stdin>".
+std::string read_stdin_text();
+
+/// Reads and parses a file ("-" reads standard input, named "<stdin>" in
+/// messages).
 CsvTable read_csv(const std::string& path, const std::vector<std::string>* keep = nullptr);
 
 /// Formats a table as CSV (shortest round-trip decimal representation, so

@@ -84,6 +84,11 @@ long first_data_line(const CsvTable& table);
 JointLog read_log(const std::string& path, const RobotDescription& robot, long min_samples = 2,
                   bool motion_only = false);
 
+/// read_log of a log's text (standard input's, read whole), named `source`
+/// in messages.
+JointLog parse_log(std::string_view text, const std::string& source, const RobotDescription& robot,
+                   long min_samples = 2, bool motion_only = false);
+
 /// A log read line by line (observe's stream mode), by the same rules as a
 /// file: the shared header and row parser, the numeric policy, the range
 /// rules of check_log_ranges(), time strictly increasing and, when
