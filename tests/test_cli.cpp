@@ -3,6 +3,7 @@
 /// input leaves no output file behind.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -555,6 +556,52 @@ TEST(Cli, IdentifyAndPredictReadALogFromStandardInput) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(slurp(ps).find("# log: -\n"), std::string::npos);
   EXPECT_EQ(without_lines(slurp(p), "# log:"), without_lines(slurp(ps), "# log:"));
+  // A terminal on standard input (a forgotten pipe): predict says that it
+  // waits for a log.  The test holds the terminal (a pseudo-terminal, not
+  // the child's controlling one), reads the note, then hangs up: the log
+  // read is empty, refused with exit 2, and nothing is written.
+  const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
+  ASSERT_GE(master, 0);
+  ASSERT_EQ(::grantpt(master), 0);
+  ASSERT_EQ(::unlockpt(master), 0);
+  const std::string slave_name = ::ptsname(master);
+  int from_child[2];
+  ASSERT_EQ(::pipe(from_child), 0);
+  const std::string pt = (dir / "pt.csv").string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int slave = ::open(slave_name.c_str(), O_RDWR | O_NOCTTY);
+    if (slave < 0) ::_exit(126);
+    ::dup2(slave, STDIN_FILENO);
+    ::dup2(from_child[1], STDERR_FILENO);
+    for (int fd : {slave, master, from_child[0], from_child[1]}) ::close(fd);
+    ::execl(HOSMO_BINARY, HOSMO_BINARY, "predict", "--model", m.c_str(), "--out", pt.c_str(), "-",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::close(from_child[1]);
+  std::string err;
+  std::array<char, 4096> buf{};
+  while (err.find("Ctrl-D") == std::string::npos) {
+    const ssize_t n = ::read(from_child[0], buf.data(), buf.size());
+    if (n <= 0) break;
+    err.append(buf.data(), static_cast<std::size_t>(n));
+  }
+  EXPECT_NE(err.find("predict: reading the log from standard input, a terminal: paste it and end "
+                     "with Ctrl-D"),
+            std::string::npos)
+      << err;
+  ::close(master);  // the hang-up: the read ends
+  for (ssize_t n; (n = ::read(from_child[0], buf.data(), buf.size())) > 0;)
+    err.append(buf.data(), static_cast<std::size_t>(n));
+  ::close(from_child[0]);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << err;
+  EXPECT_EQ(WEXITSTATUS(status), 2) << err;
+  EXPECT_NE(err.find("<stdin>"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(pt));
   fs::remove_all(dir);
 }
 
