@@ -342,6 +342,7 @@ void add_observe(CLI::App& app, Action& action) {
                        d.t(d.diverged_at));
         return 0;
       }
+      if (!o->quiet) note_stdin_terminal("observe");
       return stream_observe(c, o->out, o->on_nonfinite == "stop", o->config);
     };
   });

@@ -135,7 +135,8 @@ TuningMetrics metrics(const SetScore& s);
 bool stderr_is_terminal();
 
 /// When standard input is a terminal, says on stderr that `verb` reads a
-/// log from it until Ctrl-D (a forgotten pipe would look like a hang).
+/// log from it until Ctrl-D (a forgotten pipe would look like a hang;
+/// observe's stream, typed or pasted, is a use, so it is told unless -q).
 void note_stdin_terminal(const char* verb);
 
 /// Splits "a,b,c" at commas (an empty string gives one empty item).
