@@ -600,7 +600,7 @@ TEST(Cli, IdentifyAndPredictReadALogFromStandardInput) {
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status)) << err;
   EXPECT_EQ(WEXITSTATUS(status), 2) << err;
-  EXPECT_NE(err.find("<stdin>"), std::string::npos) << err;
+  EXPECT_NE(err.find("<stdin>: no header row: standard input is empty"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(pt));
   fs::remove_all(dir);
 }

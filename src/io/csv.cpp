@@ -257,7 +257,10 @@ CsvTable parse_csv(std::string_view text, const std::string& source,
     (void)parse_csv_row(line, t.header, slot, row.data(), source, line_no);
     for (std::size_t c = 0; c < row.size(); ++c) t.values[c].push_back(row[c]);
   }
-  if (!have_header) throw InputError::at(source, 0, "", "no header row: the file is empty");
+  if (!have_header)
+    throw InputError::at(source, 0, "",
+                         source == "<stdin>" ? "no header row: standard input is empty"
+                                             : "no header row: the file is empty");
   return t;
 }
 
