@@ -29,10 +29,22 @@ printf 't,q1,q2,q3,tau1,tau2,tau3\r\n0,0.1,0.2,0.3,1,2,3\r\n0.001,0.1,0.2,0.3,1,
   > "$corpus/stream/crlf_nan.csv"
 cp configs/robots/*.yaml "$corpus/robot/"
 cp configs/robots/urdf/*.urdf "$corpus/urdf/"
+# Seeds that load a spatial arm (the Panda's and UR5e's scenarios and sets)
+# are left out: each input of theirs builds the arm's model and its base
+# parameters, about 3 s under the fuzzers' instrumentation, so that in 30 s
+# a target ran a few dozen inputs (27 for tuning_set, 186 for scenario).
+# The robot and urdf targets fuzz those arms' files; the set's fields are
+# the COMAU set's, and the scenario keys only the spatial scenarios had (a
+# libfranka-like log, a plant drawn in base parameters) get a COMAU seed.
 for f in configs/scenarios/*.yaml; do
+  grep -q '^robot: \.\./robots/comau' "$f" || continue
   sed "s|: \.\./|: $root/configs/|" "$f" > "$corpus/scenario/$(basename "$f")"
 done
-for f in configs/tuning/*.yaml tests/data/tuning_small.yaml; do
+sed -e "s|: \.\./|: $root/configs/|" -e 's|^plant:|plant:\n  relative_std: 0.05|' \
+  configs/scenarios/paper_exp.yaml > "$corpus/scenario/comau_libfranka_log.yaml"
+printf 'log:\n  velocities: true\n  stamp_jitter: 0.0003\n  drop_probability: 0.1\n' \
+  >> "$corpus/scenario/comau_libfranka_log.yaml"
+for f in configs/tuning/comau_default.yaml tests/data/tuning_small.yaml; do
   sed -e "s|: \.\./scenarios/|: $root/configs/scenarios/|g" \
       -e "s|scenario: tune_short.yaml|scenario: $root/tests/data/tune_short.yaml|g" \
       "$f" > "$corpus/tuning_set/$(basename "$f")"
