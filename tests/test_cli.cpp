@@ -1101,6 +1101,10 @@ TEST(Cli, BadInputTableEveryVerb) {
        "s)"},
       {"identify --robot " + comau + " --position-noise -1 -1 -1 --out OUT " + good_log,
        "--position-noise: '-1' must be >= 0"},
+      // a seed is >= 0 for every verb (excite and identify took -3 and wrote it)
+      {"identify --robot " + comau + " --monte-carlo 2 --seed -3 --out OUT " + good_log,
+       "--seed: '-3' must be >= 0"},
+      {"excite --robot " + comau + " --seed -3 --out OUT", "--seed: '-3' must be >= 0"},
       {"simulate --seed 99999999999999999999 --out OUT " +
            config("configs/scenarios/paper_exp.yaml"),
        "--seed: '99999999999999999999' is past the range of a whole number"},

@@ -61,7 +61,8 @@ void add_excite(CLI::App& app, Action& action) {
       ->check(CLI::Range(1, 100000000));
   sub->add_option("--seed", o->seed, "seed of the global search")
       ->capture_default_str()
-      ->check(whole_number());
+      ->check(whole_number())
+      ->check(non_negative_number());
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->callback([&action, o] {
     action = [o]() -> int {

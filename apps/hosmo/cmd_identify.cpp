@@ -124,7 +124,8 @@ void add_identify(CLI::App& app, Action& action) {
       ->check(existing_input());
   sub->add_option("--seed", o->seed, "seed of the Monte Carlo runs")
       ->capture_default_str()
-      ->check(whole_number());
+      ->check(whole_number())
+      ->check(non_negative_number());
   sub->add_option("--threads,-j", o->threads,
                   "worker threads for the runs (0: every core); the result does not depend on it")
       ->capture_default_str()
