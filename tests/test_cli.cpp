@@ -1105,6 +1105,14 @@ TEST(Cli, BadInputTableEveryVerb) {
       {"identify --robot " + comau + " --monte-carlo 2 --seed -3 --out OUT " + good_log,
        "--seed: '-3' must be >= 0"},
       {"excite --robot " + comau + " --seed -3 --out OUT", "--seed: '-3' must be >= 0"},
+      // excite within a spatial arm's joint limits: a centre outside them
+      // was reported as a reversed interval ("over [14.49, 3.51] rad")
+      {"excite --robot " + config("configs/robots/franka_panda.yaml") +
+           " --q0 9 0 0 -1.5 0 1.5 0 --out OUT",
+       "excite: --q0 of joint 1, 9 rad, is not inside its limits [-2.8973, 2.8973] rad"},
+      {"excite --robot " + config("configs/robots/franka_panda.yaml") +
+           " --q0 0 0 0 -1.5 0 1.5 0 --range 3 1 1 1 1 1 1 --out OUT",
+       "excite: joint 1 would move over [-3, 3] rad, outside its limits [-2.8973, 2.8973] rad"},
       {"simulate --seed 99999999999999999999 --out OUT " +
            config("configs/scenarios/paper_exp.yaml"),
        "--seed: '99999999999999999999' is past the range of a whole number"},

@@ -130,6 +130,18 @@ ExcitationOptions with_defaults(const RobotDescription& robot, ExcitationOptions
         if (std::isfinite(s->position_min(i)) && std::isfinite(s->position_max(i)))
           o.q0(i) = 0.5 * (s->position_min(i) + s->position_max(i));
   }
+  const auto limits = [&](long i) {
+    return "its limits [" + format_number(s->position_min(i)) + ", " +
+           format_number(s->position_max(i)) + "] rad (" + robot.source + ")";
+  };
+  // A centre on or outside a limit leaves no room to move (the default
+  // range below would come out negative, and the interval reversed).
+  if (limited)
+    for (long i = 0; i < n; ++i)
+      if (!(o.q0(i) > s->position_min(i) && o.q0(i) < s->position_max(i)))
+        throw InputError("excite: --q0 of joint " + std::to_string(i + 1) + ", " +
+                         format_number(o.q0(i)) + " rad, is not inside " + limits(i) +
+                         ": give a centre between them");
   if (!user_range) {
     o.position_range = Eigen::VectorXd::Constant(n, 1.0);
     if (limited)
@@ -161,10 +173,8 @@ ExcitationOptions with_defaults(const RobotDescription& robot, ExcitationOptions
       const double lo = o.q0(i) - o.position_range(i), hi = o.q0(i) + o.position_range(i);
       if (!(o.position_range(i) > 0) || lo < s->position_min(i) || hi > s->position_max(i))
         throw InputError("excite: joint " + std::to_string(i + 1) + " would move over [" +
-                         format_number(lo) + ", " + format_number(hi) +
-                         "] rad, outside its limits [" + std::to_string(s->position_min(i)) + ", " +
-                         std::to_string(s->position_max(i)) + "] (" + robot.source +
-                         "): change --q0 or --range");
+                         format_number(lo) + ", " + format_number(hi) + "] rad, outside " +
+                         limits(i) + ": change --q0 or --range");
       if (s->velocity_limits.size() == n && o.velocity_limit(i) > s->velocity_limits(i))
         throw InputError("excite: --velocity-limit of joint " + std::to_string(i + 1) +
                          " is above the robot's " + std::to_string(s->velocity_limits(i)) +
