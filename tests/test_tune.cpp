@@ -230,6 +230,14 @@ TEST(TuningSet, BadInputNamesTheFieldAndTheRule) {
             std::string::npos);
   EXPECT_NE(error_of(replace(kSmallSet, "kind: abrupt", "kind: wobble")).find("unknown fault"),
             std::string::npos);
+  // A missing scenario names the set's line and key, not the scenario alone.
+  const std::string missing =
+      error_of(replace(kSmallSet, "{scenario: tune_short.yaml", "{scenario: nothere.yaml"));
+  EXPECT_NE(missing.find("bad.yaml:"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("field 'sets.tuning.scenario': "), std::string::npos) << missing;
+  EXPECT_NE(missing.find("nothere.yaml: no such file (a path relative to this file's folder)"),
+            std::string::npos)
+      << missing;
   EXPECT_NE(
       error_of(replace(kSmallSet, "fault_duration", "fault_durration")).find("fault_durration"),
       std::string::npos);

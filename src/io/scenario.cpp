@@ -66,7 +66,7 @@ TrajectorySpec load_trajectory(detail::YamlMap m, long n) {
     }
   } else if (kind == "csv") {
     tr.kind = TrajectorySpec::Kind::csv;
-    tr.file = detail::resolve_relative(m.file(), m.string("file"));
+    tr.file = detail::referenced_file(m, "file");
     const CsvTable t = read_csv(tr.file);
     const auto& T =
         t.values[static_cast<std::size_t>(t.require("t", "a trajectory CSV (t, q1..qn)"))];
@@ -90,7 +90,7 @@ TrajectorySpec load_trajectory(detail::YamlMap m, long n) {
       tr.waypoints.push_back(q);
     }
   } else if (kind == "file") {
-    const std::string file = detail::resolve_relative(m.file(), m.string("file"));
+    const std::string file = detail::referenced_file(m, "file");
     detail::YamlMap f = detail::load_yaml_file(file);
     const std::string format = f.string("format");
     if (format != "hosmo-trajectory/1")
@@ -172,7 +172,7 @@ Scenario load_scenario(const std::string& path) {
   if (format != "hosmo-scenario/1")
     throw top.error("format", "expected 'hosmo-scenario/1', got '" + format + "'");
   s.name = top.string("name", std::filesystem::path(path).stem().string());
-  s.robot = load_robot(detail::resolve_relative(path, top.string("robot")));
+  s.robot = load_robot(detail::referenced_file(top, "robot"));
   const long n = s.robot.joints;
   s.duration = top.number("duration");
   if (!(s.duration > 0)) throw top.error("duration", "must be positive (s)");

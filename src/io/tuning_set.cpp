@@ -68,9 +68,9 @@ FaultTemplate load_template(detail::YamlMap m, long n) {
   return f;
 }
 
-RunGroup load_group(detail::YamlMap m, const std::string& path) {
+RunGroup load_group(detail::YamlMap m) {
   RunGroup g;
-  g.scenario_file = detail::resolve_relative(path, m.string("scenario"));
+  g.scenario_file = detail::referenced_file(m, "scenario");
   g.base = load_scenario(g.scenario_file);
   if (!g.base.faults.empty())
     throw m.error("scenario", "the base scenario " + g.scenario_file +
@@ -78,7 +78,7 @@ RunGroup load_group(detail::YamlMap m, const std::string& path) {
   g.calibration_file = g.scenario_file;
   g.calibration = g.base;
   if (m.has("calibration_scenario")) {
-    g.calibration_file = detail::resolve_relative(path, m.string("calibration_scenario"));
+    g.calibration_file = detail::referenced_file(m, "calibration_scenario");
     g.calibration = load_scenario(g.calibration_file);
     if (!g.calibration.faults.empty())
       throw m.error("calibration_scenario",
@@ -132,9 +132,9 @@ TuningSet load_tuning_set(const std::string& path) {
   {
     auto sets = top.map("sets");
     const long sets_line = sets.line_of("tuning");
-    s.tuning = load_group(sets.map("tuning"), path);
+    s.tuning = load_group(sets.map("tuning"));
     const long holdout_line = sets.line_of("holdout");
-    s.holdout = load_group(sets.map("holdout"), path);
+    s.holdout = load_group(sets.map("holdout"));
     sets.finish();
     const long n = s.tuning.base.robot.joints;
     const RobotDescription &a = s.tuning.base.robot, &b = s.holdout.base.robot;

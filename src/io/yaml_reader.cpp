@@ -361,6 +361,16 @@ std::string resolve_relative(const std::string& base_file, const std::string& re
   return (fs::path(base_file).parent_path() / p).lexically_normal().string();
 }
 
+std::string referenced_file(YamlMap& m, const std::string& key) {
+  const std::string file = resolve_relative(m.file(), m.string(key));
+  try {
+    check_input_file(file, /*allow_stdin=*/false);
+  } catch (const InputError& e) {
+    throw m.error(key, std::string(e.what()) + " (a path relative to this file's folder)");
+  }
+  return file;
+}
+
 FaultSpec::Kind fault_kind(YamlMap& m, bool allow_stuck) {
   using K = FaultSpec::Kind;
   const std::string kind = m.string("kind");

@@ -87,6 +87,11 @@ Eigen::VectorXd sized(YamlMap& m, const std::string& key, long n, double fallbac
 /// `rel` relative to the folder of `base_file`; absolute paths unchanged.
 std::string resolve_relative(const std::string& base_file, const std::string& rel);
 
+/// The file that `key` names, relative to the folder of m's file, checked
+/// to be a regular file: one that is missing (or a folder, a device) is an
+/// error naming m's file, the key's line and the key, as well as the file.
+std::string referenced_file(YamlMap& m, const std::string& key);
+
 /// A fault's `kind` key (abrupt, sinusoidal, ramp, intermittent,
 /// loss_of_effectiveness and, when allowed, stuck); the error lists them.
 FaultSpec::Kind fault_kind(YamlMap& m, bool allow_stuck);
