@@ -228,6 +228,8 @@ printf '%s\nobservers: [super_twisting]\nseeds: [1, 1]\n' "$head_ok" > data/dups
 bad dupseed "given twice"
 printf '%s\nobservers: [super_twisting]\nobservers: [momentum]\n' "$head_ok" > data/dupkey.yaml
 bad dupkey "duplicate key"
+printf '%s\nobservers: [super_twisting]\n' "${head_ok/tuning_small.yaml/nothere.yaml}" > data/noset.yaml
+bad noset "noset.yaml:3: field 'tuning_sets': data/nothere.yaml: no such file"
 printf '%s\nobservers: [super_twisting]\ntune: {max_evalz: 3}\n' "$head_ok" > data/badkey.yaml
 bad badkey "max_evalz"
 printf '%s\nobservers: [super_twisting]\ntune: {global: GN_NOPE}\n' "$head_ok" > data/badalgo.yaml
