@@ -1230,6 +1230,15 @@ TEST(Cli, BadInputTableEveryVerb) {
       {"identify --out OUT " + good_log, "hosmo: error: identify: --robot is required"},
       {"identfy --out OUT", "unknown verb 'identfy'; did you mean 'identify'?"},
       {"frobnicate", "unknown verb 'frobnicate'; the closest verb is"},
+      // a misspelt option is named, with the closest one (CLI11 said that
+      // --robot was missing, or listed it among unexpected arguments)
+      {"identify --robt " + comau + " --out OUT " + good_log,
+       "hosmo: error: identify: unknown option '--robt'; did you mean '--robot'?"},
+      {"identify --robot " + comau + " --out OUT --extra none " + good_log,
+       "hosmo: error: identify: unknown option '--extra'; did you mean '--extras'?"},
+      {"identify --robot " + comau + " --out OUT --zzzzzzzz " + good_log,
+       "hosmo: error: identify: unknown option '--zzzzzzzz'\n"},
+      {"", "hosmo: error: give a verb: simulate, identify,"},
   };
   // Every input before and after: the same bytes (and no leftover file).
   const auto before = snapshot(dir);

@@ -247,9 +247,38 @@ int run_main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     // One voice: hosmo's error prefix, the verb, CLI11's rule, and where to look.
     std::string verb;
-    for (const CLI::App* s : app.get_subcommands()) verb = s->get_name();
-    std::cerr << "hosmo: error: " << (verb.empty() ? "" : verb + ": ") << e.what() << "\n"
-              << "run 'hosmo " << (verb.empty() ? "" : verb + " ") << "--help' for the options\n";
+    const CLI::App* given = nullptr;
+    for (const CLI::App* s : app.get_subcommands()) verb = s->get_name(), given = s;
+    if (!given) {
+      std::string all;
+      for (const CLI::App* s : app.get_subcommands({}))
+        all += (all.empty() ? "" : ", ") + s->get_name();
+      std::cerr << "hosmo: error: give a verb: " << all << " (hosmo --help)\n";
+      return 2;
+    }
+    // A misspelt long option first: CLI11 would report a required option
+    // as missing, or list it among the unexpected arguments.
+    std::vector<std::string> names;
+    for (const CLI::Option* opt : given->get_options())
+      for (const std::string& l : opt->get_lnames()) names.push_back("--" + l);
+    for (int k = 2; k < argc; ++k) {
+      std::string arg = argv[k];
+      if (arg == "--") break;
+      if (arg.rfind("--", 0) != 0 || arg.size() == 2) continue;
+      arg = arg.substr(0, arg.find('='));
+      if (std::find(names.begin(), names.end(), arg) != names.end()) continue;
+      std::string closest;
+      std::size_t best = std::string::npos;
+      for (const std::string& n : names)
+        if (const std::size_t d = distance(arg, n); d < best) best = d, closest = n;
+      std::cerr << "hosmo: error: " << verb << ": unknown option '" << arg << "'";
+      if (best <= std::max<std::size_t>(2, arg.size() / 3))
+        std::cerr << "; did you mean '" << closest << "'?";
+      std::cerr << "\nrun 'hosmo " << verb << " --help' for the options\n";
+      return 2;
+    }
+    std::cerr << "hosmo: error: " << verb << ": " << e.what() << "\n"
+              << "run 'hosmo " << verb << " --help' for the options\n";
     return 2;
   }
   if (!missing_inputs().empty()) {
