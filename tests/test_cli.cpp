@@ -686,10 +686,11 @@ TEST(Cli, AnInterruptedStreamKeepsItsRows) {
   // the whole stream's diagnosis gets no such warning.
   RunResult r = run("evaluate --diag " + out + " --truth " + log);
   ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("evaluate: warning: the diagnosis (of a stream) ends at t = 0.499 s, "
-                          "the log at t = 13 s: 500 of its 13001 samples are scored; the faults "
-                          "after its end (joints 1, 2, 3) are not scored"),
-            std::string::npos)
+  EXPECT_NE(
+      r.output.find("evaluate: warning: the diagnosis (of a stream) ends at t = 0.499 s, "
+                    "the log at t = 13 s: 500 of its 13001 samples are scored; the log's fault "
+                    "samples after 0.499 s (joints 1, 2, 3) are not scored"),
+      std::string::npos)
       << r.output;
   const std::string all = (dir / "all.csv").string();
   ASSERT_EQ(run("observe --config " + obs + " --out " + all + " - < " + log).code, 0);

@@ -107,12 +107,13 @@ void warn_if_stream_covers_part(const Diagnosis& d, const JointLog& truth, const
           after += (joints++ ? ", " : "") + std::to_string(j + 1);
           break;
         }
-    const std::string end =
-        rows.empty() ? "has no rows" : "ends at t = " + format_number(d.t(d.t.size() - 1)) + " s";
-    const std::string unscored = after.empty() ? ""
-                                               : "; the faults after its end (joint" +
-                                                     std::string(joints > 1 ? "s " : " ") + after +
-                                                     ") are not scored";
+    const std::string end_t = rows.empty() ? "" : format_number(d.t(d.t.size() - 1));
+    const std::string end = rows.empty() ? "has no rows" : "ends at t = " + end_t + " s";
+    const std::string unscored = after.empty()
+                                     ? ""
+                                     : "; the log's fault samples after " +
+                                           (rows.empty() ? "its start" : end_t + " s") + " (joint" +
+                                           (joints > 1 ? "s " : " ") + after + ") are not scored";
     std::fprintf(stderr,
                  "%s: warning: the diagnosis (of a stream) %s, the log at t = %s s: %zu of its %ld "
                  "samples are scored%s\n",
