@@ -67,6 +67,22 @@ std::size_t distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
+/// The name in `names` closest to `word` by edit distance, and the distance.
+std::pair<std::string, std::size_t> closest_name(const std::string& word,
+                                                 const std::vector<std::string>& names) {
+  std::pair<std::string, std::size_t> best{"", std::string::npos};
+  for (const std::string& n : names)
+    if (const std::size_t d = distance(word, n); d < best.second) best = {n, d};
+  return best;
+}
+
+/// "a, b, c".
+std::string joined(const std::vector<std::string>& names) {
+  std::string all;
+  for (const std::string& n : names) all += (all.empty() ? "" : ", ") + n;
+  return all;
+}
+
 }  // namespace
 
 CLI::Validator existing_input(bool allow_stdin) {
@@ -214,25 +230,18 @@ int run_main(int argc, char** argv) {
   add_report(app, action);
   install_cleanup_handlers();
   // An unknown verb: name it and the closest real one.
+  std::vector<std::string> verbs;
+  for (const CLI::App* s : app.get_subcommands({})) verbs.push_back(s->get_name());
   if (argc >= 2 && argv[1][0] != '-') {
     const std::string verb = argv[1];
-    bool known = false;
-    std::string closest;
-    std::size_t best = std::string::npos;
-    std::string all;
-    for (const CLI::App* s : app.get_subcommands({})) {
-      known = known || s->get_name() == verb;
-      const std::size_t d = distance(verb, s->get_name());
-      if (d < best) best = d, closest = s->get_name();
-      all += (all.empty() ? "" : ", ") + s->get_name();
-    }
-    if (!known) {
+    const auto [closest, best] = closest_name(verb, verbs);
+    if (best != 0) {
       std::cerr << "hosmo: error: unknown verb '" << verb << "'";
       if (best <= std::max<std::size_t>(2, verb.size() / 2))
         std::cerr << "; did you mean '" << closest << "'?";
       else
         std::cerr << "; the closest verb is '" << closest << "'";
-      std::cerr << "\nverbs: " << all << " (hosmo --help)\n";
+      std::cerr << "\nverbs: " << joined(verbs) << " (hosmo --help)\n";
       return 2;
     }
   }
@@ -250,10 +259,7 @@ int run_main(int argc, char** argv) {
     const CLI::App* given = nullptr;
     for (const CLI::App* s : app.get_subcommands()) verb = s->get_name(), given = s;
     if (!given) {
-      std::string all;
-      for (const CLI::App* s : app.get_subcommands({}))
-        all += (all.empty() ? "" : ", ") + s->get_name();
-      std::cerr << "hosmo: error: give a verb: " << all << " (hosmo --help)\n";
+      std::cerr << "hosmo: error: give a verb: " << joined(verbs) << " (hosmo --help)\n";
       return 2;
     }
     // A misspelt long option first: CLI11 would report a required option
@@ -266,11 +272,8 @@ int run_main(int argc, char** argv) {
       if (arg == "--") break;
       if (arg.rfind("--", 0) != 0 || arg.size() == 2) continue;
       arg = arg.substr(0, arg.find('='));
-      if (std::find(names.begin(), names.end(), arg) != names.end()) continue;
-      std::string closest;
-      std::size_t best = std::string::npos;
-      for (const std::string& n : names)
-        if (const std::size_t d = distance(arg, n); d < best) best = d, closest = n;
+      const auto [closest, best] = closest_name(arg, names);
+      if (best == 0) continue;
       std::cerr << "hosmo: error: " << verb << ": unknown option '" << arg << "'";
       if (best <= std::max<std::size_t>(2, arg.size() / 3))
         std::cerr << "; did you mean '" << closest << "'?";

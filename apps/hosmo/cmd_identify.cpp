@@ -155,10 +155,11 @@ void add_identify(CLI::App& app, Action& action) {
       {
         std::vector<std::string> all = o->logs;
         all.insert(all.end(), o->validate.begin(), o->validate.end());
-        if (std::count(all.begin(), all.end(), "-") > 1)
+        const auto from_stdin = std::count(all.begin(), all.end(), "-");
+        if (from_stdin > 1)
           throw InputError::at("-", 0, "logs",
                                "standard input is given as more than one log; it holds one");
-        if (std::count(all.begin(), all.end(), "-") == 1) note_stdin_terminal("identify");
+        if (from_stdin == 1) note_stdin_terminal("identify");
       }
       for (std::size_t i = 0; i < o->logs.size(); ++i)
         for (std::size_t j = 0; j < i; ++j)
