@@ -90,14 +90,12 @@ void warn_unless_diagnosed_log(const Diagnosis& d, const std::string& truth_path
                verb, d.log.c_str(), truth_path.c_str());
 }
 
-void warn_if_stream_covers_part(const Diagnosis& d, const JointLog& truth, const char* verb) {
+void warn_if_stream_covers_part(const Diagnosis& d, const JointLog& truth, const Evaluation& ev,
+                                const char* verb) {
   if (d.log != "-" || truth.samples() == 0) return;
-  // The truth's row of each diagnosed sample (refuses a log that is not the
-  // stream's, so this runs after the same check evaluate() makes).
-  const std::vector<long> rows = truth_rows(d, truth);
-  const long n = truth.samples();
-  const long last = rows.empty() ? -1 : rows.back();
-  const long skipped = last + 1 - static_cast<long>(rows.size());
+  const long n = truth.samples(), last = ev.truth_rows_covered - 1;
+  const long skipped = ev.truth_rows_covered - ev.scored_samples;
+  const bool none = ev.scored_samples == 0;
   if (last + 1 < n) {
     std::string after;  // joints with a fault after the diagnosis ends
     int joints = 0;
@@ -107,17 +105,16 @@ void warn_if_stream_covers_part(const Diagnosis& d, const JointLog& truth, const
           after += (joints++ ? ", " : "") + std::to_string(j + 1);
           break;
         }
-    const std::string end_t = rows.empty() ? "" : format_number(d.t(d.t.size() - 1));
-    const std::string end = rows.empty() ? "has no rows" : "ends at t = " + end_t + " s";
-    const std::string unscored = after.empty()
-                                     ? ""
-                                     : "; the log's fault samples after " +
-                                           (rows.empty() ? "its start" : end_t + " s") + " (joint" +
-                                           (joints > 1 ? "s " : " ") + after + ") are not scored";
+    const std::string end_t = none ? "" : format_number(d.t(ev.scored_samples - 1));
+    const std::string end = none ? "has no rows" : "ends at t = " + end_t + " s";
+    const std::string unscored =
+        after.empty() ? ""
+                      : "; the log's fault samples after " + (none ? "its start" : end_t + " s") +
+                            " (joint" + (joints > 1 ? "s " : " ") + after + ") are not scored";
     std::fprintf(stderr,
-                 "%s: warning: the diagnosis (of a stream) %s, the log at t = %s s: %zu of its %ld "
+                 "%s: warning: the diagnosis (of a stream) %s, the log at t = %s s: %ld of its %ld "
                  "samples are scored%s\n",
-                 verb, end.c_str(), format_number(truth.t(n - 1)).c_str(), rows.size(), n,
+                 verb, end.c_str(), format_number(truth.t(n - 1)).c_str(), ev.scored_samples, n,
                  unscored.c_str());
   }
   if (skipped > 0)
@@ -503,8 +500,8 @@ void add_evaluate(CLI::App& app, Action& action) {
       const int n = static_cast<int>(d.alarm.rows());
       const JointLog truth = read_truth_log(o->truth, n);
       warn_unless_diagnosed_log(d, o->truth, "evaluate");
-      warn_if_stream_covers_part(d, truth, "evaluate");
       const Evaluation ev = evaluate(d, truth, o->eo);
+      warn_if_stream_covers_part(d, truth, ev, "evaluate");
       if (o->json) {
         Json j;
         j.begin_object().string("format", "hosmo-evaluation/1").begin_array("events");

@@ -395,7 +395,6 @@ void add_report(CLI::App& app, Action& action) {
           if (truth.fault.size() == 0)
             throw InputError::at(truth_file, 1, "fault1",
                                  "the truth log has no fault columns (a simulated log has)");
-          warn_if_stream_covers_part(d, truth, "report");
           Eigen::VectorXd T = Eigen::VectorXd::Constant(n, NAN);
           std::string kind = stem(o->diag[r]);
           if (!o->config.empty()) {
@@ -416,6 +415,7 @@ void add_report(CLI::App& app, Action& action) {
                               c.decision.kind});
           }
           const Evaluation ev = evaluate(d, truth, {});
+          warn_if_stream_covers_part(d, truth, ev, "report");
           const std::string name = "diag" + std::to_string(++run_index);
           // Data: t, then per joint fault, estimate, alarm.
           std::string dat = "# t";

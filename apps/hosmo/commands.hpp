@@ -78,10 +78,12 @@ JointLog read_truth_log(const std::string& path, int n);
 void warn_unless_diagnosed_log(const Diagnosis& d, const std::string& truth_path, const char* verb);
 
 /// Warns on stderr when a stream's diagnosis ("# log: -") covers part of
-/// `truth`: it ended before the log did (a Ctrl-C, a lost signal), naming
-/// the joints with faults after its end, or it has no row for samples that
-/// observe skipped.  evaluate() scores the rows it has, in silence.
-void warn_if_stream_covers_part(const Diagnosis& d, const JointLog& truth, const char* verb);
+/// `truth`, from its evaluation `ev`: it ended before the log did (a
+/// Ctrl-C, a lost signal), naming the joints with fault samples after its
+/// end, or it has no row for samples that observe skipped.  evaluate()
+/// scores the rows it has, in silence.
+void warn_if_stream_covers_part(const Diagnosis& d, const JointLog& truth, const Evaluation& ev,
+                                const char* verb);
 
 /// "super_twisting" | "sub_optimal" | "momentum" (CLI11 has checked it).
 ObserverKind observer_kind_from(const std::string& name);

@@ -267,6 +267,8 @@ Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationO
   // stopped early are those it saw start.
   const long tm = m ? row(m - 1) + 1 : 0;
   Evaluation ev;
+  ev.scored_samples = m;
+  ev.truth_rows_covered = tm;
   // Events: merge non-zero stretches separated by < 50 ms.
   for (int j = 0; j < n; ++j) {
     long k = 0;

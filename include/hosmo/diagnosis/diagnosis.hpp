@@ -85,6 +85,10 @@ struct Evaluation {
   Eigen::VectorXi false_alarms;      ///< rising edges outside any allowed window, per joint
   Eigen::VectorXd false_alarm_time;  ///< s
   Eigen::VectorXd cross_alarm_time;  ///< s, alarms right after another joint's onset or end
+  /// The diagnosis samples scored, and the truth's rows up to the last of
+  /// them: fewer than the truth has for a stream that stopped early, more
+  /// than the samples scored for one with samples skipped.
+  long scored_samples = 0, truth_rows_covered = 0;
   [[nodiscard]] int missed() const;
   [[nodiscard]] double mean_detection_delay() const;  ///< over detected events
   [[nodiscard]] double mean_nrmse() const;            ///< over scored events
