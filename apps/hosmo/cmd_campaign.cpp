@@ -295,12 +295,18 @@ bool finished(const std::string& dir, const std::string& id, const std::string& 
 }
 
 struct Tally {
-  int done = 0, failed = 0;
   /// Per item: 0 not yet seen finished, 1 finished, 2 finished and failed.
   /// A finished item stays so while the campaign runs, so each call reads
   /// the files of the items not yet seen finished only (the calls were
   /// O(items) file reads each, O(items²) over a campaign).
   std::vector<signed char> seen;
+  [[nodiscard]] int done() const {
+    return static_cast<int>(seen.size()) -
+           static_cast<int>(std::count(seen.begin(), seen.end(), 0));
+  }
+  [[nodiscard]] int failed() const {
+    return static_cast<int>(std::count(seen.begin(), seen.end(), 2));
+  }
 };
 
 /// Items finished on disk (any rank's), for the progress line.
@@ -313,8 +319,6 @@ void tally(const std::string& items_dir, const std::vector<CampaignItem>& items,
     Row r;
     if (!finished(d, items[i].id, keys[i], nullptr, &r)) continue;
     t.seen[i] = r[kStatus] == "failed" ? 2 : 1;
-    ++t.done;
-    if (t.seen[i] == 2) ++t.failed;
   }
 }
 
@@ -583,13 +587,13 @@ void add_campaign(CLI::App& app, Action& action) {
             tally(items_dir, items, keys, progress);
             const double per_item = (elapsed()) / mine_done;
             const int left = mine_total - mine_done;
-            const int running = std::min(groups, static_cast<int>(items.size()) - progress.done);
+            const int running = std::min(groups, static_cast<int>(items.size()) - progress.done());
             std::fprintf(stderr,
                          "campaign: %s %s in %.1f s%s%s; %d/%zu done, %d failed, %d running, "
                          "ETA %.0f s\n",
                          it.id.c_str(), r.ok ? "tuned" : "FAILED", elapsed() - item_t0,
-                         r.ok ? "" : ": ", r.ok ? "" : r.row[kError].c_str(), progress.done,
-                         items.size(), progress.failed, std::max(0, running), per_item * left);
+                         r.ok ? "" : ": ", r.ok ? "" : r.row[kError].c_str(), progress.done(),
+                         items.size(), progress.failed(), std::max(0, running), per_item * left);
           }
         }
       }

@@ -11,7 +11,6 @@
 
 #include "hosmo/core/number.hpp"
 #include "hosmo/core/residual.hpp"
-#include "hosmo/io/output.hpp"
 #include "yaml_reader.hpp"
 
 namespace hosmo {
@@ -81,20 +80,11 @@ Campaign load_campaign(const std::string& path) {
   if (format != "hosmo-campaign/1")
     throw top.error("format", "expected 'hosmo-campaign/1', got '" + format + "'");
   c.name = top.string("name", std::filesystem::path(path).stem().string());
-  // Each named file, relative to the campaign's folder, checked here: a
-  // missing one is named with the campaign's line and key.
-  auto checked = [&](const std::string& key, const std::string& rel) {
-    const std::string file = detail::resolve_relative(path, rel);
-    try {
-      check_input_file(file, /*allow_stdin=*/false);
-    } catch (const InputError& e) {
-      throw top.error(key, std::string(e.what()) + " (a path relative to this file's folder)");
-    }
-    return file;
-  };
+  // Each named file is checked here: a missing one is named with the
+  // campaign's line and key.
   auto paths = [&](const std::string& key) {
     std::vector<std::string> v = distinct(top, key);
-    for (auto& p : v) p = checked(key, p);
+    for (auto& p : v) p = detail::referenced_file(top, key, p);
     return v;
   };
   c.models = paths("models");
@@ -116,7 +106,8 @@ Campaign load_campaign(const std::string& path) {
     }
   }
   if (top.has("calibrate"))
-    for (const auto& f : distinct(top, "calibrate")) c.calibrate.push_back(checked("calibrate", f));
+    for (const auto& f : distinct(top, "calibrate"))
+      c.calibrate.push_back(detail::referenced_file(top, "calibrate", f));
   if (top.has("tune")) {
     detail::YamlMap t = top.map("tune");
     CampaignTuneOptions& o = c.tune;

@@ -362,7 +362,11 @@ std::string resolve_relative(const std::string& base_file, const std::string& re
 }
 
 std::string referenced_file(YamlMap& m, const std::string& key) {
-  const std::string file = resolve_relative(m.file(), m.string(key));
+  return referenced_file(m, key, m.string(key));
+}
+
+std::string referenced_file(YamlMap& m, const std::string& key, const std::string& rel) {
+  const std::string file = resolve_relative(m.file(), rel);
   try {
     check_input_file(file, /*allow_stdin=*/false);
   } catch (const InputError& e) {

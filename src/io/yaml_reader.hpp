@@ -92,6 +92,9 @@ std::string resolve_relative(const std::string& base_file, const std::string& re
 /// error naming m's file, the key's line and the key, as well as the file.
 std::string referenced_file(YamlMap& m, const std::string& key);
 
+/// The same for `rel`, one of the paths that `key` lists.
+std::string referenced_file(YamlMap& m, const std::string& key, const std::string& rel);
+
 /// A fault's `kind` key (abrupt, sinusoidal, ramp, intermittent,
 /// loss_of_effectiveness and, when allowed, stuck); the error lists them.
 FaultSpec::Kind fault_kind(YamlMap& m, bool allow_stuck);
