@@ -17,4 +17,12 @@ inline std::filesystem::path scratch_path(const std::string& name) {
          ("hosmo_" + n.stem().string() + "_" + std::to_string(::getpid()) + n.extension().string());
 }
 
+/// scratch_path(name) as a new, empty folder (whatever was there is removed).
+inline std::filesystem::path scratch_dir(const std::string& name) {
+  const std::filesystem::path p = scratch_path(name);
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p;
+}
+
 }  // namespace hosmo::test

@@ -104,9 +104,7 @@ TEST(Cli, SimulateWritesALog) {
 }
 
 TEST(Cli, BadScenarioExitsTwoAndWritesNothing) {
-  const fs::path dir = hosmo::test::scratch_path("cli_bad");
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = hosmo::test::scratch_dir("cli_bad");
   std::ifstream in(config("configs/scenarios/paper_exp.yaml"));
   std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   s.replace(s.find("joint: 3"), 8, "joint: 4");
@@ -123,9 +121,7 @@ TEST(Cli, BadScenarioExitsTwoAndWritesNothing) {
 }
 
 TEST(Cli, RefusesToOverwriteTheScenario) {
-  const fs::path dir = hosmo::test::scratch_path("cli_ow");
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = hosmo::test::scratch_dir("cli_ow");
   fs::copy(config("configs/robots/comau_smart3.yaml"), dir / "comau_smart3.yaml");
   std::ifstream in(config("configs/scenarios/paper_exp.yaml"));
   std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -147,9 +143,7 @@ TEST(Cli, RefusesToOverwriteTheScenario) {
 namespace {
 
 TEST(Cli, IdentifyWritesAModelThatPredictReads) {
-  const fs::path dir = hosmo::test::scratch_path("cli_ident");
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = hosmo::test::scratch_dir("cli_ident");
   const std::string robot = config("configs/robots/comau_smart3.yaml");
   const std::string log = config("datasets/comau/paper_exp.csv");
   const auto r = run("identify --robot " + robot + " --out " + (dir / "m.yaml").string() +
@@ -187,9 +181,7 @@ TEST(Cli, IdentifyWritesAModelThatPredictReads) {
 }
 
 TEST(Cli, IdentifyBadInputsExitTwoAndWriteNothing) {
-  const fs::path dir = hosmo::test::scratch_path("cli_ident_bad");
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = hosmo::test::scratch_dir("cli_ident_bad");
   const std::string out = (dir / "m.yaml").string();
   const std::string comau = config("configs/robots/comau_smart3.yaml");
   struct Case {
@@ -248,9 +240,7 @@ double relative_torque_error(const std::string& output) {
 }
 
 TEST(Cli, DoublePendulumFitOnTheSmallerRunPredictsTheWiderOneNoWorseThanThePublishedModel) {
-  const fs::path dir = hosmo::test::scratch_path("cli_dp");
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = hosmo::test::scratch_dir("cli_dp");
   const std::string robot = config("configs/robots/double_pendulum.yaml"),
                     fit = config("datasets/double_pendulum/trajectory_01.csv"),
                     held_out = config("datasets/double_pendulum/trajectory_00.csv"),
@@ -362,9 +352,7 @@ TEST(Cli, ExciteWritesATrajectory) {
 namespace {
 
 TEST(Cli, ExportObserveEvaluateAndStream) {
-  const fs::path dir = hosmo::test::scratch_path("cli_obs");
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = hosmo::test::scratch_dir("cli_obs");
   const std::string m = (dir / "m.yaml").string(), obs = (dir / "obs.yaml").string(),
                     diag = (dir / "diag.csv").string();
   const std::string exc = config("datasets/comau/excitation.csv"),
@@ -516,6 +504,13 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
   fs::remove_all(dir);
 }
 
+/// Appends what `fd` gives until its end (a child's stderr, through a pipe).
+void append_until_eof(int fd, std::string& s) {
+  std::array<char, 4096> buf{};
+  for (ssize_t n; (n = ::read(fd, buf.data(), buf.size())) > 0;)
+    s.append(buf.data(), static_cast<std::size_t>(n));
+}
+
 /// `s` without its lines that contain `part`.
 std::string without_lines(const std::string& s, const std::string& part) {
   std::istringstream in(s);
@@ -528,9 +523,7 @@ std::string without_lines(const std::string& s, const std::string& part) {
 // identify and predict read a log from standard input ('-') as they read
 // the file: the same model and prediction, but for the name of the log.
 TEST(Cli, IdentifyAndPredictReadALogFromStandardInput) {
-  const fs::path dir = hosmo::test::scratch_path("cli_stdin");
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = hosmo::test::scratch_dir("cli_stdin");
   const std::string robot = config("configs/robots/comau_smart3.yaml"),
                     excitation = config("datasets/comau/excitation.csv"),
                     log = config("datasets/comau/paper_exp.csv"), m = (dir / "m.yaml").string(),
@@ -593,8 +586,7 @@ TEST(Cli, IdentifyAndPredictReadALogFromStandardInput) {
             std::string::npos)
       << err;
   ::close(master);  // the hang-up: the read ends
-  for (ssize_t n; (n = ::read(from_child[0], buf.data(), buf.size())) > 0;)
-    err.append(buf.data(), static_cast<std::size_t>(n));
+  append_until_eof(from_child[0], err);
   ::close(from_child[0]);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
@@ -611,9 +603,7 @@ TEST(Cli, IdentifyAndPredictReadALogFromStandardInput) {
 // Deterministic: the test holds the stream's pipe open, waits until the
 // rows it sent are written, then signals.
 TEST(Cli, AnInterruptedStreamKeepsItsRows) {
-  const fs::path dir = hosmo::test::scratch_path("cli_sigint");
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = hosmo::test::scratch_dir("cli_sigint");
   const std::string m = (dir / "m.yaml").string(), obs = (dir / "obs.yaml").string(),
                     out = (dir / "diag.csv").string(), log = config("datasets/comau/paper_exp.csv");
   ASSERT_EQ(run("identify -q --robot " + config("configs/robots/comau_smart3.yaml") + " --out " +
@@ -662,9 +652,7 @@ TEST(Cli, AnInterruptedStreamKeepsItsRows) {
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   std::string err;
-  std::array<char, 4096> buf{};
-  for (ssize_t n; (n = ::read(from_child[0], buf.data(), buf.size())) > 0;)
-    err.append(buf.data(), static_cast<std::size_t>(n));
+  append_until_eof(from_child[0], err);
   ::close(to_child[1]);
   ::close(from_child[0]);
   ASSERT_TRUE(WIFEXITED(status)) << err;
@@ -708,9 +696,7 @@ std::string observer_section(const fs::path& p) {
 }
 
 TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
-  const fs::path dir = hosmo::test::scratch_path("cli_tune");
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = hosmo::test::scratch_dir("cli_tune");
   // The paper's nine-parameter model (--extras none): on this small set its
   // 40-evaluation optimum overfits the tuning runs, which exercises the
   // start being kept (with the Coulomb model that auto chooses, it does not).
@@ -896,9 +882,7 @@ std::map<std::string, std::string> snapshot_files(const std::vector<std::string>
 /// the command must exit 2, print the expected message (file, field or rule)
 /// and leave no output file.
 TEST(Cli, BadInputTableEveryVerb) {
-  const fs::path dir = hosmo::test::scratch_path("cli_bad_table");
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = hosmo::test::scratch_dir("cli_bad_table");
   auto file = [&](const std::string& name, const std::string& text) {
     fs::create_directories((dir / name).parent_path());
     std::ofstream(dir / name) << text;
@@ -1265,9 +1249,7 @@ TEST(Cli, BadInputTableEveryVerb) {
 
 /// Odd but valid input is accepted, and devices/FIFOs are written in place.
 TEST(Cli, OddButValidInputsAndOutputsInPlace) {
-  const fs::path dir = hosmo::test::scratch_path("cli_odd");
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = hosmo::test::scratch_dir("cli_odd");
   const std::string comau = config("configs/robots/comau_smart3.yaml");
   const std::string exc = config("datasets/comau/excitation.csv");
   const std::string log = config("datasets/comau/paper_exp.csv");
