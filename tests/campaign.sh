@@ -42,10 +42,9 @@ if [ "$mpi_wanted" = mpi ] && command -v mpirun > /dev/null &&
   "$hosmo" --version | grep -q "with MPI"; then mpi=1; fi
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
 # One machine, loopback only: shared memory between ranks, no network.
-mpirun_() {
-  mpirun --allow-run-as-root --oversubscribe --mca btl self,vader \
-    --mca btl_vader_single_copy_mechanism none --mca oob_tcp_if_include lo "$@"
-}
+mpirun_options=(--allow-run-as-root --oversubscribe --mca btl self,vader
+  --mca btl_vader_single_copy_mechanism none --mca oob_tcp_if_include lo)
+mpirun_() { mpirun "${mpirun_options[@]}" "$@"; }
 
 # --- 1. the same bytes for any rank count --------------------------------
 "$hosmo" campaign -q data/campaign_small.yaml --out c_local -j 2
@@ -78,6 +77,39 @@ if [ $mpi = 1 ]; then
   cmp t_local.yaml t_np2.yaml || fail "tune: 2 ranks wrote another config"
   cmp t_local.csv t_np2.csv || fail "tune: 2 ranks wrote other scores"
   echo "campaign.sh: 1 process, 1 rank and 2 ranks agree byte for byte (campaign and tune)"
+  # SIGUSR1 to mpirun (which forwards it) stops a 2-rank tune at one
+  # evaluation on both ranks; rank 0 writes the best so far, both exit 138.
+  big="tune --model data/model.yaml --scenarios data/tuning_small.yaml --max-evals 1000000"
+  # (mpirun itself in the background, not the function's shell: $! is its pid)
+  mpirun "${mpirun_options[@]}" -np 2 "$hosmo" $big --threads 1 --out s_np2.yaml \
+    --history s_np2.csv > /dev/null 2> s_np2.err &
+  bg=$!
+  for _ in $(seq 1 300); do
+    grep -q "tune: simulating" s_np2.err 2> /dev/null && break
+    sleep 0.1
+  done
+  sleep 3 # the small set's runs are simulated in well under a second
+  kill -USR1 "$bg"
+  rc=0
+  wait "$bg" || rc=$?
+  bg=
+  [ "$rc" = 138 ] || fail "tune stopped by SIGUSR1 under mpirun: exit $rc, not 138: $(cat s_np2.err)"
+  grep -q "before the search began" s_np2.err && fail "the 3 s wait did not reach the search"
+  [ "$(grep -c 'tune: stopping at the end of this evaluation' s_np2.err)" = 1 ] ||
+    fail "the stop note is not written once (by rank 0)"
+  k=$(sed -n 's/^tune: stopped by signal 10 (User defined signal 1) after \([0-9]*\) of .*/\1/p' s_np2.err)
+  [ -n "$k" ] || fail "no stop line: $(cat s_np2.err)"
+  grep -q "stopped: by signal 10 (User defined signal 1) after $k of 1000000 evaluations" \
+    s_np2.yaml || fail "the stopped config does not say so"
+  # The K evaluations are one process's first K, bit for bit (a budget
+  # whose global phase holds them all: the global phase does not depend on it).
+  n1=$(((k + 1) * 5 / 3 + 10))
+  "$hosmo" tune -q --model data/model.yaml --scenarios data/tuning_small.yaml --max-evals "$n1" \
+    --out s_local.yaml --history s_local.csv
+  [ "$(grep -c '^[0-9]' s_np2.csv)" = $((k + 1)) ] || fail "the history has not rows 0..$k"
+  cmp <(grep '^[0-9]' s_np2.csv) <(grep '^[0-9]' s_local.csv | head -n $((k + 1))) ||
+    fail "2 ranks stopped by a signal evaluated other points than one process"
+  echo "campaign.sh: SIGUSR1 stopped a 2-rank tune after $k evaluations, written once, as one process's first $k"
 else
   echo "campaign.sh: the MPI checks are skipped (nompi given, hosmo without MPI, or no mpirun)"
 fi

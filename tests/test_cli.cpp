@@ -695,6 +695,158 @@ std::string observer_section(const fs::path& p) {
   return a == std::string::npos || b == std::string::npos ? "" : s.substr(a, b - a);
 }
 
+/// A `hosmo tune` child whose stderr is a pseudo-terminal (so that its
+/// progress line is redrawn as it goes) and whose stdout is `out`.
+struct TuneChild {
+  pid_t pid = -1;
+  int master = -1;
+  std::string err;  ///< what it wrote to stderr so far
+
+  TuneChild(const std::vector<std::string>& args, const std::string& out) {
+    master = ::posix_openpt(O_RDWR | O_NOCTTY);
+    if (master < 0 || ::grantpt(master) != 0 || ::unlockpt(master) != 0) return;
+    const std::string slave_name = ::ptsname(master);
+    pid = ::fork();
+    if (pid != 0) return;
+    const int slave = ::open(slave_name.c_str(), O_RDWR | O_NOCTTY);
+    const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (slave < 0 || fd < 0) ::_exit(126);
+    ::dup2(slave, STDERR_FILENO);
+    ::dup2(fd, STDOUT_FILENO);
+    ::close(slave);
+    ::close(fd);
+    ::close(master);
+    std::vector<char*> argv{const_cast<char*>(HOSMO_BINARY), const_cast<char*>("tune")};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(HOSMO_BINARY, argv.data());
+    ::_exit(127);
+  }
+  /// Reads stderr until it holds `part` (true) or ends (false).
+  bool wait_for(const std::string& part) {
+    std::array<char, 4096> buf{};
+    while (err.find(part) == std::string::npos) {
+      const ssize_t n = ::read(master, buf.data(), buf.size());
+      if (n <= 0) return false;  // EIO once the child has closed the terminal
+      err.append(buf.data(), static_cast<std::size_t>(n));
+    }
+    return true;
+  }
+  /// Reads the rest of stderr and reaps the child: its wait status.
+  int finish() {
+    (void)wait_for(std::string(1, '\0'));  // to the end
+    ::close(master);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    return status;
+  }
+};
+
+/// No temporary file left in `dir`.
+void expect_no_temporaries(const fs::path& dir) {
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+}
+
+// Ctrl-C during a long tune stops the search at the end of its evaluation,
+// keeps the evaluations made, and writes the best config of them, marked as
+// such; a second signal quits without writing; a signal before the search
+// (during the simulation) writes nothing.
+TEST(Cli, ASignalStopsTuneAndTheBestConfigSoFarIsWritten) {
+  const fs::path dir = hosmo::test::scratch_dir("cli_tune_stop");
+  const std::string model = (dir / "model.yaml").string();
+  ASSERT_EQ(
+      run("identify --quiet --extras none --robot " + config("configs/robots/comau_smart3.yaml") +
+          " --out " + model + " " + config("datasets/comau/excitation.csv"))
+          .code,
+      0);
+  const std::string small = config("tests/data/tuning_small.yaml");
+  const std::string out = (dir / "tuned.yaml").string(), hist = (dir / "h.csv").string();
+  {
+    TuneChild c({"--model", model, "--scenarios", small, "--max-evals", "1000000", "--out", out,
+                 "--history", hist, "--json"},
+                (dir / "summary.json").string());
+    ASSERT_GT(c.pid, 0);
+    ASSERT_TRUE(c.wait_for("evaluations, best J")) << c.err;  // the search is on
+    ASSERT_EQ(::kill(c.pid, SIGINT), 0);
+    const int status = c.finish();
+    ASSERT_TRUE(WIFEXITED(status)) << c.err;
+    EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << c.err;
+    EXPECT_NE(c.err.find("tune: stopping at the end of this evaluation; the best config so far "
+                         "will be written (a second signal quits without writing)"),
+              std::string::npos)
+        << c.err;
+    const std::string said = "tune: stopped by signal 2 (Interrupt) after ";
+    const std::size_t at = c.err.find(said);
+    ASSERT_NE(at, std::string::npos) << c.err;
+    const int k = std::stoi(c.err.substr(at + said.size()));
+    EXPECT_GT(k, 0);
+    EXPECT_LT(k, 1000000);
+    const std::string how =
+        "by signal 2 (Interrupt) after " + std::to_string(k) + " of 1000000 evaluations";
+    EXPECT_NE(c.err.find(how + "; the summary and " + out + " are of those"), std::string::npos)
+        << c.err;
+    EXPECT_NE(c.err.find("tune: super_twisting, " + std::to_string(k) + " evaluations in"),
+              std::string::npos)
+        << c.err;
+    // The config, its history and its summary say so, and agree.
+    EXPECT_NE(slurp(out).find("    stopped: " + how + "\n"), std::string::npos);
+    EXPECT_NE(slurp(out).find("    evaluations: " + std::to_string(k) + "\n"), std::string::npos);
+    EXPECT_NE(slurp(dir / "summary.json").find("\"stopped\": \"" + how + "\""), std::string::npos);
+    const std::string h = slurp(hist);
+    EXPECT_NE(h.find("# stopped " + how + "\nevaluation,objective,best\n"), std::string::npos);
+    EXPECT_NE(h.find("\n" + std::to_string(k) + ","), std::string::npos);
+    EXPECT_EQ(h.find("\n" + std::to_string(k + 1) + ","), std::string::npos);
+    // A config that deploys as any other.
+    const RunResult obs =
+        run("observe -q --config " + out + " --out " + (dir / "diag.csv").string() + " " +
+            config("datasets/comau/paper_exp.csv"));
+    EXPECT_EQ(obs.code, 0) << obs.output;
+    expect_no_temporaries(dir);
+  }
+  {
+    // Two signals at once (the child stopped while they arrive): the
+    // second quits without writing.
+    const std::string out2 = (dir / "twice.yaml").string();
+    TuneChild c({"--model", model, "--scenarios", small, "--max-evals", "1000000", "--out", out2},
+                (dir / "twice.json").string());
+    ASSERT_GT(c.pid, 0);
+    ASSERT_TRUE(c.wait_for("evaluations, best J")) << c.err;
+    ASSERT_EQ(::kill(c.pid, SIGSTOP), 0);
+    ASSERT_EQ(::kill(c.pid, SIGINT), 0);
+    ASSERT_EQ(::kill(c.pid, SIGTERM), 0);
+    ASSERT_EQ(::kill(c.pid, SIGCONT), 0);
+    const int status = c.finish();
+    ASSERT_TRUE(WIFSIGNALED(status)) << c.err;
+    EXPECT_TRUE(WTERMSIG(status) == SIGINT || WTERMSIG(status) == SIGTERM) << WTERMSIG(status);
+    EXPECT_FALSE(fs::exists(out2));
+    expect_no_temporaries(dir);
+  }
+  {
+    // A signal while the runs are simulated: nothing has been tuned, and
+    // nothing is written (the default set's 102 runs take about a second).
+    const std::string out3 = (dir / "early.yaml").string();
+    TuneChild c(
+        {"--model", model, "--scenarios", config("configs/tuning/comau_default.yaml"),
+         "--max-evals", "1000000", "--out", out3, "--history", (dir / "early.csv").string()},
+        (dir / "early.json").string());
+    ASSERT_GT(c.pid, 0);
+    ASSERT_TRUE(c.wait_for("tune: simulating")) << c.err;
+    ASSERT_EQ(::kill(c.pid, SIGINT), 0);
+    const int status = c.finish();
+    ASSERT_TRUE(WIFEXITED(status)) << c.err;
+    EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << c.err;
+    EXPECT_NE(c.err.find("tune: stopped by signal 2 (Interrupt) before the search began; nothing "
+                         "written"),
+              std::string::npos)
+        << c.err;
+    EXPECT_FALSE(fs::exists(out3));
+    EXPECT_FALSE(fs::exists(dir / "early.csv"));
+    expect_no_temporaries(dir);
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
   const fs::path dir = hosmo::test::scratch_dir("cli_tune");
   // The paper's nine-parameter model (--extras none): on this small set its

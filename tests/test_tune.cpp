@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -527,12 +528,14 @@ TEST(Objective, SustainedPeakIsTheLargestValueHeldForDSamples) {
 
 // --- the optimiser ---------------------------------------------------------------
 
-TuneResult run_tune(const Fixture& f, int threads, int evals, std::uint64_t seed) {
+TuneResult run_tune(const Fixture& f, int threads, int evals, std::uint64_t seed,
+                    std::function<bool()> stop = {}) {
   ThreadPool pool(threads);
   Evaluator ev(f.tuning, f.set.objective, f.set.scoring, pool);
   TuneOptions o;
   o.max_evals = evals;
   o.seed = seed;
+  o.stop = std::move(stop);
   return tune(f.start, Eigen::Vector3d::Constant(1.2), noise_acceleration(comau_model()),
               f.set.bounds, ev, o);
 }
@@ -565,6 +568,45 @@ TEST(Tuner, SameResultWithOneOrTwoThreadsAndFromTheSameSeed) {
   EXPECT_EQ(a.best.debounce, b.best.debounce);
   const TuneResult d = run_tune(f, 2, 60, 6);
   EXPECT_NE(a.history, d.history) << "the seed does not reach the global phase";
+}
+
+// A stop (a signal in `hosmo tune`) ends the search where it is asked: the
+// evaluations up to it are the whole search's first ones, and the result is
+// the best of them, scored as the whole search scores its optimum.
+TEST(Tuner, AStopKeepsTheBestOfTheEvaluationsMadeSoFar) {
+  const Fixture& f = fixture();
+  const TuneResult whole = run_tune(f, 2, 60, 5);
+  ASSERT_EQ(whole.history.size(), 60u);
+  ASSERT_FALSE(whole.stopped);
+  // 60 evaluations: the start, 36 global (GN_CRS2_LM), 23 local (LN_SBPLX).
+  // K = 20 stops the global phase; K = 45 the local one.
+  for (const int k : {20, 45}) {
+    int asked = 0;
+    const TuneResult r = run_tune(f, 2, 60, 5, [&] { return ++asked > k; });
+    EXPECT_TRUE(r.stopped);
+    ASSERT_EQ(r.evaluations, k);
+    // Asked before the search and after each evaluation, never again after
+    // it said stop: every MPI rank asks the same number of times.
+    EXPECT_EQ(asked, k + 1);
+    EXPECT_EQ(r.history, std::vector<double>(whole.history.begin(), whole.history.begin() + k));
+    const double best = *std::min_element(r.history.begin(), r.history.end());
+    ASSERT_LT(best, r.start_score.objective) << "K too small to leave the start";
+    EXPECT_EQ(r.best_score.objective, best);
+    EXPECT_EQ(r.algorithm,
+              k == 20 ? "GN_CRS2_LM (19) + LN_SBPLX (0)" : "GN_CRS2_LM (36) + LN_SBPLX (8)");
+  }
+  // Asked to stop before the search: the calibrated start, no evaluation.
+  const TuneResult none = run_tune(f, 2, 60, 5, [] { return true; });
+  EXPECT_TRUE(none.stopped);
+  EXPECT_EQ(none.evaluations, 0);
+  EXPECT_TRUE(none.history.empty());
+  EXPECT_EQ(none.best.threshold, whole.start.threshold);
+  EXPECT_EQ(none.best_score.objective, whole.start_score.objective);
+  // A stop never asked for changes nothing.
+  const TuneResult never = run_tune(f, 2, 60, 5, [] { return false; });
+  EXPECT_FALSE(never.stopped);
+  EXPECT_EQ(never.history, whole.history);
+  EXPECT_EQ(never.best.threshold, whole.best.threshold);
 }
 
 TEST(Tuner, DecisionSpaceRoundTripsTheStartAndRespectsTheBounds) {

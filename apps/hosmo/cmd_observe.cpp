@@ -387,9 +387,9 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
   std::vector<char> line_buf;
   long line_no = 0;
   while (!stream.has_header() && next_line(std::cin, line_buf, line, line_no + 1) &&
-         stream_stop_signal() == 0)
+         stop_signal() == 0)
     stream.feed(line, ++line_no);
-  if (stream_stop_signal() != 0) return 128 + stream_stop_signal();  // nothing written yet
+  if (stop_signal() != 0) return 128 + stop_signal();  // nothing written yet
   if (!stream.has_header())
     throw InputError::at("<stdin>", 0, "", "no header row: the stream is empty");
   {
@@ -409,7 +409,7 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
     Vec q_prev = Vec::Zero(), tau_prev = Vec::Zero();
     std::string buf;
     while (next_line(std::cin, line_buf, line, line_no + 1)) {
-      if (stream_stop_signal() != 0) break;  // the line the signal cut into is not read
+      if (stop_signal() != 0) break;  // the line the signal cut into is not read
       const LogStream::Line kind = stream.feed(line, ++line_no);
       if (kind == LogStream::Line::non_finite) {
         std::fprintf(
@@ -450,7 +450,7 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
       out.write(buf);
     }
     out.commit();
-    if (const int sig = stream_stop_signal(); sig != 0) {
+    if (const int sig = stop_signal(); sig != 0) {
       std::fprintf(stderr,
                    "observe: stopped by signal %d (%s) after %ld input line(s); %s holds every "
                    "row written\n",

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -167,6 +168,14 @@ std::vector<FileDigest> read_calibration_logs(const std::vector<std::string>& fi
   return digests;
 }
 
+namespace {
+/// How a search was stopped early, for the file, the history and stderr.
+std::string stopped_text(int sig, int evaluations, int max_evals) {
+  return "by signal " + std::to_string(sig) + " (" + strsignal(sig) + ") after " +
+         std::to_string(evaluations) + " of " + std::to_string(max_evals) + " evaluations";
+}
+}  // namespace
+
 ObserverProvenance tuned_provenance(const TuningSessionSummary& session, const TunedInputs& in) {
   const TuneResult& r = session.result;
   const SetScore& start_holdout = session.start_holdout;
@@ -201,6 +210,7 @@ ObserverProvenance tuned_provenance(const TuningSessionSummary& session, const T
           ? Eigen::VectorXd(Eigen::VectorXd::Constant(r.start.robot.joints, in.margin))
           : Eigen::VectorXd(r.best_margin);
   p.tuning.chosen = session.start_kept || r.evaluations == 0 ? "start" : "optimum";
+  if (r.stopped) p.tuning.stopped = stopped_text(in.stop_signal, r.evaluations, in.max_evals);
   p.tuning.start_tuning = metrics(r.start_score);
   p.tuning.best_tuning = metrics(r.best_score);
   p.tuning.start_holdout = metrics(start_holdout);
@@ -225,7 +235,9 @@ void add_tune(CLI::App& app, Action& action) {
       "Optimises the observer's gains, filter constants (eqs. 16, 18), threshold margins "
       "(eq. 19) and debounce against fault-injected closed-loop runs simulated around the "
       "identified model (docs/tuning.md), then writes the deployable config. --max-evals 0 "
-      "writes the rule-based start (the config 'export' writes) for comparison.\n"
+      "writes the rule-based start (the config 'export' writes) for comparison. Ctrl-C "
+      "stops the search at the end of its evaluation and writes the best config so far "
+      "(exit 130; under mpirun send SIGUSR1); a second Ctrl-C quits without writing.\n"
       "Example: hosmo tune --model model.yaml --out observer.yaml --scenarios "
       "configs/tuning/comau_default.yaml --calibrate datasets/comau/excitation.csv");
   add_rule_options(sub, o->rule, /*allow_all=*/true);
@@ -324,6 +336,26 @@ void add_tune(CLI::App& app, Action& action) {
       // a Slurm job's output) a line at each tenth of the evaluations, at
       // most one each 5 s.
       const bool talk = !quiet;
+      // A signal stops the search at the end of the evaluation it falls in,
+      // on every rank at once (the largest signal number any rank got), and
+      // the best config so far is written; a second signal quits without
+      // writing.  Under mpirun, SIGINT and SIGTERM end the job within
+      // seconds, so SIGUSR1 (which mpirun forwards) is the one to send
+      // (docs/tuning.md, "Stopping a tune").
+      int stop_sig = 0;
+      if (o->max_evals > 0) {
+        install_work_stop_handlers(
+            !root
+                ? nullptr
+                : "\ntune: stopping at the end of this evaluation; the best config so far will be "
+                  "written (a second signal quits without writing)\n");
+        so.tune.stop = [&comm, &stop_sig] {
+          Eigen::VectorXd sig = Eigen::VectorXd::Constant(1, stop_signal());
+          comm.max(sig);
+          stop_sig = static_cast<int>(sig(0));
+          return stop_sig != 0;
+        };
+      }
       if (talk)
         so.before_simulation = [&pool, &comm](std::size_t tuning, std::size_t holdout) {
           std::fprintf(stderr,
@@ -397,6 +429,21 @@ void add_tune(CLI::App& app, Action& action) {
       const std::vector<TuningSessionSummary> sessions =
           run_tuning_sessions(model, set, starts, std::move(so), pool);
       if (tty && o->max_evals > 0) std::fprintf(stderr, "\n");
+      // A rank that ends with a non-zero status makes mpirun abort the
+      // others: after a stop, the other ranks wait until rank 0 has written.
+      auto wait_for_root = [&comm, &stop_sig] {
+        std::string done;
+        if (stop_sig != 0 && comm.size() > 1) comm.broadcast(done);
+      };
+      if (stop_sig != 0 && sessions.front().result.evaluations == 0) {
+        if (root)
+          std::fprintf(stderr,
+                       "tune: stopped by signal %d (%s) before the search began; nothing "
+                       "written\n",
+                       stop_sig, strsignal(stop_sig));
+        wait_for_root();
+        return 128 + stop_sig;
+      }
       std::size_t pick = 0;
       for (std::size_t i = 1; i < sessions.size(); ++i)
         if (chosen_holdout(sessions[i]).objective < chosen_holdout(sessions[pick]).objective)
@@ -409,6 +456,7 @@ void add_tune(CLI::App& app, Action& action) {
       in.margin = o->margin;
       in.seed = static_cast<std::uint64_t>(o->seed);
       in.max_evals = o->max_evals;
+      in.stop_signal = stop_sig;
       auto provenance = [&](const TuningSessionSummary& session) {
         return tuned_provenance(session, in);
       };
@@ -422,11 +470,13 @@ void add_tune(CLI::App& app, Action& action) {
       inputs.push_back(o->rule.model);
       inputs.push_back(o->scenarios);
       // The small outputs first: all of them are formatted before any is written.
-      auto history_of = [](const TuneResult& r) {
+      auto history_of = [&in](const TuneResult& r) {
         std::string csv =
             "# format: hosmo-tune-history/1\n"
-            "# evaluation 0 is the rule-based start; then every objective evaluation in order\n"
-            "evaluation,objective,best\n0,";
+            "# evaluation 0 is the rule-based start; then every objective evaluation in order\n";
+        if (r.stopped)
+          csv += "# stopped " + stopped_text(in.stop_signal, r.evaluations, in.max_evals) + "\n";
+        csv += "evaluation,objective,best\n0,";
         append_number(csv, r.start_score.objective);
         csv += ",";
         append_number(csv, r.start_score.objective);
@@ -462,7 +512,10 @@ void add_tune(CLI::App& app, Action& action) {
       add_files(session, kind_written, false);
       if (kinds.size() > 1)
         for (std::size_t i = 0; i < sessions.size(); ++i) add_files(sessions[i], kinds[i], true);
-      if (!root) return 0;
+      if (!root) {
+        wait_for_root();
+        return stop_sig != 0 ? 128 + stop_sig : 0;
+      }
       if (kinds.size() > 1)
         for (std::size_t i = 0; i < sessions.size(); ++i)
           save_observer(kind_path(o->rule.out, kinds[i]), sessions[i].chosen(),
@@ -479,8 +532,9 @@ void add_tune(CLI::App& app, Action& action) {
             .string("algorithm", r.algorithm)
             .integer("seed", o->seed)
             .string("out", o->rule.out)
-            .string("chosen", p.tuning.chosen)
-            .begin_object("tuning");
+            .string("chosen", p.tuning.chosen);
+        if (r.stopped) j.string("stopped", p.tuning.stopped);
+        j.begin_object("tuning");
         json_score(j, "start", r.start_score);
         json_score(j, "optimum", r.best_score);
         j.end_object().begin_object("holdout");
@@ -510,6 +564,12 @@ void add_tune(CLI::App& app, Action& action) {
         std::printf("%s\n", j.text().c_str());
       }
       if (!quiet) {
+        if (stop_sig != 0)
+          std::fprintf(stderr,
+                       "tune: stopped %s; the summary and %s are of those (a rerun with the "
+                       "same options runs the whole search)\n",
+                       stopped_text(stop_sig, r.evaluations, o->max_evals).c_str(),
+                       o->rule.out.c_str());
         std::fprintf(stderr,
                      "tune: %s, %d evaluations in %.1f s; tuning: %s -> %s; hold-out: %s -> %s "
                      "-> %s\n",
@@ -538,7 +598,8 @@ void add_tune(CLI::App& app, Action& action) {
                        "runs (J %.4g against %.4g), so %s holds the rule-based start\n",
                        best_holdout.objective, start_holdout.objective, o->rule.out.c_str());
       }
-      return 0;
+      wait_for_root();
+      return stop_sig != 0 ? 128 + stop_sig : 0;
     };
   });
 }

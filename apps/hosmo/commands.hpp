@@ -118,6 +118,7 @@ struct TunedInputs {
   double margin = 1.2;
   std::uint64_t seed = 1;
   int max_evals = 0;
+  int stop_signal = 0;  ///< the signal that stopped the search early, 0 if none
 };
 
 /// Reads `files` as measured fault-free calibration logs for `robot` (as

@@ -141,6 +141,7 @@ void save_observer(const std::string& path, const ObserverConfig& c, const Obser
     e << YAML::Key << "evaluations" << YAML::Value << t.evaluations;
     e << YAML::Key << "threshold_margin" << YAML::Value, emit_numbers(e, t.threshold_margin);
     e << YAML::Key << "chosen" << YAML::Value << t.chosen;
+    if (!t.stopped.empty()) e << YAML::Key << "stopped" << YAML::Value << t.stopped;
     metrics("start_tuning", t.start_tuning);
     metrics("optimum_tuning", t.best_tuning);
     metrics("start_holdout", t.start_holdout);

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <initializer_list>
 #include <iostream>
 #include <stdexcept>
 
@@ -121,26 +122,41 @@ void install_cleanup_handlers() {
 }
 
 namespace {
-volatile std::sig_atomic_t g_stream_stop = 0;
+// Atomic, not volatile sig_atomic_t: two signals may run the handler on two
+// threads at once, and exactly one of them must see that it is the first.
+std::atomic<int> g_stop{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the stop flag is set in a handler");
+const char* g_stop_note = nullptr;
+std::size_t g_stop_note_size = 0;
 
-extern "C" void hosmo_stream_stop_handler(int sig) {
-  if (g_stream_stop != 0) {
-    hosmo_cleanup_handler(sig);  // the second: as a process without a stream
+extern "C" void hosmo_stop_handler(int sig) {
+  if (g_stop.exchange(sig) != 0) {
+    hosmo_cleanup_handler(sig);  // the second: as a process without a stop
     return;
   }
-  g_stream_stop = sig;
+  if (g_stop_note) (void)!::write(STDERR_FILENO, g_stop_note, g_stop_note_size);
+}
+
+void install_stop_handler(std::initializer_list<int> signals, int flags) {
+  struct sigaction sa {};
+  sa.sa_handler = hosmo_stop_handler;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = flags;
+  for (int s : signals) ::sigaction(s, &sa, nullptr);
 }
 }  // namespace
 
 void install_stream_stop_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = hosmo_stream_stop_handler;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = 0;  // no SA_RESTART: a blocked read returns with EINTR
-  for (int s : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(s, &sa, nullptr);
+  install_stop_handler({SIGINT, SIGTERM, SIGHUP}, 0);  // no SA_RESTART: a blocked read returns
 }
 
-int stream_stop_signal() noexcept { return static_cast<int>(g_stream_stop); }
+void install_work_stop_handlers(const char* note) {
+  g_stop_note = note;
+  g_stop_note_size = note ? std::strlen(note) : 0;
+  install_stop_handler({SIGINT, SIGTERM, SIGHUP, SIGUSR1}, SA_RESTART);
+}
+
+int stop_signal() noexcept { return g_stop.load(); }
 
 void clean_stale_temps(const std::string& target) {
   const fs::path t(target);

@@ -63,7 +63,9 @@ std::vector<TuningSessionSummary> run_tuning_sessions(const ModelFile& model, co
     s.result = tune(start, options.start_margin, noise_acceleration(model), set.bounds, tuning,
                     options.tune);
     s.start_holdout = holdout.score(s.result.start);
-    s.best_holdout = holdout.score(s.result.best);
+    // No evaluation (--max-evals 0, or a stop before the search): the best
+    // is the start, and its score is the start's, bit for bit.
+    s.best_holdout = s.result.evaluations == 0 ? s.start_holdout : holdout.score(s.result.best);
     s.start_kept = s.best_holdout.objective > s.start_holdout.objective;
     out.push_back(std::move(s));
   }

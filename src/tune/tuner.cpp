@@ -201,11 +201,22 @@ struct Search {
   std::vector<double> best_x;
   double best = std::numeric_limits<double>::infinity();
   double margin_lo = 1.1;
+  nlopt::opt* opt = nullptr;  ///< the running phase's, for a stop
+
+  /// Asks TuneOptions::stop (after an evaluation): true ends the search.
+  bool asked_to_stop() {
+    if (!result->stopped && options->stop && options->stop()) result->stopped = true;
+    return result->stopped;
+  }
 };
 
 double objective(unsigned n, const double* x, double* grad, void* data) {
   (void)grad;  // derivative-free algorithms only
   auto& s = *static_cast<Search*>(data);
+  // After a stop: force_stop() is not checked everywhere (GN_CRS2_LM's
+  // initial population goes on calling), so the calls left are refused
+  // here, neither evaluated nor counted.
+  if (s.result->stopped) return std::numeric_limits<double>::infinity();
   const std::vector<double> xv(x, x + n);
   Eigen::VectorXd margin;
   ObserverConfig c = s.space->apply(xv, margin);
@@ -217,11 +228,12 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
     s.best_x = xv;
   }
   if (s.options->progress) s.options->progress(s.result->evaluations, s.best);
+  if (s.asked_to_stop() && s.opt) s.opt->force_stop();  // optimize() throws forced_stop
   return J;
 }
 
 int run_phase(Search& s, const std::string& name, std::vector<double> x0, int evals) {
-  if (name == "none" || evals <= 0) return 0;
+  if (name == "none" || evals <= 0 || s.result->stopped) return 0;
   const nlopt::algorithm a = algorithm_named(name);
   const int before = s.result->evaluations;
   nlopt::opt opt(a, static_cast<unsigned>(s.space->size()));
@@ -229,6 +241,7 @@ int run_phase(Search& s, const std::string& name, std::vector<double> x0, int ev
   opt.set_lower_bounds(lo);
   opt.set_upper_bounds(hi);
   opt.set_min_objective(objective, &s);
+  s.opt = &opt;
   opt.set_maxeval(evals);
   opt.set_xtol_rel(1e-6);
   std::vector<double> step(lo.size());
@@ -241,6 +254,7 @@ int run_phase(Search& s, const std::string& name, std::vector<double> x0, int ev
     // the best point so far stands
   } catch (const nlopt::forced_stop&) {
   }
+  s.opt = nullptr;
   return s.result->evaluations - before;
 }
 
@@ -267,6 +281,7 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
   // what calibration found; every other variable is as `start` had it.
   const DecisionSpace space(r.start, start_margin, noise_acc, bounds);
   Search s{&space, &tuning, &o, &r, space.start(), r.start_score.objective, bounds.margin_lo};
+  if (s.asked_to_stop()) return r;  // e.g. a signal during the simulation: the start
   // The start again with robust thresholds: the first point of the search.
   {
     Eigen::VectorXd extra;
@@ -276,6 +291,7 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
     r.history.push_back(J);
     if (o.progress) o.progress(r.evaluations, std::min(J, s.best));
     if (J < s.best) s.best = J, s.best_x = space.start();
+    (void)s.asked_to_stop();  // the phases below then make no evaluation
   }
   nlopt::srand(o.seed);
   const int global_evals =

@@ -34,6 +34,9 @@ struct TuningProvenance {
   /// The config written: "optimum", or "start" when the optimum scored
   /// worse than the start on the hold-out runs (or no evaluation ran).
   std::string chosen = "optimum";
+  /// Empty for a search that ran its budget; else how it was stopped early
+  /// ("by signal 2 (Interrupt) after 137 of 800 evaluations").
+  std::string stopped;
 };
 
 /// Where a config came from (written, not needed by the runtime).

@@ -86,8 +86,14 @@ void install_cleanup_handlers();
 /// ends the process, as install_cleanup_handlers().  A blocked read of
 /// standard input returns (no SA_RESTART).
 void install_stream_stop_handlers();
-/// The signal that asked a stream to stop, 0 while none has.
-[[nodiscard]] int stream_stop_signal() noexcept;
+/// For a long computation that keeps its work (tune): the first SIGINT,
+/// SIGTERM, SIGHUP or SIGUSR1 (which mpirun forwards to every rank) is
+/// recorded for the computation to stop at its next check, and `note` (a
+/// static string; may be null) is written to stderr; a second one removes
+/// the temporary files and ends the process.  System calls restart.
+void install_work_stop_handlers(const char* note);
+/// The signal that asked to stop (either handler), 0 while none has.
+[[nodiscard]] int stop_signal() noexcept;
 
 /// Removes stale `.NAME.tmp.PID` files or folders next to `target` whose PID
 /// is no longer running, naming each on stderr.

@@ -55,6 +55,11 @@ struct TuneOptions {
   std::uint64_t seed = 1;
   /// Called after every evaluation with (evaluations, best objective so far).
   std::function<void(int, double)> progress;
+  /// Asked once before the search and after every evaluation (at the same
+  /// points on every rank, so it may be collective): true ends the search
+  /// there, and the result is the best of the evaluations made so far
+  /// (TuneResult::stopped).  Empty: the search runs its whole budget.
+  std::function<bool()> stop;
 };
 
 struct TuneResult {
@@ -64,6 +69,9 @@ struct TuneResult {
   int evaluations = 0;
   std::string algorithm;        ///< e.g. "GN_CRS2_LM (480) + LN_SBPLX (320)"
   std::vector<double> history;  ///< objective of every evaluation, in order
+  /// TuneOptions::stop ended the search before its budget: `evaluations`
+  /// of max_evals were made, and `best` is the best of them.
+  bool stopped = false;
 };
 
 /// Tunes `start` (rule-based, from rule_based_config) on `tuning`.  With
