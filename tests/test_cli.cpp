@@ -1264,6 +1264,15 @@ TEST(Cli, BadInputTableEveryVerb) {
       {"report --no-plots --out OUT --diag " + diag + " --truth " +
            config("datasets/comau/excitation.csv"),
        "excitation.csv: field 't': the diagnosis (of " + good_log + ") has 13001 samples"},
+      // report: the same file twice was tabled and plotted twice, unsaid
+      {"report --no-plots --out OUT --diag " + diag + " --truth " + good_log + " --diag " + diag +
+           " --truth " + good_log,
+       "--diag " + diag + " --truth " + good_log + ": the same pair as --diag " + diag +
+           " --truth " + good_log + " (pairs 1 and 2): give each diagnosis once"},
+      {"report --no-plots --out OUT --history " +
+           file("h_twice.csv", "evaluation,objective,best\n0,5,5\n") + " --history " +
+           (dir / "." / "h_twice.csv").string(),
+       "h_twice.csv: given twice (as " + (dir / "h_twice.csv").string() + "): give each file once"},
       // report --campaign: a metric is a number or empty (none); NaN and
       // text were once passed to the page and its data as they stood
       {"report --no-plots --out OUT --campaign " + file("c_nan.csv", campaign_table("nan")),

@@ -339,6 +339,25 @@ void add_report(CLI::App& app, Action& action) {
                          std::to_string(o->truth.size()) + " truth logs)");
       if (!o->config.empty() && o->config.size() != o->diag.size())
         throw InputError("--config: give one observer config per --diag, or none");
+      // The same file twice would be tabled and plotted twice: a slip.
+      auto same_file = [](const std::string& a, const std::string& b) {
+        std::error_code ec;
+        return a == b || fs::equivalent(a, b, ec);
+      };
+      for (std::size_t i = 0; i < o->diag.size(); ++i)
+        for (std::size_t j = i + 1; j < o->diag.size(); ++j)
+          if (same_file(o->diag[i], o->diag[j]) && same_file(o->truth[i], o->truth[j]))
+            throw InputError("--diag " + o->diag[j] + " --truth " + o->truth[j] +
+                             ": the same pair as --diag " + o->diag[i] + " --truth " + o->truth[i] +
+                             " (pairs " + std::to_string(i + 1) + " and " + std::to_string(j + 1) +
+                             "): give each diagnosis once");
+      for (const auto* list : {&o->prediction, &o->history})
+        for (std::size_t i = 0; i < list->size(); ++i)
+          for (std::size_t j = i + 1; j < list->size(); ++j)
+            if (same_file((*list)[i], (*list)[j]))
+              throw InputError(
+                  std::string(list == &o->prediction ? "--prediction " : "--history ") +
+                  (*list)[j] + ": given twice (as " + (*list)[i] + "): give each file once");
       if (o->diag.empty() && o->prediction.empty() && o->model.empty() && o->history.empty() &&
           o->campaign.empty())
         throw InputError(
