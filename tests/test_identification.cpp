@@ -570,6 +570,45 @@ TEST(Excitation, BeatsTheBundledTrajectoryWithinLimitsAndStartsAtRest) {
   EXPECT_TRUE((again.trajectory.a.array() == r.trajectory.a.array()).all());
 }
 
+// A spatial arm's 48 free coefficients: the search scales each candidate
+// into the kinematic limits, so it moves over the motion's shape.  Its
+// constrained predecessor (ISRES, then COBYLA) stayed near its start here
+// (cond 130.7 after 1500 evaluations of the UR5e scenario's command).  The
+// bundled UR5e excitation is that command's design (1500 evaluations,
+// cond 14.5): 600 evaluations come within 20 % of it.
+TEST(Excitation, ASpatialArmsDesignBeatsTheBundledOneWithinEveryLimit) {
+  const RobotDescription robot = load_robot(config("configs/robots/ur5e.yaml"));
+  ExcitationOptions o;  // the options of configs/scenarios/ur5e_excitation.yaml's header
+  o.q0 = (Eigen::VectorXd(6) << 0, -1.57, 1.4, -1.4, -1.57, 0).finished();
+  o.position_range = (Eigen::VectorXd(6) << 1, 0.6, 0.8, 1, 1, 1.2).finished();
+  o.velocity_limit = (Eigen::VectorXd(6) << 1.5, 1.5, 1.5, 2, 2, 2).finished();
+  o.acceleration_limit = (Eigen::VectorXd(6) << 5, 5, 5, 8, 8, 8).finished();
+  o.extras.coulomb = true;
+  o.max_evaluations = 600;
+  const ExcitationResult r = design_excitation(robot, o);
+  EXPECT_LT(r.max_violation, 0.0);  // every limit, the 90 % torque limit too
+  const Scenario bundled = load_scenario(config("configs/scenarios/ur5e_excitation.yaml"));
+  const double bundled_cond = evaluate_excitation(robot, bundled.trajectory, o).condition_number;
+  EXPECT_LT(r.condition_number, 1.2 * bundled_cond) << bundled_cond;
+  // The criterion of the design is that of its trajectory, recomputed.
+  EXPECT_EQ(evaluate_excitation(robot, r.trajectory, o).condition_number, r.condition_number);
+  Eigen::VectorXd q, dq, ddq;
+  for (double t : {0.0, 1.0 / o.base_frequency}) {
+    evaluate_reference(r.trajectory, 6, t, q, dq, ddq);
+    EXPECT_LT(dq.cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT(ddq.cwiseAbs().maxCoeff(), 1e-12);
+  }
+  // The kinematic limits on a grid 10x finer than the search's.
+  for (int k = 0; k < 2000; ++k) {
+    evaluate_reference(r.trajectory, 6, k * 0.005, q, dq, ddq);
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_LE(std::abs(q(i) - o.q0(i)), o.position_range(i) * 1.005);
+      EXPECT_LE(std::abs(dq(i)), o.velocity_limit(i) * 1.005);
+      EXPECT_LE(std::abs(ddq(i)), o.acceleration_limit(i) * 1.005);
+    }
+  }
+}
+
 TEST(Excitation, TrajectoryFileDrivesAScenario) {
   const RobotDescription robot = load_robot(config("configs/robots/comau_smart3.yaml"));
   ExcitationOptions o;

@@ -27,7 +27,7 @@ void add_excite(CLI::App& app, Action& action) {
       "excite",
       "Designs an optimal excitation trajectory: a finite Fourier series per joint, at rest at its "
       "start and end, minimising cond(Φ) (or maximising log det ΦᵀΦ) within position, velocity, "
-      "acceleration and torque limits (NLopt: ISRES, then COBYLA).\n"
+      "acceleration and torque limits (NLopt: CRS2, then Subplex, over motions scaled into the limits).\n"
       "Example: hosmo excite --robot configs/robots/comau_smart3.yaml --out traj.yaml\n"
       "Use it in a scenario with  trajectory: {kind: file, file: traj.yaml}");
   sub->add_option("--robot", o->robot, "robot file")->required()->check(existing_input());

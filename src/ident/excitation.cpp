@@ -91,27 +91,59 @@ void assess(const Context& c, const TrajectorySpec& t, ExcitationResult& r, doub
   });
 }
 
+/// The largest of |q − q0|/range, |q̇|/limit and |q̈|/limit over the grid
+/// of one period: each is linear in the coefficients.
+double kinematic_ratio(const Context& c, const TrajectorySpec& t) {
+  const int S = c.o->samples;
+  const double T = 1.0 / t.base_frequency;
+  Eigen::VectorXd q, dq, ddq;
+  double worst = 0;
+  for (int k = 0; k < S; ++k) {
+    evaluate_reference(t, c.n, T * k / S, q, dq, ddq);
+    for (int i = 0; i < c.n; ++i)
+      worst = std::max({worst, std::abs(q(i) - t.q0(i)) / c.o->position_range(i),
+                        std::abs(dq(i)) / c.o->velocity_limit(i),
+                        std::abs(ddq(i)) / c.o->acceleration_limit(i)});
+  }
+  return worst;
+}
+
+/// Aim half a percent inside every limit, so that the grid between samples
+/// does not push the result over.
+constexpr double kMargin = 0.005;
+
+/// x scaled down (never up) until its motion is within the kinematic limits.
+std::vector<double> scaled_into_limits(const Context& c, const std::vector<double>& x) {
+  const double rho = kinematic_ratio(c, unpack(c, x.data()));
+  const double scale = rho > 1.0 - kMargin ? (1.0 - kMargin) / rho : 1.0;
+  std::vector<double> y(x);
+  for (double& v : y) v *= scale;
+  return y;
+}
+
+/// The search's objective: the candidate is first scaled into the
+/// position, velocity and acceleration limits (they scale with it), so that
+/// every point the optimiser proposes is a motion within them and it
+/// searches over the motion's shape; the torque limit, which does not
+/// scale so, is a penalty.  The best scaled point that meets every limit is
+/// kept.
 double objective(const std::vector<double>& x, std::vector<double>& grad, void* data) {
   (void)grad;  // derivative-free algorithms only
   auto* c = static_cast<Context*>(data);
   ++c->evaluations;
+  const std::vector<double> y = scaled_into_limits(*c, x);
   ExcitationResult r;
-  assess(*c, unpack(*c, x.data()), r, nullptr);
+  std::vector<double> violations(static_cast<std::size_t>(4 * c->n));
+  assess(*c, unpack(*c, y.data()), r, violations.data());
   const double v = c->o->criterion == ExcitationOptions::Criterion::condition
                        ? std::log(r.condition_number)
                        : -r.log_det;
-  if (r.max_violation <= -0.005 && v < c->best_value) c->best_value = v, c->best_feasible = x;
-  return v;
-}
-
-void constraints(unsigned m, double* result, unsigned, const double* x, double* grad, void* data) {
-  (void)grad;
-  auto* c = static_cast<Context*>(data);
-  ExcitationResult r;
-  assess(*c, unpack(*c, x), r, result);
-  // Aim half a percent inside every limit so that COBYLA's tolerance and the
-  // grid between samples do not push the result over.
-  for (unsigned j = 0; j < m; ++j) result[j] += 0.005;
+  double torque = -1.0;
+  for (int i = 0; i < c->n; ++i)
+    torque = std::max(torque, violations[static_cast<std::size_t>(4 * i + 3)]);
+  if (r.max_violation <= -0.8 * kMargin && v < c->best_value)
+    c->best_value = v, c->best_feasible = y;
+  return v + 100.0 * std::max(0.0, torque + kMargin);
 }
 
 /// Defaults: q0 = 0, range 1 rad, 1.5 rad/s, 5 rad/s².  A robot file with
@@ -210,39 +242,32 @@ ExcitationResult design_excitation(const RobotDescription& robot,
         lb[static_cast<std::size_t>(at)] = -ub[static_cast<std::size_t>(at)];
       }
   nlopt::srand(o.seed);
-  // A feasible, small start: every harmonic at a tenth of its bound, alternating signs.
+  // A small start: every harmonic at a tenth of its bound, alternating signs.
   for (unsigned j = 0; j < dim; ++j) x[j] = 0.1 * ub[j] * ((j % 3 == 0) ? 1.0 : -1.0);
-  const std::vector<double> tol(static_cast<std::size_t>(4 * c.n), 1e-6);
-  double best = 0;
-  {
-    nlopt::opt global(nlopt::GN_ISRES, dim);
-    global.set_lower_bounds(lb);
-    global.set_upper_bounds(ub);
-    global.set_min_objective(objective, &c);
-    global.add_inequality_mconstraint(constraints, &c, tol);
-    global.set_maxeval(std::max(1, o.max_evaluations * 2 / 3));
-    global.set_population(static_cast<unsigned>(std::max(20u, 2 * dim)));
+  // A third of the evaluations for a global search (controlled random
+  // search, seeded), the rest for Subplex from the best motion it found
+  // (docs/identification.md, "Excitation design").
+  auto phase = [&](nlopt::algorithm a, int evals) {
+    if (evals <= 0) return;
+    nlopt::opt opt(a, dim);
+    opt.set_lower_bounds(lb);
+    opt.set_upper_bounds(ub);
+    opt.set_min_objective(objective, &c);
+    opt.set_maxeval(evals);
+    opt.set_xtol_rel(1e-6);
+    double best = 0;
     try {
-      global.optimize(x, best);
+      opt.optimize(x, best);
     } catch (const nlopt::roundoff_limited&) {
     }
-  }
-  {
-    nlopt::opt local(nlopt::LN_COBYLA, dim);
-    local.set_lower_bounds(lb);
-    local.set_upper_bounds(ub);
-    local.set_min_objective(objective, &c);
-    local.add_inequality_mconstraint(constraints, &c, tol);
-    local.set_maxeval(std::max(1, o.max_evaluations / 3));
-    local.set_xtol_rel(1e-6);
-    try {
-      local.optimize(x, best);
-    } catch (const nlopt::roundoff_limited&) {
-    }
-  }
-  // The optimisers' last point may break a limit (ISRES with few evaluations);
-  // return the best point seen that meets every limit, if there is one.
-  if (!c.best_feasible.empty()) x = c.best_feasible;
+    if (!c.best_feasible.empty()) x = c.best_feasible;
+  };
+  phase(nlopt::GN_CRS2_LM, std::max(1, o.max_evaluations / 3));
+  phase(nlopt::LN_SBPLX, o.max_evaluations - c.evaluations);
+  // The best point seen that meets every limit, if there is one; else the
+  // last, within the kinematic limits, which the caller reports as over
+  // the torque limit.
+  x = c.best_feasible.empty() ? scaled_into_limits(c, x) : c.best_feasible;
   ExcitationResult r;
   r.trajectory = unpack(c, x.data());
   assess(c, r.trajectory, r, nullptr);
