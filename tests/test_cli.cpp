@@ -334,17 +334,38 @@ TEST(Cli, ExciteWritesATrajectory) {
   EXPECT_NE(s.find("format: hosmo-trajectory/1"), std::string::npos);
   EXPECT_NE(s.find("kind: fourier"), std::string::npos);
   fs::remove(out);
-  // No feasible design: the message names the limit it misses most, and
-  // the way out that suits that limit (a fast motion: its acceleration).
-  const auto f = run("excite --robot " + config("configs/robots/comau_smart3.yaml") +
-                     " --base-frequency 20 --max-evals 100 --out " + out.string());
+  // A fast motion: every candidate is scaled into the acceleration limits,
+  // so the design meets them, but it hardly moves; said, with the way out.
+  const auto fast = run("excite --robot " + config("configs/robots/comau_smart3.yaml") +
+                        " --base-frequency 20 --max-evals 100 --out " + out.string());
+  EXPECT_EQ(fast.code, 0) << fast.output;
+  EXPECT_NE(fast.output.find("excite: warning: joint(s) 1 ("), std::string::npos) << fast.output;
+  EXPECT_NE(fast.output.find(" move over less than 10 % of their --range: their velocity or "
+                             "acceleration limit binds at --base-frequency 20 Hz; a lower "
+                             "--base-frequency makes a motion that travels further"),
+            std::string::npos)
+      << fast.output;
+  EXPECT_TRUE(fs::exists(out));
+  fs::remove(out);
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;  // 0.1 Hz: it travels
+  // No feasible design: gravity alone is past joint 2's (here 5 N·m) torque
+  // limit. The message names the limit it misses most and the way out.
+  const fs::path weak = hosmo::test::scratch_path("cli_weak_comau.yaml");
+  {
+    std::ifstream in(config("configs/robots/comau_smart3.yaml"));
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text.replace(text.find("torque_limits: [1825, 528, 71]"), 30, "torque_limits: [1825, 5, 71]");
+    std::ofstream(weak) << text;
+  }
+  const auto f = run("excite --robot " + weak.string() + " --max-evals 100 --out " + out.string());
   EXPECT_EQ(f.code, 1) << f.output;
-  EXPECT_NE(f.output.find("the worst excess is over joint 3's acceleration limit"),
+  EXPECT_NE(f.output.find("the worst excess is over joint 2's torque limit (90 %)"),
             std::string::npos)
       << f.output;
-  EXPECT_NE(f.output.find("lower --base-frequency; nothing written"), std::string::npos)
+  EXPECT_NE(f.output.find("or give --no-torque-limits; nothing written"), std::string::npos)
       << f.output;
   EXPECT_FALSE(fs::exists(out));
+  fs::remove(weak);
 }
 
 }  // namespace

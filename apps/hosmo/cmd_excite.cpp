@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "commands.hpp"
 #include "hosmo/core/error.hpp"
@@ -27,7 +28,8 @@ void add_excite(CLI::App& app, Action& action) {
       "excite",
       "Designs an optimal excitation trajectory: a finite Fourier series per joint, at rest at its "
       "start and end, minimising cond(Φ) (or maximising log det ΦᵀΦ) within position, velocity, "
-      "acceleration and torque limits (NLopt: CRS2, then Subplex, over motions scaled into the limits).\n"
+      "acceleration and torque limits (NLopt: CRS2, then Subplex, over motions scaled into the "
+      "limits).\n"
       "Example: hosmo excite --robot configs/robots/comau_smart3.yaml --out traj.yaml\n"
       "Use it in a scenario with  trajectory: {kind: file, file: traj.yaml}");
   sub->add_option("--robot", o->robot, "robot file")->required()->check(existing_input());
@@ -120,6 +122,23 @@ void add_excite(CLI::App& app, Action& action) {
                        {"evaluations", std::to_string(r.evaluations)},
                        {"seed", std::to_string(o->seed)}},
                       {o->robot});
+      // A fast motion within its acceleration limits hardly moves: a
+      // conditioned Φ (its columns are scaled) but torques of friction and
+      // inertia under the noise.  Said, not refused: the limits are met.
+      std::string still;
+      for (long i = 0; i < n; ++i)
+        if (r.range_used(i) < 0.1) {
+          char pct[32];
+          std::snprintf(pct, sizeof pct, "%.2g", 100 * r.range_used(i));
+          still += (still.empty() ? "" : ", ") + std::to_string(i + 1) + " (" + pct + " %)";
+        }
+      if (!still.empty())
+        std::fprintf(stderr,
+                     "excite: warning: joint(s) %s move over less than 10 %% of their --range: "
+                     "their velocity or acceleration limit binds at --base-frequency %s Hz; a "
+                     "lower --base-frequency makes a motion that travels further, whose "
+                     "friction and inertia torques stand above the noise\n",
+                     still.c_str(), format_number(o->ex.base_frequency).c_str());
       if (!o->quiet)
         std::fprintf(stderr,
                      "excite: cond(Φ) = %.4g, log det = %.4g, closest limit reached to %.1f %% "

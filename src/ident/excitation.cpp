@@ -83,6 +83,7 @@ void assess(const Context& c, const TrajectorySpec& t, ExcitationResult& r, doub
     r.log_det = 2.0 * sv.array().max(1e-300).log().sum();
     Eigen::Index wi = 0, wj = 0;
     r.max_violation = worst.maxCoeff(&wi, &wj);
+    r.range_used = worst.col(0).array() + 1.0;
     r.worst_joint = static_cast<int>(wi);
     r.worst_limit = static_cast<int>(wj);
     if (violations)

@@ -37,6 +37,9 @@ struct ExcitationResult {
   int worst_joint = 0;          ///< the joint (0-based) of max_violation
   int worst_limit = 0;  ///< its limit: 0 position range, 1 velocity, 2 acceleration, 3 torque
   int evaluations = 0;
+  /// Per joint, the largest |q − q0| over the period as a fraction of its
+  /// position range (1: the range is used to its end).
+  Eigen::VectorXd range_used;
 };
 
 /// Designs the excitation.  Deterministic for a seed.
