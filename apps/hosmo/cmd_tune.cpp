@@ -344,8 +344,8 @@ void add_tune(CLI::App& app, Action& action) {
       // (docs/tuning.md, "Stopping a tune").
       int stop_sig = 0;
       if (o->max_evals > 0) {
-        install_work_stop_handlers(
-            !root
+        install_work_stop_handlers(  // the note on rank 0 alone, unless -q
+            quiet
                 ? nullptr
                 : "\ntune: stopping at the end of this evaluation; the best config so far will be "
                   "written (a second signal quits without writing)\n");
