@@ -201,7 +201,6 @@ struct Search {
   std::vector<double> best_x;
   double best = std::numeric_limits<double>::infinity();
   double margin_lo = 1.1;
-  nlopt::opt* opt = nullptr;  ///< the running phase's, for a stop
 
   /// Asks TuneOptions::stop (after an evaluation): true ends the search.
   bool asked_to_stop() {
@@ -228,7 +227,8 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
     s.best_x = xv;
   }
   if (s.options->progress) s.options->progress(s.result->evaluations, s.best);
-  if (s.asked_to_stop() && s.opt) s.opt->force_stop();  // optimize() throws forced_stop
+  // NLopt's C++ wrapper turns this into force_stop(); optimize() rethrows it.
+  if (s.asked_to_stop()) throw nlopt::forced_stop();
   return J;
 }
 
@@ -241,7 +241,6 @@ int run_phase(Search& s, const std::string& name, std::vector<double> x0, int ev
   opt.set_lower_bounds(lo);
   opt.set_upper_bounds(hi);
   opt.set_min_objective(objective, &s);
-  s.opt = &opt;
   opt.set_maxeval(evals);
   opt.set_xtol_rel(1e-6);
   std::vector<double> step(lo.size());
@@ -254,7 +253,6 @@ int run_phase(Search& s, const std::string& name, std::vector<double> x0, int ev
     // the best point so far stands
   } catch (const nlopt::forced_stop&) {
   }
-  s.opt = nullptr;
   return s.result->evaluations - before;
 }
 
