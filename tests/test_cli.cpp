@@ -532,6 +532,12 @@ void append_until_eof(int fd, std::string& s) {
     s.append(buf.data(), static_cast<std::size_t>(n));
 }
 
+/// No temporary file left in `dir`.
+void expect_no_temporaries(const fs::path& dir) {
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+}
+
 /// `s` without its lines that contain `part`.
 std::string without_lines(const std::string& s, const std::string& part) {
   std::istringstream in(s);
@@ -689,8 +695,7 @@ TEST(Cli, AnInterruptedStreamKeepsItsRows) {
   std::size_t end = start;
   for (int k = 0; k < 501; ++k) end = whole.output.find('\n', end) + 1;  // header, 500 rows
   EXPECT_EQ(kept.substr(kept.find("t,alarm1")), whole.output.substr(start, end - start));
-  for (const auto& e : fs::directory_iterator(dir))
-    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+  expect_no_temporaries(dir);
   // evaluate scores the kept rows and says how much of the log they cover;
   // the whole stream's diagnosis gets no such warning.
   RunResult r = run("evaluate --diag " + out + " --truth " + log);
@@ -714,6 +719,16 @@ std::string observer_section(const fs::path& p) {
   const std::string s = slurp(p);
   const auto a = s.find("observer:"), b = s.find("provenance:");
   return a == std::string::npos || b == std::string::npos ? "" : s.substr(a, b - a);
+}
+
+/// The paper's nine-parameter COMAU model (--extras none), identified from
+/// the bundled excitation into `model`.
+void identify_nine_parameter_model(const std::string& model) {
+  ASSERT_EQ(
+      run("identify --quiet --extras none --robot " + config("configs/robots/comau_smart3.yaml") +
+          " --out " + model + " " + config("datasets/comau/excitation.csv"))
+          .code,
+      0);
 }
 
 /// A `hosmo tune` child whose stderr is a pseudo-terminal (so that its
@@ -755,19 +770,13 @@ struct TuneChild {
   }
   /// Reads the rest of stderr and reaps the child: its wait status.
   int finish() {
-    (void)wait_for(std::string(1, '\0'));  // to the end
+    append_until_eof(master, err);  // to EIO: the child has closed the terminal
     ::close(master);
     int status = 0;
     ::waitpid(pid, &status, 0);
     return status;
   }
 };
-
-/// No temporary file left in `dir`.
-void expect_no_temporaries(const fs::path& dir) {
-  for (const auto& e : fs::directory_iterator(dir))
-    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
-}
 
 // Ctrl-C during a long tune stops the search at the end of its evaluation,
 // keeps the evaluations made, and writes the best config of them, marked as
@@ -776,11 +785,7 @@ void expect_no_temporaries(const fs::path& dir) {
 TEST(Cli, ASignalStopsTuneAndTheBestConfigSoFarIsWritten) {
   const fs::path dir = hosmo::test::scratch_dir("cli_tune_stop");
   const std::string model = (dir / "model.yaml").string();
-  ASSERT_EQ(
-      run("identify --quiet --extras none --robot " + config("configs/robots/comau_smart3.yaml") +
-          " --out " + model + " " + config("datasets/comau/excitation.csv"))
-          .code,
-      0);
+  ASSERT_NO_FATAL_FAILURE(identify_nine_parameter_model(model));
   const std::string small = config("tests/data/tuning_small.yaml");
   const std::string out = (dir / "tuned.yaml").string(), hist = (dir / "h.csv").string();
   {
@@ -874,11 +879,7 @@ TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
   // 40-evaluation optimum overfits the tuning runs, which exercises the
   // start being kept (with the Coulomb model that auto chooses, it does not).
   const std::string model = (dir / "model.yaml").string();
-  ASSERT_EQ(
-      run("identify --quiet --extras none --robot " + config("configs/robots/comau_smart3.yaml") +
-          " --out " + model + " " + config("datasets/comau/excitation.csv"))
-          .code,
-      0);
+  ASSERT_NO_FATAL_FAILURE(identify_nine_parameter_model(model));
   const std::string set = " --scenarios " + config("tests/data/tuning_small.yaml");
   const std::string common = "tune --quiet --model " + model + set;
   const RunResult one =
@@ -1474,8 +1475,7 @@ TEST(Cli, OddButValidInputsAndOutputsInPlace) {
   EXPECT_EQ(r.output.find("0000 "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(".0 "), std::string::npos) << r.output;
   // Only the files written above are left: no temporary file.
-  for (const auto& e : fs::directory_iterator(dir))
-    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+  expect_no_temporaries(dir);
   fs::remove_all(dir);
 }
 
