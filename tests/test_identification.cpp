@@ -538,6 +538,29 @@ TEST(IdentifyPipeline, PredictWithTheTrueParametersReproducesTheTorques) {
 
 namespace {
 
+/// A designed excitation `t` is at rest at the start and end of its period,
+/// and within `o`'s position range (about t.q0), velocity and acceleration
+/// limits times `tolerance` on a grid of 2000 points over its 10 s period
+/// (10x finer than the design's 200).
+void expect_at_rest_and_within_limits(const TrajectorySpec& t, const ExcitationOptions& o,
+                                      double tolerance) {
+  const int n = static_cast<int>(t.a.rows());
+  Eigen::VectorXd q, dq, ddq;
+  for (double time : {0.0, 1.0 / o.base_frequency}) {
+    evaluate_reference(t, n, time, q, dq, ddq);
+    EXPECT_LT(dq.cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT(ddq.cwiseAbs().maxCoeff(), 1e-12);
+  }
+  for (int k = 0; k < 2000; ++k) {
+    evaluate_reference(t, n, k * 0.005, q, dq, ddq);
+    for (int i = 0; i < n; ++i) {
+      EXPECT_LE(std::abs(q(i) - t.q0(i)), o.position_range(i) * tolerance);
+      EXPECT_LE(std::abs(dq(i)), o.velocity_limit(i) * tolerance);
+      EXPECT_LE(std::abs(ddq(i)), o.acceleration_limit(i) * tolerance);
+    }
+  }
+}
+
 TEST(Excitation, BeatsTheBundledTrajectoryWithinLimitsAndStartsAtRest) {
   const RobotDescription robot = load_robot(config("configs/robots/comau_smart3.yaml"));
   ExcitationOptions o;
@@ -550,21 +573,8 @@ TEST(Excitation, BeatsTheBundledTrajectoryWithinLimitsAndStartsAtRest) {
   const Scenario bundled = load_scenario(config("configs/scenarios/excitation_exact.yaml"));
   const double bundled_cond = evaluate_excitation(robot, bundled.trajectory, o).condition_number;
   EXPECT_LT(r.condition_number, bundled_cond);
-  Eigen::VectorXd q, dq, ddq;
-  for (double t : {0.0, 1.0 / o.base_frequency}) {
-    evaluate_reference(r.trajectory, 3, t, q, dq, ddq);
-    EXPECT_LT(dq.cwiseAbs().maxCoeff(), 1e-12);
-    EXPECT_LT(ddq.cwiseAbs().maxCoeff(), 1e-12);
-  }
-  // Limits hold on a finer grid than the optimiser used.
-  for (int k = 0; k < 2000; ++k) {
-    evaluate_reference(r.trajectory, 3, k * 0.005, q, dq, ddq);
-    for (int i = 0; i < 3; ++i) {
-      EXPECT_LE(std::abs(q(i)), o.position_range(i) * 1.01);
-      EXPECT_LE(std::abs(dq(i)), o.velocity_limit(i) * 1.01);
-      EXPECT_LE(std::abs(ddq(i)), o.acceleration_limit(i) * 1.01);
-    }
-  }
+  // At rest at both ends; the limits hold on a finer grid than the optimiser used.
+  expect_at_rest_and_within_limits(r.trajectory, o, 1.01);
   // Same seed, same design.
   const ExcitationResult again = design_excitation(robot, o);
   EXPECT_TRUE((again.trajectory.a.array() == r.trajectory.a.array()).all());
@@ -592,21 +602,8 @@ TEST(Excitation, ASpatialArmsDesignBeatsTheBundledOneWithinEveryLimit) {
   EXPECT_LT(r.condition_number, 1.2 * bundled_cond) << bundled_cond;
   // The criterion of the design is that of its trajectory, recomputed.
   EXPECT_EQ(evaluate_excitation(robot, r.trajectory, o).condition_number, r.condition_number);
-  Eigen::VectorXd q, dq, ddq;
-  for (double t : {0.0, 1.0 / o.base_frequency}) {
-    evaluate_reference(r.trajectory, 6, t, q, dq, ddq);
-    EXPECT_LT(dq.cwiseAbs().maxCoeff(), 1e-12);
-    EXPECT_LT(ddq.cwiseAbs().maxCoeff(), 1e-12);
-  }
-  // The kinematic limits on a grid 10x finer than the search's.
-  for (int k = 0; k < 2000; ++k) {
-    evaluate_reference(r.trajectory, 6, k * 0.005, q, dq, ddq);
-    for (int i = 0; i < 6; ++i) {
-      EXPECT_LE(std::abs(q(i) - o.q0(i)), o.position_range(i) * 1.005);
-      EXPECT_LE(std::abs(dq(i)), o.velocity_limit(i) * 1.005);
-      EXPECT_LE(std::abs(ddq(i)), o.acceleration_limit(i) * 1.005);
-    }
-  }
+  // At rest at both ends; the kinematic limits on a grid 10x finer than the search's.
+  expect_at_rest_and_within_limits(r.trajectory, o, 1.005);
 }
 
 TEST(Excitation, TrajectoryFileDrivesAScenario) {
