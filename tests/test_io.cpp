@@ -357,6 +357,17 @@ viscous: *l
               std::string::npos)
         << e.what();
   }
+  // An alias inside its own anchor is a cycle: the duplicate-key walk
+  // overflowed the stack on it (fuzz_scenario, 2026-12-21).
+  try {
+    (void)load_robot(d.write("cycle.yaml", "format: hosmo-robot/1\na: &a [1, *a]\njoints: 2\n"));
+    FAIL() << "a cyclic alias was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("nested more than 200 levels deep (an alias '*name' "
+                                         "inside its own anchor's value?)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Robot, PhysicalLinksGiveBaseParameters) {

@@ -228,7 +228,13 @@ namespace {
 constexpr long kAliasNodeSlack = 100000;
 
 void check_duplicate_keys(const YAML::Node& n, const std::string& path, const std::string& at,
-                          long& budget) {
+                          long& budget, int depth = 0) {
+  // An alias inside its own anchor ('&a [*a]') is a cycle: without a bound
+  // the walk overflowed the stack before the node budget ran out.
+  if (depth > 200)
+    throw InputError::at(path, n.Mark().line + 1, at,
+                         "nested more than 200 levels deep (an alias '*name' inside its own "
+                         "anchor's value?): write the values out");
   if (--budget < 0)
     throw InputError::at(path, n.Mark().line + 1, at,
                          "its aliases ('*name') expand the document past its size in bytes plus " +
@@ -245,12 +251,12 @@ void check_duplicate_keys(const YAML::Node& n, const std::string& path, const st
                                "duplicate key (first given at line " + std::to_string(first) +
                                    "; give each key once)");
       seen.emplace_back(k, line);
-      check_duplicate_keys(kv.second, path, at.empty() ? k : at + "." + k, budget);
+      check_duplicate_keys(kv.second, path, at.empty() ? k : at + "." + k, budget, depth + 1);
     }
   } else if (n.IsSequence()) {
     std::size_t i = 0;
     for (const auto& e : n)
-      check_duplicate_keys(e, path, at + "[" + std::to_string(i++) + "]", budget);
+      check_duplicate_keys(e, path, at + "[" + std::to_string(i++) + "]", budget, depth + 1);
   }
 }
 }  // namespace
