@@ -110,6 +110,12 @@ if [ $mpi = 1 ]; then
   cmp <(grep '^[0-9]' s_np2.csv) <(grep '^[0-9]' s_local.csv | head -n $((k + 1))) ||
     fail "2 ranks stopped by a signal evaluated other points than one process"
   echo "campaign.sh: SIGUSR1 stopped a 2-rank tune after $k evaluations, written once, as one process's first $k"
+  # --resume on 2 ranks gives those back and ends where one process ends.
+  mpirun_ -np 2 "$hosmo" tune -q --model data/model.yaml --scenarios data/tuning_small.yaml \
+    --max-evals "$n1" --threads 1 --out s_resumed.yaml --history s_resumed.csv --resume s_np2.csv
+  cmp s_resumed.yaml s_local.yaml || fail "tune --resume on 2 ranks wrote another config"
+  cmp s_resumed.csv s_local.csv || fail "tune --resume on 2 ranks wrote another history"
+  echo "campaign.sh: --resume on 2 ranks gave the $k back and wrote one process's config and history"
 else
   echo "campaign.sh: the MPI checks are skipped (nompi given, hosmo without MPI, or no mpirun)"
 fi

@@ -820,7 +820,8 @@ TEST(Cli, ASignalStopsTuneAndTheBestConfigSoFarIsWritten) {
     EXPECT_NE(slurp(out).find("    evaluations: " + std::to_string(k) + "\n"), std::string::npos);
     EXPECT_NE(slurp(dir / "summary.json").find("\"stopped\": \"" + how + "\""), std::string::npos);
     const std::string h = slurp(hist);
-    EXPECT_NE(h.find("# stopped " + how + "\nevaluation,objective,best\n"), std::string::npos);
+    EXPECT_NE(h.find("# stopped " + how + "\nevaluation,objective,best,ln_alpha1,"),
+              std::string::npos);
     EXPECT_NE(h.find("\n" + std::to_string(k) + ","), std::string::npos);
     EXPECT_EQ(h.find("\n" + std::to_string(k + 1) + ","), std::string::npos);
     // A config that deploys as any other.
@@ -829,6 +830,21 @@ TEST(Cli, ASignalStopsTuneAndTheBestConfigSoFarIsWritten) {
             config("datasets/comau/paper_exp.csv"));
     EXPECT_EQ(obs.code, 0) << obs.output;
     expect_no_temporaries(dir);
+    // --resume gives the stopped evaluations back: the result is an
+    // uninterrupted tune's, byte for byte.  (A budget whose global phase,
+    // 60 %, holds the K evaluations: the global phase's points do not
+    // depend on the budget, and --resume checks each.)
+    const std::string n1 = std::to_string((k + 1) * 5 / 3 + 10);
+    const std::string t =
+        "tune -q --model " + model + " --scenarios " + small + " --max-evals " + n1 + " --out ";
+    const RunResult fresh =
+        run(t + (dir / "fresh.yaml").string() + " --history " + (dir / "fresh.csv").string());
+    ASSERT_EQ(fresh.code, 0) << fresh.output;
+    const RunResult resumed = run(t + (dir / "resumed.yaml").string() + " --history " +
+                                  (dir / "resumed.csv").string() + " --resume " + hist);
+    ASSERT_EQ(resumed.code, 0) << resumed.output;
+    EXPECT_EQ(slurp(dir / "resumed.yaml"), slurp(dir / "fresh.yaml"));
+    EXPECT_EQ(slurp(dir / "resumed.csv"), slurp(dir / "fresh.csv"));
   }
   {
     // Two signals at once (the child stopped while they arrive): the
@@ -873,6 +889,91 @@ TEST(Cli, ASignalStopsTuneAndTheBestConfigSoFarIsWritten) {
   fs::remove_all(dir);
 }
 
+// tune --resume: a stopped tune's history (its first rows: see the signal
+// test above and tests/campaign.sh) makes the uninterrupted tune's outputs,
+// and a history of another tune is refused, naming where it parts.
+TEST(Cli, TuneResumesFromAStoppedTunesHistory) {
+  const fs::path dir = hosmo::test::scratch_dir("cli_tune_resume");
+  const std::string model = (dir / "model.yaml").string();
+  ASSERT_NO_FATAL_FAILURE(identify_nine_parameter_model(model));
+  const std::string base = "tune --model " + model + " --scenarios " +
+                           config("tests/data/tuning_small.yaml") + " --threads 2 ";
+  const std::string t = base + "--max-evals 40 ";
+  auto path = [&dir](const std::string& f) { return (dir / f).string(); };
+  const RunResult whole = run(t + "-q --out " + path("whole.yaml") + " --history " +
+                              path("whole.csv") + " --scores " + path("whole_scores.csv"));
+  ASSERT_EQ(whole.code, 0) << whole.output;
+  const std::string h = slurp(dir / "whole.csv");
+  // The header, then rows 0..40: each row's point in the optimiser's coordinates.
+  const std::size_t header = h.find("evaluation,objective,best,ln_alpha1,lambda_ratio1,a1,");
+  ASSERT_NE(header, std::string::npos) << h;
+  ASSERT_NE(h.find("\n40,"), std::string::npos);
+  // The first K rows, as a stopped tune writes them (with its note).
+  auto stopped_after = [&](int k) {
+    std::string text = "# format: hosmo-tune-history/1\n# stopped by signal 2 (Interrupt) after " +
+                       std::to_string(k) + " of 40 evaluations\n";
+    std::size_t at = h.find('\n', header) + 1;
+    text += h.substr(header, at - header);
+    for (int row = 0; row <= k; ++row) {
+      const std::size_t end = h.find('\n', at) + 1;
+      text += h.substr(at, end - at);
+      at = end;
+    }
+    return text;
+  };
+  for (const int k : {0, 12, 33, 40}) {
+    const std::string stopped = path("stopped" + std::to_string(k) + ".csv");
+    { std::ofstream(stopped) << stopped_after(k); }
+    const RunResult r = run(t + "--out " + path("r.yaml") + " --history " + path("r.csv") +
+                            " --scores " + path("r_scores.csv") + " --resume " + stopped);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(
+        r.output.find("tune: resumed from " + stopped + ": " + std::to_string(k) + " of its " +
+                      std::to_string(k) + " evaluations given back, not simulated again"),
+        std::string::npos)
+        << r.output;
+    EXPECT_EQ(slurp(dir / "r.yaml"), slurp(dir / "whole.yaml")) << k;
+    EXPECT_EQ(slurp(dir / "r.csv"), h) << k;
+    EXPECT_EQ(slurp(dir / "r_scores.csv"), slurp(dir / "whole_scores.csv")) << k;
+  }
+  // A history of another tune: exit 2, the file's line and column, nothing written.
+  const std::string s33 = path("stopped33.csv");
+  const auto refused = [&](const std::string& args, const std::string& said) {
+    fs::remove(dir / "no.yaml");
+    const RunResult r = run(args + " --out " + path("no.yaml") + " --resume " + s33);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(said), std::string::npos) << args << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(dir / "no.yaml")) << args;
+  };
+  // (Row 3, the search's first random point, is on line 4 + 3.)
+  refused(t + "--seed 2", s33 + ":7: field 'ln_alpha1': evaluation 3 of this tune is at ");
+  refused(t + "--margin 1.5", s33 + ":4: field 'objective': row 0 (the rule-based start) has J ");
+  refused(t + "--observer sub_optimal", s33 + ":3: the history's decision variables (ln_alpha1,");
+  refused(base + "--max-evals 0", "--resume gives back a search's evaluations, and --max-evals 0");
+  refused(t + "--history " + s33, "");  // an input is never overwritten
+  EXPECT_EQ(slurp(s33), stopped_after(33));
+  // A history without points (an older hosmo's, or --max-evals 0), and other files.
+  const std::string old = path("old.csv");
+  { std::ofstream(old) << "# format: hosmo-tune-history/1\nevaluation,objective,best\n0,5,5\n"; }
+  const std::string log = config("datasets/comau/paper_exp.csv");
+  const std::string gap = path("gap.csv");
+  {
+    std::string g = stopped_after(3);
+    g.replace(g.find("\n2,"), 3, "\n7,");
+    std::ofstream(gap) << g;
+  }
+  for (const auto& [file, said] : std::vector<std::pair<std::string, std::string>>{
+           {old, old + ":2: the history has no decision-variable columns"},
+           {log, log + ":1: not a tune --history file"},
+           {gap, gap + ":6: field 'evaluation': row 2 is evaluation 7"}}) {
+    const RunResult r = run(t + "--out " + path("no.yaml") + " --resume " + file);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(said), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "no.yaml"));
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
   const fs::path dir = hosmo::test::scratch_dir("cli_tune");
   // The paper's nine-parameter model (--extras none): on this small set its
@@ -895,7 +996,8 @@ TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
   EXPECT_NE(slurp(dir / "t2.yaml").find("optimum_holdout:"), std::string::npos);
   // The history starts at the start: row 0 is the summary's starting J.
   EXPECT_NE(slurp(dir / "h.csv").find("# format: hosmo-tune-history/1\n"), std::string::npos);
-  EXPECT_NE(slurp(dir / "h.csv").find("evaluation,objective,best\n0,"), std::string::npos);
+  EXPECT_NE(slurp(dir / "h.csv").find("evaluation,objective,best,ln_alpha1,"), std::string::npos);
+  EXPECT_NE(slurp(dir / "h.csv").find(",p,debounce\n0,"), std::string::npos);
   EXPECT_NE(slurp(dir / "h.csv").find("\n1,"), std::string::npos);
   EXPECT_EQ(slurp(dir / "s.csv").rfind("# format: hosmo-tune-scores/1\n", 0), 0u);
   EXPECT_NE(slurp(dir / "s.csv").find("holdout,optimum,holdout/s9/ramp/j3,3,"), std::string::npos);

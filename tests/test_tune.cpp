@@ -529,13 +529,14 @@ TEST(Objective, SustainedPeakIsTheLargestValueHeldForDSamples) {
 // --- the optimiser ---------------------------------------------------------------
 
 TuneResult run_tune(const Fixture& f, int threads, int evals, std::uint64_t seed,
-                    std::function<bool()> stop = {}) {
+                    std::function<bool()> stop = {}, const TuneReplay* replay = nullptr) {
   ThreadPool pool(threads);
   Evaluator ev(f.tuning, f.set.objective, f.set.scoring, pool);
   TuneOptions o;
   o.max_evals = evals;
   o.seed = seed;
   o.stop = std::move(stop);
+  o.replay = replay;
   return tune(f.start, Eigen::Vector3d::Constant(1.2), noise_acceleration(comau_model()),
               f.set.bounds, ev, o);
 }
@@ -607,6 +608,78 @@ TEST(Tuner, AStopKeepsTheBestOfTheEvaluationsMadeSoFar) {
   EXPECT_FALSE(never.stopped);
   EXPECT_EQ(never.history, whole.history);
   EXPECT_EQ(never.best.threshold, whole.best.threshold);
+}
+
+/// The first k evaluations of `r` as a stopped tune's --history holds them
+/// (row 0 on line 4 of "h.csv").
+TuneReplay replay_of(const TuneResult& r, int k) {
+  TuneReplay h;
+  h.source = "h.csv";
+  h.first_line = 4;
+  h.variables = r.coordinates;
+  h.start = r.start_score.objective;
+  h.start_x = r.start_x;
+  h.objective.assign(r.history.begin(), r.history.begin() + k);
+  h.x.assign(r.history_x.begin(), r.history_x.begin() + k);
+  return h;
+}
+
+// tune --resume: a search given back a stopped one's evaluations asks for the
+// same points, continues as the uninterrupted search, and evaluates only
+// what the history does not hold.
+TEST(Tuner, AResumedSearchIsTheUninterruptedOne) {
+  const Fixture& f = fixture();
+  const TuneResult whole = run_tune(f, 2, 60, 5);
+  ASSERT_EQ(whole.history_x.size(), 60u);
+  ASSERT_EQ(whole.start_x.size(), whole.coordinates.size());
+  ASSERT_EQ(whole.replayed, 0);
+  // K = 0 (row 0 alone), in the global phase, in the local one, all of it.
+  for (const int k : {0, 1, 20, 45, 60}) {
+    const TuneReplay h = replay_of(whole, k);
+    const TuneResult r = run_tune(f, 2, 60, 5, {}, &h);
+    EXPECT_EQ(r.replayed, k);
+    EXPECT_EQ(r.evaluations, 60);
+    EXPECT_EQ(r.history, whole.history) << k;
+    EXPECT_EQ(r.history_x, whole.history_x) << k;
+    EXPECT_EQ(r.algorithm, whole.algorithm);
+    EXPECT_EQ(r.best.threshold, whole.best.threshold);
+    EXPECT_EQ(r.best.alpha, whole.best.alpha);
+    EXPECT_EQ(r.best_score.objective, whole.best_score.objective);
+  }
+  // Given back, not evaluated again: a row's objective, changed, is what the
+  // search sees there (and so it takes that row's point as its best).
+  {
+    TuneReplay h = replay_of(whole, 20);
+    h.objective[10] = 1e-3;
+    const TuneResult r = run_tune(f, 2, 60, 5, {}, &h);
+    EXPECT_EQ(r.replayed, 20);
+    EXPECT_EQ(r.history[10], 1e-3);
+    EXPECT_EQ(r.history_x[10], whole.history_x[10]);
+  }
+  // A history of another tune is refused where it parts from this one.
+  auto refused = [&](const TuneReplay& h, std::uint64_t seed, const std::string& where) {
+    try {
+      (void)run_tune(f, 2, 60, seed, {}, &h);
+      ADD_FAILURE() << "not refused: " << where;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
+    }
+  };
+  // Another seed: CRS2's first point is the start (evaluation 2), its next
+  // a random one (evaluation 3, on row 3, line 4 + 3).
+  ASSERT_EQ(whole.history_x[1], whole.start_x);
+  refused(replay_of(whole, 20), 6,
+          "h.csv:7: field '" + whole.coordinates[0] + "': evaluation 3 of this tune is at ");
+  TuneReplay other_start = replay_of(whole, 20);
+  other_start.start *= 1.5;
+  refused(other_start, 5, "h.csv:4: field 'objective': row 0 (the rule-based start) has J ");
+  TuneReplay other_x0 = replay_of(whole, 20);
+  other_x0.start_x[0] += 1e-9;
+  refused(other_x0, 5,
+          "h.csv:4: field '" + whole.coordinates[0] + "': row 0 (the rule-based start) is at ");
+  TuneReplay other_variables = replay_of(whole, 20);
+  other_variables.variables.back() = "debounce_x";
+  refused(other_variables, 5, "h.csv:3: the history's decision variables (");
 }
 
 TEST(Tuner, DecisionSpaceRoundTripsTheStartAndRespectsTheBounds) {

@@ -17,6 +17,7 @@
 #include "hosmo/diagnosis/diagnosis.hpp"
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/json.hpp"
+#include "hosmo/io/log.hpp"
 #include "hosmo/io/observer.hpp"
 #include "hosmo/io/output.hpp"
 #include "hosmo/io/tuning_set.hpp"
@@ -148,6 +149,55 @@ std::string kind_path(const std::string& out, DecisionKind k) {
   return q.string();
 }
 
+}  // namespace
+
+TuneReplay read_tune_history(const std::string& path) {
+  const CsvTable t = read_csv(path);
+  bool format = false;
+  for (const auto& c : t.comments) format = format || c == "format: hosmo-tune-history/1";
+  if (!format)
+    throw InputError::at(path, 1, "",
+                         "not a tune --history file (no '# format: hosmo-tune-history/1' line)");
+  const long line0 = first_data_line(t);
+  const std::vector<std::string> order = {"evaluation", "objective", "best"};
+  for (std::size_t c = 0; c < order.size(); ++c)
+    if (t.header.size() <= c || t.header[c] != order[c])
+      throw InputError::at(path, line0 - 1, order[c],
+                           "the columns must begin evaluation,objective,best (as tune --history "
+                           "writes them)");
+  TuneReplay r;
+  r.source = path;
+  r.first_line = line0;
+  r.variables.assign(t.header.begin() + 3, t.header.end());
+  if (r.variables.empty())
+    throw InputError::at(path, line0 - 1, "",
+                         "the history has no decision-variable columns after "
+                         "evaluation,objective,best, so its points are unknown and it cannot be "
+                         "resumed (it is of a tune with --max-evals 0, or of an older hosmo)");
+  if (t.rows() == 0) throw InputError::at(path, line0, "", "the history has no rows");
+  const auto col = [&t](std::size_t c) -> const std::vector<double>& { return t.values[c]; };
+  for (std::size_t k = 0; k < t.rows(); ++k)
+    if (col(0)[k] != static_cast<double>(k))
+      throw InputError::at(path, line0 + static_cast<long>(k), "evaluation",
+                           "row " + std::to_string(k) + " is evaluation " +
+                               format_number(col(0)[k]) +
+                               ": a history's evaluations are 0, 1, 2, ... in order");
+  auto x_of = [&](std::size_t k) {
+    std::vector<double> x;
+    for (std::size_t c = 3; c < t.header.size(); ++c) x.push_back(col(c)[k]);
+    return x;
+  };
+  r.start = col(1)[0];
+  r.start_x = x_of(0);
+  for (std::size_t k = 1; k < t.rows(); ++k) {
+    r.objective.push_back(col(1)[k]);
+    r.x.push_back(x_of(k));
+  }
+  return r;
+}
+
+namespace {
+
 /// The objective of the config a session returns, on the hold-out runs.
 const SetScore& chosen_holdout(const TuningSessionSummary& s) {
   return s.start_kept ? s.start_holdout : s.best_holdout;
@@ -226,7 +276,7 @@ void add_tune(CLI::App& app, Action& action) {
     int max_evals = 800, threads = 0;
     long seed = 1;
     double margin = 1.2, global_share = 0.6;
-    std::string global = "GN_CRS2_LM", local = "LN_SBPLX", history, scores, write_logs;
+    std::string global = "GN_CRS2_LM", local = "LN_SBPLX", history, scores, write_logs, resume;
     bool json = false, quiet = false;
   };
   auto o = std::make_shared<Options>();
@@ -237,7 +287,8 @@ void add_tune(CLI::App& app, Action& action) {
       "identified model (docs/tuning.md), then writes the deployable config. --max-evals 0 "
       "writes the rule-based start (the config 'export' writes) for comparison. Ctrl-C "
       "stops the search at the end of its evaluation and writes the best config so far "
-      "(exit 130; under mpirun send SIGUSR1); a second Ctrl-C quits without writing.\n"
+      "(exit 130; under mpirun send SIGUSR1); a second Ctrl-C quits without writing. "
+      "--resume continues a stopped tune from its --history.\n"
       "Example: hosmo tune --model model.yaml --out observer.yaml --scenarios "
       "configs/tuning/comau_default.yaml --calibrate datasets/comau/excitation.csv");
   add_rule_options(sub, o->rule, /*allow_all=*/true);
@@ -276,6 +327,12 @@ void add_tune(CLI::App& app, Action& action) {
   sub->add_option("--history", o->history,
                   "CSV of the objective of every evaluation (with --decision all, also one per "
                   "kind, as --out)");
+  sub->add_option(
+         "--resume", o->resume,
+         "a stopped tune's --history: its evaluations are given back to the search instead of "
+         "being simulated again, so the result is the uninterrupted tune's, bit for bit (the "
+         "same inputs and options; with --decision all, the per-kind histories beside it)")
+      ->check(existing_input());
   sub->add_option("--scores", o->scores,
                   "CSV of every run's scores (set, stage, run, joint, onset, delay, isolation, "
                   "NRMSE, false alarms) at the start and the optimum");
@@ -315,6 +372,17 @@ void add_tune(CLI::App& app, Action& action) {
           if (!o->scores.empty()) plan.output(kind_path(o->scores, k), "--scores (per kind)");
         }
       if (!o->write_logs.empty()) plan.output_dir(o->write_logs, "--write-logs");
+      // The histories to resume from: one per kind, as --history wrote them.
+      std::vector<std::string> resume_files;
+      if (!o->resume.empty()) {
+        if (o->max_evals == 0)
+          throw InputError(
+              "--resume gives back a search's evaluations, and --max-evals 0 makes "
+              "none: give the stopped tune's --max-evals");
+        for (DecisionKind k : kinds)
+          resume_files.push_back(kinds.size() > 1 ? kind_path(o->resume, k) : o->resume);
+        for (const auto& f : resume_files) plan.input(f);
+      }
       plan.check();
       // Before any simulation: a bad local algorithm used to fail only
       // after the global phase.
@@ -328,6 +396,12 @@ void add_tune(CLI::App& app, Action& action) {
       plan.check();
       const RobotDescription robot = model.identified_robot();
       TuningSessionOptions so;
+      std::vector<std::size_t> so_replay_rows;
+      const std::vector<std::string>& so_replays = resume_files;
+      for (const auto& f : resume_files) {
+        so.replays.push_back(read_tune_history(f));
+        so_replay_rows.push_back(so.replays.back().objective.size());
+      }
       const std::vector<FileDigest> calibration = read_calibration_logs(o->calibrate, robot, so);
       ThreadPool pool(o->threads);
       so.comm = &comm;
@@ -476,19 +550,24 @@ void add_tune(CLI::App& app, Action& action) {
             "# evaluation 0 is the rule-based start; then every objective evaluation in order\n";
         if (r.stopped)
           csv += "# stopped " + stopped_text(in.stop_signal, r.evaluations, in.max_evals) + "\n";
-        csv += "evaluation,objective,best\n0,";
-        append_number(csv, r.start_score.objective);
-        csv += ",";
-        append_number(csv, r.start_score.objective);
+        // Then the point of each row, in the optimiser's coordinates (what
+        // --resume compares, to the last bit: shortest round trip).
+        csv += "evaluation,objective,best";
+        for (const auto& c : r.coordinates) csv += "," + c;
         csv += "\n";
+        auto row = [&csv](std::size_t i, double J, double best, const std::vector<double>& x) {
+          csv += std::to_string(i) + ",";
+          append_number(csv, J);
+          csv += ",";
+          append_number(csv, best);
+          for (double v : x) csv += ",", append_number(csv, v);
+          csv += "\n";
+        };
+        row(0, r.start_score.objective, r.start_score.objective, r.start_x);
         double best = r.start_score.objective;
         for (std::size_t i = 0; i < r.history.size(); ++i) {
           best = std::min(best, r.history[i]);
-          csv += std::to_string(i + 1) + ",";
-          append_number(csv, r.history[i]);
-          csv += ",";
-          append_number(csv, best);
-          csv += "\n";
+          row(i + 1, r.history[i], best, r.history_x[i]);
         }
         return csv;
       };
@@ -565,11 +644,19 @@ void add_tune(CLI::App& app, Action& action) {
       }
       if (!quiet) {
         if (stop_sig != 0)
-          std::fprintf(stderr,
-                       "tune: stopped %s; the summary and %s are of those (a rerun with the "
-                       "same options runs the whole search)\n",
-                       stopped_text(stop_sig, r.evaluations, o->max_evals).c_str(),
-                       o->rule.out.c_str());
+          std::fprintf(
+              stderr, "tune: stopped %s; the summary and %s are of those (%s)\n",
+              stopped_text(stop_sig, r.evaluations, o->max_evals).c_str(), o->rule.out.c_str(),
+              o->history.empty()
+                  ? "a rerun with the same options runs the whole search; with "
+                    "--history H it can be resumed by --resume H"
+                  : ("resume it with the same options and --resume " + o->history).c_str());
+        for (std::size_t i = 0; i < sessions.size(); ++i)
+          if (i < so_replays.size())
+            std::fprintf(stderr,
+                         "tune: resumed from %s: %d of its %zu evaluations given back, not "
+                         "simulated again\n",
+                         so_replays[i].c_str(), sessions[i].result.replayed, so_replay_rows[i]);
         std::fprintf(stderr,
                      "tune: %s, %d evaluations in %.1f s; tuning: %s -> %s; hold-out: %s -> %s "
                      "-> %s\n",

@@ -128,6 +128,10 @@ std::vector<FileDigest> read_calibration_logs(const std::vector<std::string>& fi
                                               const RobotDescription& robot,
                                               TuningSessionOptions& so);
 
+/// A `tune --history` file as the evaluations `tune --resume` gives back;
+/// InputError naming the file, line and column for anything else.
+TuneReplay read_tune_history(const std::string& path);
+
 /// The provenance `tune` writes into a tuned observer.yaml.
 ObserverProvenance tuned_provenance(const TuningSessionSummary& session, const TunedInputs& in);
 

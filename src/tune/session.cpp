@@ -56,12 +56,14 @@ std::vector<TuningSessionSummary> run_tuning_sessions(const ModelFile& model, co
   Evaluator tuning(tuning_runs, set.objective, set.scoring, pool, comm);
   Evaluator holdout(holdout_runs, set.objective, set.scoring, pool, comm);
   std::vector<TuningSessionSummary> out;
-  for (const ObserverConfig& start : starts) {
+  for (std::size_t i = 0; i < starts.size(); ++i) {
     TuningSessionSummary s;
     s.tuning_runs = tuning_runs.size();
     s.holdout_runs = holdout_runs.size();
-    s.result = tune(start, options.start_margin, noise_acceleration(model), set.bounds, tuning,
-                    options.tune);
+    TuneOptions to = options.tune;
+    to.replay = i < options.replays.size() ? &options.replays[i] : nullptr;
+    s.result =
+        tune(starts[i], options.start_margin, noise_acceleration(model), set.bounds, tuning, to);
     s.start_holdout = holdout.score(s.result.start);
     // No evaluation (--max-evals 0, or a stop before the search): the best
     // is the start, and its score is the start's, bit for bit.

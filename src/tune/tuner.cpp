@@ -109,6 +109,12 @@ std::vector<double> DecisionSpace::upper() const {
   return x;
 }
 
+std::vector<std::string> DecisionSpace::coordinate_names() const {
+  std::vector<std::string> names;
+  for (const auto& v : vars_) names.push_back(v.log_scale ? "ln_" + v.name : v.name);
+  return names;
+}
+
 ObserverConfig DecisionSpace::apply(const std::vector<double>& x, Eigen::VectorXd& margin) const {
   ObserverConfig c = start_;
   margin = Eigen::VectorXd::Zero(start_margin_.size());
@@ -201,6 +207,33 @@ struct Search {
   std::vector<double> best_x;
   double best = std::numeric_limits<double>::infinity();
   double margin_lo = 1.1;
+  /// A replayed row that is not the point asked for (TuneOptions::replay):
+  /// the search is ended and tune() throws this.
+  std::string replay_error;
+
+  [[nodiscard]] int replay_rows() const {
+    return options->replay ? static_cast<int>(options->replay->objective.size()) : 0;
+  }
+  /// Whether replayed row k (evaluation k + 1, history row k + 1) is the
+  /// point x; if not, replay_error says where they part.
+  bool check_replayed(int k, const std::vector<double>& x) {
+    const TuneReplay& r = *options->replay;
+    const auto& held = r.x[static_cast<std::size_t>(k)];
+    for (std::size_t c = 0; c < x.size(); ++c)
+      if (held[c] != x[c]) {
+        replay_error = InputError::at(r.source, r.first_line + k + 1, r.variables[c],
+                                      "evaluation " + std::to_string(k + 1) +
+                                          " of this tune is at " + format_number(x[c]) +
+                                          ", the history's at " + format_number(held[c]) +
+                                          ": the history is of another tune (give --resume the "
+                                          "--history of a tune with the same inputs and "
+                                          "options: --seed, --max-evals, --global-share, "
+                                          "--global, --local, the observer and decision)")
+                           .what();
+        return false;
+      }
+    return true;
+  }
 
   /// Asks TuneOptions::stop (after an evaluation): true ends the search.
   bool asked_to_stop() {
@@ -215,13 +248,22 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   // After a stop: force_stop() is not checked everywhere (GN_CRS2_LM's
   // initial population goes on calling), so the calls left are refused
   // here, neither evaluated nor counted.
-  if (s.result->stopped) return std::numeric_limits<double>::infinity();
+  if (s.result->stopped || !s.replay_error.empty()) return std::numeric_limits<double>::infinity();
   const std::vector<double> xv(x, x + n);
-  Eigen::VectorXd margin;
-  ObserverConfig c = s.space->apply(xv, margin);
-  const double J = s.eval->score_robust(c, margin, s.margin_lo).objective;
+  double J = 0;
+  if (const int k = s.result->evaluations; s.options->replay && k < s.replay_rows()) {
+    // Row k + 1 of the history, if it is this point to the last bit.
+    if (!s.check_replayed(k, xv)) throw nlopt::forced_stop();
+    J = s.options->replay->objective[static_cast<std::size_t>(k)];
+    ++s.result->replayed;
+  } else {
+    Eigen::VectorXd margin;
+    ObserverConfig c = s.space->apply(xv, margin);
+    J = s.eval->score_robust(c, margin, s.margin_lo).objective;
+  }
   ++s.result->evaluations;
   s.result->history.push_back(J);
+  s.result->history_x.push_back(xv);
   if (J < s.best) {
     s.best = J;
     s.best_x = xv;
@@ -230,6 +272,39 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   // NLopt's C++ wrapper turns this into force_stop(); optimize() rethrows it.
   if (s.asked_to_stop()) throw nlopt::forced_stop();
   return J;
+}
+
+/// A replay's row 0 and columns against this tune's start (TuneReplay).
+void check_replay_start(const TuneReplay& h, const TuneResult& r) {
+  if (h.variables != r.coordinates) {
+    std::string mine, theirs;
+    for (const auto& v : r.coordinates) mine += (mine.empty() ? "" : ",") + v;
+    for (const auto& v : h.variables) theirs += (theirs.empty() ? "" : ",") + v;
+    throw InputError::at(h.source, h.first_line - 1, "",
+                         "the history's decision variables (" + theirs + ") are not this tune's (" +
+                             mine +
+                             "): it is of another observer kind, decision or robot (give "
+                             "--resume the --history of the same tune)");
+  }
+  // (A reader builds rows of the header's width; a caller may not.)
+  bool widths = h.start_x.size() == h.variables.size() && h.x.size() == h.objective.size();
+  for (const auto& x : h.x) widths = widths && x.size() == h.variables.size();
+  if (!widths)
+    throw InputError::at(h.source, 0, "", "a replay's rows must have one x per variable");
+  for (std::size_t c = 0; c < r.start_x.size(); ++c)
+    if (h.start_x[c] != r.start_x[c])
+      throw InputError::at(h.source, h.first_line, h.variables[c],
+                           "row 0 (the rule-based start) is at " + format_number(h.start_x[c]) +
+                               ", this tune's start at " + format_number(r.start_x[c]) +
+                               ": the history is of a tune with other inputs (the model, the "
+                               "tuning set, the --calibrate logs or the rule options differ)");
+  if (h.start != r.start_score.objective)
+    throw InputError::at(
+        h.source, h.first_line, "objective",
+        "row 0 (the rule-based start) has J " + format_number(h.start) + ", this tune's start " +
+            format_number(r.start_score.objective) +
+            ": the history is of a tune with other inputs (the model, the tuning set, the "
+            "--calibrate logs, --margin or the rule options differ)");
 }
 
 int run_phase(Search& s, const std::string& name, std::vector<double> x0, int evals) {
@@ -253,6 +328,7 @@ int run_phase(Search& s, const std::string& name, std::vector<double> x0, int ev
     // the best point so far stands
   } catch (const nlopt::forced_stop&) {
   }
+  if (!s.replay_error.empty()) throw InputError(s.replay_error);
   return s.result->evaluations - before;
 }
 
@@ -273,20 +349,33 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
   r.best_margin = start_margin;
   r.best_score = r.start_score;
   r.algorithm = "none (rule-based start)";
-  if (o.max_evals <= 0) return r;
-
   // From the calibrated start: the decision's shape (a CUSUM's drift) is
   // what calibration found; every other variable is as `start` had it.
+  // (Not built for --max-evals 0, which has no search: a start whose
+  // bounds are empty is still written.)
+  if (o.max_evals <= 0) return r;
   const DecisionSpace space(r.start, start_margin, noise_acc, bounds);
-  Search s{&space, &tuning, &o, &r, space.start(), r.start_score.objective, bounds.margin_lo};
+  r.coordinates = space.coordinate_names();
+  r.start_x = space.start();
+  if (o.replay) check_replay_start(*o.replay, r);
+
+  Search s{&space, &tuning, &o, &r, space.start(), r.start_score.objective, bounds.margin_lo, {}};
   if (s.asked_to_stop()) return r;  // e.g. a signal during the simulation: the start
   // The start again with robust thresholds: the first point of the search.
   {
-    Eigen::VectorXd extra;
-    ObserverConfig c = space.apply(space.start(), extra);
-    const double J = tuning.score_robust(c, extra, bounds.margin_lo).objective;
+    double J = 0;
+    if (s.replay_rows() > 0) {
+      if (!s.check_replayed(0, space.start())) throw InputError(s.replay_error);
+      J = o.replay->objective.front();
+      ++r.replayed;
+    } else {
+      Eigen::VectorXd extra;
+      ObserverConfig c = space.apply(space.start(), extra);
+      J = tuning.score_robust(c, extra, bounds.margin_lo).objective;
+    }
     ++r.evaluations;
     r.history.push_back(J);
+    r.history_x.push_back(space.start());
     if (o.progress) o.progress(r.evaluations, std::min(J, s.best));
     if (J < s.best) s.best = J, s.best_x = space.start();
     (void)s.asked_to_stop();  // the phases below then make no evaluation

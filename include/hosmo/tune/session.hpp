@@ -39,6 +39,10 @@ struct TuningSessionOptions {
   /// With several ranks, simulate every run on every rank (not only the
   /// rank's own), for an after_simulation that needs them all.
   bool simulate_all = false;
+  /// An earlier run's evaluations per start (tune --resume), in the starts'
+  /// order; fewer than the starts: the others have none.  tune.replay is
+  /// set from it for each start.
+  std::vector<TuneReplay> replays;
 };
 
 struct TuningSessionSummary {

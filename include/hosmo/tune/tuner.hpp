@@ -37,6 +37,9 @@ class DecisionSpace {
   [[nodiscard]] std::vector<double> start() const;
   [[nodiscard]] std::vector<double> lower() const;
   [[nodiscard]] std::vector<double> upper() const;
+  /// The names of the optimiser's coordinates, in order: a variable's name,
+  /// "ln_" before it for a log-scale one (tune --history's x columns).
+  [[nodiscard]] std::vector<std::string> coordinate_names() const;
   /// Applies x to a copy of the start config; margins into `margin`.
   [[nodiscard]] ObserverConfig apply(const std::vector<double>& x, Eigen::VectorXd& margin) const;
 
@@ -45,6 +48,20 @@ class DecisionSpace {
   ObserverConfig start_;
   Eigen::VectorXd start_margin_;
   std::vector<Variable> vars_;
+};
+
+/// Evaluations of an earlier run of the same tune, read from its --history
+/// (tune --resume): the search is given their objectives back instead of
+/// evaluating again, as long as it asks for the same points, bit for bit.
+/// The search and so its result are then the uninterrupted run's.
+struct TuneReplay {
+  std::string source;                  ///< the file, for messages
+  long first_line = 0;                 ///< the file line of row 0
+  std::vector<std::string> variables;  ///< the x columns (DecisionSpace::coordinate_names)
+  double start = 0;                    ///< row 0: the calibrated start's objective
+  std::vector<double> start_x;         ///< row 0's x: the start
+  std::vector<double> objective;       ///< rows 1..K, in order
+  std::vector<std::vector<double>> x;  ///< rows 1..K, the optimiser's coordinates
 };
 
 struct TuneOptions {
@@ -60,6 +77,11 @@ struct TuneOptions {
   /// there, and the result is the best of the evaluations made so far
   /// (TuneResult::stopped).  Empty: the search runs its whole budget.
   std::function<bool()> stop;
+  /// An earlier run's evaluations to give back (null: none).  Its rows must
+  /// be this tune's: the same start objective and variables (InputError
+  /// naming the file's line otherwise), and every replayed row the point the
+  /// search asks for (InputError at the first that is not).
+  const TuneReplay* replay = nullptr;
 };
 
 struct TuneResult {
@@ -69,6 +91,12 @@ struct TuneResult {
   int evaluations = 0;
   std::string algorithm;        ///< e.g. "GN_CRS2_LM (480) + LN_SBPLX (320)"
   std::vector<double> history;  ///< objective of every evaluation, in order
+  /// The optimiser's point of every evaluation (history's order), and the
+  /// names of its coordinates; start_x is the start's (history row 0).
+  std::vector<std::vector<double>> history_x;
+  std::vector<std::string> coordinates;
+  std::vector<double> start_x;
+  int replayed = 0;  ///< evaluations given back from TuneOptions::replay
   /// TuneOptions::stop ended the search before its budget: `evaluations`
   /// of max_evals were made, and `best` is the best of them.
   bool stopped = false;
