@@ -788,6 +788,22 @@ TEST(Cli, ASignalStopsTuneAndTheBestConfigSoFarIsWritten) {
   ASSERT_NO_FATAL_FAILURE(identify_nine_parameter_model(model));
   const std::string small = config("tests/data/tuning_small.yaml");
   const std::string out = (dir / "tuned.yaml").string(), hist = (dir / "h.csv").string();
+  // --resume gives a stopped tune's K evaluations back: the result is an
+  // uninterrupted tune's, byte for byte.  (A budget whose global phase, 60 %,
+  // holds the K evaluations: the global phase's points do not depend on the
+  // budget, and --resume checks each.)
+  const auto expect_resumed_as_uninterrupted = [&](const std::string& history, int k) {
+    const std::string t = "tune -q --model " + model + " --scenarios " + small + " --max-evals " +
+                          std::to_string((k + 1) * 5 / 3 + 10) + " --out ";
+    const RunResult fresh =
+        run(t + (dir / "fresh.yaml").string() + " --history " + (dir / "fresh.csv").string());
+    ASSERT_EQ(fresh.code, 0) << fresh.output;
+    const RunResult resumed = run(t + (dir / "resumed.yaml").string() + " --history " +
+                                  (dir / "resumed.csv").string() + " --resume " + history);
+    ASSERT_EQ(resumed.code, 0) << resumed.output;
+    EXPECT_EQ(slurp(dir / "resumed.yaml"), slurp(dir / "fresh.yaml"));
+    EXPECT_EQ(slurp(dir / "resumed.csv"), slurp(dir / "fresh.csv"));
+  };
   {
     TuneChild c({"--model", model, "--scenarios", small, "--max-evals", "1000000", "--out", out,
                  "--history", hist, "--json"},
@@ -830,21 +846,35 @@ TEST(Cli, ASignalStopsTuneAndTheBestConfigSoFarIsWritten) {
             config("datasets/comau/paper_exp.csv"));
     EXPECT_EQ(obs.code, 0) << obs.output;
     expect_no_temporaries(dir);
-    // --resume gives the stopped evaluations back: the result is an
-    // uninterrupted tune's, byte for byte.  (A budget whose global phase,
-    // 60 %, holds the K evaluations: the global phase's points do not
-    // depend on the budget, and --resume checks each.)
-    const std::string n1 = std::to_string((k + 1) * 5 / 3 + 10);
-    const std::string t =
-        "tune -q --model " + model + " --scenarios " + small + " --max-evals " + n1 + " --out ";
-    const RunResult fresh =
-        run(t + (dir / "fresh.yaml").string() + " --history " + (dir / "fresh.csv").string());
-    ASSERT_EQ(fresh.code, 0) << fresh.output;
-    const RunResult resumed = run(t + (dir / "resumed.yaml").string() + " --history " +
-                                  (dir / "resumed.csv").string() + " --resume " + hist);
-    ASSERT_EQ(resumed.code, 0) << resumed.output;
-    EXPECT_EQ(slurp(dir / "resumed.yaml"), slurp(dir / "fresh.yaml"));
-    EXPECT_EQ(slurp(dir / "resumed.csv"), slurp(dir / "fresh.csv"));
+    ASSERT_NO_FATAL_FAILURE(expect_resumed_as_uninterrupted(hist, k));
+  }
+  {
+    // Killed outright (SIGKILL: no handler runs): the last checkpoint of
+    // --history holds the evaluations up to it, and --resume continues.
+    const std::string killed = (dir / "killed.csv").string();
+    TuneChild c({"--model", model, "--scenarios", small, "--max-evals", "1000000", "--out",
+                 (dir / "killed.yaml").string(), "--history", killed, "--checkpoint", "0.05"},
+                (dir / "killed.json").string());
+    ASSERT_GT(c.pid, 0);
+    ASSERT_TRUE(c.wait_for("evaluations, best J")) << c.err;
+    for (int i = 0; i < 3000 && !fs::exists(killed); ++i) ::usleep(20000);
+    ASSERT_TRUE(fs::exists(killed)) << "no checkpoint within 60 s";
+    ASSERT_EQ(::kill(c.pid, SIGKILL), 0);
+    const int status = c.finish();
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << c.err;
+    EXPECT_FALSE(fs::exists(dir / "killed.yaml"));
+    const std::string h = slurp(killed);
+    const std::string said = "\n# checkpoint after ";
+    const std::size_t at = h.find(said);
+    ASSERT_NE(at, std::string::npos) << h.substr(0, 300);
+    const int k = std::stoi(h.substr(at + said.size()));
+    EXPECT_NE(h.find(" of 1000000 evaluations (the tune was still running; --resume continues it)\n"
+                     "evaluation,objective,best,"),
+              std::string::npos);
+    EXPECT_NE(h.find("\n" + std::to_string(k) + ","), std::string::npos);
+    EXPECT_EQ(h.find("\n" + std::to_string(k + 1) + ","), std::string::npos);
+    ASSERT_NO_FATAL_FAILURE(expect_resumed_as_uninterrupted(killed, k));
+    expect_no_temporaries(dir);
   }
   {
     // Two signals at once (the child stopped while they arrive): the

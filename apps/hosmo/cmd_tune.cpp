@@ -226,6 +226,37 @@ std::string stopped_text(int sig, int evaluations, int max_evals) {
 }
 }  // namespace
 
+namespace {
+/// A tune's `--history` (hosmo-tune-history/1): `note`, if any, as a comment
+/// line before the header.
+std::string history_csv(const TuneResult& r, const std::string& note) {
+  std::string csv =
+      "# format: hosmo-tune-history/1\n"
+      "# evaluation 0 is the rule-based start; then every objective evaluation in order\n";
+  if (!note.empty()) csv += "# " + note + "\n";
+  // Then the point of each row, in the optimiser's coordinates (what
+  // --resume compares, to the last bit: shortest round trip).
+  csv += "evaluation,objective,best";
+  for (const auto& c : r.coordinates) csv += "," + c;
+  csv += "\n";
+  auto row = [&csv](std::size_t i, double J, double best, const std::vector<double>& x) {
+    csv += std::to_string(i) + ",";
+    append_number(csv, J);
+    csv += ",";
+    append_number(csv, best);
+    for (double v : x) csv += ",", append_number(csv, v);
+    csv += "\n";
+  };
+  row(0, r.start_score.objective, r.start_score.objective, r.start_x);
+  double best = r.start_score.objective;
+  for (std::size_t i = 0; i < r.history.size(); ++i) {
+    best = std::min(best, r.history[i]);
+    row(i + 1, r.history[i], best, r.history_x[i]);
+  }
+  return csv;
+}
+}  // namespace
+
 ObserverProvenance tuned_provenance(const TuningSessionSummary& session, const TunedInputs& in) {
   const TuneResult& r = session.result;
   const SetScore& start_holdout = session.start_holdout;
@@ -275,7 +306,7 @@ void add_tune(CLI::App& app, Action& action) {
     std::vector<std::string> calibrate;
     int max_evals = 800, threads = 0;
     long seed = 1;
-    double margin = 1.2, global_share = 0.6;
+    double margin = 1.2, global_share = 0.6, checkpoint = 30;
     std::string global = "GN_CRS2_LM", local = "LN_SBPLX", history, scores, write_logs, resume;
     bool json = false, quiet = false;
   };
@@ -327,6 +358,13 @@ void add_tune(CLI::App& app, Action& action) {
   sub->add_option("--history", o->history,
                   "CSV of the objective of every evaluation (with --decision all, also one per "
                   "kind, as --out)");
+  sub->add_option("--checkpoint", o->checkpoint,
+                  "with --history: rewrite it every this many seconds during the search, so "
+                  "that a tune killed outright (SIGKILL, a lost node) can be resumed from it "
+                  "(0: write it at the end only)")
+      ->capture_default_str()
+      ->check(finite_number())
+      ->check(CLI::Range(0.0, 1e6));
   sub->add_option(
          "--resume", o->resume,
          "a stopped tune's --history: its evaluations are given back to the search instead of "
@@ -500,6 +538,30 @@ void add_tune(CLI::App& app, Action& action) {
           inner(done + evals, best);
         };
       }
+      // Checkpoints: the history so far, rewritten (atomically) every
+      // --checkpoint seconds of the search, by rank 0.
+      double last_checkpoint = -1;
+      bool checkpoint_failed = false;
+      if (root && !o->history.empty() && o->checkpoint > 0)
+        so.checkpoint = [&](std::size_t i, const TuneResult& r) {
+          const double t = elapsed();
+          if (checkpoint_failed) return;
+          if (last_checkpoint < 0) last_checkpoint = t;  // from the search's first evaluation
+          if (t - last_checkpoint < o->checkpoint) return;
+          last_checkpoint = t;
+          const std::string path = kinds.size() > 1 ? kind_path(o->history, kinds[i]) : o->history;
+          try {
+            write_output(path, history_csv(r, "checkpoint after " + std::to_string(r.evaluations) +
+                                                  " of " + std::to_string(o->max_evals) +
+                                                  " evaluations (the tune was still running; "
+                                                  "--resume continues it)"));
+          } catch (const std::exception& e) {
+            // The search goes on; its end writes (or fails) as always.
+            if (!quiet)
+              std::fprintf(stderr, "\ntune: warning: no more checkpoints: %s\n", e.what());
+            checkpoint_failed = true;
+          }
+        };
       const std::vector<TuningSessionSummary> sessions =
           run_tuning_sessions(model, set, starts, std::move(so), pool);
       if (tty && o->max_evals > 0) std::fprintf(stderr, "\n");
@@ -545,31 +607,9 @@ void add_tune(CLI::App& app, Action& action) {
       inputs.push_back(o->scenarios);
       // The small outputs first: all of them are formatted before any is written.
       auto history_of = [&in](const TuneResult& r) {
-        std::string csv =
-            "# format: hosmo-tune-history/1\n"
-            "# evaluation 0 is the rule-based start; then every objective evaluation in order\n";
-        if (r.stopped)
-          csv += "# stopped " + stopped_text(in.stop_signal, r.evaluations, in.max_evals) + "\n";
-        // Then the point of each row, in the optimiser's coordinates (what
-        // --resume compares, to the last bit: shortest round trip).
-        csv += "evaluation,objective,best";
-        for (const auto& c : r.coordinates) csv += "," + c;
-        csv += "\n";
-        auto row = [&csv](std::size_t i, double J, double best, const std::vector<double>& x) {
-          csv += std::to_string(i) + ",";
-          append_number(csv, J);
-          csv += ",";
-          append_number(csv, best);
-          for (double v : x) csv += ",", append_number(csv, v);
-          csv += "\n";
-        };
-        row(0, r.start_score.objective, r.start_score.objective, r.start_x);
-        double best = r.start_score.objective;
-        for (std::size_t i = 0; i < r.history.size(); ++i) {
-          best = std::min(best, r.history[i]);
-          row(i + 1, r.history[i], best, r.history_x[i]);
-        }
-        return csv;
+        return history_csv(
+            r, r.stopped ? "stopped " + stopped_text(in.stop_signal, r.evaluations, in.max_evals)
+                         : std::string());
       };
       auto scores_of = [](const TuningSessionSummary& s) {
         std::string csv =

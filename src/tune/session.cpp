@@ -62,6 +62,8 @@ std::vector<TuningSessionSummary> run_tuning_sessions(const ModelFile& model, co
     s.holdout_runs = holdout_runs.size();
     TuneOptions to = options.tune;
     to.replay = i < options.replays.size() ? &options.replays[i] : nullptr;
+    if (options.checkpoint)
+      to.checkpoint = [&options, i](const TuneResult& r) { options.checkpoint(i, r); };
     s.result =
         tune(starts[i], options.start_margin, noise_acceleration(model), set.bounds, tuning, to);
     s.start_holdout = holdout.score(s.result.start);

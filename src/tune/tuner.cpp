@@ -269,6 +269,7 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
     s.best_x = xv;
   }
   if (s.options->progress) s.options->progress(s.result->evaluations, s.best);
+  if (s.options->checkpoint) s.options->checkpoint(*s.result);
   // NLopt's C++ wrapper turns this into force_stop(); optimize() rethrows it.
   if (s.asked_to_stop()) throw nlopt::forced_stop();
   return J;
@@ -377,6 +378,7 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
     r.history.push_back(J);
     r.history_x.push_back(space.start());
     if (o.progress) o.progress(r.evaluations, std::min(J, s.best));
+    if (o.checkpoint) o.checkpoint(r);
     if (J < s.best) s.best = J, s.best_x = space.start();
     (void)s.asked_to_stop();  // the phases below then make no evaluation
   }

@@ -43,6 +43,8 @@ struct TuningSessionOptions {
   /// order; fewer than the starts: the others have none.  tune.replay is
   /// set from it for each start.
   std::vector<TuneReplay> replays;
+  /// tune.checkpoint with the index of the start it is tuning.
+  std::function<void(std::size_t, const TuneResult&)> checkpoint;
 };
 
 struct TuningSessionSummary {

@@ -64,6 +64,8 @@ struct TuneReplay {
   std::vector<std::vector<double>> x;  ///< rows 1..K, the optimiser's coordinates
 };
 
+struct TuneResult;
+
 struct TuneOptions {
   int max_evals = 800;
   double global_share = 0.6;                    ///< of max_evals for the global phase
@@ -82,6 +84,9 @@ struct TuneOptions {
   /// naming the file's line otherwise), and every replayed row the point the
   /// search asks for (InputError at the first that is not).
   const TuneReplay* replay = nullptr;
+  /// Called after every evaluation with the result so far (its history
+  /// holds every evaluation made): `tune --checkpoint` writes it.
+  std::function<void(const TuneResult&)> checkpoint;
 };
 
 struct TuneResult {
