@@ -212,6 +212,33 @@ for f in campaign.md campaign.csv campaign.json; do
   cmp "k_ref/$f" "k_run/$f" || fail "after the NaN item's rerun $f differs"
 done
 echo "campaign.sh: a finished item with a cut row.tsv or a NaN in it is tuned again, same tables"
+# Killed during an item: the item's last checkpoint (items/ITEM/history.csv)
+# is given back to the rerun's search, which ends as the uninterrupted item.
+sed 's/seeds: \[1, 2\]/seeds: [1]/; s/observers: \[super_twisting, momentum\]/observers: [super_twisting]/' \
+  data/campaign_kill.yaml > data/campaign_mid.yaml
+"$hosmo" campaign -q data/campaign_mid.yaml --out m_ref -j 1
+"$hosmo" campaign -q data/campaign_mid.yaml --out m_run -j 1 --checkpoint 0.02 > /dev/null 2>&1 &
+bg=$!
+disown "$bg" 2> /dev/null || true
+for _ in $(seq 1 1200); do
+  find m_run/items -name history.csv 2> /dev/null | grep -q . && break
+  sleep 0.01
+done
+kill -9 "$bg" 2> /dev/null || true
+bg=
+[ -z "$(find m_run/items -name item.json)" ] || fail "the item finished before the kill (make it slower)"
+mid=$(find m_run/items -name history.csv)
+[ -n "$mid" ] || fail "no checkpoint of the running item"
+ck=$(sed -n 's/.*: checkpoint after \([0-9]*\) of .*/\1/p' "$mid")
+[ -n "$ck" ] || fail "the item's history.csv is not a checkpoint: $(head -3 "$mid")"
+"$hosmo" campaign data/campaign_mid.yaml --out m_run -j 1 2> mid.err
+grep -q "($ck evaluations given back from its history.csv)" mid.err ||
+  fail "the killed item's $ck evaluations were not given back: $(cat mid.err)"
+for f in campaign.md campaign.csv campaign.json; do
+  cmp "m_ref/$f" "m_run/$f" || fail "the item resumed from its checkpoint: $f differs"
+done
+diff -r m_ref/items m_run/items > /dev/null || fail "the item resumed from its checkpoint differs"
+echo "campaign.sh: killed during an item after $ck evaluations; the rerun gave them back, same files"
 
 # --- 3. a failing item does not stop the others ---------------------------
 # The Panda's tuning set with a COMAU model: that item cannot be tuned.

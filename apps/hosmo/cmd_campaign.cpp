@@ -143,6 +143,7 @@ struct ItemResult {
   Row row;
   std::string json;  ///< item.json
   bool ok = false;
+  int replayed = 0;  ///< evaluations given back from the item's history (a resumed item)
 };
 
 Row base_row(const CampaignItem& it) {
@@ -190,7 +191,7 @@ std::string item_json(const CampaignItem& it, const std::string& key, const Row&
 /// (rank 0 of comm) writes the observer config.  Every rank returns the row.
 ItemResult run_item(const Campaign& c, const CampaignItem& it, const ModelFile& model,
                     const TuningSet& set, const std::string& dir, const std::string& key,
-                    Communicator& comm, ThreadPool& pool) {
+                    Communicator& comm, ThreadPool& pool, double checkpoint) {
   ItemResult res;
   res.row = base_row(it);
   const RobotDescription robot = model.identified_robot();
@@ -211,7 +212,60 @@ ItemResult run_item(const Campaign& c, const CampaignItem& it, const ModelFile& 
   so.tune.global_algorithm = c.tune.global_algorithm;
   so.tune.local_algorithm = c.tune.local_algorithm;
   so.tune.global_share = c.tune.global_share;
-  const TuningSessionSummary s = run_tuning_session(model, set, start, std::move(so), pool);
+  // The item's history (items/ITEM/history.csv): rewritten by the leader
+  // every `checkpoint` seconds of the search, and given back to the search
+  // of a rerun (a campaign killed during this item) when it is this item's:
+  // its "campaign item KEY" line holds the key.  The leader reads it and
+  // every rank of the group parses the same bytes.
+  const std::string history = dir + "/history.csv";
+  const std::string mark = "campaign item " + key;
+  std::string held;
+  if (comm.rank() == 0 && is_file(history)) {
+    try {
+      held = read_text(history);
+    } catch (const std::exception&) {
+      held.clear();  // unreadable: tuned from the start
+    }
+  }
+  comm.broadcast(held);
+  if (!held.empty()) {
+    try {
+      const CsvTable t = parse_csv(held, history);
+      bool ours = false;
+      for (const auto& line : t.comments) ours = ours || line.rfind(mark, 0) == 0;
+      if (ours) so.replays.push_back(tune_history_from(t));
+    } catch (const InputError&) {
+      // a cut or foreign file: tuned from the start
+    }
+  }
+  double last = -1;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (comm.rank() == 0 && checkpoint > 0)
+    so.checkpoint = [&, t0](std::size_t, const TuneResult& r) {
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (last < 0) last = t;
+      if (t - last < checkpoint) return;
+      last = t;
+      try {
+        write_output(history,
+                     history_csv(r, mark + ": checkpoint after " + std::to_string(r.evaluations) +
+                                        " of " + std::to_string(c.tune.max_evals) +
+                                        " evaluations (the item was still running)"));
+      } catch (const std::exception&) {
+        // the item's end writes it again, or reports the failure
+      }
+    };
+  const bool resumed = !so.replays.empty();
+  TuningSessionSummary s;
+  try {
+    s = run_tuning_session(model, set, start, so, pool);
+  } catch (const InputError&) {
+    // A history of the same key that parts from this search (another
+    // hosmo build): tuned again from the start.
+    if (!resumed) throw;
+    so.replays.clear();
+    s = run_tuning_session(model, set, start, std::move(so), pool);
+  }
   const SetScore& h = s.start_kept ? s.start_holdout : s.best_holdout;
   const std::string chosen = s.start_kept || s.result.evaluations == 0 ? "start" : "optimum";
   Row& r = res.row;
@@ -241,9 +295,11 @@ ItemResult run_item(const Campaign& c, const CampaignItem& it, const ModelFile& 
     inputs.push_back(it.model);
     inputs.push_back(it.tuning_set);
     save_observer(dir + "/observer.yaml", s.chosen(), tuned_provenance(s, in), inputs);
+    write_output(history, history_csv(s.result, mark));
   }
   res.json = item_json(it, key, r, "");
   res.ok = true;
+  res.replayed = s.result.replayed;
   return res;
 }
 
@@ -413,6 +469,7 @@ void add_campaign(CLI::App& app, Action& action) {
     std::string campaign, out;
     std::vector<std::string> models;
     int threads = 0;
+    double checkpoint = 30;
     bool json = false, quiet = false;
   };
   auto o = std::make_shared<Options>();
@@ -431,7 +488,7 @@ void add_campaign(CLI::App& app, Action& action) {
       ->required()
       ->check(existing_input());
   sub->add_option("--out,-o", o->out,
-                  "output folder: items/ITEM/{observer.yaml,row.tsv,item.json} and "
+                  "output folder: items/ITEM/{observer.yaml,history.csv,row.tsv,item.json} and "
                   "campaign.{md,csv,json}")
       ->required();
   sub->add_option("--model", o->models,
@@ -442,6 +499,13 @@ void add_campaign(CLI::App& app, Action& action) {
       ->capture_default_str()
       ->check(whole_number())
       ->check(CLI::Range(0, 256));
+  sub->add_option("--checkpoint", o->checkpoint,
+                  "rewrite a running item's items/ITEM/history.csv every this many seconds of "
+                  "its search: a campaign killed during an item resumes that item from it "
+                  "(0: written when the item ends only)")
+      ->capture_default_str()
+      ->check(finite_number())
+      ->check(CLI::Range(0.0, 1e6));
   sub->add_flag("--json", o->json, "the comparison table as JSON on stdout");
   sub->add_flag("--quiet,-q", o->quiet, "no progress or summary on stderr");
   sub->callback([&action, o] {
@@ -559,7 +623,8 @@ void add_campaign(CLI::App& app, Action& action) {
         try {
           group->check(dir_error);
           r = run_item(c, it, models[index_of(c.models, it.model)],
-                       sets[index_of(c.tuning_sets, it.tuning_set)], dir, key, *group, pool);
+                       sets[index_of(c.tuning_sets, it.tuning_set)], dir, key, *group, pool,
+                       o->checkpoint);
         } catch (const std::exception& e) {
           // Recorded, and the campaign goes on.  Every rank of the group
           // meets the same error (Communicator::check).
@@ -588,12 +653,17 @@ void add_campaign(CLI::App& app, Action& action) {
             const double per_item = (elapsed()) / mine_done;
             const int left = mine_total - mine_done;
             const int running = std::min(groups, static_cast<int>(items.size()) - progress.done());
+            const std::string given = r.replayed > 0
+                                          ? " (" + std::to_string(r.replayed) +
+                                                " evaluations given back from its history.csv)"
+                                          : std::string();
             std::fprintf(stderr,
-                         "campaign: %s %s in %.1f s%s%s; %d/%zu done, %d failed, %d running, "
+                         "campaign: %s %s in %.1f s%s%s%s; %d/%zu done, %d failed, %d running, "
                          "ETA %.0f s\n",
                          it.id.c_str(), r.ok ? "tuned" : "FAILED", elapsed() - item_t0,
-                         r.ok ? "" : ": ", r.ok ? "" : r.row[kError].c_str(), progress.done(),
-                         items.size(), progress.failed(), std::max(0, running), per_item * left);
+                         given.c_str(), r.ok ? "" : ": ", r.ok ? "" : r.row[kError].c_str(),
+                         progress.done(), items.size(), progress.failed(), std::max(0, running),
+                         per_item * left);
           }
         }
       }

@@ -151,8 +151,10 @@ std::string kind_path(const std::string& out, DecisionKind k) {
 
 }  // namespace
 
-TuneReplay read_tune_history(const std::string& path) {
-  const CsvTable t = read_csv(path);
+TuneReplay read_tune_history(const std::string& path) { return tune_history_from(read_csv(path)); }
+
+TuneReplay tune_history_from(const CsvTable& t) {
+  const std::string& path = t.source;
   bool format = false;
   for (const auto& c : t.comments) format = format || c == "format: hosmo-tune-history/1";
   if (!format)
@@ -226,9 +228,6 @@ std::string stopped_text(int sig, int evaluations, int max_evals) {
 }
 }  // namespace
 
-namespace {
-/// A tune's `--history` (hosmo-tune-history/1): `note`, if any, as a comment
-/// line before the header.
 std::string history_csv(const TuneResult& r, const std::string& note) {
   std::string csv =
       "# format: hosmo-tune-history/1\n"
@@ -255,7 +254,6 @@ std::string history_csv(const TuneResult& r, const std::string& note) {
   }
   return csv;
 }
-}  // namespace
 
 ObserverProvenance tuned_provenance(const TuningSessionSummary& session, const TunedInputs& in) {
   const TuneResult& r = session.result;

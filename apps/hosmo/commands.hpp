@@ -131,6 +131,12 @@ std::vector<FileDigest> read_calibration_logs(const std::vector<std::string>& fi
 /// A `tune --history` file as the evaluations `tune --resume` gives back;
 /// InputError naming the file, line and column for anything else.
 TuneReplay read_tune_history(const std::string& path);
+/// The same from a parsed table (its source names the file).
+TuneReplay tune_history_from(const CsvTable& table);
+
+/// A tune's `--history` (hosmo-tune-history/1): `note`, if any, as a comment
+/// line before the header.
+std::string history_csv(const TuneResult& r, const std::string& note);
 
 /// The provenance `tune` writes into a tuned observer.yaml.
 ObserverProvenance tuned_provenance(const TuningSessionSummary& session, const TunedInputs& in);
