@@ -540,7 +540,14 @@ void add_tune(CLI::App& app, Action& action) {
       // --checkpoint seconds of the search, by rank 0.
       double last_checkpoint = -1;
       bool checkpoint_failed = false;
-      if (root && !o->history.empty() && o->checkpoint > 0)
+      // Only to a regular file (or one to be made): a checkpoint on standard
+      // output, a device or a FIFO would be written there again and again.
+      std::error_code no_file;
+      const auto history_type = std::filesystem::status(o->history, no_file).type();
+      const bool history_is_file =
+          o->history != "-" && (history_type == std::filesystem::file_type::regular ||
+                                history_type == std::filesystem::file_type::not_found);
+      if (root && history_is_file && o->checkpoint > 0)
         so.checkpoint = [&](std::size_t i, const TuneResult& r) {
           const double t = elapsed();
           if (checkpoint_failed) return;
