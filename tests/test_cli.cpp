@@ -982,6 +982,20 @@ TEST(Cli, TuneResumesFromAStoppedTunesHistory) {
   refused(base + "--max-evals 0", "--resume gives back a search's evaluations, and --max-evals 0");
   refused(t + "--history " + s33, "");  // an input is never overwritten
   EXPECT_EQ(slurp(s33), stopped_after(33));
+  // Checkpoints go to regular files only: to standard output the history is
+  // written once, at the end (a checkpoint every 1 ms would repeat it).
+  {
+    const RunResult r = run(base + "--max-evals 200 -q --out " + path("cp.yaml") +
+                            " --history - --checkpoint 0.001");
+    ASSERT_EQ(r.code, 0) << r.output;
+    std::size_t formats = 0;
+    for (std::size_t at = r.output.find("# format: hosmo-tune-history/1"); at != std::string::npos;
+         at = r.output.find("# format: hosmo-tune-history/1", at + 1))
+      ++formats;
+    EXPECT_EQ(formats, 1u);
+    EXPECT_EQ(r.output.find("# checkpoint"), std::string::npos);
+    EXPECT_NE(r.output.find("\n200,"), std::string::npos);
+  }
   // A history without points (an older hosmo's, or --max-evals 0), and other files.
   const std::string old = path("old.csv");
   { std::ofstream(old) << "# format: hosmo-tune-history/1\nevaluation,objective,best\n0,5,5\n"; }
