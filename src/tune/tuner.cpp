@@ -235,6 +235,32 @@ struct Search {
     return true;
   }
 
+  /// One evaluation at x: the replay's row when it holds this one (and it is
+  /// x), else the objective on the tuning runs; recorded in the history, the
+  /// best so far, the progress and the checkpoint.  False (nothing
+  /// recorded) when the replay's row is another point: see replay_error.
+  bool evaluate(const std::vector<double>& x, double& J) {
+    if (const int k = result->evaluations; k < replay_rows()) {
+      if (!check_replayed(k, x)) return false;
+      J = options->replay->objective[static_cast<std::size_t>(k)];
+      ++result->replayed;
+    } else {
+      Eigen::VectorXd margin;
+      ObserverConfig c = space->apply(x, margin);
+      J = eval->score_robust(c, margin, margin_lo).objective;
+    }
+    ++result->evaluations;
+    result->history.push_back(J);
+    result->history_x.push_back(x);
+    if (J < best) {
+      best = J;
+      best_x = x;
+    }
+    if (options->progress) options->progress(result->evaluations, best);
+    if (options->checkpoint) options->checkpoint(*result);
+    return true;
+  }
+
   /// Asks TuneOptions::stop (after an evaluation): true ends the search.
   bool asked_to_stop() {
     if (!result->stopped && options->stop && options->stop()) result->stopped = true;
@@ -249,27 +275,8 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   // initial population goes on calling), so the calls left are refused
   // here, neither evaluated nor counted.
   if (s.result->stopped || !s.replay_error.empty()) return std::numeric_limits<double>::infinity();
-  const std::vector<double> xv(x, x + n);
   double J = 0;
-  if (const int k = s.result->evaluations; s.options->replay && k < s.replay_rows()) {
-    // Row k + 1 of the history, if it is this point to the last bit.
-    if (!s.check_replayed(k, xv)) throw nlopt::forced_stop();
-    J = s.options->replay->objective[static_cast<std::size_t>(k)];
-    ++s.result->replayed;
-  } else {
-    Eigen::VectorXd margin;
-    ObserverConfig c = s.space->apply(xv, margin);
-    J = s.eval->score_robust(c, margin, s.margin_lo).objective;
-  }
-  ++s.result->evaluations;
-  s.result->history.push_back(J);
-  s.result->history_x.push_back(xv);
-  if (J < s.best) {
-    s.best = J;
-    s.best_x = xv;
-  }
-  if (s.options->progress) s.options->progress(s.result->evaluations, s.best);
-  if (s.options->checkpoint) s.options->checkpoint(*s.result);
+  if (!s.evaluate(std::vector<double>(x, x + n), J)) throw nlopt::forced_stop();
   // NLopt's C++ wrapper turns this into force_stop(); optimize() rethrows it.
   if (s.asked_to_stop()) throw nlopt::forced_stop();
   return J;
@@ -365,21 +372,7 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
   // The start again with robust thresholds: the first point of the search.
   {
     double J = 0;
-    if (s.replay_rows() > 0) {
-      if (!s.check_replayed(0, space.start())) throw InputError(s.replay_error);
-      J = o.replay->objective.front();
-      ++r.replayed;
-    } else {
-      Eigen::VectorXd extra;
-      ObserverConfig c = space.apply(space.start(), extra);
-      J = tuning.score_robust(c, extra, bounds.margin_lo).objective;
-    }
-    ++r.evaluations;
-    r.history.push_back(J);
-    r.history_x.push_back(space.start());
-    if (o.progress) o.progress(r.evaluations, std::min(J, s.best));
-    if (o.checkpoint) o.checkpoint(r);
-    if (J < s.best) s.best = J, s.best_x = space.start();
+    if (!s.evaluate(space.start(), J)) throw InputError(s.replay_error);
     (void)s.asked_to_stop();  // the phases below then make no evaluation
   }
   nlopt::srand(o.seed);
