@@ -432,11 +432,10 @@ void add_tune(CLI::App& app, Action& action) {
       plan.check();
       const RobotDescription robot = model.identified_robot();
       TuningSessionOptions so;
-      std::vector<std::size_t> so_replay_rows;
-      const std::vector<std::string>& so_replays = resume_files;
+      std::vector<std::size_t> resume_rows;  // (so is moved into the sessions)
       for (const auto& f : resume_files) {
         so.replays.push_back(read_tune_history(f));
-        so_replay_rows.push_back(so.replays.back().objective.size());
+        resume_rows.push_back(so.replays.back().objective.size());
       }
       const std::vector<FileDigest> calibration = read_calibration_logs(o->calibrate, robot, so);
       ThreadPool pool(o->threads);
@@ -692,16 +691,15 @@ void add_tune(CLI::App& app, Action& action) {
           std::fprintf(
               stderr, "tune: stopped %s; the summary and %s are of those (%s)\n",
               stopped_text(stop_sig, r.evaluations, o->max_evals).c_str(), o->rule.out.c_str(),
-              o->history.empty()
-                  ? "a rerun with the same options runs the whole search; with "
-                    "--history H it can be resumed by --resume H"
+              !history_is_file || o->history.empty()
+                  ? "its history is not in a file, so a rerun runs the whole search: give "
+                    "--history FILE to be able to --resume"
                   : ("resume it with the same options and --resume " + o->history).c_str());
-        for (std::size_t i = 0; i < sessions.size(); ++i)
-          if (i < so_replays.size())
-            std::fprintf(stderr,
-                         "tune: resumed from %s: %d of its %zu evaluations given back, not "
-                         "simulated again\n",
-                         so_replays[i].c_str(), sessions[i].result.replayed, so_replay_rows[i]);
+        for (std::size_t i = 0; i < resume_files.size() && i < sessions.size(); ++i)
+          std::fprintf(stderr,
+                       "tune: resumed from %s: %d of its %zu evaluations given back, not "
+                       "simulated again\n",
+                       resume_files[i].c_str(), sessions[i].result.replayed, resume_rows[i]);
         std::fprintf(stderr,
                      "tune: %s, %d evaluations in %.1f s; tuning: %s -> %s; hold-out: %s -> %s "
                      "-> %s\n",
