@@ -238,14 +238,10 @@ ItemResult run_item(const Campaign& c, const CampaignItem& it, const ModelFile& 
       // a cut or foreign file: tuned from the start
     }
   }
-  double last = -1;
-  const auto t0 = std::chrono::steady_clock::now();
+  CheckpointClock clock(checkpoint);
   if (comm.rank() == 0 && checkpoint > 0)
-    so.checkpoint = [&, t0](std::size_t, const TuneResult& r) {
-      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (last < 0) last = t;
-      if (t - last < checkpoint) return;
-      last = t;
+    so.checkpoint = [&](std::size_t, const TuneResult& r) {
+      if (!clock.due()) return;
       try {
         write_output(history,
                      history_csv(r, mark + ": checkpoint after " + std::to_string(r.evaluations) +

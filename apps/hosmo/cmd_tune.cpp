@@ -537,7 +537,7 @@ void add_tune(CLI::App& app, Action& action) {
       }
       // Checkpoints: the history so far, rewritten (atomically) every
       // --checkpoint seconds of the search, by rank 0.
-      double last_checkpoint = -1;
+      CheckpointClock clock(o->checkpoint);
       bool checkpoint_failed = false;
       // Only to a regular file (or one to be made): a checkpoint on standard
       // output, a device or a FIFO would be written there again and again.
@@ -548,11 +548,7 @@ void add_tune(CLI::App& app, Action& action) {
                                 history_type == std::filesystem::file_type::not_found);
       if (root && history_is_file && o->checkpoint > 0)
         so.checkpoint = [&](std::size_t i, const TuneResult& r) {
-          const double t = elapsed();
-          if (checkpoint_failed) return;
-          if (last_checkpoint < 0) last_checkpoint = t;  // from the search's first evaluation
-          if (t - last_checkpoint < o->checkpoint) return;
-          last_checkpoint = t;
+          if (checkpoint_failed || !clock.due()) return;
           const std::string path = kinds.size() > 1 ? kind_path(o->history, kinds[i]) : o->history;
           try {
             write_output(path, history_csv(r, "checkpoint after " + std::to_string(r.evaluations) +

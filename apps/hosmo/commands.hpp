@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <functional>
 #include <string>
 #include <vector>
@@ -133,6 +134,25 @@ std::vector<FileDigest> read_calibration_logs(const std::vector<std::string>& fi
 TuneReplay read_tune_history(const std::string& path);
 /// The same from a parsed table (its source names the file).
 TuneReplay tune_history_from(const CsvTable& table);
+
+/// When a search's history is due for a checkpoint (tune and campaign
+/// `--checkpoint`): the first call starts the clock, then once every
+/// `every` seconds.
+class CheckpointClock {
+ public:
+  explicit CheckpointClock(double every) : every_(every) {}
+  bool due() {
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    if (last_ < 0) last_ = t;
+    if (t - last_ < every_) return false;
+    last_ = t;
+    return true;
+  }
+
+ private:
+  double every_, last_ = -1;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+};
 
 /// A tune's `--history` (hosmo-tune-history/1): `note`, if any, as a comment
 /// line before the header.
