@@ -500,8 +500,7 @@ void add_campaign(CLI::App& app, Action& action) {
                   "its search: a campaign killed during an item resumes that item from it "
                   "(0: written when the item ends only)")
       ->capture_default_str()
-      ->check(finite_number())
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(number_in(0.0, 1e6));
   sub->add_flag("--json", o->json, "the comparison table as JSON on stdout");
   sub->add_flag("--quiet,-q", o->quiet, "no progress or summary on stderr");
   sub->callback([&action, o] {

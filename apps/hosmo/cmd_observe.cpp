@@ -152,8 +152,7 @@ void add_rule_options(CLI::App* sub, RuleOptions& o, bool allow_all) {
                   "largest fault to track, as a fraction of the torque limit (sets L of the "
                   "rule-based gains)")
       ->capture_default_str()
-      ->check(finite_number())
-      ->check(CLI::Range(0.01, 2.0));
+      ->check(number_in(0.01, 2.0));
   sub->add_option("--filter-stages", o.filter_stages,
                   "eq. (16) low-pass on the injection: 1 (the paper's first order) | 2 (two "
                   "stages in cascade, the same time constant p each: a sharper cut for the "
@@ -204,8 +203,7 @@ void add_export(CLI::App& app, Action& action) {
       ->check(existing_input());
   sub->add_option("--margin", o->margin, "thresholds = margin × peak fault-free |Δτ̂|")
       ->capture_default_str()
-      ->check(finite_number())
-      ->check(CLI::Range(1.0, 100.0));
+      ->check(number_in(1.0, 100.0));
   sub->add_option("--warmup", o->warmup,
                   "seconds of each calibration log not used (the start-up transient)")
       ->capture_default_str()
@@ -294,8 +292,7 @@ void add_observe(CLI::App& app, Action& action) {
                   "seconds at the start whose alarm onsets the summary lists as the start-up "
                   "transient (as export, tune and evaluate leave them out)")
       ->capture_default_str()
-      ->check(finite_number())
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(number_in(0.0, 1e6));
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr (warnings still go there)");
   sub->callback([&action, o] {
     action = [o]() -> int {

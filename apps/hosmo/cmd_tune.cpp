@@ -345,14 +345,12 @@ void add_tune(CLI::App& app, Action& action) {
       ->check(non_negative_number());
   sub->add_option("--margin", o->margin, "start: thresholds = margin × peak fault-free |Δτ̂|")
       ->capture_default_str()
-      ->check(finite_number())
-      ->check(CLI::Range(1.0, 100.0));
+      ->check(number_in(1.0, 100.0));
   sub->add_option("--global", o->global, "NLopt global algorithm, or none")->capture_default_str();
   sub->add_option("--local", o->local, "NLopt local algorithm, or none")->capture_default_str();
   sub->add_option("--global-share", o->global_share, "share of --max-evals for the global phase")
       ->capture_default_str()
-      ->check(finite_number())
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(number_in(0.0, 1.0));
   sub->add_option("--history", o->history,
                   "CSV of the objective of every evaluation (with --decision all, also one per "
                   "kind, as --out)");
@@ -361,8 +359,7 @@ void add_tune(CLI::App& app, Action& action) {
                   "that a tune killed outright (SIGKILL, a lost node) can be resumed from it "
                   "(0: write it at the end only)")
       ->capture_default_str()
-      ->check(finite_number())
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(number_in(0.0, 1e6));
   sub->add_option(
          "--resume", o->resume,
          "a stopped tune's --history: its evaluations are given back to the search instead of "
