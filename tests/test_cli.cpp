@@ -980,7 +980,9 @@ TEST(Cli, TuneResumesFromAStoppedTunesHistory) {
   refused(t + "--margin 1.5", s33 + ":4: field 'objective': row 0 (the rule-based start) has J ");
   refused(t + "--observer sub_optimal", s33 + ":3: the history's decision variables (ln_alpha1,");
   refused(base + "--max-evals 0", "--resume gives back a search's evaluations, and --max-evals 0");
-  refused(t + "--history " + s33, "");  // an input is never overwritten
+  // An input is never overwritten.
+  refused(t + "--history " + s33,
+          s33 + ": field '--history': would overwrite the input file '" + s33 + "'");
   EXPECT_EQ(slurp(s33), stopped_after(33));
   // Checkpoints go to regular files only: to standard output the history is
   // written once, at the end (a checkpoint every 1 ms would repeat it).
@@ -1399,6 +1401,12 @@ TEST(Cli, BadInputTableEveryVerb) {
        "--prior-weight: '1e50' is outside [1e-12, 1e+12]"},
       // an int option past its range; 10^9 periods skipped of the 13 s log's
       // one (the product skip · period was once a long's overflow)
+      // a real option past its range, its bounds as written (CLI11's own
+      // check printed them as "0.000000 to 1.000000")
+      {"tune --global-share 1.5 --model " + good_log + " --out OUT",
+       "--global-share: '1.5' is outside [0, 1]"},
+      {"campaign --checkpoint -1 --out OUT " + good_log,
+       "--checkpoint: '-1' is outside [0, 1e+06]"},
       {"identify --robot " + comau + " --decimate 9999999999 --out OUT " + good_log,
        "--decimate: Value 9999999999 not in range 1 to 1000000000"},
       {"identify --robot " + comau + " --period 10 --skip-periods 1000000000 --out OUT " + good_log,
