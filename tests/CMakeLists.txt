@@ -7,11 +7,18 @@ target_compile_definitions(hosmo_test_support INTERFACE
   HOSMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HOSMO_BINARY="$<TARGET_FILE:hosmo>")
 
+# hosmo_test(NAME SOURCES... [COST SECONDS]): COST, a rough run time of each
+# of its tests, makes ctest -j start them first (see "Scheduling" below).
 function(hosmo_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(T "" "COST" "" ${ARGN})
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE hosmo_io hosmo_diagnosis hosmo_sim hosmo_core hosmo_test_support
                         GTest::gtest_main hosmo_warnings ${HOSMO_TEST_EXTRA_LIBS})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  set(props TIMEOUT 300)
+  if(T_COST)
+    list(APPEND props COST ${T_COST})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
 include(GoogleTest)
@@ -39,7 +46,7 @@ target_link_libraries(test_diagnosis PRIVATE hosmo_ident)
 hosmo_test(test_tune test_tune.cpp)
 target_link_libraries(test_tune PRIVATE hosmo_tune hosmo_ident)
 if(TARGET hosmo_cli)
-  hosmo_test(test_property test_property.cpp)
+  hosmo_test(test_property test_property.cpp COST 15)
   target_link_libraries(test_property PRIVATE hosmo_cli)
 endif()
 
@@ -79,4 +86,16 @@ endif()
 if(NOT HOSMO_SANITIZE AND TARGET hosmo)
   add_test(NAME Regression.EveryVerbOutputMatchesItsDigest
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verb_digests.sh $<TARGET_FILE:hosmo> ${PROJECT_SOURCE_DIR})
+endif()
+
+# Scheduling.  A clean build has no ctest timing history, so ctest -j runs
+# the tests in the order above and the longest ones (added last) ran alone
+# at the end on one core: 56 s of the Release suite's 126 s, minutes under
+# the sanitizers.  Their COST (Release seconds, measured) makes ctest start
+# them first; once ctest has timed a run, its own history takes over.
+if(TARGET hosmo)
+  set_tests_properties(Campaign.RanksResumeAndRefusals PROPERTIES COST 46)
+endif()
+if(TARGET hosmo AND NOT HOSMO_SANITIZE)
+  set_tests_properties(Spatial.Ur5eFromLogsToADeployedObserver PROPERTIES COST 29)
 endif()
