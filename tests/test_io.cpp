@@ -290,7 +290,24 @@ TEST(Robot, BadInputsNameFileLineFieldAndRule) {
       // 2^32 + 16 is refused, not read as 16.
       {std::string(kRobot) + "sensors: {resolver_bits: 4294967312}\n",
        {"resolver_bits", "4294967312 is out of range"}},
+      // Integers are decimal: no hexadecimal or octal spellings, no exponent.
+      {replace(kRobot, "joints: 2", "joints: 0x2"),
+       {":2", "field 'joints'", "'0x2' is not an integer (decimal digits, like 12)"}},
+      {replace(kRobot, "joints: 2", "joints: 0o2"), {":2", "field 'joints'", "not an integer"}},
+      {replace(kRobot, "joints: 2", "joints: 2e0"), {":2", "field 'joints'", "not an integer"}},
+      {replace(kRobot, "joints: 2", "joints: +-2"), {":2", "field 'joints'", "not an integer"}},
+      {replace(kRobot, "joints: 2", "joints: 99999999999999999999"),
+       {":2", "field 'joints'", "past the range of a whole number"}},
   };
+  // A leading zero is a decimal digit, as in YAML 1.2 and as real fields
+  // read it: yaml-cpp's own conversion read 010 as octal 8 and refused 08.
+  for (const auto& [text, bits] :
+       std::vector<std::pair<std::string, int>>{{"010", 10}, {"08", 8}, {"+12", 12}, {"0", 0}})
+    EXPECT_EQ(load_robot(d.write("bits.yaml",
+                                 std::string(kRobot) + "sensors: {resolver_bits: " + text + "}\n"))
+                  .resolver_bits,
+              bits)
+        << text;
   int i = 0;
   for (const auto& [text, frags] : cases) {
     const std::string p = d.write("bad" + std::to_string(i++) + ".yaml", text);

@@ -6,6 +6,8 @@
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/parser.h>
 #include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -88,14 +90,33 @@ double YamlMap::number(const std::string& key, double fallback) {
   return n ? to_number(*this, key, n) : fallback;
 }
 
+namespace {
+/// A YAML integer in decimal digits, with an optional sign: "010" is ten,
+/// as in YAML 1.2's core schema and as the real-valued fields read it.
+/// (yaml-cpp's own conversion read "010" as octal 8, "0x10" as 16, and
+/// refused "08".)  Empty when `text` is one, else why not.
+std::string read_integer(const std::string& text, long& v) {
+  const char* begin = text.data();
+  const char* const end = begin + text.size();
+  if (begin != end && *begin == '+') ++begin;
+  const bool digit_first = begin != end && (std::isdigit(static_cast<unsigned char>(*begin)) ||
+                                            (*begin == '-' && begin == text.data()));
+  const auto [ptr, ec] = std::from_chars(begin, end, v);
+  if (digit_first && ec == std::errc::result_out_of_range)
+    return "'" + text + "' is past the range of a whole number (|x| < 9.2e18)";
+  if (!digit_first || ec != std::errc{} || ptr != end)
+    return "'" + text + "' is not an integer (decimal digits, like 12)";
+  return {};
+}
+}  // namespace
+
 long YamlMap::integer(const std::string& key) {
   const YAML::Node n = raw(key);
   if (!n.IsScalar()) throw error(key, "expected an integer");
-  try {
-    return n.as<long>();
-  } catch (const YAML::Exception&) {
-    throw error(key, "'" + n.Scalar() + "' is not an integer");
-  }
+  long v = 0;
+  const std::string why = read_integer(n.Scalar(), v);
+  if (!why.empty()) throw error(key, why);
+  return v;
 }
 
 long YamlMap::integer(const std::string& key, long fallback) {
@@ -151,11 +172,10 @@ std::vector<long> YamlMap::integers(const std::string& key, const std::string& r
   std::vector<long> v;
   for (const auto& e : n) {
     if (!e.IsScalar()) throw error(key, rule + " (a list, like [1, 2])");
-    try {
-      v.push_back(e.as<long>());
-    } catch (const YAML::Exception&) {
-      throw error(key, rule + ", got '" + e.Scalar() + "'");
-    }
+    long x = 0;
+    const std::string why = read_integer(e.Scalar(), x);
+    if (!why.empty()) throw error(key, rule + ": " + why);
+    v.push_back(x);
   }
   return v;
 }
