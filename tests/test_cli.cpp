@@ -1203,6 +1203,28 @@ std::map<std::string, std::string> snapshot_files(const std::vector<std::string>
 /// Bad input across every verb, as a table: each row's files are written,
 /// the command must exit 2, print the expected message (file, field or rule)
 /// and leave no output file.
+// An integer option is read in decimal: CLI11's own conversion read "010"
+// as octal 8 (identify --order 010 wrote filter_order: 8).
+TEST(Cli, IntegerOptionsAreDecimal) {
+  const fs::path dir = hosmo::test::scratch_dir("cli_decimal");
+  const std::string scenario = config("configs/scenarios/paper_exp.yaml");
+  for (const std::string seed : {"010", "+10", "10"}) {
+    const RunResult r = run("simulate --quiet --seed " + seed + " --out " +
+                            (dir / ("s" + seed + ".csv")).string() + " " + scenario);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(slurp(dir / ("s" + seed + ".csv")).find("# seed: 10\n"), std::string::npos) << seed;
+  }
+  EXPECT_EQ(slurp(dir / "s010.csv"), slurp(dir / "s10.csv"));
+  const std::string model = (dir / "m.yaml").string();
+  ASSERT_EQ(run("identify --quiet --extras none --order 010 --robot " +
+                config("configs/robots/comau_smart3.yaml") + " --out " + model + " " +
+                config("datasets/comau/excitation.csv"))
+                .code,
+            0);
+  EXPECT_NE(slurp(model).find("filter_order: 10\n"), std::string::npos) << slurp(model);
+  fs::remove_all(dir);
+}
+
 TEST(Cli, BadInputTableEveryVerb) {
   const fs::path dir = hosmo::test::scratch_dir("cli_bad_table");
   auto file = [&](const std::string& name, const std::string& text) {
@@ -1387,6 +1409,12 @@ TEST(Cli, BadInputTableEveryVerb) {
        "--base-frequency: '1e999' is out of a double's range"},
       {"excite --robot " + comau + " --max-evals 1.5 --out OUT",
        "--max-evals: '1.5' is not a whole number"},
+      {"excite --robot " + comau + " --max-evals 0x10 --out OUT",
+       "--max-evals: '0x10' is not a whole number"},
+      {"excite --robot " + comau + " --max-evals +-10 --out OUT",
+       "--max-evals: '+-10' is not a whole number"},
+      {"excite --robot " + comau + " --base-frequency +-1 --out OUT",
+       "--base-frequency: '+-1' is not a number"},
       // a period past 10^4 s (the positions a/(l·ω) overflow: NaN), or
       // harmonics past the Nyquist frequency of the robot's 1 kHz
       {"excite --robot " + comau + " --base-frequency 1e-300 --out OUT",

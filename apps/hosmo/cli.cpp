@@ -122,7 +122,10 @@ namespace {
 std::pair<const char*, const char*> unsigned_text(const std::string& text) {
   const char* begin = text.data();
   const char* end = begin + text.size();
-  if (begin != end && *begin == '+') ++begin;
+  if (begin != end && *begin == '+') {
+    ++begin;
+    if (begin != end && *begin == '-') return {end, end};  // "+-5" is no number
+  }
   return {begin, end};
 }
 
@@ -177,6 +180,8 @@ CLI::Validator whole_number() {
           return "'" + value + "' is past the range of a whole number (|x| < 9.2e18)";
         if (ec != std::errc{} || ptr != end || begin == end)
           return "'" + value + "' is not a whole number";
+        // In decimal for CLI11, whose own conversion reads "010" as octal 8.
+        value = std::to_string(v);
         return {};
       },
       "");

@@ -35,7 +35,7 @@ void add_simulate(CLI::App& app, Action& action) {
       ->check(existing_input());
   sub->add_option("--out,-o", opt->out, "output log (CSV); '-' for standard output")->required();
   sub->add_option("--seed", opt->seed, "override the scenario's seed (noise and plant mismatch)")
-      ->check(whole_number())
+      ->transform(whole_number())
       ->check(non_negative_number());
   sub->add_flag("--quiet,-q", opt->quiet, "no summary on stderr");
   sub->callback([&action, opt] {

@@ -330,18 +330,18 @@ void add_tune(CLI::App& app, Action& action) {
       ->check(existing_input());
   sub->add_option("--max-evals", o->max_evals, "objective evaluations (0: the rule-based start)")
       ->capture_default_str()
-      ->check(whole_number())
+      ->transform(whole_number())
       ->check(CLI::Range(0, 1000000));
   sub->add_option(
          "--threads,-j", o->threads,
          "worker threads for the runs (0: every core), per MPI rank under mpirun; the result "
          "does not depend on it")
       ->capture_default_str()
-      ->check(whole_number())
+      ->transform(whole_number())
       ->check(CLI::Range(0, 256));
   sub->add_option("--seed", o->seed, "seed of the stochastic global phase")
       ->capture_default_str()
-      ->check(whole_number())
+      ->transform(whole_number())
       ->check(non_negative_number());
   sub->add_option("--margin", o->margin, "start: thresholds = margin × peak fault-free |Δτ̂|")
       ->capture_default_str()

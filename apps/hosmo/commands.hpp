@@ -44,9 +44,12 @@ CLI::Validator filter_stages_rule();
 CLI::Validator finite_number();
 CLI::Validator positive_number();      // finite and > 0, label POSITIVE
 CLI::Validator non_negative_number();  // finite and >= 0, label NONNEGATIVE
-/// A whole number in a long long's range (no label): put it before the
-/// range check of an integer option, whose conversion CLI11 words oddly
-/// ("At Most 1 required but received 2" for --max-evals 1.5).
+/// A whole number in a long long's range (no label), in decimal digits:
+/// give it to an integer option with ->transform() (it rewrites the value
+/// in canonical decimal, so "010" is ten; CLI11's own conversion reads it
+/// as octal 8 and "0x10" as 16), which runs it before the range check.
+/// CLI11's own message for --max-evals 1.5 was "At Most 1 required but
+/// received 2".
 CLI::Validator whole_number();
 /// A finite number within [lo, hi] (the message prints the bounds as %g).
 CLI::Validator number_in(double lo, double hi);
