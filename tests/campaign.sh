@@ -211,7 +211,17 @@ grep -q "items: 1 computed now, 7 already" nan.err || fail "the NaN item was not
 for f in campaign.md campaign.csv campaign.json; do
   cmp "k_ref/$f" "k_run/$f" || fail "after the NaN item's rerun $f differs"
 done
-echo "campaign.sh: a finished item with a cut row.tsv or a NaN in it is tuned again, same tables"
+# ...and one whose evaluation count is not a count (1e30 passed as a number).
+awk 'BEGIN { FS = OFS = "\t" } { $9 = "1e30"; print }' "$victim/row.tsv" > row.big
+mv row.big "$victim/row.tsv"
+"$hosmo" campaign data/campaign_kill.yaml --out k_run 2> big.err
+grep -q "warning: item $(basename "$victim"): its row.tsv's evaluations: '1e30' is not a count" \
+  big.err || fail "no warning for a count of 1e30 in row.tsv: $(cat big.err)"
+grep -q "items: 1 computed now, 7 already" big.err || fail "the 1e30 item was not tuned again"
+for f in campaign.md campaign.csv campaign.json; do
+  cmp "k_ref/$f" "k_run/$f" || fail "after the 1e30 item's rerun $f differs"
+done
+echo "campaign.sh: a finished item with a cut row.tsv, a NaN or a count of 1e30 in it is tuned again, same tables"
 # Killed during an item: the item's last checkpoint (items/ITEM/history.csv)
 # is given back to the rerun's search, which ends as the uninterrupted item.
 sed 's/seeds: \[1, 2\]/seeds: [1]/; s/observers: \[super_twisting, momentum\]/observers: [super_twisting]/' \

@@ -325,6 +325,13 @@ std::string damage(const std::string& dir, const std::string& id, Row& r) {
   }
   if (r[kStatus] != "ok" && r[kStatus] != "failed")
     return "its row.tsv has status '" + r[kStatus] + "', not ok or failed";
+  // A count (empty for a failed item): 1e30 or 2.5 went into the tables as
+  // they stood.
+  if ((r[kStatus] == "ok" && r[kEvaluations].empty()) ||
+      !std::all_of(r[kEvaluations].begin(), r[kEvaluations].end(),
+                   [](char ch) { return ch >= '0' && ch <= '9'; }) ||
+      r[kEvaluations].size() > 18)
+    return "its row.tsv's evaluations: '" + r[kEvaluations] + "' is not a count of evaluations";
   if (r[kStatus] == "ok" && !is_file(dir + "/observer.yaml"))
     return "its observer.yaml is missing or not a file";
   return "";
