@@ -1120,6 +1120,7 @@ TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
   };
   bad(edit("{kind: abrupt,", "{kind: abrupt, joints: [2, 5],"), "", "joint 5 does not exist");
   bad(small + "bounds: {p: [0.05, 0.01]}\n", "", "above the upper bound");
+  bad(small + "scoring: {settle: -0.1}\n", "", "field 'scoring.settle': must be non-negative (s)");
   bad(edit("onsets: [1.3, 1.6], fault_free: 1", "onsets: [1.3, 1.6], fault_free: 0"),
       "--max-evals 0", "no fault-free run");
   {  // a model of another robot: the same file with other link lengths

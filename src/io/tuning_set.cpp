@@ -196,9 +196,12 @@ TuningSet load_tuning_set(const std::string& path) {
     s.scoring.settle = c.number("settle", s.scoring.settle);
     s.scoring.recovery = c.number("recovery", s.scoring.recovery);
     s.scoring.cross_window = c.number("cross_window", s.scoring.cross_window);
-    for (const char* k : {"warmup", "settle", "recovery", "cross_window"})
-      if (c.has(k) && !(c.node()[k].as<double>() >= 0))
-        throw c.error(k, "must be non-negative (s)");
+    const std::pair<const char*, double> read[] = {{"warmup", s.scoring.warmup},
+                                                   {"settle", s.scoring.settle},
+                                                   {"recovery", s.scoring.recovery},
+                                                   {"cross_window", s.scoring.cross_window}};
+    for (const auto& [k, v] : read)
+      if (!(v >= 0)) throw c.error(k, "must be non-negative (s)");
     c.finish();
   }
   for (const RunGroup* g : {&s.tuning, &s.holdout})
