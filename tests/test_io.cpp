@@ -498,6 +498,10 @@ TEST(NumberPolicy, FiniteInRangeNeverZeroedOrClamped) {
   EXPECT_EQ(v, 1.5);
   EXPECT_EQ(hosmo::parse_number(" +2e3 ", v), hosmo::NumberError::none);
   EXPECT_EQ(v, 2000.0);
+  // One sign: "+-5" was read as -5.
+  EXPECT_EQ(hosmo::parse_number("+-5", v), hosmo::NumberError::not_a_number);
+  EXPECT_EQ(hosmo::parse_number("-5", v), hosmo::NumberError::none);
+  EXPECT_EQ(v, -5.0);
   EXPECT_EQ(hosmo::parse_number("1.7976931348623157e308", v), hosmo::NumberError::none);
   EXPECT_EQ(v, std::numeric_limits<double>::max());
   v = -1;

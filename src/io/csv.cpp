@@ -73,7 +73,10 @@ std::string_view trim(std::string_view s) {
 NumberError parse_number(std::string_view s, double& v) {
   s = trim(s);
   if (s.empty()) return NumberError::empty;
-  if (s.front() == '+') s.remove_prefix(1);
+  if (s.front() == '+') {
+    s.remove_prefix(1);
+    if (!s.empty() && s.front() == '-') return NumberError::not_a_number;  // "+-5"
+  }
   const auto* first = s.data();
   const auto* last = s.data() + s.size();
   auto [ptr, ec] = std::from_chars(first, last, v);
