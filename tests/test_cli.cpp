@@ -1410,6 +1410,8 @@ TEST(Cli, BadInputTableEveryVerb) {
        "--base-frequency: '1e999' is out of a double's range"},
       {"excite --robot " + comau + " --max-evals 1.5 --out OUT",
        "--max-evals: '1.5' is not a whole number"},
+      {"excite --robot " + comau + " --harmonics 1 --out OUT",
+       "--harmonics: '1' is outside [2, 20]"},
       {"excite --robot " + comau + " --max-evals 0x10 --out OUT",
        "--max-evals: '0x10' is not a whole number"},
       {"excite --robot " + comau + " --max-evals +-10 --out OUT",
@@ -1437,7 +1439,7 @@ TEST(Cli, BadInputTableEveryVerb) {
       {"campaign --checkpoint -1 --out OUT " + good_log,
        "--checkpoint: '-1' is outside [0, 1e+06]"},
       {"identify --robot " + comau + " --decimate 9999999999 --out OUT " + good_log,
-       "--decimate: Value 9999999999 not in range 1 to 1000000000"},
+       "--decimate: '9999999999' is outside [1, 1000000000]"},
       {"identify --robot " + comau + " --period 10 --skip-periods 1000000000 --out OUT " + good_log,
        "needs at least 2 whole periods of 10 s after skipping 1000000000; the log has 1 (13.001 "
        "s)"},

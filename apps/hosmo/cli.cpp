@@ -170,21 +170,42 @@ CLI::Validator finite_number() {
       "");
 }
 
+namespace {
+/// Empty when `value` is a whole number in a long long's range (stored in
+/// v, and `value` rewritten in canonical decimal for CLI11, whose own
+/// conversion reads "010" as octal 8), else the reason.
+std::string whole_reason(std::string& value, long long& v) {
+  const auto [begin, end] = unsigned_text(value);
+  const auto [ptr, ec] = std::from_chars(begin, end, v);
+  if (ec == std::errc::result_out_of_range)
+    return "'" + value + "' is past the range of a whole number (|x| < 9.2e18)";
+  if (ec != std::errc{} || ptr != end || begin == end)
+    return "'" + value + "' is not a whole number";
+  value = std::to_string(v);
+  return {};
+}
+}  // namespace
+
 CLI::Validator whole_number() {
   return CLI::Validator(
-      [](std::string& value) -> std::string {
-        const auto [begin, end] = unsigned_text(value);
+      [](std::string& value) {
         long long v = 0;
-        const auto [ptr, ec] = std::from_chars(begin, end, v);
-        if (ec == std::errc::result_out_of_range)
-          return "'" + value + "' is past the range of a whole number (|x| < 9.2e18)";
-        if (ec != std::errc{} || ptr != end || begin == end)
-          return "'" + value + "' is not a whole number";
-        // In decimal for CLI11, whose own conversion reads "010" as octal 8.
-        value = std::to_string(v);
-        return {};
+        return whole_reason(value, v);
       },
       "");
+}
+
+CLI::Validator whole_number_in(long long lo, long long hi) {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [range, lo, hi](std::string& value) {
+        const std::string given = value;
+        long long v = 0;
+        std::string why = whole_reason(value, v);
+        if (why.empty() && !(v >= lo && v <= hi)) why = "'" + given + "' is outside " + range;
+        return why;
+      },
+      "in " + range);
 }
 
 CLI::Validator number_in(double lo, double hi) {

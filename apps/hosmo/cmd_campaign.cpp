@@ -500,8 +500,7 @@ void add_campaign(CLI::App& app, Action& action) {
   sub->add_option("--threads,-j", o->threads,
                   "worker threads per rank (0: every core); the results do not depend on it")
       ->capture_default_str()
-      ->transform(whole_number())
-      ->check(CLI::Range(0, 256));
+      ->transform(whole_number_in(0, 256));
   sub->add_option("--checkpoint", o->checkpoint,
                   "rewrite a running item's items/ITEM/history.csv every this many seconds of "
                   "its search: a campaign killed during an item resumes that item from it "

@@ -36,8 +36,7 @@ void add_excite(CLI::App& app, Action& action) {
   sub->add_option("--out,-o", o->out, "trajectory file to write (hosmo-trajectory/1)")->required();
   sub->add_option("--harmonics", o->ex.harmonics, "harmonics per joint")
       ->capture_default_str()
-      ->transform(whole_number())
-      ->check(CLI::Range(2, 20));
+      ->transform(whole_number_in(2, 20));
   sub->add_option("--base-frequency", o->ex.base_frequency,
                   "base frequency (Hz); the period is its inverse. From 1e-4 Hz to the "
                   "robot's Nyquist frequency over --harmonics")
@@ -59,8 +58,7 @@ void add_excite(CLI::App& app, Action& action) {
                   "extra regressor columns to excite too: coulomb,armature,offset");
   sub->add_option("--max-evals", o->ex.max_evaluations, "NLopt evaluations")
       ->capture_default_str()
-      ->transform(whole_number())
-      ->check(CLI::Range(1, 100000000));
+      ->transform(whole_number_in(1, 100000000));
   sub->add_option("--seed", o->seed, "seed of the global search")
       ->capture_default_str()
       ->transform(whole_number())

@@ -46,12 +46,10 @@ void add_preprocess_options(CLI::App* sub, PreprocessOptions& pre) {
       ->check(positive_number());
   sub->add_option("--order", pre.order, "Butterworth order, applied forward and backward")
       ->capture_default_str()
-      ->transform(whole_number())
-      ->check(CLI::Range(1, 12));
+      ->transform(whole_number_in(1, 12));
   sub->add_option("--decimate", pre.decimate,
                   "keep every k-th sample; default: rate about 10x cut-off")
-      ->transform(whole_number())
-      ->check(CLI::Range(1, 1000000000));
+      ->transform(whole_number_in(1, 1000000000));
   sub->add_option("--trim", pre.trim_s, "seconds dropped at each end; default 3/cut-off")
       ->check(non_negative_number());
   sub->add_flag("--use-logged-velocity", pre.use_logged_velocity,
@@ -63,8 +61,7 @@ void add_preprocess_options(CLI::App* sub, PreprocessOptions& pre) {
          "with the noise estimated from their spread (Swevers)")
       ->check(positive_number());
   sub->add_option("--skip-periods", pre.skip_periods, "with --period: periods dropped at the start")
-      ->transform(whole_number())
-      ->check(CLI::Range(0, 1000000000));
+      ->transform(whole_number_in(0, 1000000000));
   sub->add_flag_callback(
       "--torque-sampled", [&pre] { pre.torque_held = false; },
       "the torques are sampled measurements, not commands held over each period "
@@ -118,8 +115,7 @@ void add_identify(CLI::App& app, Action& action) {
   sub->add_option("--monte-carlo", o->monte_carlo,
                   "repeat the fit N times and report E[θ], Var[θ] (Table II): new noise seeds of "
                   "--scenario, or a block bootstrap of the logs without it")
-      ->transform(whole_number())
-      ->check(CLI::Range(2, 100000));
+      ->transform(whole_number_in(2, 100000));
   sub->add_option("--scenario", o->scenario, "scenario to re-simulate for --monte-carlo")
       ->check(existing_input());
   sub->add_option("--seed", o->seed, "seed of the Monte Carlo runs")
@@ -129,8 +125,7 @@ void add_identify(CLI::App& app, Action& action) {
   sub->add_option("--threads,-j", o->threads,
                   "worker threads for the runs (0: every core); the result does not depend on it")
       ->capture_default_str()
-      ->transform(whole_number())
-      ->check(CLI::Range(0, 256));
+      ->transform(whole_number_in(0, 256));
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
   sub->add_flag("--json", o->json, "print the result as JSON on stdout");
   sub->add_option("logs", o->logs, "fault-free logs (CSV; '-' reads one from standard input)")

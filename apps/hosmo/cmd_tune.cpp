@@ -330,15 +330,13 @@ void add_tune(CLI::App& app, Action& action) {
       ->check(existing_input());
   sub->add_option("--max-evals", o->max_evals, "objective evaluations (0: the rule-based start)")
       ->capture_default_str()
-      ->transform(whole_number())
-      ->check(CLI::Range(0, 1000000));
+      ->transform(whole_number_in(0, 1000000));
   sub->add_option(
          "--threads,-j", o->threads,
          "worker threads for the runs (0: every core), per MPI rank under mpirun; the result "
          "does not depend on it")
       ->capture_default_str()
-      ->transform(whole_number())
-      ->check(CLI::Range(0, 256));
+      ->transform(whole_number_in(0, 256));
   sub->add_option("--seed", o->seed, "seed of the stochastic global phase")
       ->capture_default_str()
       ->transform(whole_number())

@@ -51,6 +51,10 @@ CLI::Validator non_negative_number();  // finite and >= 0, label NONNEGATIVE
 /// CLI11's own message for --max-evals 1.5 was "At Most 1 required but
 /// received 2".
 CLI::Validator whole_number();
+/// A whole number within [lo, hi], as whole_number() (give it with
+/// ->transform()); label "in [lo, hi]", message "'13' is outside [1, 12]"
+/// (CLI11's Range said "Value 13 not in range 1 to 12").
+CLI::Validator whole_number_in(long long lo, long long hi);
 /// A finite number within [lo, hi] (the message prints the bounds as %g).
 CLI::Validator number_in(double lo, double hi);
 
