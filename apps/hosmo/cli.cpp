@@ -21,6 +21,7 @@
 #include "commands.hpp"
 #include "hosmo/core/error.hpp"
 #include "hosmo/core/residual.hpp"
+#include "hosmo/io/csv.hpp"
 #include "hosmo/io/output.hpp"
 #include "parallel.hpp"
 
@@ -175,12 +176,10 @@ namespace {
 /// v, and `value` rewritten in canonical decimal for CLI11, whose own
 /// conversion reads "010" as octal 8), else the reason.
 std::string whole_reason(std::string& value, long long& v) {
-  const auto [begin, end] = unsigned_text(value);
-  const auto [ptr, ec] = std::from_chars(begin, end, v);
-  if (ec == std::errc::result_out_of_range)
+  const NumberError e = parse_integer(value, v);
+  if (e == NumberError::out_of_range)
     return "'" + value + "' is past the range of a whole number (|x| < 9.2e18)";
-  if (ec != std::errc{} || ptr != end || begin == end)
-    return "'" + value + "' is not a whole number";
+  if (e != NumberError::none) return "'" + value + "' is not a whole number";
   value = std::to_string(v);
   return {};
 }

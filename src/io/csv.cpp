@@ -68,15 +68,29 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
+/// Drops a leading '+'; false when a '-' follows it ("+-5": one sign at most).
+bool drop_plus(std::string_view& s) {
+  if (s.empty() || s.front() != '+') return true;
+  s.remove_prefix(1);
+  return s.empty() || s.front() != '-';
+}
+
 }  // namespace
+
+NumberError parse_integer(std::string_view s, long long& v) {
+  if (s.empty()) return NumberError::empty;
+  if (!drop_plus(s)) return NumberError::not_a_number;
+  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec == std::errc::result_out_of_range) return NumberError::out_of_range;
+  if (ec != std::errc() || ptr != s.data() + s.size() || s.empty())
+    return NumberError::not_a_number;
+  return NumberError::none;
+}
 
 NumberError parse_number(std::string_view s, double& v) {
   s = trim(s);
   if (s.empty()) return NumberError::empty;
-  if (s.front() == '+') {
-    s.remove_prefix(1);
-    if (!s.empty() && s.front() == '-') return NumberError::not_a_number;  // "+-5"
-  }
+  if (!drop_plus(s)) return NumberError::not_a_number;
   const auto* first = s.data();
   const auto* last = s.data() + s.size();
   auto [ptr, ec] = std::from_chars(first, last, v);

@@ -6,8 +6,6 @@
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/parser.h>
 #include <algorithm>
-#include <cctype>
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -91,21 +89,17 @@ double YamlMap::number(const std::string& key, double fallback) {
 }
 
 namespace {
-/// A YAML integer in decimal digits, with an optional sign: "010" is ten,
-/// as in YAML 1.2's core schema and as the real-valued fields read it.
-/// (yaml-cpp's own conversion read "010" as octal 8, "0x10" as 16, and
-/// refused "08".)  Empty when `text` is one, else why not.
+/// A YAML integer: decimal digits with one optional sign (parse_integer),
+/// so "010" is ten, as in YAML 1.2's core schema and as the real-valued
+/// fields read it.  (yaml-cpp's own conversion read "010" as octal 8, "0x10"
+/// as 16, and refused "08".)  Empty when `text` is one, else why not.
 std::string read_integer(const std::string& text, long& v) {
-  const char* begin = text.data();
-  const char* const end = begin + text.size();
-  if (begin != end && *begin == '+') ++begin;
-  const bool digit_first = begin != end && (std::isdigit(static_cast<unsigned char>(*begin)) ||
-                                            (*begin == '-' && begin == text.data()));
-  const auto [ptr, ec] = std::from_chars(begin, end, v);
-  if (digit_first && ec == std::errc::result_out_of_range)
+  long long x = 0;
+  const NumberError e = parse_integer(text, x);
+  if (e == NumberError::out_of_range)
     return "'" + text + "' is past the range of a whole number (|x| < 9.2e18)";
-  if (!digit_first || ec != std::errc{} || ptr != end)
-    return "'" + text + "' is not an integer (decimal digits, like 12)";
+  if (e != NumberError::none) return "'" + text + "' is not an integer (decimal digits, like 12)";
+  v = static_cast<long>(x);
   return {};
 }
 }  // namespace

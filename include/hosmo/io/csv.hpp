@@ -46,6 +46,12 @@ enum class NumberError { none, empty, not_a_number, not_finite, out_of_range };
 /// Parses one field (surrounding blanks and a leading '+' allowed) by the policy.
 NumberError parse_number(std::string_view field, double& v);
 
+/// Parses an integer in decimal digits with one optional sign ("010" is
+/// ten; no blanks, no "0x", exponent or "+-"): none, empty, out_of_range
+/// (past a long long) or not_a_number.  The YAML loaders' and the command
+/// line's integers.
+NumberError parse_integer(std::string_view field, long long& v);
+
 /// The rule an error breaks, for a message ("'1e999' is out of range ...").
 std::string number_rule(NumberError e, std::string_view field);
 
