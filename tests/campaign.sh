@@ -199,28 +199,27 @@ grep -q "items: 1 computed now, 7 already" cut.err || fail "the cut item was not
 for f in campaign.md campaign.csv campaign.json; do
   cmp "k_ref/$f" "k_run/$f" || fail "after the cut item's rerun $f differs"
 done
-# ...and so is one whose row.tsv has a metric that is not a number (it
-# went into campaign.json as it stood).
+# ...and so is one whose row.tsv has field $2 set to $3 by hand: warned
+# about with $4, tuned again, and the tables are the reference's.
+retuned_after_edit() {
+  local victim=$1 field=$2 value=$3 said=$4
+  awk -v f="$field" -v v="$value" 'BEGIN { FS = OFS = "\t" } { $f = v; print }' \
+    "$victim/row.tsv" > row.edit
+  mv row.edit "$victim/row.tsv"
+  "$hosmo" campaign data/campaign_kill.yaml --out k_run 2> edit.err
+  grep -q "warning: item $(basename "$victim"): its row.tsv's $said" edit.err ||
+    fail "no warning for '$value' in row.tsv's field $field: $(cat edit.err)"
+  grep -q "items: 1 computed now, 7 already" edit.err ||
+    fail "the item with '$value' in row.tsv was not tuned again"
+  for f in campaign.md campaign.csv campaign.json; do
+    cmp "k_ref/$f" "k_run/$f" || fail "after the rerun of the item with '$value', $f differs"
+  done
+}
 victim=$(find k_run/items -mindepth 1 -maxdepth 1 -type d | sort | tail -1)
-awk 'BEGIN { FS = OFS = "\t" } { $10 = "nan"; print }' "$victim/row.tsv" > row.nan
-mv row.nan "$victim/row.tsv"
-"$hosmo" campaign data/campaign_kill.yaml --out k_run 2> nan.err
-grep -q "warning: item $(basename "$victim"): its row.tsv's holdout_objective: 'nan' is not a finite" \
-  nan.err || fail "no warning for a NaN in row.tsv: $(cat nan.err)"
-grep -q "items: 1 computed now, 7 already" nan.err || fail "the NaN item was not tuned again"
-for f in campaign.md campaign.csv campaign.json; do
-  cmp "k_ref/$f" "k_run/$f" || fail "after the NaN item's rerun $f differs"
-done
-# ...and one whose evaluation count is not a count (1e30 passed as a number).
-awk 'BEGIN { FS = OFS = "\t" } { $9 = "1e30"; print }' "$victim/row.tsv" > row.big
-mv row.big "$victim/row.tsv"
-"$hosmo" campaign data/campaign_kill.yaml --out k_run 2> big.err
-grep -q "warning: item $(basename "$victim"): its row.tsv's evaluations: '1e30' is not a count" \
-  big.err || fail "no warning for a count of 1e30 in row.tsv: $(cat big.err)"
-grep -q "items: 1 computed now, 7 already" big.err || fail "the 1e30 item was not tuned again"
-for f in campaign.md campaign.csv campaign.json; do
-  cmp "k_ref/$f" "k_run/$f" || fail "after the 1e30 item's rerun $f differs"
-done
+# A metric that is not a number (it went into campaign.json as it stood).
+retuned_after_edit "$victim" 10 nan "holdout_objective: 'nan' is not a finite"
+# An evaluation count that is not a count (1e30 passed as a number).
+retuned_after_edit "$victim" 9 1e30 "evaluations: '1e30' is not a count"
 echo "campaign.sh: a finished item with a cut row.tsv, a NaN or a count of 1e30 in it is tuned again, same tables"
 # Killed during an item: the item's last checkpoint (items/ITEM/history.csv)
 # is given back to the rerun's search, which ends as the uninterrupted item.
