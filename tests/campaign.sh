@@ -273,11 +273,14 @@ format: hosmo-campaign/1
 models: [model.yaml]
 observers: [sub_optimal]
 tuning_sets: [tuning_small.yaml]
+seeds: [010]
 tune: {max_evals: 0, filter_stages: 2}
 EOF
 "$hosmo" campaign -q data/campaign_two.yaml --out two
 grep -q '^    stages: 2$' two/items/000-*/observer.yaml || fail "filter_stages 2 is not in the item's config"
-echo "campaign.sh: tune.filter_stages reaches the items"
+# A seed is read in decimal, as every integer of hosmo's files: 010 is 10.
+ls -d two/items/000-*-s10 > /dev/null || fail "seeds: [010] was not read as 10: $(ls two/items)"
+echo "campaign.sh: tune.filter_stages reaches the items; seed 010 is 10"
 
 # --- 4. malformed campaign files -----------------------------------------
 bad() {  # bad NAME EXPECTED_MESSAGE_PART (the file is data/NAME.yaml)
@@ -300,6 +303,12 @@ printf '%s\nobservers: [super_twisting]\nseeds: [1e999]\n' "$head_ok" > data/bad
 bad badseed "seeds"
 printf '%s\nobservers: [super_twisting]\nseeds: [1, 1]\n' "$head_ok" > data/dupseed.yaml
 bad dupseed "given twice"
+printf '%s\nobservers: [super_twisting]\nseeds: [1.5]\n' "$head_ok" > data/halfseed.yaml
+bad halfseed "field 'seeds': seeds are whole numbers in \[0, 2^32): '1.5' is not an integer"
+printf '%s\nobservers: [super_twisting]\nseeds: [1e3]\n' "$head_ok" > data/expseed.yaml
+bad expseed "'1e3' is not an integer"
+printf '%s\nobservers: [super_twisting]\nseeds: [4294967296]\n' "$head_ok" > data/bigseed.yaml
+bad bigseed "seeds are whole numbers in \[0, 2^32): 4294967296 is not"
 printf '%s\nobservers: [super_twisting]\nobservers: [momentum]\n' "$head_ok" > data/dupkey.yaml
 bad dupkey "duplicate key"
 printf '%s\nobservers: [super_twisting]\n' "${head_ok/tuning_small.yaml/nothere.yaml}" > data/noset.yaml

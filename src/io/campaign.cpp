@@ -95,13 +95,15 @@ Campaign load_campaign(const std::string& path) {
   check_names(top, "decisions", c.decisions, {"threshold", "adaptive", "motion", "cusum"});
   c.tuning_sets = paths("tuning_sets");
   {
-    const std::vector<double> seeds = top.has("seeds") ? top.numbers("seeds") : std::vector{1.0};
+    const char* rule = "seeds are whole numbers in [0, 2^32)";
+    const std::vector<long> seeds =
+        top.has("seeds") ? top.integers("seeds", rule) : std::vector<long>{1};
     if (seeds.empty()) throw top.error("seeds", "must give at least one seed");
-    for (double s : seeds) {
-      if (!(s >= 0 && s <= 4294967295.0 && std::floor(s) == s))
-        throw top.error("seeds", format_number(s) + " is not a whole number in [0, 2^32)");
+    for (long s : seeds) {
+      if (s < 0 || s > 4294967295L)
+        throw top.error("seeds", std::string(rule) + ": " + std::to_string(s) + " is not");
       if (std::find(c.seeds.begin(), c.seeds.end(), static_cast<std::uint64_t>(s)) != c.seeds.end())
-        throw top.error("seeds", format_number(s) + " is given twice");
+        throw top.error("seeds", std::to_string(s) + " is given twice");
       c.seeds.push_back(static_cast<std::uint64_t>(s));
     }
   }
