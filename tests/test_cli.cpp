@@ -1591,6 +1591,14 @@ TEST(Cli, BadInputTableEveryVerb) {
        "hosmo: error: identify: unknown option '--extra'; did you mean '--extras'?"},
       {"identify --robot " + comau + " --out OUT --zzzzzzzz " + good_log,
        "hosmo: error: identify: unknown option '--zzzzzzzz'\n"},
+      // an unknown short option is named with the verb's short ones (CLI11
+      // said that --robot was missing, or "The following argument was not
+      // expected: -y"); a negative number stays a value ("--checkpoint -1"
+      // above)
+      {"identify -y --out OUT " + good_log,
+       "hosmo: error: identify: unknown option '-y'; the short options of 'identify' are -h, "
+       "-o, -j, -q (the others are long: --name)"},
+      {"identify --robot " + comau + " --out OUT -Zq " + good_log, "identify: unknown option '-Z'"},
       {"", "hosmo: error: give a verb: simulate, identify,"},
   };
   // Every input before and after: the same bytes (and no leftover file).

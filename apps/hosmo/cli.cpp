@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -289,12 +290,26 @@ int run_main(int argc, char** argv) {
     }
     // A misspelt long option first: CLI11 would report a required option
     // as missing, or list it among the unexpected arguments.
-    std::vector<std::string> names;
-    for (const CLI::Option* opt : given->get_options())
+    // An unknown short option (a letter after one '-'; "-1" is a number) is
+    // named with the verb's short options.
+    std::vector<std::string> names, shorts;
+    for (const CLI::Option* opt : given->get_options()) {
       for (const std::string& l : opt->get_lnames()) names.push_back("--" + l);
+      for (const std::string& l : opt->get_snames()) shorts.push_back("-" + l);
+    }
     for (int k = 2; k < argc; ++k) {
       std::string arg = argv[k];
       if (arg == "--") break;
+      if (arg.size() >= 2 && arg[0] == '-' && arg[1] != '-' &&
+          std::isalpha(static_cast<unsigned char>(arg[1]))) {
+        const std::string letter = arg.substr(0, 2);
+        if (std::find(shorts.begin(), shorts.end(), letter) != shorts.end()) continue;
+        std::cerr << "hosmo: error: " << verb << ": unknown option '" << letter << "'";
+        std::cerr << "; the short options of '" << verb << "' are " << joined(shorts)
+                  << " (the others are long: --name)";
+        std::cerr << "\nrun 'hosmo " << verb << " --help' for the options\n";
+        return 2;
+      }
       if (arg.rfind("--", 0) != 0 || arg.size() == 2) continue;
       arg = arg.substr(0, arg.find('='));
       const auto [closest, best] = closest_name(arg, names);
