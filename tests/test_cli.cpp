@@ -1233,6 +1233,10 @@ TEST(Cli, BadInputTableEveryVerb) {
     std::ofstream(dir / name) << text;
     return (dir / name).string();
   };
+  auto with_file = [&](const std::string& name, const std::string& text) {
+    file(name, text);
+    return std::string();  // made for a case's setup; adds nothing to its command
+  };
   const std::string robots = config("configs/robots/");
   const std::string comau = robots + "comau_smart3.yaml";
   const std::string good_log = config("datasets/comau/paper_exp.csv");
@@ -1329,6 +1333,16 @@ TEST(Cli, BadInputTableEveryVerb) {
        "lies inside this output folder"},
       {"report --out " + (dir / "rep").string() + " --model " + file("rep/data/m.yaml", "x"),
        "lies inside this output folder"},
+      // a folder with a data/ (or index.html, fig/) of its own is not
+      // replaced by a report (report deleted the user's data/ folder)
+      {"report --out " + (dir / "own").string() + " --model " + model +
+           with_file("own/data/notes.txt", "mine"),
+       "own: field '--out': holds 'data', which the report would replace, and is not a previous "
+       "hosmo report"},
+      {"report --out " + (dir / "own2").string() + " --model " + model +
+           with_file("own2/index.html", "<html><title>my site</title>") +
+           with_file("own2/fig/a.png", "png"),
+       "holds 'index.html', 'fig', which the report"},
       {"tune --model " + model + " --out OUT --scenarios " +
            config("tests/data/tuning_small.yaml") + " --write-logs " + (dir / "wl").string() +
            " --calibrate " + file("wl/tuning_s1_fault_free1.csv", header + rows),
@@ -1620,6 +1634,39 @@ TEST(Cli, BadInputTableEveryVerb) {
     EXPECT_TRUE(snapshot(dir) == before) << cmd << "\nchanged a file in " << dir;
   }
   EXPECT_TRUE(snapshot_files(shared) == shared_before);
+  fs::remove_all(dir);
+}
+
+/// A report goes into a new folder, an existing one without report entries
+/// (its files are kept), or a previous report's (replaced, the rest kept).
+TEST(Cli, ReportReplacesOnlyAPreviousReport) {
+  const fs::path dir = hosmo::test::scratch_dir("cli_report_dir");
+  const std::string model = (dir / "m.yaml").string();
+  ASSERT_EQ(run("identify -q --robot " + config("configs/robots/comau_smart3.yaml") + " --out " +
+                model + " " + config("datasets/comau/excitation.csv"))
+                .code,
+            0);
+  const fs::path out = dir / "project";
+  fs::create_directories(out);
+  std::ofstream(out / "notes.txt") << "mine";
+  const std::string cmd = "report -q --no-plots --model " + model + " --out " + out.string();
+  RunResult r = run(cmd);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(slurp((out / "notes.txt").string()), "mine");
+  ASSERT_TRUE(fs::is_regular_file(out / "index.html"));
+  // Again: the folder is now a report's, and its entries are replaced.
+  std::ofstream(out / "data" / "stale.txt") << "old";
+  r = run(cmd);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(out / "data" / "stale.txt"));
+  EXPECT_EQ(slurp((out / "notes.txt").string()), "mine");
+  // The same folder once its index.html is the user's own is refused.
+  std::ofstream(out / "index.html") << "<html><title>my site</title></html>";
+  r = run(cmd);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("not a previous hosmo report"), std::string::npos) << r.output;
+  EXPECT_EQ(slurp((out / "index.html").string()), "<html><title>my site</title></html>");
+  EXPECT_TRUE(fs::is_directory(out / "data"));
   fs::remove_all(dir);
 }
 

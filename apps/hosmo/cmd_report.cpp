@@ -121,6 +121,38 @@ struct Plotter {
   }
 };
 
+/// The entries of a report folder, which a new report replaces.
+constexpr const char* kReportEntries[] = {"index.html", "campaign.html", "fig", "data"};
+
+/// A report into an existing folder replaces its index.html, campaign.html,
+/// fig/ and data/.  That is allowed when the folder has none of them, or
+/// when it is a previous report's (its index.html has hosmo's title):
+/// otherwise a user's own data/ (say) would be deleted.  Throws InputError.
+void check_replaceable_report_dir(const fs::path& out) {
+  std::error_code ec;
+  if (!fs::is_directory(out, ec)) return;
+  std::vector<std::string> present;
+  for (const char* e : kReportEntries)
+    if (fs::exists(fs::symlink_status(out / e, ec))) present.emplace_back(e);
+  if (present.empty()) return;
+  std::string head(4096, '\0');
+  {
+    std::ifstream in(out / "index.html", std::ios::binary);
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
+  }
+  if (fs::is_regular_file(out / "index.html", ec) &&
+      head.find("<title>hosmo report</title>") != std::string::npos)
+    return;
+  std::string names;
+  for (const auto& e : present) names += (names.empty() ? "'" : ", '") + e + "'";
+  throw InputError::at(out.string(), 0, "--out",
+                       "holds " + names +
+                           ", which the report would replace, and is not a previous hosmo report "
+                           "(no index.html titled 'hosmo report'): give a new or empty folder, or "
+                           "a previous report's");
+}
+
 /// The report's folder is built as `.NAME.tmp.PID` next to --out and moved
 /// into place at the end: an error leaves nothing behind, and a signal
 /// removes the staging folder (output policy, hosmo/io/output.hpp).
@@ -146,7 +178,7 @@ struct Staging {
     if (!fs::exists(final_dir, ec)) {
       fs::rename(dir, final_dir);
     } else {
-      for (const char* e : {"index.html", "campaign.html", "fig", "data"}) {
+      for (const char* e : kReportEntries) {
         fs::remove_all(final_dir / e);
         if (fs::exists(dir / e)) fs::rename(dir / e, final_dir / e);
       }
@@ -312,7 +344,11 @@ void add_report(CLI::App& app, Action& action) {
       "written.\n"
       "Example: hosmo report --out report --diag diag_st.csv --truth datasets/comau/paper_exp.csv "
       "--config observer.yaml --model model.yaml --prediction pred.csv --history history.csv");
-  sub->add_option("--out,-o", o->out, "output folder (index.html, fig/, data/)")->required();
+  sub->add_option(
+         "--out,-o", o->out,
+         "output folder (index.html, fig/, data/): new, or one without those, or a previous "
+         "report's (they are replaced; other files are kept)")
+      ->required();
   sub->add_option("--diag", o->diag, "diagnosis CSV (observe's output); repeatable")
       ->check(existing_input());
   sub->add_option("--truth", o->truth, "the log each --diag was observed on, in the same order")
@@ -370,6 +406,7 @@ void add_report(CLI::App& app, Action& action) {
       plan.input(o->campaign);
       plan.output_dir(o->out, "--out");
       plan.check();
+      check_replaceable_report_dir(fs::path(o->out));
       Staging staging{fs::path(o->out)};
       const fs::path dir = staging.final_dir;
       Plotter plot;
