@@ -413,7 +413,7 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
   EXPECT_NE(r.output.find("\"missed\": 0"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\"false_alarms\": [0, 0, 0]"), std::string::npos) << r.output;
   // Stream: the same rows through stdin give the same estimates as the file run.
-  r = run("observe --config " + obs + " --out - - < " + run_log);
+  r = run("observe -q --config " + obs + " --out - - < " + run_log);
   ASSERT_EQ(r.code, 0) << r.output.substr(0, 400);
   std::ifstream in(diag);
   std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -423,6 +423,23 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
   EXPECT_EQ(r.output.rfind("# format: hosmo-diagnosis/1\n# config: " + obs + "\n# log: -\nt,", 0),
             0u)
       << r.output.substr(0, 200);
+  // At its end the stream prints the file run's summary (the stream once
+  // printed none); -q silences it.
+  {
+    const std::string s_diag = (dir / "stream.csv").string();
+    const RunResult streamed =
+        run("observe --config " + obs + " --out " + s_diag + " - < " + run_log);
+    ASSERT_EQ(streamed.code, 0) << streamed.output;
+    const RunResult filed = run("observe --config " + obs + " --out " + s_diag + " " + run_log);
+    ASSERT_EQ(filed.code, 0) << filed.output;
+    EXPECT_EQ(streamed.output, filed.output);
+    EXPECT_NE(streamed.output.find(" alarm onsets -> " + s_diag + "\n"), std::string::npos)
+        << streamed.output;
+    EXPECT_NE(streamed.output.find("in the start-up transient (the first 1 s"), std::string::npos)
+        << streamed.output;
+    EXPECT_EQ(run("observe -q --config " + obs + " --out " + s_diag + " - < " + run_log).output,
+              "");
+  }
   // Every decision kind: the stream gives the file run's alarms and
   // estimates, row for row.
   for (const char* kind : {"adaptive", "motion", "cusum"}) {
@@ -1695,7 +1712,7 @@ TEST(Cli, OddButValidInputsAndOutputsInPlace) {
   std::string crlf;
   for (char c : text) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
   std::ofstream(dir / "crlf.csv") << crlf;
-  r = run("observe --config " + obs + " --out - - < " + (dir / "crlf.csv").string());
+  r = run("observe -q --config " + obs + " --out - - < " + (dir / "crlf.csv").string());
   ASSERT_EQ(r.code, 0) << r.output.substr(0, 300);
   ASSERT_EQ(
       run("observe -q --config " + obs + " --out " + (dir / "d.csv").string() + " " + log).code, 0);

@@ -90,6 +90,29 @@ void warn_unless_diagnosed_log(const Diagnosis& d, const std::string& truth_path
                verb, d.log.c_str(), truth_path.c_str());
 }
 
+/// observe's summary on stderr, the same for a file and a stream: the rows,
+/// the alarm onsets, and those of the start-up transient (`warmup` s).
+void print_observe_summary(long rows, const std::vector<AlarmOnset>& onsets, double t0,
+                           double warmup, const std::string& out) {
+  std::string startup;
+  long in_startup = 0;
+  for (const AlarmOnset& a : onsets)
+    if (a.startup) {
+      ++in_startup;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%sjoint %d at %.3f s", startup.empty() ? "" : ", ",
+                    a.joint + 1, a.t - t0);
+      startup += buf;
+    }
+  std::fprintf(stderr, "observe: %ld samples, %zu alarm onsets -> %s\n", rows, onsets.size(),
+               out == "-" ? "standard output" : out.c_str());
+  if (in_startup > 0)
+    std::fprintf(stderr,
+                 "observe: %ld of them in the start-up transient (the first %g s, which "
+                 "evaluate with the same --warmup does not score): %s\n",
+                 in_startup, warmup, startup.c_str());
+}
+
 void warn_if_stream_covers_part(const Diagnosis& d, const JointLog& truth, const Evaluation& ev,
                                 const char* verb) {
   if (d.log != "-" || truth.samples() == 0) return;
@@ -311,26 +334,9 @@ void add_observe(CLI::App& app, Action& action) {
                      format_csv(diagnosis_table(
                          d, {"format: hosmo-diagnosis/1", "config: " + o->config, "log: " + o->log},
                          c.sample_time)));
-        const std::vector<AlarmOnset> onsets = alarm_onsets(d, o->warmup);
-        if (!o->quiet) {
-          std::string startup;
-          long in_startup = 0;
-          for (const AlarmOnset& a : onsets)
-            if (a.startup) {
-              ++in_startup;
-              char buf[64];
-              std::snprintf(buf, sizeof buf, "%sjoint %d at %.3f s", startup.empty() ? "" : ", ",
-                            a.joint + 1, a.t - d.t(0));
-              startup += buf;
-            }
-          std::fprintf(stderr, "observe: %ld samples, %zu alarm onsets -> %s\n",
-                       static_cast<long>(d.t.size()), onsets.size(), o->out.c_str());
-          if (in_startup > 0)
-            std::fprintf(stderr,
-                         "observe: %ld of them in the start-up transient (the first %g s, which "
-                         "evaluate with the same --warmup does not score): %s\n",
-                         in_startup, o->warmup, startup.c_str());
-        }
+        if (!o->quiet)
+          print_observe_summary(static_cast<long>(d.t.size()), alarm_onsets(d, o->warmup),
+                                d.t.size() > 0 ? d.t(0) : 0.0, o->warmup, o->out);
         if (d.diverged_at >= 0)
           std::fprintf(stderr,
                        "observe: warning: the observer diverged at t = %g s and was reset\n",
@@ -338,7 +344,8 @@ void add_observe(CLI::App& app, Action& action) {
         return 0;
       }
       if (!o->quiet) note_stdin_terminal("observe");
-      return stream_observe(c, o->out, o->on_nonfinite == "stop", o->config);
+      return stream_observe(c, o->out, o->on_nonfinite == "stop", o->config,
+                            o->quiet ? -1.0 : o->warmup);
     };
   });
 }
@@ -370,7 +377,7 @@ bool next_line(std::istream& in, std::vector<char>& buf, std::string& line, long
 }  // namespace
 
 int stream_observe(const ObserverConfig& c, const std::string& out_path, bool stop_on_bad,
-                   const std::string& config_path) {
+                   const std::string& config_path, double summary_warmup) {
   // Regular files are written atomically (in place when the stream ends
   // cleanly); '-', FIFOs and devices in place, one flushed row per sample.
   OutputFile out(out_path);
@@ -405,6 +412,12 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
     bool started = false;
     Vec q_prev = Vec::Zero(), tau_prev = Vec::Zero();
     std::string buf;
+    // The summary's onsets, counted as the file form's alarm_onsets() does:
+    // a rising edge after the first row.
+    std::vector<AlarmOnset> onsets;
+    std::vector<bool> last_alarm(static_cast<std::size_t>(N), false);
+    long rows = 0;
+    double t0 = 0;
     while (next_line(std::cin, line_buf, line, line_no + 1)) {
       if (stop_signal() != 0) break;  // the line the signal cut into is not read
       const LogStream::Line kind = stream.feed(line, ++line_no);
@@ -431,6 +444,13 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
         std::fprintf(stderr, "observe: <stdin>:%ld: observer diverged, reset\n", line_no);
         dg.reset(q);
       }
+      if (rows++ == 0) t0 = stream.t();
+      for (int i = 0; i < N; ++i) {
+        const bool on = dg.alarms()(i);
+        if (on && !last_alarm[static_cast<std::size_t>(i)] && rows > 1)
+          onsets.push_back({i, stream.t(), stream.t() - t0 < summary_warmup});
+        last_alarm[static_cast<std::size_t>(i)] = on;
+      }
       buf.clear();
       append_stamp(buf, stream.t(), decimals);
       for (int i = 0; i < N; ++i) buf += dg.alarms()(i) ? ",1" : ",0";
@@ -455,6 +475,7 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
                    out_path == "-" ? "standard output" : out_path.c_str());
       return 128 + sig;
     }
+    if (summary_warmup >= 0) print_observe_summary(rows, onsets, t0, summary_warmup, out_path);
     return 0;
   });
 }

@@ -69,9 +69,11 @@ void add_tune(CLI::App& app, Action& action);
 void add_report(CLI::App& app, Action& action);
 void add_campaign(CLI::App& app, Action& action);
 
-/// `observe` on standard input: one row in, one row out, flushed.
+/// `observe` on standard input: one row in, one row out, flushed.  At its
+/// end, the summary of the file form on stderr (summary_warmup: the start-up
+/// transient in s; negative: no summary, as with -q).
 int stream_observe(const ObserverConfig& c, const std::string& out, bool stop_on_bad,
-                   const std::string& config_path);
+                   const std::string& config_path, double summary_warmup);
 
 /// The whole file as bytes ("" when it cannot be read).
 std::string read_text(const std::string& path);
