@@ -321,6 +321,13 @@ printf '%s\nobservers: [super_twisting]\ntune: {filter_stages: 3}\n' "$head_ok" 
 bad badstages "filter_stages"
 printf 'format: hosmo-campaign/1\nmodels: [missing.yaml]\ntuning_sets: [tuning_small.yaml]\nobservers: [momentum]\n' > data/nomodel.yaml
 bad nomodel "missing.yaml"
+# --model replaces the file's models, which then need not exist (scripts/run.sh
+# OUT with OUT other than out/ once failed here: the bundled example names
+# ../../out/identification/comau_model.yaml).
+printf 'format: hosmo-campaign/1\nmodels: [missing.yaml]\ntuning_sets: [tuning_small.yaml]\nobservers: [momentum]\ntune: {max_evals: 0}\n' > data/othermodel.yaml
+"$hosmo" campaign -q data/othermodel.yaml --model data/model.yaml --out out_othermodel \
+  || fail "--model did not replace a campaign's missing model file"
+ls -d out_othermodel/items/000-model-momentum-* > /dev/null || fail "the item is not of --model's model: $(ls out_othermodel/items)"
 printf '%s\nobservers: []\n' "$head_ok" > data/noobserver.yaml
 bad noobserver "at least one"
 echo "campaign.sh: malformed campaign files are refused (exit 2, nothing written)"

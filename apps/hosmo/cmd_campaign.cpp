@@ -517,8 +517,9 @@ void add_campaign(CLI::App& app, Action& action) {
       };
       Communicator& comm = world();
       const bool root = comm.rank() == 0;
-      Campaign c = load_campaign(o->campaign);
-      if (!o->models.empty()) c.models = o->models;
+      // --model replaces the file's models, which then need not exist (the
+      // bundled example names ../../out/identification/comau_model.yaml).
+      Campaign c = load_campaign(o->campaign, o->models);
       check_algorithm(c.tune.global_algorithm);
       check_algorithm(c.tune.local_algorithm);
       // Every input is loaded and checked before anything is written.

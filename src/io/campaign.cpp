@@ -72,7 +72,7 @@ std::vector<CampaignItem> Campaign::items() const {
   return out;
 }
 
-Campaign load_campaign(const std::string& path) {
+Campaign load_campaign(const std::string& path, const std::vector<std::string>& models_instead) {
   detail::YamlMap top = detail::load_yaml_file(path);
   Campaign c;
   c.source = path;
@@ -87,7 +87,12 @@ Campaign load_campaign(const std::string& path) {
     for (auto& p : v) p = detail::referenced_file(top, key, p);
     return v;
   };
-  c.models = paths("models");
+  if (models_instead.empty()) {
+    c.models = paths("models");
+  } else {
+    (void)distinct(top, "models");  // the key is still required and checked
+    c.models = models_instead;
+  }
   c.observers = distinct(top, "observers");
   check_names(top, "observers", c.observers, {"super_twisting", "sub_optimal", "momentum"});
   c.decisions =

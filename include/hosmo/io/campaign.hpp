@@ -44,6 +44,10 @@ struct Campaign {
 /// in the ranges `hosmo tune` accepts.  Paths are relative to the file's
 /// folder.  Errors are InputErrors naming the file, line and field.  The
 /// files the campaign names are checked by the caller (they are loaded).
-Campaign load_campaign(const std::string& path);
+/// `models_instead`, when not empty, replaces the file's `models` (the
+/// command line's --model): those of the file are then neither resolved nor
+/// required to exist.
+Campaign load_campaign(const std::string& path,
+                       const std::vector<std::string>& models_instead = {});
 
 }  // namespace hosmo
