@@ -1015,6 +1015,32 @@ TEST(Cli, TuneResumesFromAStoppedTunesHistory) {
     EXPECT_EQ(r.output.find("# checkpoint"), std::string::npos);
     EXPECT_NE(r.output.find("\n200,"), std::string::npos);
   }
+  // Without --history no checkpoint is written: not to '' (a warning) nor,
+  // with several kinds, to '.threshold', '.adaptive', ... in the working
+  // folder, where they once went.
+  {
+    const fs::path cwd = dir / "cwd";
+    fs::create_directories(cwd);
+    const std::string cmd = "cd " + cwd.string() + " && " + std::string(HOSMO_BINARY) + " " + base +
+                            "--max-evals 60 --decision all --checkpoint 0.001 --out " +
+                            path("nohist/o.yaml") + " 2>&1";
+    fs::create_directories(dir / "nohist");
+    FILE* p = popen(cmd.c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    std::string said;
+    std::array<char, 4096> buf{};
+    while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) said.append(buf.data(), n);
+    const int status = pclose(p);
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << said;
+    EXPECT_EQ(said.find("checkpoint"), std::string::npos) << said;
+    EXPECT_TRUE(fs::is_empty(cwd)) << fs::directory_iterator(cwd)->path();
+    std::vector<std::string> made;
+    for (const auto& e : fs::directory_iterator(dir / "nohist"))
+      made.push_back(e.path().filename().string());
+    std::sort(made.begin(), made.end());
+    EXPECT_EQ(made, (std::vector<std::string>{"o.adaptive.yaml", "o.cusum.yaml", "o.motion.yaml",
+                                              "o.threshold.yaml", "o.yaml"}));
+  }
   // A history without points (an older hosmo's, or --max-evals 0), and other files.
   const std::string old = path("old.csv");
   { std::ofstream(old) << "# format: hosmo-tune-history/1\nevaluation,objective,best\n0,5,5\n"; }

@@ -541,7 +541,10 @@ void add_tune(CLI::App& app, Action& action) {
       const bool history_is_file =
           o->history != "-" && (history_type == std::filesystem::file_type::regular ||
                                 history_type == std::filesystem::file_type::not_found);
-      if (root && history_is_file && o->checkpoint > 0)
+      // Without --history there is nothing to checkpoint: the checkpoints
+      // once went to '' (a warning) or, with several kinds, to '.threshold',
+      // '.adaptive', ... in the working folder.
+      if (root && !o->history.empty() && history_is_file && o->checkpoint > 0)
         so.checkpoint = [&](std::size_t i, const TuneResult& r) {
           if (checkpoint_failed || !clock.due()) return;
           const std::string path = kinds.size() > 1 ? kind_path(o->history, kinds[i]) : o->history;
