@@ -1638,6 +1638,14 @@ TEST(Cli, BadInputTableEveryVerb) {
            ": no such file\n  " + (dir / "no_log1.csv").string() + ": no such file\n  " +
            (dir / "no_log2.csv").string() + ": no such file"},
       {"identify --out OUT " + good_log, "hosmo: error: identify: --robot is required"},
+      // the fit log after --validate A, with an option after it, is taken as
+      // a second held-out log (CLI11 said only "logs is required"; at the
+      // end of the line CLI11 gives the last file to the logs itself)
+      {"identify --robot " + comau + " --out OUT --validate " + good_log + " " + good_log +
+           " --quiet",
+       "identify: logs is required: the 2 files after --validate were all taken as its values "
+       "(it takes every file that follows it); give the logs before --validate, or end its list "
+       "with '--'"},
       {"identfy --out OUT", "unknown verb 'identfy'; did you mean 'identify'?"},
       {"frobnicate", "unknown verb 'frobnicate'; the closest verb is"},
       // a misspelt option is named, with the closest one (CLI11 said that

@@ -320,8 +320,24 @@ int run_main(int argc, char** argv) {
       std::cerr << "\nrun 'hosmo " << verb << " --help' for the options\n";
       return 2;
     }
-    std::cerr << "hosmo: error: " << verb << ": " << e.what() << "\n"
-              << "run 'hosmo " << verb << " --help' for the options\n";
+    std::cerr << "hosmo: error: " << verb << ": " << e.what();
+    // A missing positional (identify's logs) after an option of several
+    // values (--validate A B): CLI11 gave it every file that followed.
+    std::string missing;  // a required positional that got nothing
+    for (const CLI::Option* opt : given->get_options())
+      if (missing.empty() && opt->get_positional() && opt->get_required() && opt->count() == 0)
+        missing = opt->get_name();
+    if (dynamic_cast<const CLI::RequiredError*>(&e) && !missing.empty())
+      for (const CLI::Option* opt : given->get_options())
+        if (!opt->get_positional() && opt->get_items_expected_max() > 1 && opt->count() >= 2) {
+          const std::string name = opt->get_name();
+          std::cerr << ": the " << opt->count() << " files after " << name
+                    << " were all taken as its values (it takes every file that follows it); "
+                       "give the "
+                    << missing << " before " << name << ", or end its list with '--'";
+          break;
+        }
+    std::cerr << "\nrun 'hosmo " << verb << " --help' for the options\n";
     return 2;
   }
   if (!missing_inputs().empty()) {
