@@ -1401,6 +1401,16 @@ TEST(Cli, BadInputTableEveryVerb) {
       // a FIFO given as a log is refused before open() (which would block)
       {"observe --out OUT --config " + observer + " " + (dir / "fifo").string(), "is a FIFO"},
       {"report --out '' --model " + model, "the output path is empty"},
+      // an empty optional output or input (an unset variable) is refused: an
+      // empty --history or --scores wrote nothing, in silence
+      {"tune --max-evals 0 --model " + model + " --out OUT --scenarios " +
+           config("tests/data/tuning_small.yaml") + " --history ''",
+       "tune: --history: the path is empty (an unset shell variable?)"},
+      {"tune --max-evals 0 --model " + model + " --out OUT --scenarios " +
+           config("tests/data/tuning_small.yaml") + " --scores ''",
+       "tune: --scores: the path is empty"},
+      {"observe --config '' --out OUT " + good_log,
+       "missing:\n  '' (an empty path: an unset shell variable?): give a file"},
       {"report --out " + file("afile.txt", "x") + " --model " + model, "must be a folder"},
       {"observe --config " + observer + " --out " + observer + " " + good_log,
        "would overwrite the input"},

@@ -92,7 +92,9 @@ CLI::Validator existing_input(bool allow_stdin) {
       [allow_stdin](std::string& path) -> std::string {
         if (allow_stdin && path == "-") return {};
         struct stat st {};
-        if (path == "-")
+        if (path.empty())
+          missing_inputs().push_back("'' (an empty path: an unset shell variable?): give a file");
+        else if (path == "-")
           missing_inputs().push_back(
               "-: standard input is not read here (only the logs of observe, identify and "
               "predict are): give a file");
@@ -103,6 +105,14 @@ CLI::Validator existing_input(bool allow_stdin) {
         return {};  // reported together once parsing is done
       },
       "FILE");
+}
+
+CLI::Validator output_path(const std::string& label) {
+  return CLI::Validator(
+      [](std::string& path) -> std::string {
+        return path.empty() ? "the path is empty (an unset shell variable?): give a name" : "";
+      },
+      label);
 }
 
 CLI::Validator filter_stages_rule() {

@@ -351,7 +351,8 @@ void add_tune(CLI::App& app, Action& action) {
       ->check(number_in(0.0, 1.0));
   sub->add_option("--history", o->history,
                   "CSV of the objective of every evaluation (with --decision all, also one per "
-                  "kind, as --out)");
+                  "kind, as --out)")
+      ->check(output_path());
   sub->add_option("--checkpoint", o->checkpoint,
                   "with --history: rewrite it every this many seconds during the search, so "
                   "that a tune killed outright (SIGKILL, a lost node) can be resumed from it "
@@ -366,9 +367,11 @@ void add_tune(CLI::App& app, Action& action) {
       ->check(existing_input());
   sub->add_option("--scores", o->scores,
                   "CSV of every run's scores (set, stage, run, joint, onset, delay, isolation, "
-                  "NRMSE, false alarms) at the start and the optimum");
+                  "NRMSE, false alarms) at the start and the optimum")
+      ->check(output_path());
   sub->add_option("--write-logs", o->write_logs,
-                  "folder to write the simulated runs to (hosmo-log/1 CSV)");
+                  "folder to write the simulated runs to (hosmo-log/1 CSV)")
+      ->check(output_path("DIR"));
   sub->add_flag("--json", o->json, "summary and per-run scores as JSON on stdout");
   sub->add_flag("--quiet,-q", o->quiet, "no progress or summary on stderr");
   sub->callback([&action, o] {

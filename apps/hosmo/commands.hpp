@@ -30,6 +30,9 @@ using Action = std::function<int()>;
 /// input together, in hosmo's own error voice.
 /// With allow_stdin, "-" (standard input) passes.
 CLI::Validator existing_input(bool allow_stdin = false);
+/// An optional output's path: refused when empty (`--history "$UNSET"`
+/// would otherwise write nothing, in silence).
+CLI::Validator output_path(const std::string& label = "FILE");
 
 /// Validator of an eq. (16) stage count: valid_filter_stages, the rule the
 /// observer file and the campaign reader apply (hosmo/core/residual.hpp).
