@@ -1409,6 +1409,9 @@ TEST(Cli, BadInputTableEveryVerb) {
       {"tune --max-evals 0 --model " + model + " --out OUT --scenarios " +
            config("tests/data/tuning_small.yaml") + " --scores ''",
        "tune: --scores: the path is empty"},
+      {"identify --robot " + comau + " --out OUT --extras '' " + good_log,
+       "--extras: '' names no extra (an unset shell variable?): give auto (the default), none, "
+       "or a list"},
       {"observe --config '' --out OUT " + good_log,
        "missing:\n  '' (an empty path: an unset shell variable?): give a file"},
       {"report --out " + file("afile.txt", "x") + " --model " + model, "must be a folder"},

@@ -171,6 +171,10 @@ void add_identify(CLI::App& app, Action& action) {
                          v.c_str());
       const RobotDescription robot = load_robot(o->robot);
       hosmo::IdentifyOptions io;
+      if (o->extras.find_first_not_of(" ,") == std::string::npos)
+        throw InputError("--extras: '" + o->extras +
+                         "' names no extra (an unset shell variable?): give auto (the default), "
+                         "none, or a list such as coulomb,armature");
       io.select_extras = o->extras == "auto";
       if (!io.select_extras && o->extras != "none") {
         const std::vector<std::string> names = split_commas(o->extras);
