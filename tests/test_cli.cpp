@@ -1677,6 +1677,8 @@ TEST(Cli, BadInputTableEveryVerb) {
        "hosmo: error: identify: unknown option '-y'; the short options of 'identify' are -h, "
        "-o, -j, -q (the others are long: --name)"},
       {"identify --robot " + comau + " --out OUT -Zq " + good_log, "identify: unknown option '-Z'"},
+      {"export --model " + model + " --out OUT --margin -inf",
+       "export: --margin: '-inf' is not a finite number"},
       {"", "hosmo: error: give a verb: simulate, identify,"},
   };
   // Every input before and after: the same bytes (and no leftover file).

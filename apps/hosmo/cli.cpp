@@ -10,6 +10,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <fstream>
 #include <iostream>
@@ -300,7 +301,7 @@ int run_main(int argc, char** argv) {
     }
     // A misspelt long option first: CLI11 would report a required option
     // as missing, or list it among the unexpected arguments.
-    // An unknown short option (a letter after one '-'; "-1" is a number) is
+    // An unknown short option (a letter after one '-'; "-1" and "-inf" are numbers) is
     // named with the verb's short options.
     std::vector<std::string> names, shorts;
     for (const CLI::Option* opt : given->get_options()) {
@@ -310,7 +311,10 @@ int run_main(int argc, char** argv) {
     for (int k = 2; k < argc; ++k) {
       std::string arg = argv[k];
       if (arg == "--") break;
-      if (arg.size() >= 2 && arg[0] == '-' && arg[1] != '-' &&
+      char* number_end = nullptr;
+      std::strtod(arg.c_str(), &number_end);  // "-inf", "-nan" are values, not options
+      const bool number = number_end == arg.c_str() + arg.size();
+      if (!number && arg.size() >= 2 && arg[0] == '-' && arg[1] != '-' &&
           std::isalpha(static_cast<unsigned char>(arg[1]))) {
         const std::string letter = arg.substr(0, 2);
         if (std::find(shorts.begin(), shorts.end(), letter) != shorts.end()) continue;
