@@ -1677,6 +1677,13 @@ TEST(Cli, BadInputTableEveryVerb) {
        "hosmo: error: identify: unknown option '-y'; the short options of 'identify' are -h, "
        "-o, -j, -q (the others are long: --name)"},
       {"identify --robot " + comau + " --out OUT -Zq " + good_log, "identify: unknown option '-Z'"},
+      // a log after --position-noise V, with an option after it, is taken as
+      // one more variance
+      {"identify --robot " + comau + " --out OUT --method eiv --position-noise 1e-6 " + good_log +
+           " --quiet",
+       "is not a number ('" + good_log +
+           "' is a file, taken as one more value of --position-noise, which takes every value "
+           "that follows it: give the logs before --position-noise, or end its list with '--')"},
       {"export --model " + model + " --out OUT --margin -inf",
        "export: --margin: '-inf' is not a finite number"},
       {"", "hosmo: error: give a verb: simulate, identify,"},

@@ -351,6 +351,28 @@ int run_main(int argc, char** argv) {
                     << missing << " before " << name << ", or end its list with '--'";
           break;
         }
+    // A file after an option of several numbers (--position-noise V LOG):
+    // CLI11 took it as one more value.
+    std::string positional;  // the verb's files (identify's logs), if it takes any
+    for (const CLI::Option* opt : given->get_options())
+      if (positional.empty() && opt->get_positional()) positional = opt->get_name();
+    if (!positional.empty() && (dynamic_cast<const CLI::ValidationError*>(&e) ||
+                                dynamic_cast<const CLI::ConversionError*>(&e)))
+      for (const CLI::Option* opt : given->get_options()) {
+        if (opt->get_positional() || opt->get_items_expected_max() <= 1 ||
+            opt->get_type_name().find("FILE") != std::string::npos)
+          continue;
+        const auto& values = opt->results();
+        const auto file = std::find_if(values.begin(), values.end(), [](const std::string& v) {
+          struct stat st {};
+          return ::stat(v.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+        });
+        if (file == values.end()) continue;
+        std::cerr << " ('" << *file << "' is a file, taken as one more value of " << opt->get_name()
+                  << ", which takes every value that follows it: give the " << positional
+                  << " before " << opt->get_name() << ", or end its list with '--')";
+        break;
+      }
     std::cerr << "\nrun 'hosmo " << verb << " --help' for the options\n";
     return 2;
   }
