@@ -1684,6 +1684,9 @@ TEST(Cli, BadInputTableEveryVerb) {
        "is not a number ('" + good_log +
            "' is a file, taken as one more value of --position-noise, which takes every value "
            "that follows it: give the logs before --position-noise, or end its list with '--')"},
+      // a single option given twice (CLI11: "At Most 1 required but received 2")
+      {"observe --config " + observer + " --config " + observer + " --out OUT " + good_log,
+       "hosmo: error: observe: --config: given 2 times; give it once"},
       {"export --model " + model + " --out OUT --margin -inf",
        "export: --margin: '-inf' is not a finite number"},
       {"", "hosmo: error: give a verb: simulate, identify,"},

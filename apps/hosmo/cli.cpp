@@ -334,7 +334,13 @@ int run_main(int argc, char** argv) {
       std::cerr << "\nrun 'hosmo " << verb << " --help' for the options\n";
       return 2;
     }
-    std::cerr << "hosmo: error: " << verb << ": " << e.what();
+    // CLI11's words for a single option given twice, in hosmo's.
+    std::string what = e.what();
+    const std::string twice = ": At Most 1 required but received ";
+    if (const auto at = what.find(twice); at != std::string::npos)
+      what =
+          what.substr(0, at) + ": given " + what.substr(at + twice.size()) + " times; give it once";
+    std::cerr << "hosmo: error: " << verb << ": " << what;
     // A missing positional (identify's logs) after an option of several
     // values (--validate A B): CLI11 gave it every file that followed.
     std::string missing;  // a required positional that got nothing
