@@ -1684,6 +1684,12 @@ TEST(Cli, BadInputTableEveryVerb) {
        "is not a number ('" + good_log +
            "' is a file, taken as one more value of --position-noise, which takes every value "
            "that follows it: give the logs before --position-noise, or end its list with '--')"},
+      // one log too many, and an option without its value, in hosmo's words
+      {"observe --config " + observer + " --out OUT " + good_log + " " + good_log + "x",
+       "observe: The following argument was not expected: " + good_log +
+           "x (observe takes one log: run it once per log)"},
+      {"identify --robot " + comau + " --out OUT " + good_log + " --seed",
+       "identify: --seed: its value is missing (INT:NONNEGATIVE)"},
       // a single option given twice (CLI11: "At Most 1 required but received 2")
       {"observe --config " + observer + " --config " + observer + " --out OUT " + good_log,
        "hosmo: error: observe: --config: given 2 times; give it once"},

@@ -340,6 +340,21 @@ int run_main(int argc, char** argv) {
     if (const auto at = what.find(twice); at != std::string::npos)
       what =
           what.substr(0, at) + ": given " + what.substr(at + twice.size()) + " times; give it once";
+    // An option at the end of the line without its value.
+    const std::string lacks = ": 1 required ";
+    if (const auto at = what.find(lacks); at != std::string::npos &&
+                                          what.size() > at + lacks.size() + 8 &&
+                                          what.compare(what.size() - 8, 8, " missing") == 0)
+      what = what.substr(0, at) + ": its value is missing (" +
+             what.substr(at + lacks.size(), what.size() - 8 - at - lacks.size()) + ")";
+    // One file more than the verb takes (observe reads one log).
+    if (dynamic_cast<const CLI::ExtrasError*>(&e))
+      for (const CLI::Option* opt : given->get_options())
+        if (opt->get_positional() && opt->get_items_expected_max() == 1) {
+          what += " (" + verb + " takes one " + opt->get_name() + ": run it once per " +
+                  opt->get_name() + ")";
+          break;
+        }
     std::cerr << "hosmo: error: " << verb << ": " << what;
     // A missing positional (identify's logs) after an option of several
     // values (--validate A B): CLI11 gave it every file that followed.
