@@ -244,6 +244,61 @@ CLI::Validator non_negative_number() { return finite_from_zero(false, "NONNEGATI
 
 namespace hosmo::cli {
 
+namespace {
+
+/// CLI11's parse error in hosmo's words, with what most likely caused it:
+/// a single option given twice, an option without its value, a file more
+/// than the verb takes, and files or values swallowed by an option of
+/// several values (--validate A LOG, --position-noise V LOG).
+std::string explain_parse_error(const CLI::ParseError& e, const CLI::App& given,
+                                const std::string& verb) {
+  std::string what = e.what();
+  const std::string twice = ": At Most 1 required but received ";
+  if (const auto at = what.find(twice); at != std::string::npos)
+    what =
+        what.substr(0, at) + ": given " + what.substr(at + twice.size()) + " times; give it once";
+  const std::string lacks = ": 1 required ";
+  if (const auto at = what.find(lacks); at != std::string::npos &&
+                                        what.size() > at + lacks.size() + 8 &&
+                                        what.compare(what.size() - 8, 8, " missing") == 0)
+    what = what.substr(0, at) + ": its value is missing (" +
+           what.substr(at + lacks.size(), what.size() - 8 - at - lacks.size()) + ")";
+  std::string positional, missing;  // the verb's files (identify's logs); one that got none
+  for (const CLI::Option* opt : given.get_options())
+    if (opt->get_positional()) {
+      if (positional.empty()) positional = opt->get_name();
+      if (missing.empty() && opt->get_required() && opt->count() == 0) missing = opt->get_name();
+    }
+  if (dynamic_cast<const CLI::ExtrasError*>(&e))
+    for (const CLI::Option* opt : given.get_options())
+      if (opt->get_positional() && opt->get_items_expected_max() == 1)
+        return what + " (" + verb + " takes one " + opt->get_name() + ": run it once per " +
+               opt->get_name() + ")";
+  if (dynamic_cast<const CLI::RequiredError*>(&e) && !missing.empty())
+    for (const CLI::Option* opt : given.get_options())
+      if (!opt->get_positional() && opt->get_items_expected_max() > 1 && opt->count() >= 2)
+        return what + ": the " + std::to_string(opt->count()) + " files after " + opt->get_name() +
+               " were all taken as its values (it takes every file that follows it); give the " +
+               missing + " before " + opt->get_name() + ", or end its list with '--'";
+  if (!positional.empty() && (dynamic_cast<const CLI::ValidationError*>(&e) ||
+                              dynamic_cast<const CLI::ConversionError*>(&e)))
+    for (const CLI::Option* opt : given.get_options()) {
+      if (opt->get_positional() || opt->get_items_expected_max() <= 1 ||
+          opt->get_type_name().find("FILE") != std::string::npos)
+        continue;
+      for (const std::string& v : opt->results()) {
+        struct stat st {};
+        if (::stat(v.c_str(), &st) == 0 && S_ISREG(st.st_mode))
+          return what + " ('" + v + "' is a file, taken as one more value of " + opt->get_name() +
+                 ", which takes every value that follows it: give the " + positional + " before " +
+                 opt->get_name() + ", or end its list with '--')";
+      }
+    }
+  return what;
+}
+
+}  // namespace
+
 int run_main(int argc, char** argv) {
   missing_inputs().clear();
   CLI::App app{
@@ -334,66 +389,7 @@ int run_main(int argc, char** argv) {
       std::cerr << "\nrun 'hosmo " << verb << " --help' for the options\n";
       return 2;
     }
-    // CLI11's words for a single option given twice, in hosmo's.
-    std::string what = e.what();
-    const std::string twice = ": At Most 1 required but received ";
-    if (const auto at = what.find(twice); at != std::string::npos)
-      what =
-          what.substr(0, at) + ": given " + what.substr(at + twice.size()) + " times; give it once";
-    // An option at the end of the line without its value.
-    const std::string lacks = ": 1 required ";
-    if (const auto at = what.find(lacks); at != std::string::npos &&
-                                          what.size() > at + lacks.size() + 8 &&
-                                          what.compare(what.size() - 8, 8, " missing") == 0)
-      what = what.substr(0, at) + ": its value is missing (" +
-             what.substr(at + lacks.size(), what.size() - 8 - at - lacks.size()) + ")";
-    // One file more than the verb takes (observe reads one log).
-    if (dynamic_cast<const CLI::ExtrasError*>(&e))
-      for (const CLI::Option* opt : given->get_options())
-        if (opt->get_positional() && opt->get_items_expected_max() == 1) {
-          what += " (" + verb + " takes one " + opt->get_name() + ": run it once per " +
-                  opt->get_name() + ")";
-          break;
-        }
-    std::cerr << "hosmo: error: " << verb << ": " << what;
-    // A missing positional (identify's logs) after an option of several
-    // values (--validate A B): CLI11 gave it every file that followed.
-    std::string missing;  // a required positional that got nothing
-    for (const CLI::Option* opt : given->get_options())
-      if (missing.empty() && opt->get_positional() && opt->get_required() && opt->count() == 0)
-        missing = opt->get_name();
-    if (dynamic_cast<const CLI::RequiredError*>(&e) && !missing.empty())
-      for (const CLI::Option* opt : given->get_options())
-        if (!opt->get_positional() && opt->get_items_expected_max() > 1 && opt->count() >= 2) {
-          const std::string name = opt->get_name();
-          std::cerr << ": the " << opt->count() << " files after " << name
-                    << " were all taken as its values (it takes every file that follows it); "
-                       "give the "
-                    << missing << " before " << name << ", or end its list with '--'";
-          break;
-        }
-    // A file after an option of several numbers (--position-noise V LOG):
-    // CLI11 took it as one more value.
-    std::string positional;  // the verb's files (identify's logs), if it takes any
-    for (const CLI::Option* opt : given->get_options())
-      if (positional.empty() && opt->get_positional()) positional = opt->get_name();
-    if (!positional.empty() && (dynamic_cast<const CLI::ValidationError*>(&e) ||
-                                dynamic_cast<const CLI::ConversionError*>(&e)))
-      for (const CLI::Option* opt : given->get_options()) {
-        if (opt->get_positional() || opt->get_items_expected_max() <= 1 ||
-            opt->get_type_name().find("FILE") != std::string::npos)
-          continue;
-        const auto& values = opt->results();
-        const auto file = std::find_if(values.begin(), values.end(), [](const std::string& v) {
-          struct stat st {};
-          return ::stat(v.c_str(), &st) == 0 && S_ISREG(st.st_mode);
-        });
-        if (file == values.end()) continue;
-        std::cerr << " ('" << *file << "' is a file, taken as one more value of " << opt->get_name()
-                  << ", which takes every value that follows it: give the " << positional
-                  << " before " << opt->get_name() << ", or end its list with '--')";
-        break;
-      }
+    std::cerr << "hosmo: error: " << verb << ": " << explain_parse_error(e, *given, verb);
     std::cerr << "\nrun 'hosmo " << verb << " --help' for the options\n";
     return 2;
   }
