@@ -1398,6 +1398,9 @@ TEST(Cli, BadInputTableEveryVerb) {
       {"tune --max-evals 0 --model " + model + " --out OUT --scenarios " +
            config("tests/data/tuning_small.yaml") + " --scores " + (dir / "missing/s.csv").string(),
        "does not exist"},
+      // an output inside a "folder" that is a file (it said "does not exist")
+      {"observe --config " + observer + " --out " + good_log + "/d.csv " + good_log,
+       "output folder '" + good_log + "' is a file, not a folder"},
       // a FIFO given as a log is refused before open() (which would block)
       {"observe --out OUT --config " + observer + " " + (dir / "fifo").string(), "is a FIFO"},
       {"report --out '' --model " + model, "the output path is empty"},

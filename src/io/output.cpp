@@ -94,6 +94,15 @@ std::string type_name(mode_t m) {
 
 fs::path parent_of(const fs::path& p) { return p.has_parent_path() ? p.parent_path() : "."; }
 
+/// Why `dir` cannot hold an output: "does not exist", or what it is instead
+/// of a folder ("is a file, not a folder").
+std::string missing_folder(const fs::path& dir) {
+  struct stat st {};
+  if (::stat(dir.c_str(), &st) == 0 && !S_ISDIR(st.st_mode))
+    return "is " + type_name(st.st_mode) + ", not a folder";
+  return "does not exist";
+}
+
 }  // namespace
 
 int register_temp(const std::string& path, bool is_dir) {
@@ -236,8 +245,9 @@ void OutputPlan::check() const {
             "exists and is " + type_name(st.st_mode) + "; the output must be a folder");
       const fs::path parent = parent_of(p.filename().empty() ? p.parent_path() : p);
       if (!exists && !fs::is_directory(parent, ec))
-        throw InputError::at(o.path, 0, o.what,
-                             "the folder '" + parent.string() + "' it goes in does not exist");
+        throw InputError::at(
+            o.path, 0, o.what,
+            "the folder '" + parent.string() + "' it goes in " + missing_folder(parent));
     } else {
       if (exists && S_ISDIR(st.st_mode))
         throw InputError::at(o.path, 0, o.what, "is a folder; give a file name");
@@ -247,7 +257,7 @@ void OutputPlan::check() const {
       const fs::path dir = parent_of(p);
       if (!fs::is_directory(dir, ec))
         throw InputError::at(o.path, 0, o.what,
-                             "output folder '" + dir.string() + "' does not exist");
+                             "output folder '" + dir.string() + "' " + missing_folder(dir));
       if (!exists && ::access(dir.c_str(), W_OK) != 0)
         throw InputError::at(o.path, 0, o.what,
                              "output folder '" + dir.string() + "' is not writable");
@@ -299,7 +309,8 @@ OutputFile::OutputFile(const std::string& path) : path_(path) {
   const fs::path dir = parent_of(target);
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
-    throw InputError::at(path, 0, "", "output folder '" + dir.string() + "' does not exist");
+    throw InputError::at(path, 0, "",
+                         "output folder '" + dir.string() + "' " + missing_folder(dir));
   clean_stale_temps(path);
   std::string name(".");
   name.append(target.filename().string()).append(".tmp.").append(std::to_string(::getpid()));
