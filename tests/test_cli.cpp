@@ -402,6 +402,14 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
   EXPECT_NE(r.output.find("\"detection_delay_s\": 0.0"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\"false_alarm_time_s\": [0, 0, 0]"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+  // An estimate not scored (a settling time longer than every event) is
+  // "-" in the table, null in JSON: the table printed the sentinel -1.000.
+  r = run("evaluate --settle 1e6 --diag " + diag + " --truth " + run_log);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("-1.000"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("yes        -\n"), std::string::npos) << r.output;
+  r = run("evaluate --json --settle 1e6 --diag " + diag + " --truth " + run_log);
+  EXPECT_NE(r.output.find("\"nrmse\": null"), std::string::npos) << r.output;
   // Another log of the same samples and stamps is scored, with a warning:
   // the diagnosis's '# log:' line names its own, and this is another file.
   r = run("evaluate --json --diag " + diag + " --truth " +

@@ -548,11 +548,15 @@ void add_evaluate(CLI::App& app, Action& action) {
       } else {
         std::printf("%-6s %9s %9s %9s %12s %9s %8s\n", "joint", "onset_s", "end_s", "peak_Nm",
                     "delay_ms", "isolated", "nrmse");
-        for (const auto& e : ev.events)
-          std::printf("%-6d %9.3f %9.3f %9.3g %12s %9s %8.3f\n", e.joint + 1, e.onset, e.end,
-                      e.peak,
+        for (const auto& e : ev.events) {
+          // An estimate not scored (no sample after --settle within the
+          // event) is "-", as JSON's null; it printed the sentinel -1.
+          char nrmse[32] = "-";
+          if (e.nrmse >= 0) std::snprintf(nrmse, sizeof nrmse, "%.3f", e.nrmse);
+          std::printf("%-6d %9.3f %9.3f %9.3g %12s %9s %8s\n", e.joint + 1, e.onset, e.end, e.peak,
                       e.detection_delay >= 0 ? delay_ms(e.detection_delay).c_str() : "missed",
-                      e.isolated ? "yes" : "no", e.nrmse);
+                      e.isolated ? "yes" : "no", nrmse);
+        }
         for (int i = 0; i < n; ++i)
           std::printf(
               "joint %d: %d false alarm(s), %.3f s false-alarm time, %.3f s cross-alarm time\n",
