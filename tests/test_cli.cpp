@@ -402,6 +402,30 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
   EXPECT_NE(r.output.find("\"detection_delay_s\": 0.0"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\"false_alarm_time_s\": [0, 0, 0]"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+  // The warm-up counts from the first sample: the same run with its stamps
+  // 1000 s later scores no false alarm either (its start-up transient was
+  // scored as false alarms, evaluate comparing the warm-up with t itself).
+  {
+    std::ifstream src(run_log);
+    std::ofstream dst(dir / "late.csv");
+    std::string line;
+    while (std::getline(src, line)) {
+      if (!line.empty() && line[0] != '#' && line[0] != 't') {
+        const std::size_t comma = line.find(',');
+        char stamp[32];
+        std::snprintf(stamp, sizeof stamp, "%.3f", std::stod(line.substr(0, comma)) + 1000.0);
+        line = stamp + line.substr(comma);
+      }
+      dst << line << '\n';
+    }
+  }
+  const std::string late = (dir / "late.csv").string(),
+                    late_diag = (dir / "late_diag.csv").string();
+  ASSERT_EQ(run("observe -q --config " + obs + " --out " + late_diag + " " + late).code, 0);
+  r = run("evaluate --json --diag " + late_diag + " --truth " + late);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"false_alarms\": [0, 0, 0]"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"missed\": 0"), std::string::npos) << r.output;
   // An estimate not scored (a settling time longer than every event) is
   // "-" in the table, null in JSON: the table printed the sentinel -1.000.
   r = run("evaluate --settle 1e6 --diag " + diag + " --truth " + run_log);

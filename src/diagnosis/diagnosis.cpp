@@ -337,7 +337,11 @@ Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationO
                              (t >= e.end && t <= e.end + o.cross_window)))
           cross = true;
       }
-      if (on && t >= o.warmup && !own) {
+      // The warm-up is counted from the first sample, as the tuner and
+      // observe's summary count it (a log with absolute stamps, t0 = 1000 s,
+      // once had its start-up transient scored as false alarms).
+      const bool scored = t - d.t(0) >= o.warmup;
+      if (on && scored && !own) {
         if (cross) {
           ev.cross_alarm_time(j) += dt;
         } else {
@@ -345,7 +349,7 @@ Evaluation evaluate(const Diagnosis& d, const JointLog& truth, const EvaluationO
           if (!prev) ++ev.false_alarms(j);
         }
       }
-      prev = on && t >= o.warmup && !own && !cross;
+      prev = on && scored && !own && !cross;
     }
   }
   return ev;
