@@ -1777,6 +1777,16 @@ TEST(Cli, ReportReplacesOnlyAPreviousReport) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_FALSE(fs::exists(out / "data" / "stale.txt"));
   EXPECT_EQ(slurp((out / "notes.txt").string()), "mine");
+  // An index.html that is a FIFO is not opened (that would wait) and is kept.
+  {
+    const fs::path fifo_dir = dir / "fifo_report";
+    fs::create_directories(fifo_dir);
+    ASSERT_EQ(::mkfifo((fifo_dir / "index.html").c_str(), 0600), 0);
+    r = run("report -q --no-plots --model " + model + " --out " + fifo_dir.string());
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("not a previous hosmo report"), std::string::npos) << r.output;
+    EXPECT_TRUE(fs::is_fifo(fifo_dir / "index.html"));
+  }
   // The same folder once its index.html is the user's own is refused.
   std::ofstream(out / "index.html") << "<html><title>my site</title></html>";
   r = run(cmd);

@@ -135,15 +135,14 @@ void check_replaceable_report_dir(const fs::path& out) {
   for (const char* e : kReportEntries)
     if (fs::exists(fs::symlink_status(out / e, ec))) present.emplace_back(e);
   if (present.empty()) return;
-  std::string head(4096, '\0');
-  {
+  // Read only a regular file: opening a FIFO named index.html would wait.
+  if (fs::is_regular_file(fs::symlink_status(out / "index.html", ec))) {
+    std::string head(4096, '\0');
     std::ifstream in(out / "index.html", std::ios::binary);
     in.read(head.data(), static_cast<std::streamsize>(head.size()));
     head.resize(static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
+    if (head.find("<title>hosmo report</title>") != std::string::npos) return;
   }
-  if (fs::is_regular_file(out / "index.html", ec) &&
-      head.find("<title>hosmo report</title>") != std::string::npos)
-    return;
   std::string names;
   for (const auto& e : present) names += (names.empty() ? "'" : ", '") + e + "'";
   throw InputError::at(out.string(), 0, "--out",
