@@ -10,7 +10,6 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <exception>
 #include <fstream>
 #include <iostream>
@@ -263,23 +262,21 @@ std::string explain_parse_error(const CLI::ParseError& e, const CLI::App& given,
                                         what.compare(what.size() - 8, 8, " missing") == 0)
     what = what.substr(0, at) + ": its value is missing (" +
            what.substr(at + lacks.size(), what.size() - 8 - at - lacks.size()) + ")";
-  std::string positional, missing;  // the verb's files (identify's logs); one that got none
+  // The verb's files (identify's logs, observe's log): one positional each.
+  const CLI::Option* files = nullptr;
   for (const CLI::Option* opt : given.get_options())
-    if (opt->get_positional()) {
-      if (positional.empty()) positional = opt->get_name();
-      if (missing.empty() && opt->get_required() && opt->count() == 0) missing = opt->get_name();
-    }
-  if (dynamic_cast<const CLI::ExtrasError*>(&e))
-    for (const CLI::Option* opt : given.get_options())
-      if (opt->get_positional() && opt->get_items_expected_max() == 1)
-        return what + " (" + verb + " takes one " + opt->get_name() + ": run it once per " +
-               opt->get_name() + ")";
-  if (dynamic_cast<const CLI::RequiredError*>(&e) && !missing.empty())
+    if (!files && opt->get_positional()) files = opt;
+  const std::string positional = files ? files->get_name() : "";
+  const bool missing = files && files->get_required() && files->count() == 0;
+  if (dynamic_cast<const CLI::ExtrasError*>(&e) && files && files->get_items_expected_max() == 1)
+    return what + " (" + verb + " takes one " + positional + ": run it once per " + positional +
+           ")";
+  if (dynamic_cast<const CLI::RequiredError*>(&e) && missing)
     for (const CLI::Option* opt : given.get_options())
       if (!opt->get_positional() && opt->get_items_expected_max() > 1 && opt->count() >= 2)
         return what + ": the " + std::to_string(opt->count()) + " files after " + opt->get_name() +
                " were all taken as its values (it takes every file that follows it); give the " +
-               missing + " before " + opt->get_name() + ", or end its list with '--'";
+               positional + " before " + opt->get_name() + ", or end its list with '--'";
   if (!positional.empty() && (dynamic_cast<const CLI::ValidationError*>(&e) ||
                               dynamic_cast<const CLI::ConversionError*>(&e)))
     for (const CLI::Option* opt : given.get_options()) {
@@ -366,9 +363,9 @@ int run_main(int argc, char** argv) {
     for (int k = 2; k < argc; ++k) {
       std::string arg = argv[k];
       if (arg == "--") break;
-      char* number_end = nullptr;
-      std::strtod(arg.c_str(), &number_end);  // "-inf", "-nan" are values, not options
-      const bool number = number_end == arg.c_str() + arg.size();
+      double value = 0;  // "-inf", "-nan" are values, not options (a NaN is still a number)
+      const NumberError read = parse_number(arg, value);
+      const bool number = read != NumberError::not_a_number && read != NumberError::empty;
       if (!number && arg.size() >= 2 && arg[0] == '-' && arg[1] != '-' &&
           std::isalpha(static_cast<unsigned char>(arg[1]))) {
         const std::string letter = arg.substr(0, 2);

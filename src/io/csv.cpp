@@ -82,8 +82,7 @@ NumberError parse_integer(std::string_view s, long long& v) {
   if (!drop_plus(s)) return NumberError::not_a_number;
   const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (ec == std::errc::result_out_of_range) return NumberError::out_of_range;
-  if (ec != std::errc() || ptr != s.data() + s.size() || s.empty())
-    return NumberError::not_a_number;
+  if (ec != std::errc() || ptr != s.data() + s.size()) return NumberError::not_a_number;
   return NumberError::none;
 }
 
