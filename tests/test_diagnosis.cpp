@@ -333,4 +333,35 @@ TEST(Diagnosis, AlarmOnsetsAreRisingEdgesMarkedInTheStartupTransient) {
   EXPECT_TRUE(hosmo::alarm_onsets(d, 3.0)[2].startup);
 }
 
+// A stream's count, one sample at a time with the Diagnoser's bool alarms:
+// the same onsets, written out by hand, as the whole diagnosis's.
+TEST(Diagnosis, AnOnsetCounterFedSampleBySampleCountsAsAlarmOnsets) {
+  const double t0 = 5.0, dt = 0.25;
+  // joint 1: on from the first sample (no onset), off, on at sample 3;
+  // joint 2: on at sample 2 and 5, off between.
+  const int a1[] = {1, 0, 0, 1, 1, 1, 0};
+  const int a2[] = {0, 0, 1, 0, 0, 1, 1};
+  hosmo::AlarmOnsetCounter count(0.6);  // samples 0..2 (t - t0 < 0.6) are start-up
+  for (int k = 0; k < 7; ++k) {
+    Eigen::Matrix<bool, 2, 1> on;
+    on << (a1[k] != 0), (a2[k] != 0);
+    count.add(t0 + dt * k, on);
+  }
+  EXPECT_EQ(count.samples(), 7);
+  EXPECT_EQ(count.first_time(), t0);
+  const auto& on = count.onsets();
+  ASSERT_EQ(on.size(), 3u);
+  EXPECT_EQ(on[0].joint, 1);
+  EXPECT_EQ(on[0].t, 5.5);
+  EXPECT_TRUE(on[0].startup);
+  EXPECT_EQ(on[1].joint, 0);
+  EXPECT_EQ(on[1].t, 5.75);
+  EXPECT_FALSE(on[1].startup);
+  EXPECT_EQ(on[2].joint, 1);
+  EXPECT_EQ(on[2].t, 6.25);
+  EXPECT_FALSE(on[2].startup);
+  Eigen::Matrix<bool, 3, 1> three = Eigen::Matrix<bool, 3, 1>::Zero();
+  EXPECT_THROW(count.add(7.0, three), std::invalid_argument);
+}
+
 }  // namespace

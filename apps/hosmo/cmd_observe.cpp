@@ -412,12 +412,8 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
     bool started = false;
     Vec q_prev = Vec::Zero(), tau_prev = Vec::Zero();
     std::string buf;
-    // The summary's onsets, counted as the file form's alarm_onsets() does:
-    // a rising edge after the first row.
-    std::vector<AlarmOnset> onsets;
-    std::vector<bool> last_alarm(static_cast<std::size_t>(N), false);
-    long rows = 0;
-    double t0 = 0;
+    // The summary's onsets, counted as the file form's alarm_onsets().
+    AlarmOnsetCounter onsets(summary_warmup);
     while (next_line(std::cin, line_buf, line, line_no + 1)) {
       if (stop_signal() != 0) break;  // the line the signal cut into is not read
       const LogStream::Line kind = stream.feed(line, ++line_no);
@@ -444,13 +440,7 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
         std::fprintf(stderr, "observe: <stdin>:%ld: observer diverged, reset\n", line_no);
         dg.reset(q);
       }
-      if (rows++ == 0) t0 = stream.t();
-      for (int i = 0; i < N; ++i) {
-        const bool on = dg.alarms()(i);
-        if (on && !last_alarm[static_cast<std::size_t>(i)] && rows > 1)
-          onsets.push_back({i, stream.t(), stream.t() - t0 < summary_warmup});
-        last_alarm[static_cast<std::size_t>(i)] = on;
-      }
+      onsets.add(stream.t(), dg.alarms());
       buf.clear();
       append_stamp(buf, stream.t(), decimals);
       for (int i = 0; i < N; ++i) buf += dg.alarms()(i) ? ",1" : ",0";
@@ -475,7 +465,9 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
                    out_path == "-" ? "standard output" : out_path.c_str());
       return 128 + sig;
     }
-    if (summary_warmup >= 0) print_observe_summary(rows, onsets, t0, summary_warmup, out_path);
+    if (summary_warmup >= 0)
+      print_observe_summary(onsets.samples(), onsets.onsets(), onsets.first_time(), summary_warmup,
+                            out_path);
     return 0;
   });
 }

@@ -559,12 +559,9 @@ void calibrate_thresholds(ObserverConfig& c, const std::vector<JointLog>& logs, 
 }
 
 std::vector<AlarmOnset> alarm_onsets(const Diagnosis& d, double startup) {
-  std::vector<AlarmOnset> out;
-  for (long k = 1; k < d.alarm.cols(); ++k)
-    for (long i = 0; i < d.alarm.rows(); ++i)
-      if (d.alarm(i, k) && !d.alarm(i, k - 1))
-        out.push_back({static_cast<int>(i), d.t(k), d.t(k) - d.t(0) < startup});
-  return out;
+  AlarmOnsetCounter count(startup);
+  for (long k = 0; k < d.alarm.cols(); ++k) count.add(d.t(k), d.alarm.col(k));
+  return count.onsets();
 }
 
 }  // namespace hosmo

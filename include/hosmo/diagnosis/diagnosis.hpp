@@ -6,7 +6,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -110,6 +112,47 @@ struct AlarmOnset {
   int joint = 0;         ///< zero-based
   double t = 0;          ///< s
   bool startup = false;  ///< within `startup` s of the first sample (the transient)
+};
+
+/// Alarm onsets counted one sample at a time, for a stream whose diagnosis is
+/// never held whole: fed every sample of a diagnosis, it gives what
+/// alarm_onsets() gives.  An onset is a rising edge after the first sample,
+/// marked when it falls within `startup` s of the first sample.
+class AlarmOnsetCounter {
+ public:
+  explicit AlarmOnsetCounter(double startup = kStartupTransient) : startup_(startup) {}
+
+  /// The next sample: its time and its alarms, any vector with size() and
+  /// (i) (a diagnosis column, the Diagnoser's alarms()).  Every sample has
+  /// the same number of joints.
+  template <class Alarms>
+  void add(double t, const Alarms& alarm) {
+    const auto n = static_cast<std::size_t>(alarm.size());
+    if (samples_ == 0) {
+      t0_ = t;
+      last_.assign(n, false);
+    }
+    if (n != last_.size())
+      throw std::invalid_argument("AlarmOnsetCounter: a sample with another number of joints");
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool on = alarm(static_cast<Eigen::Index>(i)) != 0;
+      if (on && !last_[i] && samples_ > 0)
+        onsets_.push_back({static_cast<int>(i), t, t - t0_ < startup_});
+      last_[i] = on;
+    }
+    ++samples_;
+  }
+
+  [[nodiscard]] const std::vector<AlarmOnset>& onsets() const { return onsets_; }
+  [[nodiscard]] long samples() const { return samples_; }
+  [[nodiscard]] double first_time() const { return t0_; }  ///< 0 before the first sample
+
+ private:
+  double startup_;
+  double t0_ = 0;
+  long samples_ = 0;
+  std::vector<bool> last_;
+  std::vector<AlarmOnset> onsets_;
 };
 
 /// Every alarm onset of a diagnosis, in time order, each marked when it falls
