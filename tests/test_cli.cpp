@@ -1468,6 +1468,9 @@ TEST(Cli, BadInputTableEveryVerb) {
        "l_huge.csv:42: field 'tau1'"},
       {"predict --model " + model + " --out OUT " + (dir / "l_huge.csv").string(),
        "100 × the joint's torque limit"},
+      // --skip-periods alone was ignored
+      {"predict --model " + model + " --skip-periods 3 --out OUT " + good_log,
+       "predict: --skip-periods requires --period"},
       {"simulate --out OUT " + file("s_noise.yaml", edited(scenario, "torque_noise_variance: 1.0",
                                                            "torque_noise_variance: 1e300")),
        "torque_noise_variance"},
@@ -1622,7 +1625,13 @@ TEST(Cli, BadInputTableEveryVerb) {
       {"identify --robot " + comau + " --period 10 --cutoff 600 --out OUT " + good_log,
        "field 'cutoff': filter cut-off 600 Hz is not below Nyquist"},
       {"identify --robot " + comau + " --period 1e300 --out OUT " + good_log,
-       "field 'period': period 1e+300 s is not a whole number"},
+       "field 'period': needs at least 2 whole periods of 1e+300 s; the log has 0 (13"},
+      // a period off the log's grid names the two nearest that are on it
+      {"identify --robot " + comau + " --period 5.0005 --out OUT " + good_log,
+       "period 5.0005 s is not a whole number of the log's 0.001 s samples (it is 5000.5): the "
+       "nearest are 5 s (5000 samples) and 5.001 s (5001)"},
+      {"identify --robot " + comau + " --period 0.005 --out OUT " + good_log,
+       "period 0.005 s is 5 of the log's 0.001 s samples: a period needs at least 8 of them"},
       {"identify --robot " + comau + " --out OUT " +
            file("l_gap.csv", header + rows + "1e12,0.1,0.2,0.3,1,2,3\n"),
        "field 't': the stamps span 1e+15 median steps"},

@@ -55,13 +55,15 @@ void add_preprocess_options(CLI::App* sub, PreprocessOptions& pre) {
   sub->add_flag("--use-logged-velocity", pre.use_logged_velocity,
                 "differentiate the log's dq columns instead of q (the robot file's "
                 "sensors.velocity: measured sets it)");
-  sub->add_option(
-         "--period", pre.period_s,
-         "periodic excitation: average whole periods of this length (s) and weight the fit "
-         "with the noise estimated from their spread (Swevers)")
-      ->check(positive_number());
+  CLI::Option* period =
+      sub->add_option(
+             "--period", pre.period_s,
+             "periodic excitation: average whole periods of this length (s) and weight the fit "
+             "with the noise estimated from their spread (Swevers)")
+          ->check(positive_number());
   sub->add_option("--skip-periods", pre.skip_periods, "with --period: periods dropped at the start")
-      ->transform(whole_number_in(0, 1000000000));
+      ->transform(whole_number_in(0, 1000000000))
+      ->needs(period);
   sub->add_flag_callback(
       "--torque-sampled", [&pre] { pre.torque_held = false; },
       "the torques are sampled measurements, not commands held over each period "

@@ -60,23 +60,41 @@ PreprocessedLog preprocess_periodic(PreprocessedLog out, const Eigen::VectorXd& 
                                     const Eigen::MatrixXd& tau_raw, double h, double fc,
                                     const PreprocessOptions& o) {
   const double ratio = o.period_s / h;
+  const double samples = static_cast<double>(t.size());
+  auto at_least_two = [&](long whole) {
+    return InputError::at(
+        out.source, 0, "period",
+        "needs at least 2 whole periods of " + format_number(o.period_s) + " s" +
+            (o.skip_periods > 0 ? " after skipping " + std::to_string(o.skip_periods)
+                                : std::string()) +
+            "; the log has " + std::to_string(whole) + " (" + format_significant(samples * h, 6) +
+            " s)");
+  };
   // Compared before the rounding: a ratio past a long's range has no long.
-  const long P = ratio >= 8 && ratio <= 1e15 ? std::lround(ratio) : 0;
-  if (P < 8 || std::abs(ratio - static_cast<double>(P)) > 1e-3)
+  if (!(2 * ratio <= samples + 0.5)) throw at_least_two(ratio < samples ? 1 : 0);
+  const long P = std::lround(ratio);
+  if (P < 8)
     throw InputError::at(out.source, 0, "period",
-                         "period " + format_number(o.period_s) + " s is not a whole number of " +
-                             std::to_string(h) + " s samples");
+                         "period " + format_number(o.period_s) + " s is " +
+                             format_significant(ratio, 4) + " of the log's " +
+                             format_significant(h, 9) +
+                             " s samples: a period needs at least 8 of them");
+  if (std::abs(ratio - static_cast<double>(P)) > 1e-3) {
+    // The log's own step, not a rounded one: a jittered log's median step
+    // (1.0398 ms) makes a nominal period (1.04 s) miss the grid.
+    const double below = std::floor(ratio), above = below + 1;
+    throw InputError::at(
+        out.source, 0, "period",
+        "period " + format_number(o.period_s) + " s is not a whole number of the log's " +
+            format_significant(h, 9) + " s samples (it is " + format_significant(ratio, 9) +
+            "): the nearest are " + format_significant(below * h, 9) + " s (" +
+            format_significant(below, 15) + " samples) and " + format_significant(above * h, 9) +
+            " s (" + format_significant(above, 15) + ")");
+  }
   // Counted in periods first: skip_periods · P may be past a long's range.
   const long whole = static_cast<long>(t.size()) / P;
   const long M = whole - std::min<long>(o.skip_periods, whole);
-  if (M < 2) {
-    char secs[32];
-    std::snprintf(secs, sizeof secs, "%.6g", static_cast<double>(t.size()) * h);
-    throw InputError::at(out.source, 0, "period",
-                         "needs at least 2 whole periods of " + format_number(o.period_s) +
-                             " s after skipping " + std::to_string(o.skip_periods) +
-                             "; the log has " + std::to_string(whole) + " (" + secs + " s)");
-  }
+  if (M < 2) throw at_least_two(whole);
   const long start = static_cast<long>(o.skip_periods) * P;
   const long n = q.rows();
   Eigen::MatrixXd qa = Eigen::MatrixXd::Zero(n, P), ta = Eigen::MatrixXd::Zero(n, P);
