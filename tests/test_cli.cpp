@@ -1049,20 +1049,29 @@ TEST(Cli, TuneResumesFromAStoppedTunesHistory) {
   }
   // Without --history no checkpoint is written: not to '' (a warning) nor,
   // with several kinds, to '.threshold', '.adaptive', ... in the working
-  // folder, where they once went.
+  // folder, where they once went.  An explicit --checkpoint without it, which
+  // would leave a killed tune nothing to resume from, is refused.
   {
     const fs::path cwd = dir / "cwd";
     fs::create_directories(cwd);
-    const std::string cmd = "cd " + cwd.string() + " && " + std::string(HOSMO_BINARY) + " " + base +
-                            "--max-evals 60 --decision all --checkpoint 0.001 --out " +
-                            path("nohist/o.yaml") + " 2>&1";
     fs::create_directories(dir / "nohist");
-    FILE* p = popen(cmd.c_str(), "r");
-    ASSERT_NE(p, nullptr);
-    std::string said;
-    std::array<char, 4096> buf{};
-    while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) said.append(buf.data(), n);
-    const int status = pclose(p);
+    const auto run_in_cwd = [&](const std::string& options, int& status) {
+      const std::string cmd = "cd " + cwd.string() + " && " + std::string(HOSMO_BINARY) + " " +
+                              base + options + " --out " + path("nohist/o.yaml") + " 2>&1";
+      FILE* p = popen(cmd.c_str(), "r");
+      std::string said;
+      if (p == nullptr) return said;
+      std::array<char, 4096> buf{};
+      while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) said.append(buf.data(), n);
+      status = pclose(p);
+      return said;
+    };
+    int status = -1;
+    std::string said = run_in_cwd("--max-evals 60 --decision all --checkpoint 0.001", status);
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << said;
+    EXPECT_NE(said.find("tune: --checkpoint requires --history"), std::string::npos) << said;
+    EXPECT_TRUE(fs::is_empty(dir / "nohist"));
+    said = run_in_cwd("--max-evals 60 --decision all", status);
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << said;
     EXPECT_EQ(said.find("checkpoint"), std::string::npos) << said;
     EXPECT_TRUE(fs::is_empty(cwd)) << fs::directory_iterator(cwd)->path();
@@ -1468,9 +1477,18 @@ TEST(Cli, BadInputTableEveryVerb) {
        "l_huge.csv:42: field 'tau1'"},
       {"predict --model " + model + " --out OUT " + (dir / "l_huge.csv").string(),
        "100 × the joint's torque limit"},
-      // --skip-periods alone was ignored
+      // options that act only with another were ignored alone
       {"predict --model " + model + " --skip-periods 3 --out OUT " + good_log,
        "predict: --skip-periods requires --period"},
+      {"identify --robot " + comau + " --prior-weight 5 --out OUT " + good_log,
+       "identify: --prior-weight weighs the prior of --prior or --physical"},
+      {"identify --robot " + comau + " --position-noise 1e-6 --out OUT -- " + good_log,
+       "identify: --position-noise is the noise of --method eiv (the method is ml)"},
+      {"identify --robot " + comau + " --seed 3 --out OUT " + good_log,
+       "identify: --seed requires --monte-carlo"},
+      {"identify --robot " + comau + " --scenario " + config("configs/scenarios/paper_exp.yaml") +
+           " --out OUT " + good_log,
+       "identify: --scenario requires --monte-carlo"},
       {"simulate --out OUT " + file("s_noise.yaml", edited(scenario, "torque_noise_variance: 1.0",
                                                            "torque_noise_variance: 1e300")),
        "torque_noise_variance"},

@@ -114,16 +114,20 @@ void add_identify(CLI::App& app, Action& action) {
       ->capture_default_str()
       ->check(number_in(1e-12, 1e12));
   sub->add_flag("--no-filter-torque", o->no_filter_torque, "do not low-pass the torques");
-  sub->add_option("--monte-carlo", o->monte_carlo,
-                  "repeat the fit N times and report E[θ], Var[θ] (Table II): new noise seeds of "
-                  "--scenario, or a block bootstrap of the logs without it")
-      ->transform(whole_number_in(2, 100000));
+  CLI::Option* monte_carlo =
+      sub->add_option(
+             "--monte-carlo", o->monte_carlo,
+             "repeat the fit N times and report E[θ], Var[θ] (Table II): new noise seeds of "
+             "--scenario, or a block bootstrap of the logs without it")
+          ->transform(whole_number_in(2, 100000));
   sub->add_option("--scenario", o->scenario, "scenario to re-simulate for --monte-carlo")
-      ->check(existing_input());
+      ->check(existing_input())
+      ->needs(monte_carlo);
   sub->add_option("--seed", o->seed, "seed of the Monte Carlo runs")
       ->capture_default_str()
       ->transform(whole_number())
-      ->check(non_negative_number());
+      ->check(non_negative_number())
+      ->needs(monte_carlo);
   sub->add_option("--threads,-j", o->threads,
                   "worker threads for the runs (0: every core); the result does not depend on it")
       ->capture_default_str()
@@ -133,7 +137,14 @@ void add_identify(CLI::App& app, Action& action) {
   sub->add_option("logs", o->logs, "fault-free logs (CSV; '-' reads one from standard input)")
       ->required()
       ->check(existing_input(/*allow_stdin=*/true));
-  sub->callback([&action, o] {
+  sub->callback([&action, o, sub] {
+    // Options that only act with another: given alone they were ignored.
+    if (sub->count("--prior-weight") > 0 && !o->prior && !o->physical)
+      throw CLI::ValidationError(
+          "--prior-weight weighs the prior of --prior or --physical: give one of them, or drop it");
+    if (sub->count("--position-noise") > 0 && o->method != "eiv")
+      throw CLI::ValidationError("--position-noise is the noise of --method eiv (the method is " +
+                                 o->method + "): give --method eiv, or drop it");
     action = [o]() -> int {
       OutputPlan plan;
       plan.input(o->robot);

@@ -349,16 +349,18 @@ void add_tune(CLI::App& app, Action& action) {
   sub->add_option("--global-share", o->global_share, "share of --max-evals for the global phase")
       ->capture_default_str()
       ->check(number_in(0.0, 1.0));
-  sub->add_option("--history", o->history,
-                  "CSV of the objective of every evaluation (with --decision all, also one per "
-                  "kind, as --out)")
-      ->check(output_path());
+  CLI::Option* history =
+      sub->add_option("--history", o->history,
+                      "CSV of the objective of every evaluation (with --decision all, also one "
+                      "per kind, as --out)")
+          ->check(output_path());
   sub->add_option("--checkpoint", o->checkpoint,
                   "with --history: rewrite it every this many seconds during the search, so "
                   "that a tune killed outright (SIGKILL, a lost node) can be resumed from it "
                   "(0: write it at the end only)")
       ->capture_default_str()
-      ->check(number_in(0.0, 1e6));
+      ->check(number_in(0.0, 1e6))
+      ->needs(history);  // given alone it checkpointed nothing: a killed tune had no resume
   sub->add_option(
          "--resume", o->resume,
          "a stopped tune's --history: its evaluations are given back to the search instead of "
