@@ -18,9 +18,10 @@ for scenario in paper_exp paper_sim; do
   echo
   echo "| observer | joint | delay (ms) | isolated | NRMSE | false alarms | cross-alarm (s) |"
   echo "|---|---|---|---|---|---|---|"
-  for variant in "super_twisting implicit" "super_twisting explicit" "sub_optimal implicit" "momentum implicit"; do
+  for variant in "super_twisting implicit" "super_twisting explicit" "sub_optimal" "momentum"; do
     set -- $variant
-    "$hosmo" export --model "$tmp/m.yaml" --observer "$1" --discretization "$2" --out "$tmp/o.yaml" \
+    # --discretization is Super-Twisting's only (export refuses it for the others).
+    "$hosmo" export --model "$tmp/m.yaml" --observer "$1" ${2:+--discretization "$2"} --out "$tmp/o.yaml" \
       --calibrate "${fit[$scenario]}" 2>/dev/null
     "$hosmo" observe --config "$tmp/o.yaml" --out "$tmp/d.csv" "datasets/comau/$scenario.csv" 2>/dev/null
     name=$1

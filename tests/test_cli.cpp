@@ -1489,6 +1489,19 @@ TEST(Cli, BadInputTableEveryVerb) {
       {"identify --robot " + comau + " --scenario " + config("configs/scenarios/paper_exp.yaml") +
            " --out OUT " + good_log,
        "identify: --scenario requires --monte-carlo"},
+      {"export --model " + model + " --observer momentum --discretization explicit --out OUT",
+       "export: --discretization is the Super-Twisting observer's (the observer is momentum)"},
+      {"tune --model " + model + " --observer sub_optimal --discretization implicit --out OUT",
+       "tune: --discretization is the Super-Twisting observer's (the observer is sub_optimal)"},
+      {"export --model " + model + " --margin 3 --out OUT",
+       "export: --margin requires --calibrate"},
+      {"export --model " + model + " --warmup 2 --out OUT",
+       "export: --warmup requires --calibrate"},
+      {"observe --config " + observer + " --on-nonfinite skip --out OUT " + good_log,
+       "observe: --on-nonfinite acts on a stream ('-'): a log file with a non-finite sample is "
+       "refused, with its line; to skip such samples, stream the file: hosmo observe --config "
+       "CONFIG --on-nonfinite skip --out OUT - < " +
+           good_log},
       {"simulate --out OUT " + file("s_noise.yaml", edited(scenario, "torque_noise_variance: 1.0",
                                                            "torque_noise_variance: 1e300")),
        "torque_noise_variance"},

@@ -196,6 +196,13 @@ void add_rule_options(CLI::App* sub, RuleOptions& o, bool allow_all) {
       ->check(CLI::IsMember(kinds));
 }
 
+void check_rule_options(const CLI::App& sub, const RuleOptions& o) {
+  if (sub.count("--discretization") > 0 && o.observer != "super_twisting")
+    throw CLI::ValidationError(
+        "--discretization is the Super-Twisting observer's (the observer is " + o.observer +
+        "): give --observer super_twisting, or drop it");
+}
+
 ObserverConfig rule_start(const ModelFile& model, const RuleOptions& o) {
   ObserverConfig c = rule_based_config(
       model, observer_kind_from(o.observer),
@@ -222,17 +229,22 @@ void add_export(CLI::App& app, Action& action) {
       "Example: hosmo export --model model.yaml --out observer.yaml --calibrate "
       "datasets/comau/excitation.csv");
   add_rule_options(sub, o->rule);
-  sub->add_option("--calibrate", o->calibrate, "fault-free logs for the thresholds")
-      ->check(existing_input());
+  CLI::Option* calibrate =
+      sub->add_option("--calibrate", o->calibrate, "fault-free logs for the thresholds")
+          ->check(existing_input());
+  // Given without --calibrate they were ignored (the thresholds come from the noise then).
   sub->add_option("--margin", o->margin, "thresholds = margin × peak fault-free |Δτ̂|")
       ->capture_default_str()
-      ->check(number_in(1.0, 100.0));
+      ->check(number_in(1.0, 100.0))
+      ->needs(calibrate);
   sub->add_option("--warmup", o->warmup,
                   "seconds of each calibration log not used (the start-up transient)")
       ->capture_default_str()
-      ->check(non_negative_number());
+      ->check(non_negative_number())
+      ->needs(calibrate);
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr");
-  sub->callback([&action, o] {
+  sub->callback([&action, o, sub] {
+    check_rule_options(*sub, o->rule);
     action = [o]() -> int {
       OutputPlan plan;
       plan.input(o->rule.model);
@@ -317,7 +329,13 @@ void add_observe(CLI::App& app, Action& action) {
       ->capture_default_str()
       ->check(number_in(0.0, 1e6));
   sub->add_flag("--quiet,-q", o->quiet, "no summary on stderr (warnings still go there)");
-  sub->callback([&action, o] {
+  sub->callback([&action, o, sub] {
+    if (sub->count("--on-nonfinite") > 0 && o->log != "-")
+      throw CLI::ValidationError(
+          "--on-nonfinite acts on a stream ('-'): a log file with a non-finite sample is "
+          "refused, with its line; to skip such samples, stream the file: hosmo observe "
+          "--config CONFIG --on-nonfinite skip --out OUT - < " +
+          o->log);
     action = [o]() -> int {
       OutputPlan plan;
       plan.input(o->config);

@@ -376,7 +376,8 @@ void add_tune(CLI::App& app, Action& action) {
       ->check(output_path("DIR"));
   sub->add_flag("--json", o->json, "summary and per-run scores as JSON on stdout");
   sub->add_flag("--quiet,-q", o->quiet, "no progress or summary on stderr");
-  sub->callback([&action, o] {
+  sub->callback([&action, o, sub] {
+    check_rule_options(*sub, o->rule);
     action = [o]() -> int {
       const auto t0 = std::chrono::steady_clock::now();
       auto elapsed = [&] {

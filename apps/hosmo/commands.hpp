@@ -113,6 +113,10 @@ struct RuleOptions {
 /// Registers --model, --out, --observer, --discretization, --fault-fraction,
 /// --filter-stages and --decision (with `all` among its values when `allow_all`).
 void add_rule_options(CLI::App* sub, RuleOptions& o, bool allow_all = false);
+/// After parsing: refuses a rule option that acts only with another (given
+/// alone it was ignored): --discretization with an observer other than
+/// Super-Twisting.
+void check_rule_options(const CLI::App& sub, const RuleOptions& o);
 
 /// DecisionKind of a --decision value (not `all`).
 DecisionKind decision_kind_from(const std::string& name);
