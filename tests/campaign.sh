@@ -316,7 +316,7 @@ bad noset "noset.yaml:3: field 'tuning_sets': data/nothere.yaml: no such file"
 printf '%s\nobservers: [super_twisting]\ntune: {max_evalz: 3}\n' "$head_ok" > data/badkey.yaml
 bad badkey "max_evalz"
 printf '%s\nobservers: [super_twisting]\ntune: {global: GN_NOPE}\n' "$head_ok" > data/badalgo.yaml
-bad badalgo "GN_NOPE"
+bad badalgo "badalgo.yaml: field 'tune.global': unknown NLopt algorithm 'GN_NOPE'"
 printf '%s\nobservers: [super_twisting]\ntune: {filter_stages: 3}\n' "$head_ok" > data/badstages.yaml
 bad badstages "filter_stages"
 printf 'format: hosmo-campaign/1\nmodels: [missing.yaml]\ntuning_sets: [tuning_small.yaml]\nobservers: [momentum]\n' > data/nomodel.yaml

@@ -1539,7 +1539,7 @@ TEST(Cli, BadInputTableEveryVerb) {
        "'AUGLAG' needs a subsidiary optimizer"},
       {"tune --max-evals 40 --local LN_FOO --out OUT --model " + model + " --scenarios " +
            config("tests/data/tuning_small.yaml"),
-       "unknown NLopt algorithm 'LN_FOO'"},
+       "--local: unknown NLopt algorithm 'LN_FOO'"},
       {"excite --robot " + comau + " --range 1 nan 1 --out OUT",
        "--range: 'nan' is not a finite number"},
       {"excite --robot " + comau + " --q0 0 inf 0 --out OUT", "--q0: 'inf' is not a finite number"},

@@ -520,8 +520,8 @@ void add_campaign(CLI::App& app, Action& action) {
       // --model replaces the file's models, which then need not exist (the
       // bundled example names ../../out/identification/comau_model.yaml).
       Campaign c = load_campaign(o->campaign, o->models);
-      check_algorithm(c.tune.global_algorithm);
-      check_algorithm(c.tune.local_algorithm);
+      check_algorithm(c.tune.global_algorithm, o->campaign + ": field 'tune.global'");
+      check_algorithm(c.tune.local_algorithm, o->campaign + ": field 'tune.local'");
       // Every input is loaded and checked before anything is written.
       OutputPlan plan;
       plan.input(o->campaign);

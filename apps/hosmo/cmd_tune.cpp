@@ -423,8 +423,8 @@ void add_tune(CLI::App& app, Action& action) {
       plan.check();
       // Before any simulation: a bad local algorithm used to fail only
       // after the global phase.
-      check_algorithm(o->global);
-      check_algorithm(o->local);
+      check_algorithm(o->global, "--global");
+      check_algorithm(o->local, "--local");
       const ModelFile model = load_model(o->rule.model);
       const TuningSet set = load_tuning_set(o->scenarios);
       for (const std::string& f : {set.tuning.scenario_file, set.tuning.calibration_file,

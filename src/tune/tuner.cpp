@@ -399,8 +399,13 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
   return r;
 }
 
-void check_algorithm(const std::string& name) {
-  if (name != "none") (void)algorithm_named(name);
+void check_algorithm(const std::string& name, const std::string& where) {
+  if (name == "none") return;
+  try {
+    (void)algorithm_named(name);
+  } catch (const InputError& e) {
+    throw InputError(where + ": " + e.what());
+  }
 }
 
 Eigen::VectorXd noise_acceleration(const ModelFile& model) {

@@ -117,7 +117,9 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
 /// max_q (B⁻¹)_ii · 3σ_i for a model (the sliding lower bound of α).
 Eigen::VectorXd noise_acceleration(const ModelFile& model);
 
-/// Throws InputError unless `name` is an NLopt algorithm or "none".
-void check_algorithm(const std::string& name);
+/// Throws InputError unless `name` is a derivative-free NLopt algorithm or
+/// "none"; the message starts with `where` (an option, or a file and its
+/// field), which says which of the two algorithms is wrong.
+void check_algorithm(const std::string& name, const std::string& where);
 
 }  // namespace hosmo
