@@ -2,8 +2,10 @@
 /// libFuzzer targets for the input readers.  One source, one target per
 /// reader (HOSMO_FUZZ_TARGET): csv, robot, scenario, model, observer,
 /// tuning_set, stream (observe's stream-mode line reader, LogStream),
-/// diagnosis (the reader of observe's output, used by evaluate and report)
-/// and urdf (a robot file's URDF).  A reader may reject
+/// diagnosis (the reader of observe's output, used by evaluate and report),
+/// urdf (a robot file's URDF), campaign (hosmo-campaign/1) and trajectory
+/// (excite's hosmo-trajectory/1, as a scenario's `trajectory: {kind: file}`
+/// reads it).  A reader may reject
 /// its input only with hosmo::InputError (file, line, field, rule); any other exception, a crash, a
 /// leak or undefined behaviour is a finding.
 #include <unistd.h>
@@ -17,6 +19,7 @@
 #include <string_view>
 
 #include "hosmo/core/error.hpp"
+#include "hosmo/io/campaign.hpp"
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/diagnosis_file.hpp"
 #include "hosmo/io/log.hpp"
@@ -84,7 +87,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 #if HOSMO_FUZZ_TARGET == 0  // csv: parse, then the log extraction of a 3-joint robot
     const hosmo::CsvTable t = hosmo::parse_csv(text, "fuzz.csv");
     (void)hosmo::to_joint_log(t, three_joints(), 2);
-#elif HOSMO_FUZZ_TARGET == 6  // stream: line by line, as observe reads standard input
+#elif HOSMO_FUZZ_TARGET == 6   // stream: line by line, as observe reads standard input
     hosmo::LogStream stream(three_joints(), 0.001, "<stdin>");
     std::size_t p = 0;
     long line_no = 0;
@@ -97,10 +100,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         __builtin_trap();  // a sample the observer would see must be finite
       p = e + 1;
     }
-#elif HOSMO_FUZZ_TARGET == 7  // diagnosis: observe's output as evaluate and report read it
+#elif HOSMO_FUZZ_TARGET == 7   // diagnosis: observe's output as evaluate and report read it
     const hosmo::Diagnosis d = hosmo::parse_diagnosis(text, "fuzz_diag.csv");
     if (!d.fault_estimate.allFinite() || !d.t.allFinite()) __builtin_trap();
-#elif HOSMO_FUZZ_TARGET == 8  // urdf: the URDF of a 7-joint robot file (urdfdom, then the chain)
+#elif HOSMO_FUZZ_TARGET == 8   // urdf: the URDF of a 7-joint robot file (urdfdom, then the chain)
     static const std::string urdf = temp_file("robot.urdf");
     static const std::string robot = [] {
       const std::string p = temp_file("robot.yaml");
@@ -112,6 +115,21 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }();
     write_file(urdf, data, size);
     (void)hosmo::load_robot(robot);
+#elif HOSMO_FUZZ_TARGET == 10  // trajectory: excite's file, named by a COMAU scenario
+    static const std::string trajectory = temp_file("trajectory.yaml");
+    static const std::string scenario = [] {
+      const std::string p = temp_file("scenario.yaml");
+      const char* robot = std::getenv("HOSMO_FUZZ_ROBOT");  // scripts/fuzz.sh: the COMAU file
+      if (robot == nullptr) __builtin_trap();
+      const std::string text = "format: hosmo-scenario/1\nrobot: " + std::string(robot) +
+                               "\nduration: 1\ntrajectory: {kind: file, file: " +
+                               std::filesystem::path(trajectory).filename().string() +
+                               "}\ncontroller: {kp: [400, 400, 400], kd: [40, 40, 40]}\n";
+      write_file(p, reinterpret_cast<const uint8_t*>(text.data()), text.size());
+      return p;
+    }();
+    write_file(trajectory, data, size);
+    (void)hosmo::load_scenario(scenario);
 #else
     const std::string path = write_input(data, size);
 #if HOSMO_FUZZ_TARGET == 1
@@ -124,6 +142,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     (void)hosmo::load_observer(path);
 #elif HOSMO_FUZZ_TARGET == 5
     (void)hosmo::load_tuning_set(path);
+#elif HOSMO_FUZZ_TARGET == 9
+    (void)hosmo::load_campaign(path);
 #endif
 #endif
   } catch (const hosmo::InputError&) {

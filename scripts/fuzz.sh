@@ -10,7 +10,7 @@ bash scripts/install-deps.sh
 jobs=$(nproc 2>/dev/null || echo 2)
 secs=${HOSMO_FUZZ_SECONDS:-30}
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(csv robot scenario model observer tuning_set stream diagnosis urdf)
+[ ${#targets[@]} -gt 0 ] || targets=(csv robot scenario model observer tuning_set stream diagnosis urdf campaign trajectory)
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j "$jobs" --target "${targets[@]/#/fuzz_}"
 
@@ -19,7 +19,7 @@ cmake --build --preset fuzz -j "$jobs" --target "${targets[@]/#/fuzz_}"
 # from the release build when there is one.
 corpus=build/fuzz/corpus
 rm -rf "$corpus"
-mkdir -p "$corpus"/{csv,robot,scenario,model,observer,tuning_set,stream,diagnosis,urdf} build/fuzz/artifacts
+mkdir -p "$corpus"/{csv,robot,scenario,model,observer,tuning_set,stream,diagnosis,urdf,campaign,trajectory} build/fuzz/artifacts
 root=$PWD
 for f in datasets/comau/*.csv; do
   head -c 4000 "$f" > "$corpus/csv/$(basename "$f")"
@@ -49,6 +49,32 @@ for f in configs/tuning/comau_default.yaml tests/data/tuning_small.yaml; do
       -e "s|scenario: tune_short.yaml|scenario: $root/tests/data/tune_short.yaml|g" \
       "$f" > "$corpus/tuning_set/$(basename "$f")"
 done
+# Campaigns: the bundled example, its files named by absolute paths (the
+# loader checks that they exist; a robot file stands in for the model).
+sed -e "s|^models: .*|models: [$root/configs/robots/comau_smart3.yaml]|" \
+    -e "s|^tuning_sets: .*|tuning_sets: [$root/configs/tuning/comau_default.yaml, $root/tests/data/tuning_small.yaml]|" \
+    configs/campaigns/comau_example.yaml > "$corpus/campaign/comau_example.yaml"
+# Trajectories: read through a COMAU scenario (fuzz_loaders.cpp); seeds of
+# excite's Fourier series and a quintic through waypoints.
+export HOSMO_FUZZ_ROBOT=$root/configs/robots/comau_smart3.yaml
+cat > "$corpus/trajectory/fourier.yaml" << 'YAML'
+format: hosmo-trajectory/1
+criterion: condition
+trajectory:
+  kind: fourier
+  base_frequency: 0.1
+  q0: [0, 0, 0]
+  a:
+    - [-0.0175, 0.075, -0.05]
+    - [0.1175, -0.075, -0.05]
+    - [0.0925, -0.075, 0.05]
+  b:
+    - [0.3, -0.075, 0.05]
+    - [0.01, 0.075, -0.05]
+    - [0.3, -0.075, -0.05]
+YAML
+printf 'format: hosmo-trajectory/1\ntrajectory:\n  kind: quintic\n  times: [0, 0.5, 1]\n  waypoints: [[0, 0, 0], [0.2, -0.1, 0.3], [0, 0, 0]]\n' \
+  > "$corpus/trajectory/quintic.yaml"
 # Inputs that once failed (tests/data/fuzz/<target>-<what>.yaml) are seeds too.
 for f in tests/data/fuzz/*; do
   cp "$f" "$corpus/$(basename "$f" | cut -d- -f1)/"
