@@ -1603,6 +1603,10 @@ TEST(Cli, BadInputTableEveryVerb) {
        "--settle: 'nan' is not a finite number"},
       {"evaluate --warmup -1 --diag " + good_log + " --truth " + good_log,
        "--warmup: '-1' must be >= 0"},
+      // a warm-up past a fault's onset would score the start-up alarms as its detection
+      {"evaluate --warmup 3.5 --diag " + diag + " --truth " + good_log,
+       "paper_exp.csv: field '--warmup': joint 1's fault at 3 s starts within the 3.5 s warm-up, "
+       "whose start-up alarms would count as its detection: give a --warmup of at most 3 s"},
       // evaluate and report score sample by sample: the truth is the diagnosed log
       {"evaluate --diag " + diag + " --truth " + config("datasets/comau/excitation.csv"),
        "excitation.csv: field 't': the diagnosis (of " + good_log +

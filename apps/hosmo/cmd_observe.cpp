@@ -529,6 +529,18 @@ void add_evaluate(CLI::App& app, Action& action) {
       const JointLog truth = read_truth_log(o->truth, n);
       warn_unless_diagnosed_log(d, o->truth, "evaluate");
       const Evaluation ev = evaluate(d, truth, o->eo);
+      // The warm-up leaves the start-up transient's alarms unscored as false
+      // alarms; a fault starting within it would count them as its detection.
+      for (const auto& e : ev.events)
+        if (e.onset - d.t(0) < o->eo.warmup)
+          throw InputError::at(
+              o->truth, 0, "--warmup",
+              "joint " + std::to_string(e.joint + 1) + "'s fault at " +
+                  format_significant(e.onset, 6) + " s starts within the " +
+                  format_number(o->eo.warmup) +
+                  " s warm-up, whose start-up alarms would count as its detection: give a "
+                  "--warmup of at most " +
+                  format_significant(e.onset - d.t(0), 6) + " s (the onset less the first sample)");
       warn_if_stream_covers_part(d, truth, ev, "evaluate");
       if (o->json) {
         Json j;
