@@ -532,7 +532,7 @@ void add_evaluate(CLI::App& app, Action& action) {
       // The warm-up leaves the start-up transient's alarms unscored as false
       // alarms; a fault starting within it would count them as its detection.
       for (const auto& e : ev.events)
-        if (e.onset - d.t(0) < o->eo.warmup)
+        if (e.onset >= d.t(0) && e.onset - d.t(0) < o->eo.warmup)  // (before: not diagnosed)
           throw InputError::at(
               o->truth, 0, "--warmup",
               "joint " + std::to_string(e.joint + 1) + "'s fault at " +
