@@ -348,6 +348,21 @@ TEST(Cli, ExciteWritesATrajectory) {
   EXPECT_TRUE(fs::exists(out));
   fs::remove(out);
   EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;  // 0.1 Hz: it travels
+  // --extras none is the default, named as identify names it: the same file.
+  const fs::path none = hosmo::test::scratch_path("cli_traj_none.yaml");
+  const auto named = run("excite --robot " + config("configs/robots/comau_smart3.yaml") +
+                         " --max-evals 300 --extras none --out " + none.string());
+  EXPECT_EQ(named.code, 0) << named.output;
+  const auto again = run("excite --robot " + config("configs/robots/comau_smart3.yaml") +
+                         " --max-evals 300 --out " + out.string());
+  EXPECT_EQ(again.code, 0) << again.output;
+  {
+    std::ifstream a(out), b(none);
+    EXPECT_EQ(std::string((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>()),
+              std::string((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>()));
+  }
+  fs::remove(none);
+  fs::remove(out);
   // No feasible design: gravity alone is past joint 2's (here 5 N·m) torque
   // limit. The message names the limit it misses most and the way out.
   const fs::path weak = hosmo::test::scratch_path("cli_weak_comau.yaml");
@@ -1588,6 +1603,11 @@ TEST(Cli, BadInputTableEveryVerb) {
       {"identify --robot " + comau + " --monte-carlo 2 --seed -3 --out OUT " + good_log,
        "--seed: '-3' must be >= 0"},
       {"excite --robot " + comau + " --seed -3 --out OUT", "--seed: '-3' must be >= 0"},
+      // --extras as identify reads it: '' (an unset variable) is no list
+      {"excite --robot " + comau + " --extras '' --out OUT",
+       "--extras: '' names no extra (an unset shell variable?): give none (the default)"},
+      {"excite --robot " + comau + " --extras none,coulomb --out OUT",
+       "--extras: 'none' stands alone"},
       // excite within a spatial arm's joint limits: a centre outside them
       // was reported as a reversed interval ("over [14.49, 3.51] rad")
       {"excite --robot " + config("configs/robots/franka_panda.yaml") +

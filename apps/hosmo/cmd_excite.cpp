@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "hosmo/core/error.hpp"
@@ -17,7 +18,7 @@ namespace hosmo::cli {
 
 void add_excite(CLI::App& app, Action& action) {
   struct Options {
-    std::string robot, out, criterion = "condition", extras;
+    std::string robot, out, criterion = "condition", extras = "none";
     ExcitationOptions ex;
     std::vector<double> q0, range, vel, acc;
     long seed = 1;
@@ -55,7 +56,9 @@ void add_excite(CLI::App& app, Action& action) {
       ->capture_default_str()
       ->check(CLI::IsMember({"condition", "logdet"}));
   sub->add_option("--extras", o->extras,
-                  "extra regressor columns to excite too: coulomb,armature,offset");
+                  "extra regressor columns to excite too: 'none', or a list of "
+                  "coulomb,armature,offset (as identify's --extras names them)")
+      ->capture_default_str();
   sub->add_option("--max-evals", o->ex.max_evaluations, "NLopt evaluations")
       ->capture_default_str()
       ->transform(whole_number_in(1, 100000000));
@@ -91,7 +94,17 @@ void add_excite(CLI::App& app, Action& action) {
       o->ex.torque_limits = !o->no_torque;
       o->ex.criterion = o->criterion == "logdet" ? ExcitationOptions::Criterion::log_det
                                                  : ExcitationOptions::Criterion::condition;
-      o->ex.extras = parse_extras(split_commas(o->extras), "--extras");
+      // As identify reads its --extras (less 'auto', which picks by the fit).
+      if (o->extras.find_first_not_of(" ,") == std::string::npos)
+        throw InputError("--extras: '" + o->extras +
+                         "' names no extra (an unset shell variable?): give none (the "
+                         "default), or a list such as coulomb,armature");
+      if (o->extras != "none") {
+        const std::vector<std::string> names = split_commas(o->extras);
+        if (std::find(names.begin(), names.end(), "none") != names.end())
+          throw InputError("--extras: 'none' stands alone: give it without other extras");
+        o->ex.extras = parse_extras(names, "--extras");
+      }
       o->ex.seed = static_cast<std::uint64_t>(o->seed);
       const ExcitationResult r = design_excitation(robot, o->ex);
       if (r.max_violation > 1e-3) {
