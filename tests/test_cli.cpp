@@ -1459,7 +1459,10 @@ TEST(Cli, BadInputTableEveryVerb) {
        "output folder '" + good_log + "' is a file, not a folder"},
       // a FIFO given as a log is refused before open() (which would block)
       {"observe --out OUT --config " + observer + " " + (dir / "fifo").string(), "is a FIFO"},
-      {"report --out '' --model " + model, "the output path is empty"},
+      {"report --out '' --model " + model,
+       "--out: the output folder is empty (an unset shell variable?): give a folder name"},
+      {"simulate --out '' " + config("configs/scenarios/paper_exp.yaml"),
+       "--out: the output path is empty (an unset shell variable?): give a file name, or '-'"},
       // an empty optional output or input (an unset variable) is refused: an
       // empty --history or --scores wrote nothing, in silence
       {"tune --max-evals 0 --model " + model + " --out OUT --scenarios " +

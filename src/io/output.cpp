@@ -227,7 +227,10 @@ void OutputPlan::check() const {
   for (std::size_t i = 0; i < outputs_.size(); ++i) {
     const Item& o = outputs_[i];
     if (o.path.empty())
-      throw InputError(o.what + ": the output path is empty (give a file name, or '-')");
+      throw InputError(o.what + (o.dir ? ": the output folder is empty (an unset shell "
+                                         "variable?): give a folder name"
+                                       : ": the output path is empty (an unset shell variable?): "
+                                         "give a file name, or '-'"));
     if (o.path == "-") {
       if (o.dir) throw InputError(o.what + ": '-' is not a folder");
       if (++to_stdout > 1) throw InputError(o.what + ": only one output may be '-'");
