@@ -1502,6 +1502,9 @@ TEST(Cli, BadInputTableEveryVerb) {
        "identify: --prior-weight weighs the prior of --prior or --physical"},
       {"identify --robot " + comau + " --position-noise 1e-6 --out OUT -- " + good_log,
        "identify: --position-noise is the noise of --method eiv (the method is ml)"},
+      {"identify --robot " + comau + " --method eiv --position-noise 1e-6 --out OUT -- " + good_log,
+       "--extras auto (the default) needs --method ml, wls or ols (the selection refits every "
+       "candidate); with eiv give --extras none or a list such as coulomb"},
       {"identify --robot " + comau + " --seed 3 --out OUT " + good_log,
        "identify: --seed requires --monte-carlo"},
       {"identify --robot " + comau + " --scenario " + config("configs/scenarios/paper_exp.yaml") +

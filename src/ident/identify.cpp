@@ -97,8 +97,9 @@ ExtrasSelection select_extras(const RobotDescription& robot,
                               const std::vector<PreprocessedLog>& logs, const IdentifyOptions& o) {
   if (o.method == Method::eiv)
     throw InputError(
-        "--extras auto needs --method ml, wls or ols (the selection refits every candidate); "
-        "with eiv give --extras LIST");
+        "--extras auto (the default) needs --method ml, wls or ols (the selection refits every "
+        "candidate); with eiv give --extras none or a list such as coulomb (an ml fit's "
+        "'--extras auto' prints the one it picks)");
   ExtrasSelection sel;
   for (int mask : {0, 1, 2, 4, 3, 5, 6, 7}) {  // none, c, a, o, ca, co, ao, cao
     ExtrasCandidate c;
