@@ -1219,6 +1219,28 @@ TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
   };
   bad(edit("{kind: abrupt,", "{kind: abrupt, joints: [2, 5],"), "", "joint 5 does not exist");
   bad(small + "bounds: {p: [0.05, 0.01]}\n", "", "above the upper bound");
+  // A gain_scale whose upper end puts alpha below the noise's acceleration
+  // (it said "tuning bound of alpha1: lower 0.028 is above upper 0.0135"):
+  // the message gives the least upper bound for every joint, and that works.
+  {
+    const std::string low = small + "bounds: {gain_scale: [0.001, 0.002]}\n";
+    bad(low, "--max-evals 5",
+        "the tuning set's bounds.gain_scale: its upper bound 0.002 puts joint ");
+    std::ofstream(dir / "low_set.yaml") << low;
+    const std::string cmd = "tune --quiet --max-evals 5 --model " + model + " --out " +
+                            (dir / "low_out.yaml").string() + " --scenarios ";
+    const RunResult r = run(cmd + (dir / "low_set.yaml").string());
+    const std::string key = "give an upper bound of at least ";
+    const auto at = r.output.find(key);
+    ASSERT_NE(at, std::string::npos) << r.output;
+    const std::string least =
+        r.output.substr(at + key.size(), r.output.find(' ', at + key.size()) - at - key.size());
+    std::string fixed = low;
+    fixed.replace(fixed.find("0.002]"), 5, least);
+    std::ofstream(dir / "fixed_set.yaml") << fixed;
+    const RunResult ok = run(cmd + (dir / "fixed_set.yaml").string());
+    EXPECT_EQ(ok.code, 0) << least << ": " << ok.output;
+  }
   bad(small + "scoring: {settle: -0.1}\n", "", "field 'scoring.settle': must be non-negative (s)");
   bad(edit("onsets: [1.3, 1.6], fault_free: 1", "onsets: [1.3, 1.6], fault_free: 0"),
       "--max-evals 0", "no fault-free run");

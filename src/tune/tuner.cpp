@@ -34,6 +34,29 @@ DecisionSpace::DecisionSpace(const ObserverConfig& s, const Eigen::VectorXd& mar
     : start_(s), start_margin_(margin) {
   const long n = s.robot.joints;
   const double h = s.sample_time;
+  if (s.kind == ObserverKind::super_twisting) {
+    // α must exceed the acceleration of the torque noise alone; a
+    // gain_scale whose upper end is below that on some joint leaves no α.
+    long worst = -1;
+    double need = 0;
+    for (long i = 0; i < n; ++i)
+      if (noise_acc(i) > b.gain_scale_hi * s.alpha(i) && noise_acc(i) / s.alpha(i) > need) {
+        worst = i;
+        need = noise_acc(i) / s.alpha(i);
+      }
+    if (worst >= 0) {
+      const double unit = std::pow(10.0, std::floor(std::log10(need)) - 2);  // 3 digits, up
+      throw InputError(
+          "the tuning set's bounds.gain_scale: its upper bound " + format_number(b.gain_scale_hi) +
+          " puts joint " + std::to_string(worst + 1) + "'s alpha (at most " +
+          format_significant(b.gain_scale_hi * s.alpha(worst), 4) +
+          ") below the acceleration of the torque noise alone (" +
+          format_significant(noise_acc(worst), 4) +
+          "), which alpha must exceed for the observer to slide: give an upper bound of at "
+          "least " +
+          format_significant(std::ceil(need / unit) * unit, 3) + " (every joint's need)");
+    }
+  }
   for (long i = 0; i < n; ++i) {
     const std::string j = std::to_string(i + 1);
     switch (s.kind) {
