@@ -24,6 +24,7 @@
 #include "hosmo/core/residual.hpp"
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/output.hpp"
+#include "hosmo/io/robot.hpp"
 #include "parallel.hpp"
 
 namespace hosmo::cli {
@@ -44,6 +45,21 @@ std::vector<std::string> split_commas(const std::string& s) {
     if (q == std::string::npos) return v;
     p = q + 1;
   }
+}
+
+RegressorExtras extras_option(const std::string& text, bool allow_auto) {
+  if (text.find_first_not_of(" ,") == std::string::npos)
+    throw InputError("--extras: '" + text + "' names no extra (an unset shell variable?): give " +
+                     (allow_auto ? "auto (the default), none," : "none (the default),") +
+                     " or a list such as coulomb,armature");
+  if (text == "none" || (allow_auto && text == "auto")) return {};
+  const std::vector<std::string> names = split_commas(text);
+  for (const char* alone : {"auto", "none"})
+    if ((allow_auto || std::string(alone) == "none") &&
+        std::find(names.begin(), names.end(), alone) != names.end())
+      throw InputError(std::string("--extras: '") + alone +
+                       "' stands alone: give it without other extras");
+  return parse_extras(names, "--extras");
 }
 
 namespace {

@@ -94,17 +94,8 @@ void add_excite(CLI::App& app, Action& action) {
       o->ex.torque_limits = !o->no_torque;
       o->ex.criterion = o->criterion == "logdet" ? ExcitationOptions::Criterion::log_det
                                                  : ExcitationOptions::Criterion::condition;
-      // As identify reads its --extras (less 'auto', which picks by the fit).
-      if (o->extras.find_first_not_of(" ,") == std::string::npos)
-        throw InputError("--extras: '" + o->extras +
-                         "' names no extra (an unset shell variable?): give none (the "
-                         "default), or a list such as coulomb,armature");
-      if (o->extras != "none") {
-        const std::vector<std::string> names = split_commas(o->extras);
-        if (std::find(names.begin(), names.end(), "none") != names.end())
-          throw InputError("--extras: 'none' stands alone: give it without other extras");
-        o->ex.extras = parse_extras(names, "--extras");
-      }
+      // As identify reads its --extras, less 'auto' (which picks by the fit).
+      o->ex.extras = extras_option(o->extras, /*allow_auto=*/false);
       o->ex.seed = static_cast<std::uint64_t>(o->seed);
       const ExcitationResult r = design_excitation(robot, o->ex);
       if (r.max_violation > 1e-3) {

@@ -184,19 +184,8 @@ void add_identify(CLI::App& app, Action& action) {
                          v.c_str());
       const RobotDescription robot = load_robot(o->robot);
       hosmo::IdentifyOptions io;
-      if (o->extras.find_first_not_of(" ,") == std::string::npos)
-        throw InputError("--extras: '" + o->extras +
-                         "' names no extra (an unset shell variable?): give auto (the default), "
-                         "none, or a list such as coulomb,armature");
+      io.extras = extras_option(o->extras, /*allow_auto=*/true);
       io.select_extras = o->extras == "auto";
-      if (!io.select_extras && o->extras != "none") {
-        const std::vector<std::string> names = split_commas(o->extras);
-        for (const char* alone : {"auto", "none"})
-          if (std::find(names.begin(), names.end(), alone) != names.end())
-            throw InputError(std::string("--extras: '") + alone +
-                             "' stands alone: give it without other extras");
-        io.extras = parse_extras(names, "--extras");
-      }
       io.method = o->method == "ols"   ? Method::ols
                   : o->method == "wls" ? Method::wls
                   : o->method == "eiv" ? Method::eiv

@@ -191,4 +191,10 @@ void note_stdin_terminal(const char* verb);
 /// Splits "a,b,c" at commas (an empty string gives one empty item).
 std::vector<std::string> split_commas(const std::string& s);
 
+/// --extras as identify and excite read it: a value that names nothing ('',
+/// an unset shell variable) is refused; 'none' (and, with `allow_auto`,
+/// 'auto': the caller selects) stands alone; anything else is a list of
+/// coulomb, armature, offset.  'none' and 'auto' give no extras.
+RegressorExtras extras_option(const std::string& text, bool allow_auto);
+
 }  // namespace hosmo::cli
