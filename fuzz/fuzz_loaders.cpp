@@ -58,6 +58,15 @@ void write_file(const std::string& path, const uint8_t* data, size_t size) {
   std::fclose(f);
 }
 
+/// A per-process file NAME that holds `text`, written once: the fixed file
+/// that names the fuzzed one (a robot file naming a URDF, a scenario naming
+/// a trajectory).
+std::string fixed_file(const std::string& name, const std::string& text) {
+  const std::string p = temp_file(name);
+  write_file(p, reinterpret_cast<const uint8_t*>(text.data()), text.size());
+  return p;
+}
+
 /// The YAML loaders read files: the input goes to a per-process file.
 std::string write_input(const uint8_t* data, size_t size) {
   static const std::string path = temp_file("input.yaml");
@@ -105,29 +114,21 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (!d.fault_estimate.allFinite() || !d.t.allFinite()) __builtin_trap();
 #elif HOSMO_FUZZ_TARGET == 8   // urdf: the URDF of a 7-joint robot file (urdfdom, then the chain)
     static const std::string urdf = temp_file("robot.urdf");
-    static const std::string robot = [] {
-      const std::string p = temp_file("robot.yaml");
-      const std::string text = "format: hosmo-robot/1\njoints: 7\nkinematics:\n  urdf: " +
-                               std::filesystem::path(urdf).filename().string() +
-                               "\n  base_link: panda_link0\n  tip_link: panda_link8\n";
-      write_file(p, reinterpret_cast<const uint8_t*>(text.data()), text.size());
-      return p;
-    }();
+    static const std::string robot =
+        fixed_file("robot.yaml", "format: hosmo-robot/1\njoints: 7\nkinematics:\n  urdf: " +
+                                     std::filesystem::path(urdf).filename().string() +
+                                     "\n  base_link: panda_link0\n  tip_link: panda_link8\n");
     write_file(urdf, data, size);
     (void)hosmo::load_robot(robot);
 #elif HOSMO_FUZZ_TARGET == 10  // trajectory: excite's file, named by a COMAU scenario
     static const std::string trajectory = temp_file("trajectory.yaml");
-    static const std::string scenario = [] {
-      const std::string p = temp_file("scenario.yaml");
-      const char* robot = std::getenv("HOSMO_FUZZ_ROBOT");  // scripts/fuzz.sh: the COMAU file
-      if (robot == nullptr) __builtin_trap();
-      const std::string text = "format: hosmo-scenario/1\nrobot: " + std::string(robot) +
-                               "\nduration: 1\ntrajectory: {kind: file, file: " +
-                               std::filesystem::path(trajectory).filename().string() +
-                               "}\ncontroller: {kp: [400, 400, 400], kd: [40, 40, 40]}\n";
-      write_file(p, reinterpret_cast<const uint8_t*>(text.data()), text.size());
-      return p;
-    }();
+    static const char* robot = std::getenv("HOSMO_FUZZ_ROBOT");  // fuzz.sh: the COMAU file
+    if (robot == nullptr) __builtin_trap();
+    static const std::string scenario =
+        fixed_file("scenario.yaml", "format: hosmo-scenario/1\nrobot: " + std::string(robot) +
+                                        "\nduration: 1\ntrajectory: {kind: file, file: " +
+                                        std::filesystem::path(trajectory).filename().string() +
+                                        "}\ncontroller: {kp: [400, 400, 400], kd: [40, 40, 40]}\n");
     write_file(trajectory, data, size);
     (void)hosmo::load_scenario(scenario);
 #else

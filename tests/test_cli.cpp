@@ -356,11 +356,7 @@ TEST(Cli, ExciteWritesATrajectory) {
   const auto again = run("excite --robot " + config("configs/robots/comau_smart3.yaml") +
                          " --max-evals 300 --out " + out.string());
   EXPECT_EQ(again.code, 0) << again.output;
-  {
-    std::ifstream a(out), b(none);
-    EXPECT_EQ(std::string((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>()),
-              std::string((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>()));
-  }
+  EXPECT_EQ(slurp(out), slurp(none));
   fs::remove(none);
   fs::remove(out);
   // No feasible design: gravity alone is past joint 2's (here 5 N·m) torque
@@ -1197,7 +1193,8 @@ TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
   }
 
   // Bad input: exit 2, a message that names the rule, no output file.
-  auto bad = [&](const std::string& text, const std::string& extra, const std::string& expect) {
+  auto bad = [&](const std::string& text, const std::string& extra,
+                 const std::string& expect) -> RunResult {
     const fs::path f = dir / "bad_set.yaml";
     std::string s = text;
     std::ofstream(f) << s;
@@ -1207,6 +1204,7 @@ TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_NE(r.output.find(expect), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(out)) << expect;
+    return r;
   };
   std::string small = slurp(config("tests/data/tuning_small.yaml"));
   const std::string scen = config("tests/data/tune_short.yaml");
@@ -1224,12 +1222,9 @@ TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
   // the message gives the least upper bound for every joint, and that works.
   {
     const std::string low = small + "bounds: {gain_scale: [0.001, 0.002]}\n";
-    bad(low, "--max-evals 5",
-        "the tuning set's bounds.gain_scale: its upper bound 0.002 puts joint ");
-    std::ofstream(dir / "low_set.yaml") << low;
-    const std::string cmd = "tune --quiet --max-evals 5 --model " + model + " --out " +
-                            (dir / "low_out.yaml").string() + " --scenarios ";
-    const RunResult r = run(cmd + (dir / "low_set.yaml").string());
+    const RunResult r =
+        bad(low, "--max-evals 5",
+            "the tuning set's bounds.gain_scale: its upper bound 0.002 puts joint ");
     const std::string key = "give an upper bound of at least ";
     const auto at = r.output.find(key);
     ASSERT_NE(at, std::string::npos) << r.output;
@@ -1238,7 +1233,9 @@ TEST(Cli, TuneIsDeterministicAndItsStartIsWhatExportWrites) {
     std::string fixed = low;
     fixed.replace(fixed.find("0.002]"), 5, least);
     std::ofstream(dir / "fixed_set.yaml") << fixed;
-    const RunResult ok = run(cmd + (dir / "fixed_set.yaml").string());
+    const RunResult ok = run("tune --quiet --max-evals 5 --model " + model + " --out " +
+                             (dir / "fixed_out.yaml").string() + " --scenarios " +
+                             (dir / "fixed_set.yaml").string());
     EXPECT_EQ(ok.code, 0) << least << ": " << ok.output;
   }
   bad(small + "scoring: {settle: -0.1}\n", "", "field 'scoring.settle': must be non-negative (s)");
