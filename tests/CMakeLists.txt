@@ -33,7 +33,7 @@ target_link_libraries(test_identification PRIVATE hosmo_ident)
 hosmo_test(test_observers test_observers.cpp)
 hosmo_test(test_spatial test_spatial.cpp)
 hosmo_test(test_spatial_robot test_spatial_robot.cpp)
-target_link_libraries(test_spatial_robot PRIVATE hosmo_ident hosmo_io hosmo_sim)
+target_link_libraries(test_spatial_robot PRIVATE hosmo_ident hosmo_io hosmo_sim hosmo_tune)
 target_link_libraries(test_spatial PRIVATE hosmo_ident)
 hosmo_test(test_spatial_runtime test_spatial_runtime.cpp)
 # Orocos KDL (Debian liborocos-kdl-dev) is a test oracle only.

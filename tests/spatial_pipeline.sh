@@ -44,7 +44,18 @@ grep -Eq "^ +joints: $joints$" model.yaml || fail "model.yaml is not a $joints-j
 if grep -q "not positive definite" identify.txt; then fail "identified B(q) is not positive definite"; fi
 "$hosmo" tune --model model.yaml --observer "$observer" --decision "$decision" --seed 1 \
   --max-evals "$evals" \
-  --scenarios "$src/configs/tuning/${arm}_default.yaml" --calibrate excitation.csv --out observer.yaml
+  --scenarios "$src/configs/tuning/${arm}_default.yaml" --calibrate excitation.csv --out observer.yaml \
+  --json > tune.json 2> tune.txt || { cat tune.txt >&2; fail "tune exited with an error"; }
+cat tune.txt >&2
+# The runs that leave the robot's joint limits: --json lists them, one entry
+# per run and joint, and the warning on stderr counts the same runs.
+leaving=$({ grep -oE '"(tuning|holdout)/s[0-9]+/[^:"]*: joint' tune.json || true; } | sort -u | wc -l)
+if [ "$leaving" -gt 0 ]; then
+  grep -q "^tune: warning: $leaving of [0-9]* simulated runs leave the robot's joint" tune.txt ||
+    fail "--json lists $leaving runs over a joint limit, the warning does not say so"
+elif grep -q "leave the robot's joint" tune.txt; then
+  fail "a warning about joint limits, but --json lists no run"
+fi
 # The deployed config stands alone: no robot file, no URDF beside it.
 mkdir deploy && cp observer.yaml faults.csv deploy/ && cd deploy
 "$hosmo" observe --config observer.yaml --out diagnosis.csv faults.csv

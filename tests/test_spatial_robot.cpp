@@ -27,6 +27,8 @@
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/sim/simulator.hpp"
+#include "hosmo/tune/run_set.hpp"
+#include "hosmo/tune/thread_pool.hpp"
 
 namespace {
 
@@ -565,6 +567,19 @@ TEST(SpatialSimulation, TheIiwaFaultRunStaysWithinKukasRangesAndSpeeds) {
                   rs.q_true.row(i).minCoeff() < d.position_min(i) ||
                   rs.q_true.row(i).maxCoeff() > d.position_max(i))
         << "joint " << i + 1 << ": " << report;
+  // tune's runs carry the same lines (its warning and --json list them):
+  // the soft run over a limit, the bundled one within them.
+  std::vector<hosmo::TuningRun> runs(2);
+  runs[0].name = "soft";
+  runs[0].scenario = soft;
+  runs[1].name = "bundled";
+  runs[1].scenario = sc;
+  hosmo::ThreadPool pool(2);
+  hosmo::simulate_runs(runs, pool);
+  EXPECT_EQ(runs[0].limit_excursions, hosmo::limit_excursions(soft, rs));
+  EXPECT_TRUE(runs[1].limit_excursions.empty());
+  ASSERT_FALSE(hosmo::limit_excursion_lines(runs).empty());
+  EXPECT_EQ(hosmo::limit_excursion_lines(runs).front(), "soft: " + runs[0].limit_excursions[0]);
 }
 
 // excite on a 7-joint arm: the defaults come from the robot's joint limits,

@@ -1031,6 +1031,48 @@ TEST(Distributed, ScoresOverRanksAreTheOneProcessScoresBitForBit) {
   }
 }
 
+TEST(Distributed, LimitExcursionsAreSharedAsOneProcessHasThem) {
+  // Five runs, three of them over a limit (one on two joints); each rank
+  // knows only the runs it simulated, and after sharing every rank holds
+  // every run's lines, in their order.
+  std::vector<TuningRun> full(5);
+  for (std::size_t i = 0; i < full.size(); ++i) {
+    full[i].name = "tuning/s1/abrupt/j" + std::to_string(i + 1);
+    full[i].scenario.name = full[i].name;
+  }
+  full[0].limit_excursions = {"joint 1: speed 2.5 rad/s at t = 2.6 s, above its limit 1.5 rad/s",
+                              "joint 3: position 3.1 rad at t = 4 s, above its range's 2.9 rad"};
+  full[3].limit_excursions = {"joint 4: speed 3 rad/s at t = 1 s, above its limit 2 rad/s"};
+  full[4].limit_excursions = {"joint 5: position -3 rad at t = 0.5 s, below its range's -2.9 rad"};
+  EXPECT_EQ(limit_excursion_lines(full),
+            (std::vector<std::string>{"tuning/s1/abrupt/j1: " + full[0].limit_excursions[0],
+                                      "tuning/s1/abrupt/j1: " + full[0].limit_excursions[1],
+                                      "tuning/s1/abrupt/j4: " + full[3].limit_excursions[0],
+                                      "tuning/s1/abrupt/j5: " + full[4].limit_excursions[0]}));
+  const std::vector<long> cost = {500, 100, 300, 200, 400};
+  for (int ranks : {2, 3}) {
+    ThreadRanks world(ranks);
+    std::vector<std::vector<TuningRun>> got(static_cast<std::size_t>(ranks));
+    std::vector<std::thread> threads;
+    for (int r = 0; r < ranks; ++r)
+      threads.emplace_back([&, r] {
+        std::vector<TuningRun>& runs = got[static_cast<std::size_t>(r)];
+        runs = full;
+        const std::vector<long> mine = owned_runs(cost, r, ranks);
+        for (long i = 0; i < 5; ++i)
+          if (std::find(mine.begin(), mine.end(), i) == mine.end())
+            runs[static_cast<std::size_t>(i)].limit_excursions.clear();
+        ThreadCommunicator comm(world, r);
+        share_limit_excursions(runs, mine, comm);
+      });
+    for (auto& t : threads) t.join();
+    for (int r = 0; r < ranks; ++r)
+      for (std::size_t i = 0; i < full.size(); ++i)
+        EXPECT_EQ(got[static_cast<std::size_t>(r)][i].limit_excursions, full[i].limit_excursions)
+            << ranks << " ranks, rank " << r << ", run " << i;
+  }
+}
+
 TEST(Distributed, AnErrorOnOneRankIsThrownOnEveryRank) {
   ThreadRanks world(2);
   std::vector<std::string> what(2);

@@ -400,9 +400,42 @@ void add_tune(CLI::App& app, Action& action) {
                        "thread(s)\n",
                        tuning, holdout, comm.size(), pool.size());
         };
-      if (!o->write_logs.empty() && root)
+      // Where the simulated runs leave a spatial robot's joint ranges or
+      // speeds: said once the runs are simulated, listed in --json.
+      std::vector<std::string> excursions;
+      if (root)
         so.after_simulation = [&](const std::vector<TuningRun>& tuning_runs,
                                   const std::vector<TuningRun>& holdout_runs) {
+          std::size_t simulated = 0, leaving = 0;
+          for (const auto* group : {&tuning_runs, &holdout_runs}) {
+            for (const auto& r : *group) {
+              simulated += r.scenario.name.empty() ? 0 : 1;
+              leaving += r.limit_excursions.empty() ? 0 : 1;
+            }
+            for (std::string& line : limit_excursion_lines(*group))
+              excursions.push_back(std::move(line));
+          }
+          if (talk && leaving > 0) {
+            std::fprintf(stderr,
+                         "tune: warning: %zu of %zu simulated runs leave the robot's joint ranges "
+                         "or speeds. The simulator goes on where a real arm would stop, so those "
+                         "runs ask the observer for more than a deployment will: lower the set's "
+                         "fault sizes or stiffen its controller (docs/tuning.md, \"Joint "
+                         "limits\"). The runs, each with its first joint over a limit:\n",
+                         leaving, simulated);
+            constexpr std::size_t kShown = 5;
+            std::size_t shown = 0;
+            for (const auto* group : {&tuning_runs, &holdout_runs})
+              for (const auto& r : *group)
+                if (!r.limit_excursions.empty() && shown++ < kShown)
+                  std::fprintf(stderr, "  %s: %s%s\n", r.name.c_str(),
+                               r.limit_excursions.front().c_str(),
+                               r.limit_excursions.size() > 1 ? " (and more joints)" : "");
+            if (leaving > kShown)
+              std::fprintf(stderr, "  ... and %zu more runs (--json lists every one)\n",
+                           leaving - kShown);
+          }
+          if (o->write_logs.empty()) return;
           std::filesystem::create_directories(o->write_logs);
           for (const auto* group : {&tuning_runs, &holdout_runs})
             for (const auto& r : *group) {
@@ -586,6 +619,9 @@ void add_tune(CLI::App& app, Action& action) {
             .string("out", o->rule.out)
             .string("chosen", p.tuning.chosen);
         if (r.stopped) j.string("stopped", p.tuning.stopped);
+        j.begin_array("limit_excursions");
+        for (const std::string& line : excursions) j.string(line);
+        j.end_array();
         j.begin_object("tuning");
         json_score(j, "start", r.start_score);
         json_score(j, "optimum", r.best_score);

@@ -130,7 +130,37 @@ void simulate_runs(std::vector<TuningRun>& runs, ThreadPool& pool, const std::ve
     r.log.q = s.q;
     r.log.tau = s.tau;
     r.log.fault = s.fault;
+    r.limit_excursions = limit_excursions(r.scenario, s);
   });
+}
+
+void share_limit_excursions(std::vector<TuningRun>& runs, const std::vector<long>& simulated,
+                            Communicator& comm) {
+  // "<index>\t<line>\n" for each line of this rank's runs; a line never
+  // holds a tab or a newline (limit_excursions formats numbers and words).
+  std::string mine;
+  for (long i : simulated)
+    for (const std::string& line : runs[static_cast<std::size_t>(i)].limit_excursions)
+      mine += std::to_string(i) + '\t' + line + '\n';
+  const std::vector<std::string> all = comm.all_gather(mine);
+  for (int rank = 0; rank < static_cast<int>(all.size()); ++rank) {
+    if (rank == comm.rank()) continue;
+    const std::string& b = all[static_cast<std::size_t>(rank)];
+    for (std::size_t at = 0; at < b.size();) {
+      const std::size_t tab = b.find('\t', at), end = b.find('\n', at);
+      const long i = std::stol(b.substr(at, tab - at));
+      runs.at(static_cast<std::size_t>(i))
+          .limit_excursions.push_back(b.substr(tab + 1, end - tab - 1));
+      at = end + 1;
+    }
+  }
+}
+
+std::vector<std::string> limit_excursion_lines(const std::vector<TuningRun>& runs) {
+  std::vector<std::string> out;
+  for (const TuningRun& r : runs)
+    for (const std::string& line : r.limit_excursions) out.push_back(r.name + ": " + line);
+  return out;
 }
 
 std::vector<long> run_costs(const std::vector<TuningRun>& runs) {

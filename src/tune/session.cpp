@@ -48,6 +48,7 @@ std::vector<TuningSessionSummary> run_tuning_sessions(const ModelFile& model, co
         error = e.what();
       }
       comm.check(error);
+      if (!all) share_limit_excursions(runs, only, comm);
     };
     simulate(holdout_runs);
     simulate(tuning_runs);

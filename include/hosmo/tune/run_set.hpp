@@ -11,6 +11,7 @@
 
 #include "hosmo/core/model.hpp"
 #include "hosmo/core/records.hpp"
+#include "hosmo/tune/communicator.hpp"
 #include "hosmo/tune/thread_pool.hpp"
 #include "hosmo/tune/tuning_set.hpp"
 
@@ -23,6 +24,10 @@ struct TuningRun {
   bool fault_free = false;
   double deadline = 0;  ///< s, its fault template's detection deadline; 0: none
   JointLog log;         ///< t, q, τ and the true Δτ
+  /// Where the run's true motion leaves the robot's joint ranges or speeds,
+  /// one line per joint (limit_excursions of simulator.hpp; spatial robot
+  /// files only, empty otherwise).  The simulator does not stop there.
+  std::vector<std::string> limit_excursions;
 };
 
 /// Checks that `model` was identified for the set's robot (name, joints,
@@ -42,6 +47,16 @@ std::vector<TuningRun> expand_group(const TuningSet& set, const RunGroup& group,
 /// With `only`, just the runs of those indices (a rank's own runs).
 void simulate_runs(std::vector<TuningRun>& runs, ThreadPool& pool,
                    const std::vector<long>* only = nullptr);
+
+/// Collective: every rank passes the indices of the runs it simulated (its
+/// `only`); afterwards every rank holds every run's limit_excursions, as one
+/// process would have them.
+void share_limit_excursions(std::vector<TuningRun>& runs, const std::vector<long>& simulated,
+                            Communicator& comm);
+
+/// The runs' limit excursions, one line per run and joint, in run order:
+/// "<run name>: joint <i>: <what>".  Empty when no run leaves the limits.
+std::vector<std::string> limit_excursion_lines(const std::vector<TuningRun>& runs);
 
 /// The cost of each run for dividing runs among ranks: its samples, known
 /// before the simulation (the scenario's duration over its sample time; a
