@@ -282,6 +282,50 @@ grep -q '^    stages: 2$' two/items/000-*/observer.yaml || fail "filter_stages 2
 ls -d two/items/000-*-s10 > /dev/null || fail "seeds: [010] was not read as 10: $(ls two/items)"
 echo "campaign.sh: tune.filter_stages reaches the items; seed 010 is 10"
 
+# --- 3b. runs over a spatial robot's joint limits -------------------------
+# Panda runs with a 10 % fault on joint 7 spin it past its speed limit
+# (docs/tuning.md, "Joint limits"). tune counts them in its warning and lists
+# them in --json (the same with 2 ranks, each checking its own runs: the
+# hold-out's four runs of equal cost alternate between the ranks, so rank 1
+# simulates joint 7's), and a campaign item of the same set says the same
+# count.
+cat > data/panda_limits.yaml << EOF
+format: hosmo-tuning/1
+name: panda_limits
+fault_duration: 1.5
+faults:
+  - {kind: abrupt, magnitude: [0.05, 0.05, 0.05, 0.05, 0.10, 0.10, 0.10], joints: [6, 7]}
+sets:
+  tuning: {scenario: $src/configs/scenarios/panda_tune_base.yaml, seeds: [1], onsets: [2.0], fault_free: 1}
+  holdout: {scenario: $src/configs/scenarios/panda_tune_holdout.yaml, seeds: [9, 10], onsets: [2.2], fault_free: 0}
+EOF
+panda_model=$src/configs/observers/panda_model.yaml
+"$hosmo" tune --model "$panda_model" --scenarios data/panda_limits.yaml --max-evals 0 \
+  --out limits.yaml --json > limits.json 2> limits.err
+over=$({ grep -oE '"(tuning|holdout)/s[0-9]+/[^:"]*: joint' limits.json || true; } | sort -u | wc -l)
+[ "$over" -ge 1 ] || fail "no Panda run over joint 7's speed: $(cat limits.err)"
+grep -q "^tune: warning: $over of 7 simulated runs leave the robot's joint ranges or speeds" limits.err ||
+  fail "tune's warning does not count the $over runs --json lists: $(cat limits.err)"
+grep -q "tuning/s1/abrupt/j7: joint 7: speed" limits.err || fail "the joint-7 run is not named: $(cat limits.err)"
+if [ "$mpi" = 1 ]; then
+  mpirun_ -np 2 "$hosmo" tune --model "$panda_model" --scenarios data/panda_limits.yaml --max-evals 0 \
+    --out limits2.yaml --json > limits2.json 2> limits2.err
+  diff <(grep -o '"limit_excursions": \[[^]]*\]' limits.json) \
+    <(grep -o '"limit_excursions": \[[^]]*\]' limits2.json) > /dev/null ||
+    fail "2 ranks list other limit excursions than one process"
+fi
+cat > data/campaign_limits.yaml << EOF
+format: hosmo-campaign/1
+models: [$panda_model]
+observers: [super_twisting]
+tuning_sets: [panda_limits.yaml]
+tune: {max_evals: 0}
+EOF
+"$hosmo" campaign data/campaign_limits.yaml --out limits_c 2> limits_c.err
+grep -q "(warning: $over of its simulated runs leave the robot's joint ranges or speeds)" limits_c.err ||
+  fail "the campaign item does not say its $over runs over the limits: $(cat limits_c.err)"
+echo "campaign.sh: $over Panda runs over the joint limits, counted alike by tune (1 and 2 ranks), --json and campaign"
+
 # --- 4. malformed campaign files -----------------------------------------
 bad() {  # bad NAME EXPECTED_MESSAGE_PART (the file is data/NAME.yaml)
   set +e

@@ -144,7 +144,8 @@ struct ItemResult {
   Row row;
   std::string json;  ///< item.json
   bool ok = false;
-  int replayed = 0;  ///< evaluations given back from the item's history (a resumed item)
+  int replayed = 0;             ///< evaluations given back from the item's history (a resumed item)
+  std::size_t over_limits = 0;  ///< its simulated runs that leave the joint limits
 };
 
 Row base_row(const CampaignItem& it) {
@@ -298,6 +299,7 @@ ItemResult run_item(const Campaign& c, const CampaignItem& it, const ModelFile& 
   res.json = item_json(it, key, r, "");
   res.ok = true;
   res.replayed = s.result.replayed;
+  res.over_limits = s.runs_over_limits;
   return res;
 }
 
@@ -661,13 +663,20 @@ void add_campaign(CLI::App& app, Action& action) {
                                           ? " (" + std::to_string(r.replayed) +
                                                 " evaluations given back from its history.csv)"
                                           : std::string();
+            // As tune warns (docs/tuning.md, "Joint limits"); `hosmo tune`
+            // on the item's inputs lists the runs.
+            const std::string limits =
+                r.over_limits > 0 ? " (warning: " + std::to_string(r.over_limits) +
+                                        " of its simulated runs leave the robot's joint ranges "
+                                        "or speeds)"
+                                  : std::string();
             std::fprintf(stderr,
-                         "campaign: %s %s in %.1f s%s%s%s; %d/%zu done, %d failed, %d running, "
+                         "campaign: %s %s in %.1f s%s%s%s%s; %d/%zu done, %d failed, %d running, "
                          "ETA %.0f s\n",
                          it.id.c_str(), r.ok ? "tuned" : "FAILED", elapsed() - item_t0,
-                         given.c_str(), r.ok ? "" : ": ", r.ok ? "" : r.row[kError].c_str(),
-                         progress.done(), items.size(), progress.failed(), std::max(0, running),
-                         per_item * left);
+                         given.c_str(), limits.c_str(), r.ok ? "" : ": ",
+                         r.ok ? "" : r.row[kError].c_str(), progress.done(), items.size(),
+                         progress.failed(), std::max(0, running), per_item * left);
           }
         }
       }

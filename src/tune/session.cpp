@@ -54,6 +54,9 @@ std::vector<TuningSessionSummary> run_tuning_sessions(const ModelFile& model, co
     simulate(tuning_runs);
   }
   if (options.after_simulation) options.after_simulation(tuning_runs, holdout_runs);
+  std::size_t over_limits = 0;
+  for (const auto* group : {&tuning_runs, &holdout_runs})
+    for (const TuningRun& r : *group) over_limits += r.limit_excursions.empty() ? 0 : 1;
   Evaluator tuning(tuning_runs, set.objective, set.scoring, pool, comm);
   Evaluator holdout(holdout_runs, set.objective, set.scoring, pool, comm);
   std::vector<TuningSessionSummary> out;
@@ -61,6 +64,7 @@ std::vector<TuningSessionSummary> run_tuning_sessions(const ModelFile& model, co
     TuningSessionSummary s;
     s.tuning_runs = tuning_runs.size();
     s.holdout_runs = holdout_runs.size();
+    s.runs_over_limits = over_limits;
     TuneOptions to = options.tune;
     to.replay = i < options.replays.size() ? &options.replays[i] : nullptr;
     if (options.checkpoint)

@@ -58,6 +58,9 @@ struct TuningSessionSummary {
     return start_kept ? result.start : result.best;
   }
   std::size_t tuning_runs = 0, holdout_runs = 0;  ///< tuning_runs includes calibration logs
+  /// Simulated runs (both groups) whose motion leaves the robot's joint
+  /// ranges or speeds (TuningRun::limit_excursions): the same on every rank.
+  std::size_t runs_over_limits = 0;
 };
 
 /// Tunes `start` (rule_based_config of `model`) on `set`.  Throws InputError
