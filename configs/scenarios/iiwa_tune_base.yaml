@@ -26,8 +26,8 @@ trajectory:
       [0.312, 0.252, 0.056],
       [-0.309, -0.221, 0.010]]
 controller:
-  kp: [900, 900, 900, 900, 3600, 3600, 3600]
-  kd: [60, 60, 60, 60, 120, 120, 120]   # the wrist stiffer than the excitation's (docs/spatial.md §9)
+  kp: [3600, 3600, 3600, 3600, 14400, 14400, 14400]
+  kd: [120, 120, 120, 120, 240, 240, 240]   # stiffer than the excitation's, so that faults keep to KUKA's speeds (docs/spatial.md §9)
 sensors:
   torque_noise_variance: 0.04  # (0.2 N·m)², on the measured joint torque
   torque_noise_site: measurement

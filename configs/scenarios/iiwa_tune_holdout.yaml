@@ -23,8 +23,8 @@ trajectory:
       [0.412, -0.224, -0.140],
       [0.373, 0.136, -0.059]]
 controller:
-  kp: [900, 900, 900, 900, 3600, 3600, 3600]
-  kd: [60, 60, 60, 60, 120, 120, 120]   # the wrist stiffer than the excitation's (docs/spatial.md §9)
+  kp: [3600, 3600, 3600, 3600, 14400, 14400, 14400]
+  kd: [120, 120, 120, 120, 240, 240, 240]   # stiffer than the excitation's, so that faults keep to KUKA's speeds (docs/spatial.md §9)
 sensors:
   torque_noise_variance: 0.04  # (0.2 N·m)², on the measured joint torque
   torque_noise_site: measurement

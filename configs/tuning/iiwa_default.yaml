@@ -4,9 +4,12 @@
 #  - plant: θ ~ N(θ̂, Cov θ̂) from the model (base parameters), one draw per
 #    seed;
 #  - five fault shapes on every joint, magnitudes a fraction of each joint's
-#    torque limit {320, 320, 176, 176, 110, 40, 40} N·m: 5 % for joints
-#    1-4 (16, 16, 8.8, 8.8 N·m) and 10 % for the wrist (11, 4, 4 N·m),
-#    signs alternating from run to run;
+#    torque limit {320, 320, 176, 176, 110, 40, 40} N·m: 3 % for joint 1
+#    (9.6 N·m), 5 % for joints 2-4 (16, 8.8, 8.8 N·m), 2 % for joint 5
+#    (2.2 N·m) and 2.5 % for joints 6 and 7 (1 N·m), signs alternating from
+#    run to run. Larger faults on joints 1 and 5 drive the arm past KUKA's
+#    joint speeds, where a real iiwa stops (docs/spatial.md §9; `tune` warns
+#    about such runs);
 #  - fault-free runs per seed for the threshold calibration, on a motion of
 #    their own;
 #  - a hold-out group: other seeds, other onsets, another motion.
@@ -15,10 +18,10 @@ name: iiwa_default
 covariance_scale: 1.0
 fault_duration: 1.5
 faults:
-  - {kind: abrupt, magnitude: [0.05, 0.05, 0.05, 0.05, 0.025, 0.025, 0.025]}
-  - {kind: ramp, magnitude: [0.05, 0.05, 0.05, 0.05, 0.025, 0.025, 0.025], ramp_time: 0.3}
-  - {kind: sinusoidal, magnitude: [0.05, 0.05, 0.05, 0.05, 0.025, 0.025, 0.025], frequency: 2.0}
-  - {kind: intermittent, magnitude: [0.05, 0.05, 0.05, 0.05, 0.025, 0.025, 0.025], period: 0.5, duty: 0.5}
+  - {kind: abrupt, magnitude: [0.03, 0.05, 0.05, 0.05, 0.02, 0.025, 0.025]}
+  - {kind: ramp, magnitude: [0.03, 0.05, 0.05, 0.05, 0.02, 0.025, 0.025], ramp_time: 0.3}
+  - {kind: sinusoidal, magnitude: [0.03, 0.05, 0.05, 0.05, 0.02, 0.025, 0.025], frequency: 2.0}
+  - {kind: intermittent, magnitude: [0.03, 0.05, 0.05, 0.05, 0.02, 0.025, 0.025], period: 0.5, duty: 0.5}
   - {kind: loss_of_effectiveness, magnitude: 0.3}
 sets:
   tuning:
