@@ -36,6 +36,7 @@ hosmo_test(test_spatial_robot test_spatial_robot.cpp)
 target_link_libraries(test_spatial_robot PRIVATE hosmo_ident hosmo_io hosmo_sim hosmo_tune)
 target_link_libraries(test_spatial PRIVATE hosmo_ident)
 hosmo_test(test_spatial_runtime test_spatial_runtime.cpp)
+target_link_libraries(test_spatial_runtime PRIVATE hosmo_tune)
 # Orocos KDL (Debian liborocos-kdl-dev) is a test oracle only.
 find_package(orocos_kdl REQUIRED)
 hosmo_test(test_spatial_kdl test_spatial_kdl.cpp)

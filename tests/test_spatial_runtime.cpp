@@ -26,6 +26,8 @@
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/sim/simulator.hpp"
+#include "hosmo/tune/run_set.hpp"
+#include "hosmo/tune/thread_pool.hpp"
 #include "panda_observer.hpp"
 
 namespace {
@@ -353,6 +355,45 @@ TEST(SpatialReplay, BridgedGapsGiveTheEstimatesOfTheFullLog) {
   EXPECT_LT(worst, 0.02 * peak);  // within 2 % of the largest estimate
   std::printf("bridged gaps: largest difference %.4f N·m (largest estimate %.2f N·m)\n", worst,
               peak);
+}
+
+// A tuning run of a scenario that records as libfranka does (jittered
+// stamps, lost samples) is the log `simulate` writes for that scenario as
+// observe reads it: the same samples, stamps and bridged periods, so the
+// tuner scores the estimates observe gives.
+TEST(SpatialReplay, ATuningRunHasTheLostSamplesOfTheLogSimulateWrites) {
+  Scenario sc = load_scenario(config("configs/scenarios/panda_faults.yaml"));
+  sc.duration = 3.0;
+  sc.faults.resize(1);  // joint 2's, from 2 s
+  ASSERT_GT(sc.log.drop_probability, 0);
+  ASSERT_GT(sc.log.stamp_jitter, 0);
+  std::vector<TuningRun> runs(1);
+  runs[0].name = "lossy";
+  runs[0].scenario = sc;
+  ThreadPool pool(1);
+  simulate_runs(runs, pool);
+  const JointLog& tuned = runs[0].log;
+  JointLog read = to_joint_log(
+      simulation_table(simulate(sc), sc.log, simulation_comments(sc), sc.seed), sc.robot);
+  check_sample_times(read, sc.robot, sc.robot.sample_time);
+  ASSERT_FALSE(read.steps.empty());
+  ASSERT_EQ(tuned.samples(), read.samples());
+  EXPECT_LT(tuned.samples(), 2900);  // about 10 % of the 3001 samples lost
+  EXPECT_EQ(tuned.steps, read.steps);
+  EXPECT_LT((tuned.t - read.t).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((tuned.q - read.q).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((tuned.tau - read.tau).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((tuned.fault - read.fault).cwiseAbs().maxCoeff(), 1e-12);
+  const ObserverConfig c = panda_config(ObserverKind::super_twisting);
+  const Diagnosis a = replay(c, tuned), b = replay(c, read);
+  EXPECT_LT((a.fault_estimate - b.fault_estimate).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_EQ(a.alarm, b.alarm);
+  // Without lost samples or jitter a run keeps every sample, on k·h.
+  runs[0].scenario.log.drop_probability = 0;
+  runs[0].scenario.log.stamp_jitter = 0;
+  simulate_runs(runs, pool);
+  EXPECT_EQ(runs[0].log.samples(), 3001);
+  EXPECT_TRUE(runs[0].log.steps.empty());
 }
 
 }  // namespace

@@ -2,8 +2,6 @@
 /// Joint-space log extraction and simulation output tables.
 #include "hosmo/io/log.hpp"
 
-#include "hosmo/core/random.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -386,17 +384,9 @@ CsvTable simulation_table(const SimulationResult& r, const LogSpec& spec,
   t.time_decimals = grid_decimals(r.sample_time);
   // The written samples and their stamps (every sample, at k·h, unless the
   // log emulates a real controller's stamps).
-  std::vector<long> rows;
-  std::vector<double> stamps;
-  Rng rng(seed ^ 0x5eedf00dULL);
-  for (long k = 0; k < r.t.size(); ++k) {
-    const bool drop = spec.drop_probability > 0 && k > 0 && rng.uniform() < spec.drop_probability;
-    const double jitter =
-        spec.stamp_jitter > 0 && k > 0 ? spec.stamp_jitter * (2 * rng.uniform() - 1) : 0.0;
-    if (drop) continue;
-    rows.push_back(k);
-    stamps.push_back(r.t(k) + jitter);
-  }
+  const LoggedSamples logged = logged_samples(r, spec, seed);
+  const std::vector<long>& rows = logged.rows;
+  const std::vector<double>& stamps = logged.stamps;
   const long m = static_cast<long>(rows.size());
   auto row = [&](const Eigen::MatrixXd& M, long i) {
     std::vector<double> v(static_cast<std::size_t>(m));

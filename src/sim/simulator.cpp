@@ -314,6 +314,21 @@ SimulationResult simulate(const Scenario& scenario,
                     [&](const auto& nominal) { return run(scenario, nominal, progress); });
 }
 
+LoggedSamples logged_samples(const SimulationResult& result, const LogSpec& spec,
+                             std::uint64_t seed) {
+  LoggedSamples out;
+  Rng rng(seed ^ 0x5eedf00dULL);
+  for (long k = 0; k < result.t.size(); ++k) {
+    const bool drop = spec.drop_probability > 0 && k > 0 && rng.uniform() < spec.drop_probability;
+    const double jitter =
+        spec.stamp_jitter > 0 && k > 0 ? spec.stamp_jitter * (2 * rng.uniform() - 1) : 0.0;
+    if (drop) continue;
+    out.rows.push_back(k);
+    out.stamps.push_back(result.t(k) + jitter);
+  }
+  return out;
+}
+
 std::vector<std::string> limit_excursions(const Scenario& scenario,
                                           const SimulationResult& result) {
   const SpatialDescription* d = scenario.robot.spatial.get();

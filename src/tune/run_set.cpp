@@ -126,11 +126,41 @@ void simulate_runs(std::vector<TuningRun>& runs, ThreadPool& pool, const std::ve
     TuningRun& r = runs[static_cast<std::size_t>(only ? (*only)[static_cast<std::size_t>(i)] : i)];
     const SimulationResult s = simulate(r.scenario);
     r.log.source = r.name;
-    r.log.t = s.t;
-    r.log.q = s.q;
-    r.log.tau = s.tau;
-    r.log.fault = s.fault;
     r.limit_excursions = limit_excursions(r.scenario, s);
+    const LogSpec& spec = r.scenario.log;
+    r.log.steps.clear();
+    if (spec.drop_probability <= 0 && spec.stamp_jitter <= 0) {
+      r.log.t = s.t;
+      r.log.q = s.q;
+      r.log.tau = s.tau;
+      r.log.fault = s.fault;
+      return;
+    }
+    // A scenario that records as a real controller does (lost packets,
+    // jittered stamps): the run's log is what `simulate` writes for it, with
+    // the periods each sample closes (JointLog::steps) as observe's stamp
+    // grid finds them, so that the replay bridges the gaps as observe does.
+    const LoggedSamples kept = logged_samples(s, spec, r.scenario.seed);
+    const long m = static_cast<long>(kept.rows.size());
+    r.log.t.resize(m);
+    r.log.q.resize(s.q.rows(), m);
+    r.log.tau.resize(s.tau.rows(), m);
+    r.log.fault.resize(s.fault.rows(), m);
+    std::vector<int> steps(static_cast<std::size_t>(m), 0);
+    bool gaps = false;
+    for (long k = 0; k < m; ++k) {
+      const long row = kept.rows[static_cast<std::size_t>(k)];
+      r.log.t(k) = kept.stamps[static_cast<std::size_t>(k)];
+      r.log.q.col(k) = s.q.col(row);
+      r.log.tau.col(k) = s.tau.col(row);
+      r.log.fault.col(k) = s.fault.col(row);
+      if (k > 0) {
+        steps[static_cast<std::size_t>(k)] =
+            static_cast<int>(row - kept.rows[static_cast<std::size_t>(k - 1)]);
+        gaps = gaps || steps[static_cast<std::size_t>(k)] > 1;
+      }
+    }
+    if (gaps) r.log.steps = std::move(steps);
   });
 }
 

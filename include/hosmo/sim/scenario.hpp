@@ -125,4 +125,16 @@ struct SimulationResult {
   int max_substeps = 0;
 };
 
+/// The samples a run's log keeps and their stamps, as a real controller
+/// records them (LogSpec: each sample after the first is lost with
+/// drop_probability, each kept stamp after the first moved by a uniform
+/// ±stamp_jitter), drawn from `seed`: every sample at k·h without either.
+/// The one draw of `simulate`'s CSV (simulation_table) and of tune's runs.
+struct LoggedSamples {
+  std::vector<long> rows;      ///< kept sample indices, increasing, rows[0] = 0
+  std::vector<double> stamps;  ///< their written times (s)
+};
+LoggedSamples logged_samples(const SimulationResult& result, const LogSpec& spec,
+                             std::uint64_t seed);
+
 }  // namespace hosmo
