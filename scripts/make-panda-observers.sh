@@ -5,14 +5,14 @@
 # around that model. datasets/panda/faults.csv is never used here: the test
 # PandaFaultRun.* scores these configs on it.
 # Deterministic (the same inputs and seed give the same bytes, on any number
-# of threads). On 2 cores it takes about 3 min for super_twisting and 1.5 min
-# for momentum (167 s and 77 s on 2026-12-24, with the tuner's kept step
-# terms and the simulator's extra sub-steps for stiff friction).
+# of threads). On 2 cores it takes about 2.5 min for super_twisting and 1 min
+# for momentum (150 s and 53 s on 2026-12-24, with the set's runs recorded
+# as libfranka does).
 # The momentum observer is tuned with the motion-dependent threshold
 # (--decision motion): with fixed thresholds it raises two false alarms on
 # the fault run. super_twisting and momentum are bundled: they meet the
-# Panda targets. sub_optimal misses the 20 ms delay on joint 6 (42 ms;
-# docs/spatial.md has what was tried).
+# Panda targets. sub_optimal misses the 20 ms delay on joint 6 (30 ms, and
+# two false alarms; docs/spatial.md has what was tried).
 # Usage: scripts/make-panda-observers.sh [path/to/hosmo] [kind...]
 #   (default kinds: super_twisting momentum)
 set -euo pipefail

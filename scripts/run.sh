@@ -82,7 +82,7 @@ mkdir -p "$out/diagnosis/decision"
 scripts/decision-comparison.sh "$out/diagnosis/decision" | tee "$out/diagnosis/decision/decisions.md"
 echo "== the Panda: tune the Super-Twisting observer (fixed thresholds) and the momentum observer"
 echo "   (motion-dependent thresholds) on simulated runs around its identified model"
-echo "   (configs/tuning/panda_default.yaml, about 3 and 2 min), observe its bundled fault run (never"
+echo "   (configs/tuning/panda_default.yaml, about 2.5 and 1 min), observe its bundled fault run (never"
 echo "   used), evaluate (docs/spatial.md: these two meet the Panda's targets; Sub-Optimal does not)"
 for kind in super_twisting momentum; do
   decision=threshold

@@ -408,9 +408,9 @@ TEST(SpatialReplay, ATuningRunHasTheLostSamplesOfTheLogSimulateWrites) {
 // 10 % of their joint's torque limit.  The Super-Twisting observer (fixed
 // thresholds) and the momentum observer (the motion-dependent threshold,
 // tune --decision motion) are bundled: they meet these targets.  Tuned the
-// same way, the Sub-Optimal observer finds joint 6's fault after 42 ms
-// (docs/spatial.md, with what was tried against it).  Tracker #12 stays
-// open for it.
+// same way, the Sub-Optimal observer finds joint 6's fault after 30 ms,
+// with two false alarms (docs/spatial.md, with what was tried against it).
+// Tracker #12 stays open for it.
 class PandaFaultRun : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(PandaFaultRun, EveryAbruptFaultIsFoundOnItsJointWithin20msWithoutFalseAlarms) {

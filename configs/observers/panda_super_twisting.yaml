@@ -69,12 +69,12 @@ observer:
   kind: super_twisting
   sample_time: 0.001
   discretization: implicit
-  lambda: [15.908060005696454, 39.56705784717962, 70.8544431306708, 27.59383532729663, 405.3247067534507, 81.18180134294738, 841.3862235607695]
-  alpha: [86.86470008863672, 157.4850914425996, 1311.3621000499757, 143.69041473250238, 2711.5590582240784, 292.83184313384965, 15377.659041383697]
+  lambda: [254.5084577034477, 97.94626015478076, 281.614284689505, 47.372685628515725, 71.89390116962053, 344.5922950854208, 198.50276324401048]
+  alpha: [2423.5272075068, 224.08052917164034, 942.802319085412, 486.32329904775685, 184.5893931759907, 1675.1866945016288, 394.03347015507677]
   filter:
-    p: [0.00543495107088574, 0.00543495107088574, 0.00543495107088574, 0.00543495107088574, 0.00543495107088574, 0.00543495107088574, 0.00543495107088574]
-    a: [0.16300530994876083, 0.14309476788346975, 0.14348025542515824, 0.16298444323308203, 0.040596880861550326, 0.03400783689680034, 0.019795959614312963]
-  thresholds: [0.2785124652140074, 0.3137068702973493, 0.24201743200462605, 0.2757219815613091, 0.2657700500808528, 0.3551523677220022, 0.14055998595246022]
+    p: [0.011101537638500414, 0.011101537638500414, 0.011101537638500414, 0.011101537638500414, 0.011101537638500414, 0.011101537638500414, 0.011101537638500414]
+    a: [0.14682356329807528, 0.13069103954922132, 0.11337084198901805, 0.11308916294918303, 0, 0.0776986040636175, 0.1333853634118697]
+  thresholds: [0.15804954570315932, 0.20001143242425246, 0.1854887533955477, 0.12879157838304583, 0.13939857465833466, 0.12777241412557366, 0.09964055699490255]
   debounce: 10
   hold: 0
   divergence_bound: 1
@@ -90,61 +90,61 @@ provenance:
       samples: 17914
   tuning:
     scenario_set: configs/tuning/panda_default.yaml
-    scenario_set_sha256: 5b2cead5f8546bd2c398115edb4f558bc4087deaf166a025843eefff7104ffee
+    scenario_set_sha256: 7ea3ba041046c32250455c10a0dfe379db1cba3f31a5b419841fb1ed1d39aea8
     set_name: panda_default
     scenario_files:
       - file: configs/scenarios/panda_tune_base.yaml
-        sha256: 4ce2def186f7c3b5ce1fdde3cba86d7c1659d58947ef66e733d510f04f4f2874
+        sha256: 18f0589f99bc950b969f1f42efbbdf05578cd67527b4feb54980ed077ba74d06
       - file: configs/scenarios/panda_tune_calibration.yaml
-        sha256: 96e7542cfd560ed44f37ceab8216523bf2a716e94b5534aaf4bc9e823ce26097
+        sha256: c537dfc83b670cdd2ec71226aa1cd0d91b19b840e9479a360e486915981e9f20
       - file: configs/scenarios/panda_tune_holdout.yaml
-        sha256: 3e0999f6249f0bdd451321a0ede5d2a0972079ae3f4e85a74c112e32fe5af568
+        sha256: 94665b72df1289c36a3397310f32870297b0c3f70d03d0a7e840f20129a3cc07
     seed: 1
-    algorithm: GN_CRS2_LM (480) + LN_SBPLX (319)
+    algorithm: GN_CRS2_LM (482) + LN_SBPLX (317)
     evaluations: 800
-    threshold_margin: [1.3985706067085255, 1.102974727580183, 1.1, 2.877647582170216, 2.223709807076706, 2.904511769454955, 1.1]
+    threshold_margin: [1.1, 1.1, 1.1, 1.1, 1.2218002531120746, 1.32619817601991, 1.5875666928472012]
     chosen: optimum
     start_tuning:
-      objective: 878409.3929410329
+      objective: 483627.4524225354
       runs: 112
       events: 147
-      false_alarms: 799
+      false_alarms: 447
       missed: 0
-      not_isolated: 2
+      not_isolated: 0
       diverged: 0
-      mean_delay_s: 0.02193197278911562
-      max_delay_s: 0.7170000000000001
-      mean_nrmse: 0.05336983095022248
+      mean_delay_s: 0.014817202319440195
+      max_delay_s: 0.3750771380206319
+      mean_nrmse: 0.05473954379164365
     optimum_tuning:
-      objective: 3146.5441584667933
+      objective: 49.01280925457489
       runs: 112
       events: 147
       false_alarms: 0
-      missed: 3
-      not_isolated: 0
-      diverged: 0
-      mean_delay_s: 0.02353472222222219
-      max_delay_s: 0.12700000000000022
-      mean_nrmse: 0.03714499583632896
-    start_holdout:
-      objective: 473246.53443518776
-      runs: 74
-      events: 98
-      false_alarms: 425
       missed: 0
-      not_isolated: 1
-      diverged: 0
-      mean_delay_s: 0.025897959183673505
-      max_delay_s: 0.7290000000000001
-      mean_nrmse: 0.05231562946454934
-    optimum_holdout:
-      objective: 9285.301930153748
-      runs: 74
-      events: 98
-      false_alarms: 7
-      missed: 2
       not_isolated: 0
       diverged: 0
-      mean_delay_s: 0.05558333333333335
-      max_delay_s: 1.009
-      mean_nrmse: 0.03575276473494085
+      mean_delay_s: 0.024741655933527038
+      max_delay_s: 0.4089528998154415
+      mean_nrmse: 0.0383943913179031
+    start_holdout:
+      objective: 239244.6248348432
+      runs: 74
+      events: 98
+      false_alarms: 209
+      missed: 0
+      not_isolated: 0
+      diverged: 0
+      mean_delay_s: 0.024744313312254355
+      max_delay_s: 0.739302653843473
+      mean_nrmse: 0.052727345370204085
+    optimum_holdout:
+      objective: 1101.8323996540987
+      runs: 74
+      events: 98
+      false_alarms: 1
+      missed: 0
+      not_isolated: 0
+      diverged: 0
+      mean_delay_s: 0.04277959326583665
+      max_delay_s: 0.7873787599736843
+      mean_nrmse: 0.03651878085860654

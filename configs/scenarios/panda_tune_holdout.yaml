@@ -23,8 +23,11 @@ trajectory:
       [0.109, 0.101, 0.165],
       [0.065, 0.018, 0.084]]
 controller:
-  kp: [400, 400, 400, 400, 400, 400, 400]
-  kd: [40, 40, 40, 40, 40, 40, 40]
+  kp: [400, 400, 400, 400, 400, 400, 3600]
+  kd: [40, 40, 40, 40, 40, 40, 120]    # joint 7 stiffer: its faults keep to its speed (panda_default.yaml)
 sensors:
   torque_noise_variance: 0.01  # (0.1 N·m)², on the measured torque as libfranka's tau_J
   torque_noise_site: measurement
+log:                           # as libfranka records, like the bundled Panda logs
+  stamp_jitter: 0.0003         # s: steps of 0.7 to 1.3 ms
+  drop_probability: 0.1        # lost packets: gaps of 2 ms and more

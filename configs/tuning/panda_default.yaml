@@ -3,8 +3,15 @@
 #  - plant: θ ~ N(θ̂, Cov θ̂) from the model (base parameters), one draw per
 #    seed;
 #  - five fault shapes on every joint, magnitudes a fraction of each joint's
-#    torque limit {87 ×4, 12 ×3} N·m: 5 % for joints 1-4 (4.35 N·m) and 10 %
-#    for the wrist (1.2 N·m), signs alternating from run to run;
+#    torque limit {87 ×4, 12 ×3} N·m: 5 % for joints 1-4 (4.35 N·m), 10 %
+#    for joints 5 and 6 (1.2 N·m) and 5 % for joint 7 (0.6 N·m), signs
+#    alternating from run to run. Joint 7 carries the least inertia: at 10 %
+#    and with the other joints' gains its runs spun it at up to 10 rad/s
+#    against its 2.61, where a real Panda stops (docs/spatial.md; `tune`
+#    warns about such runs); its gains are stiffer too (the scenarios);
+#  - the runs are logged as libfranka records (the scenarios' `log`:
+#    jittered stamps, 10 % of the samples lost), as the bundled Panda logs
+#    are, so the thresholds are tuned on the gaps a deployment bridges;
 #  - fault-free runs per seed for the threshold calibration, on a motion of
 #    their own;
 #  - a hold-out group: other seeds, other onsets, another motion.
@@ -13,10 +20,10 @@ name: panda_default
 covariance_scale: 1.0
 fault_duration: 1.5
 faults:
-  - {kind: abrupt, magnitude: [0.05, 0.05, 0.05, 0.05, 0.10, 0.10, 0.10]}
-  - {kind: ramp, magnitude: [0.05, 0.05, 0.05, 0.05, 0.10, 0.10, 0.10], ramp_time: 0.3}
-  - {kind: sinusoidal, magnitude: [0.05, 0.05, 0.05, 0.05, 0.10, 0.10, 0.10], frequency: 2.0}
-  - {kind: intermittent, magnitude: [0.05, 0.05, 0.05, 0.05, 0.10, 0.10, 0.10], period: 0.5, duty: 0.5}
+  - {kind: abrupt, magnitude: [0.05, 0.05, 0.05, 0.05, 0.10, 0.10, 0.05]}
+  - {kind: ramp, magnitude: [0.05, 0.05, 0.05, 0.05, 0.10, 0.10, 0.05], ramp_time: 0.3}
+  - {kind: sinusoidal, magnitude: [0.05, 0.05, 0.05, 0.05, 0.10, 0.10, 0.05], frequency: 2.0}
+  - {kind: intermittent, magnitude: [0.05, 0.05, 0.05, 0.05, 0.10, 0.10, 0.05], period: 0.5, duty: 0.5}
   - {kind: loss_of_effectiveness, magnitude: 0.3}
 sets:
   tuning:
