@@ -406,12 +406,11 @@ void add_tune(CLI::App& app, Action& action) {
       if (root)
         so.after_simulation = [&](const std::vector<TuningRun>& tuning_runs,
                                   const std::vector<TuningRun>& holdout_runs) {
-          std::size_t simulated = 0, leaving = 0;
+          std::size_t simulated = 0;
+          const std::size_t leaving =
+              runs_over_limits(tuning_runs) + runs_over_limits(holdout_runs);
           for (const auto* group : {&tuning_runs, &holdout_runs}) {
-            for (const auto& r : *group) {
-              simulated += r.scenario.name.empty() ? 0 : 1;
-              leaving += r.limit_excursions.empty() ? 0 : 1;
-            }
+            for (const auto& r : *group) simulated += r.scenario.name.empty() ? 0 : 1;
             for (std::string& line : limit_excursion_lines(*group))
               excursions.push_back(std::move(line));
           }

@@ -127,20 +127,12 @@ void simulate_runs(std::vector<TuningRun>& runs, ThreadPool& pool, const std::ve
     const SimulationResult s = simulate(r.scenario);
     r.log.source = r.name;
     r.limit_excursions = limit_excursions(r.scenario, s);
-    const LogSpec& spec = r.scenario.log;
-    r.log.steps.clear();
-    if (spec.drop_probability <= 0 && spec.stamp_jitter <= 0) {
-      r.log.t = s.t;
-      r.log.q = s.q;
-      r.log.tau = s.tau;
-      r.log.fault = s.fault;
-      return;
-    }
-    // A scenario that records as a real controller does (lost packets,
-    // jittered stamps): the run's log is what `simulate` writes for it, with
-    // the periods each sample closes (JointLog::steps) as observe's stamp
-    // grid finds them, so that the replay bridges the gaps as observe does.
-    const LoggedSamples kept = logged_samples(s, spec, r.scenario.seed);
+    // The run's log is what `simulate` writes for its scenario: every
+    // sample on k·h, or, for a scenario that records as a real controller
+    // does, its lost packets and jittered stamps, with the periods each
+    // sample closes (JointLog::steps) as observe's stamp grid finds them, so
+    // that the replay bridges the gaps as observe does.
+    const LoggedSamples kept = logged_samples(s, r.scenario.log, r.scenario.seed);
     const long m = static_cast<long>(kept.rows.size());
     r.log.t.resize(m);
     r.log.q.resize(s.q.rows(), m);
@@ -160,8 +152,15 @@ void simulate_runs(std::vector<TuningRun>& runs, ThreadPool& pool, const std::ve
         gaps = gaps || steps[static_cast<std::size_t>(k)] > 1;
       }
     }
+    r.log.steps.clear();
     if (gaps) r.log.steps = std::move(steps);
   });
+}
+
+std::size_t runs_over_limits(const std::vector<TuningRun>& runs) {
+  std::size_t n = 0;
+  for (const TuningRun& r : runs) n += r.limit_excursions.empty() ? 0 : 1;
+  return n;
 }
 
 void share_limit_excursions(std::vector<TuningRun>& runs, const std::vector<long>& simulated,

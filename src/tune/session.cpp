@@ -54,9 +54,7 @@ std::vector<TuningSessionSummary> run_tuning_sessions(const ModelFile& model, co
     simulate(tuning_runs);
   }
   if (options.after_simulation) options.after_simulation(tuning_runs, holdout_runs);
-  std::size_t over_limits = 0;
-  for (const auto* group : {&tuning_runs, &holdout_runs})
-    for (const TuningRun& r : *group) over_limits += r.limit_excursions.empty() ? 0 : 1;
+  const std::size_t over_limits = runs_over_limits(tuning_runs) + runs_over_limits(holdout_runs);
   Evaluator tuning(tuning_runs, set.objective, set.scoring, pool, comm);
   Evaluator holdout(holdout_runs, set.objective, set.scoring, pool, comm);
   std::vector<TuningSessionSummary> out;

@@ -54,6 +54,9 @@ void simulate_runs(std::vector<TuningRun>& runs, ThreadPool& pool,
 void share_limit_excursions(std::vector<TuningRun>& runs, const std::vector<long>& simulated,
                             Communicator& comm);
 
+/// How many of the runs leave the robot's joint limits (limit_excursions).
+std::size_t runs_over_limits(const std::vector<TuningRun>& runs);
+
 /// The runs' limit excursions, one line per run and joint, in run order:
 /// "<run name>: joint <i>: <what>".  Empty when no run leaves the limits.
 std::vector<std::string> limit_excursion_lines(const std::vector<TuningRun>& runs);
