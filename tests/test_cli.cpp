@@ -83,8 +83,9 @@ TEST(Cli, UsageErrorsExitTwo) {
 TEST(Cli, SimulateWarnsWhenTheMotionLeavesTheJointLimits) {
   const fs::path out = hosmo::test::scratch_path("cli_soft.csv");
   const fs::path sc = hosmo::test::scratch_path("cli_soft.yaml");
-  write_scenario_copy(sc, "iiwa_faults.yaml",
-                      {{"14400, 14400, 14400]", "400, 400, 400]"}, {"240, 240, 240]", "40, 40, 40]"}});
+  write_scenario_copy(
+      sc, "iiwa_faults.yaml",
+      {{"14400, 14400, 14400]", "400, 400, 400]"}, {"240, 240, 240]", "40, 40, 40]"}});
   const RunResult r = run("simulate " + sc.string() + " --out " + out.string() + " --quiet");
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(fs::exists(out));
