@@ -380,13 +380,15 @@ TEST(SpatialReplay, ATuningRunHasTheLostSamplesOfTheLogSimulateWrites) {
   ASSERT_EQ(tuned.samples(), read.samples());
   EXPECT_LT(tuned.samples(), 2900);  // about 10 % of the 3001 samples lost
   EXPECT_EQ(tuned.steps, read.steps);
-  EXPECT_LT((tuned.t - read.t).cwiseAbs().maxCoeff(), 1e-9);
-  EXPECT_LT((tuned.q - read.q).cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_LT((tuned.tau - read.tau).cwiseAbs().maxCoeff(), 1e-9);
-  EXPECT_LT((tuned.fault - read.fault).cwiseAbs().maxCoeff(), 1e-12);
+  // The same bits: one draw of the kept samples and stamps, one table.
+  EXPECT_TRUE(tuned.t == read.t) << (tuned.t - read.t).cwiseAbs().maxCoeff();
+  EXPECT_TRUE(tuned.q == read.q) << (tuned.q - read.q).cwiseAbs().maxCoeff();
+  EXPECT_TRUE(tuned.tau == read.tau) << (tuned.tau - read.tau).cwiseAbs().maxCoeff();
+  EXPECT_TRUE(tuned.fault == read.fault) << (tuned.fault - read.fault).cwiseAbs().maxCoeff();
   const ObserverConfig c = panda_config(ObserverKind::super_twisting);
   const Diagnosis a = replay(c, tuned), b = replay(c, read);
-  EXPECT_LT((a.fault_estimate - b.fault_estimate).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_TRUE(a.fault_estimate == b.fault_estimate)
+      << (a.fault_estimate - b.fault_estimate).cwiseAbs().maxCoeff();
   EXPECT_EQ(a.alarm, b.alarm);
   // Without lost samples or jitter a run keeps every sample, on k·h.
   runs[0].scenario.log.drop_probability = 0;
