@@ -34,6 +34,13 @@ build/example/control_loop "$prefix/observer.yaml" datasets/comau/paper_exp.csv 
 # The same example with a 7-joint spatial config (the bundled tuned Panda).
 build/example/control_loop configs/observers/panda_super_twisting.yaml datasets/panda/faults.csv |
   tail -4
+# Its alarms are observe's, onset by onset, lost samples included.
+bash tests/control_loop_matches_observe.sh build/example/control_loop build/release/hosmo \
+  "$prefix/observer.yaml" datasets/comau/paper_exp.csv
+for kind in super_twisting momentum; do
+  bash tests/control_loop_matches_observe.sh build/example/control_loop build/release/hosmo \
+    "configs/observers/panda_$kind.yaml" datasets/panda/faults.csv
+done
 # hosmo::core alone, from the same install tree, with every other dependency
 # made unfindable: the runtime needs Eigen and nothing else.
 cmake -S examples/core_only -B build/core_only -G Ninja -DCMAKE_BUILD_TYPE=Release \

@@ -45,24 +45,29 @@ int run(const hosmo::ObserverConfig& config, const hosmo::JointLog& robot, bool 
   Eigen::Matrix<bool, N, 1> was = Eigen::Matrix<bool, N, 1>::Constant(false);
   double worst_us = 0;
   long onsets = 0, steps = 0;
-  Vec q_last = robot.q.col(0), tau_last = robot.tau.col(0), dq_last = Vec::Zero();
+  Vec q_last = robot.q.col(0), tau_last = robot.tau.col(0);
   for (long k = 0; k < robot.samples(); ++k) {
     const Vec q = robot.q.col(k);      // read_sensors()
     const Vec tau = robot.tau.col(k);  // the torque the controller commands this cycle
-    // A lost packet (libfranka): a loop that must not wait steps the periods
-    // without a sample on q extrapolated from the last two samples, and on
-    // the last torque.
+    // Lost packets (libfranka): the callback gets the next robot state with
+    // the time since the last one, so `periods` > 1 arrives together with
+    // this sample's q.  The periods without a sample are stepped as
+    // `hosmo observe` and tune's replays step them, on q and τ interpolated
+    // towards this sample (Diagnoser::bridge), so the loop raises the alarms
+    // that observe raises on the same log, and a config behaves here as it
+    // did in tuning.  (Stepping them on q extrapolated from the last two
+    // samples instead gave configs with debounce 1 dozens of false onsets
+    // on the Panda's fault run: docs/spatial.md §7.)
     const int periods =
         robot.steps.empty() || k == 0 ? 1 : robot.steps[static_cast<std::size_t>(k)];
-    for (int s = 1; s < periods; ++s)
-      (void)diagnoser.step(Vec(q_last + s * dq_last), tau_last), ++steps;
+    diagnoser.bridge(q_last, tau_last, q, tau, periods);
+    steps += periods - 1;
     const auto t0 = std::chrono::steady_clock::now();
     const hosmo::ObserverStatus st = diagnoser.step(q, tau);
     const auto t1 = std::chrono::steady_clock::now();
     ++steps;
     worst_us = std::max(worst_us, std::chrono::duration<double, std::micro>(t1 - t0).count());
     if (st == hosmo::ObserverStatus::diverged) diagnoser.reset(q);  // as `hosmo observe` does
-    if (k > 0) dq_last = (q - q_last) / periods;                    // per period
     q_last = q, tau_last = tau;
     const auto& alarm = diagnoser.alarms();
     for (int i = 0; i < N; ++i) {
