@@ -13,7 +13,10 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 "$loop" "$config" "$log" > "$tmp/loop.txt"
 grep '^t = ' "$tmp/loop.txt" > "$tmp/loop_onsets.txt" || true
-"$hosmo" observe --config "$config" --out "$tmp/diag.csv" "$log" 2> /dev/null
+if ! "$hosmo" observe --config "$config" --out "$tmp/diag.csv" "$log" 2> "$tmp/observe.txt"; then
+  cat "$tmp/observe.txt" >&2
+  exit 1
+fi
 # Onsets in observe's diagnosis, printed as control_loop prints them (its
 # start-up transient: the first second, hosmo::kStartupTransient).
 awk -F, '
