@@ -30,11 +30,9 @@ build/release/hosmo identify --quiet --robot configs/robots/comau_smart3.yaml \
   --out "$prefix/model.yaml" datasets/comau/excitation.csv
 build/release/hosmo export --model "$prefix/model.yaml" --out "$prefix/observer.yaml" \
   --calibrate datasets/comau/excitation.csv 2>/dev/null
-build/example/control_loop "$prefix/observer.yaml" datasets/comau/paper_exp.csv | tail -4
-# The same example with a 7-joint spatial config (the bundled tuned Panda).
-build/example/control_loop configs/observers/panda_super_twisting.yaml datasets/panda/faults.csv |
-  tail -4
-# Its alarms are observe's, onset by onset, lost samples included.
+# The example on the 3-joint config and on the 7-joint bundled Panda ones:
+# each run prints the loop's summary (onsets, slowest step), and its alarms
+# must be observe's, onset by onset, lost samples included.
 bash tests/control_loop_matches_observe.sh build/example/control_loop build/release/hosmo \
   "$prefix/observer.yaml" datasets/comau/paper_exp.csv
 for kind in super_twisting momentum; do
