@@ -23,8 +23,8 @@ import json, sys
 ev = json.load(open(sys.argv[1]))
 tu = json.load(open(sys.argv[2]))
 # The tuned config is the start when tune kept it (the optimum was worse on
-# the hold-out runs).
-stage = "start" if sys.argv[4] == "rule" or tu.get("chosen") == "start" else "optimum"
+# the hold-out runs), or --also-local's optimum when that one won there.
+stage = "start" if sys.argv[4] == "rule" else tu.get("chosen", "optimum")
 h = tu["holdout"][stage]
 d = "/".join("%.0f" % (1000 * e["detection_delay_s"]) if e["detected"] else "missed" for e in ev["events"])
 n = "/".join("%.3f" % e["nrmse"] if e["nrmse"] is not None else "-" for e in ev["events"])

@@ -9,6 +9,7 @@
 #include <unistd.h>
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -1154,6 +1155,81 @@ TEST(Cli, TuneResumesFromAStoppedTunesHistory) {
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_NE(r.output.find(said), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "no.yaml"));
+  }
+  fs::remove_all(dir);
+}
+
+/// The number after `"key": ` in `json` from `from` on (NaN if absent).
+double json_number_after(const std::string& json, const std::string& from, const std::string& key) {
+  const auto a = json.find(from);
+  if (a == std::string::npos) return std::nan("");
+  const auto k = json.find("\"" + key + "\": ", a);
+  return k == std::string::npos ? std::nan("") : std::stod(json.substr(k + key.size() + 4));
+}
+
+// tune --also-local writes the config of lowest hold-out J among the start,
+// the default search's optimum and the local search's from the start; the
+// last is the optimum of a tune with --global none, byte for byte.
+TEST(Cli, TuneAlsoLocalWritesTheBestOnTheHoldOutOfBothSearches) {
+  const fs::path dir = hosmo::test::scratch_dir("cli_tune_also_local");
+  const std::string model = (dir / "model.yaml").string();
+  ASSERT_EQ(run("identify --quiet --robot " + config("configs/robots/comau_smart3.yaml") +
+                " --out " + model + " " + config("datasets/comau/excitation.csv"))
+                .code,
+            0);
+  const std::string set =
+      " --model " + model + " --scenarios " + config("tests/data/tuning_small.yaml");
+  const std::string common = "tune --quiet" + set + " --max-evals 40";
+  const RunResult both = run(common + " --also-local --json --out " + (dir / "both.yaml").string() +
+                             " --scores " + (dir / "s.csv").string());
+  ASSERT_EQ(both.code, 0) << both.output;
+  const RunResult plain = run(common + " --json --out " + (dir / "plain.yaml").string());
+  ASSERT_EQ(plain.code, 0) << plain.output;
+  const RunResult local =
+      run(common + " --global none --json --out " + (dir / "local.yaml").string());
+  ASSERT_EQ(local.code, 0) << local.output;
+  // The hold-out scores (the summary's "holdout" object, after "tuning").
+  auto holdout = [](const RunResult& r, const std::string& which) {
+    const auto at = r.output.find("\"holdout\": {");
+    return at == std::string::npos
+               ? std::nan("")
+               : json_number_after(r.output.substr(at), "\"" + which + "\": {", "objective");
+  };
+  const double start = holdout(both, "start"), optimum = holdout(both, "optimum"),
+               local_j = holdout(both, "local");
+  // They are the plain tune's and the --global none tune's scores.
+  EXPECT_EQ(start, holdout(plain, "start"));
+  EXPECT_EQ(optimum, holdout(plain, "optimum"));
+  EXPECT_EQ(local_j, holdout(local, "optimum"));
+  ASSERT_FALSE(std::isnan(start) || std::isnan(optimum) || std::isnan(local_j)) << both.output;
+  // On this set the local search generalises best: it is what is written.
+  ASSERT_LT(local_j, std::min(start, optimum)) << both.output;
+  EXPECT_NE(both.output.find("\"chosen\": \"local\""), std::string::npos) << both.output;
+  EXPECT_EQ(observer_section(dir / "both.yaml"), observer_section(dir / "local.yaml"));
+  EXPECT_NE(observer_section(dir / "both.yaml"), observer_section(dir / "plain.yaml"));
+  const std::string file = slurp(dir / "both.yaml");
+  EXPECT_NE(file.find("chosen: local"), std::string::npos);
+  EXPECT_NE(file.find("local_holdout:"), std::string::npos);
+  EXPECT_NE(file.find("; LN_SBPLX from the start (39)"), std::string::npos);
+  EXPECT_EQ(slurp(dir / "plain.yaml").find("local_holdout:"), std::string::npos);
+  EXPECT_NE(slurp(dir / "s.csv").find("\nholdout,local,"), std::string::npos);
+  // Said on stderr, with the three hold-out scores.
+  const RunResult said =
+      run("tune --max-evals 40 --also-local" + set + " --out " + (dir / "said.yaml").string());
+  EXPECT_NE(said.output.find("tune: the local search's optimum is kept: it scored below the "
+                             "optimum and the start on the hold-out runs (J "),
+            std::string::npos)
+      << said.output;
+  // Without a global phase or a search it has nothing to do: refused before
+  // any simulation, nothing written.
+  for (const std::string bad :
+       {" --max-evals 40 --global none", " --max-evals 40 --local none", " --max-evals 0"}) {
+    const RunResult r =
+        run("tune --quiet --also-local" + set + bad + " --out " + (dir / "no.yaml").string());
+    EXPECT_EQ(r.code, 2) << bad << r.output;
+    EXPECT_NE(r.output.find("--also-local runs the local algorithm alone"), std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(dir / "no.yaml")) << bad;
   }
   fs::remove_all(dir);
 }

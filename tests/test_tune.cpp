@@ -547,7 +547,8 @@ TEST(Objective, SustainedPeakIsTheLargestValueHeldForDSamples) {
 // --- the optimiser ---------------------------------------------------------------
 
 TuneResult run_tune(const Fixture& f, int threads, int evals, std::uint64_t seed,
-                    std::function<bool()> stop = {}, const TuneReplay* replay = nullptr) {
+                    std::function<bool()> stop = {}, const TuneReplay* replay = nullptr,
+                    const std::function<void(TuneOptions&)>& more = {}) {
   ThreadPool pool(threads);
   Evaluator ev(f.tuning, f.set.objective, f.set.scoring, pool);
   TuneOptions o;
@@ -555,6 +556,7 @@ TuneResult run_tune(const Fixture& f, int threads, int evals, std::uint64_t seed
   o.seed = seed;
   o.stop = std::move(stop);
   o.replay = replay;
+  if (more) more(o);
   return tune(f.start, Eigen::Vector3d::Constant(1.2), noise_acceleration(comau_model()),
               f.set.bounds, ev, o);
 }
@@ -698,6 +700,82 @@ TEST(Tuner, AResumedSearchIsTheUninterruptedOne) {
   TuneReplay other_variables = replay_of(whole, 20);
   other_variables.variables.back() = "debounce_x";
   refused(other_variables, 5, "h.csv:3: the history's decision variables (");
+}
+
+// tune --also-local: the main search is the default one, evaluation for
+// evaluation, and the local search from the start that follows it is the
+// search of --global none, bit for bit (its two oracles: the same tune
+// without the option, and with --global none).
+TEST(Tuner, AlsoLocalAddsTheSearchOfGlobalNoneAndLeavesTheMainOne) {
+  const Fixture& f = fixture();
+  auto also = [](TuneOptions& o) { o.also_local = true; };
+  auto none = [](TuneOptions& o) { o.global_algorithm = "none"; };
+  const TuneResult main = run_tune(f, 2, 60, 5);
+  const TuneResult local = run_tune(f, 2, 60, 5, {}, nullptr, none);
+  const TuneResult both = run_tune(f, 2, 60, 5, {}, nullptr, also);
+  ASSERT_FALSE(main.has_local);
+  ASSERT_TRUE(both.has_local);
+  ASSERT_EQ(local.history.size(), 60u);
+  EXPECT_EQ(both.evaluations, 119);
+  EXPECT_EQ(both.local_evaluations, 59);
+  ASSERT_EQ(both.history.size(), 119u);
+  // Rows 1..60 are the default search's, rows 61..119 --global none's 2..60
+  // (its row 1 is the start's robust evaluation, which both share).
+  EXPECT_EQ(std::vector<double>(both.history.begin(), both.history.begin() + 60), main.history);
+  EXPECT_EQ(std::vector<double>(both.history.begin() + 60, both.history.end()),
+            std::vector<double>(local.history.begin() + 1, local.history.end()));
+  EXPECT_EQ(std::vector<std::vector<double>>(both.history_x.begin() + 60, both.history_x.end()),
+            std::vector<std::vector<double>>(local.history_x.begin() + 1, local.history_x.end()));
+  EXPECT_EQ(both.algorithm, main.algorithm + "; LN_SBPLX from the start (59)");
+  EXPECT_EQ(local.algorithm, "none (0) + LN_SBPLX (59)");
+  // The main optimum is the default one; the local one --global none's.
+  EXPECT_EQ(both.best.alpha, main.best.alpha);
+  EXPECT_EQ(both.best.lambda, main.best.lambda);
+  EXPECT_EQ(both.best.threshold, main.best.threshold);
+  EXPECT_EQ(both.best_score.objective, main.best_score.objective);
+  EXPECT_EQ(both.best_margin, main.best_margin);
+  EXPECT_EQ(both.local.alpha, local.best.alpha);
+  EXPECT_EQ(both.local.lambda, local.best.lambda);
+  EXPECT_EQ(both.local.a, local.best.a);
+  EXPECT_EQ(both.local.p, local.best.p);
+  EXPECT_EQ(both.local.debounce, local.best.debounce);
+  EXPECT_EQ(both.local.threshold, local.best.threshold);
+  EXPECT_EQ(both.local_score.objective, local.best_score.objective);
+  EXPECT_EQ(both.local_margin, local.best_margin);
+  ASSERT_LT(local.best_score.objective, local.start_score.objective)
+      << "the local search found nothing: the comparison above shows little";
+  EXPECT_NE(both.local.alpha, both.best.alpha) << "the two searches met: nothing is compared";
+  // A stop in the local search keeps the best of its evaluations so far, and
+  // a resume from there is the uninterrupted tune.
+  int asked = 0;
+  const TuneResult stopped = run_tune(
+      f, 2, 60, 5, [&] { return ++asked > 90; }, nullptr, also);
+  EXPECT_TRUE(stopped.stopped);
+  ASSERT_EQ(stopped.evaluations, 90);
+  EXPECT_EQ(stopped.local_evaluations, 30);
+  EXPECT_EQ(stopped.history, std::vector<double>(both.history.begin(), both.history.begin() + 90));
+  const double local_best =
+      std::min({*std::min_element(stopped.history.begin() + 60, stopped.history.end()),
+                stopped.history.front(), stopped.start_score.objective});
+  EXPECT_EQ(stopped.best_score.objective, both.best_score.objective);
+  if (local_best < stopped.start_score.objective) {
+    EXPECT_EQ(stopped.local_score.objective, local_best);
+  } else {
+    EXPECT_EQ(stopped.local.threshold, stopped.start.threshold);
+  }
+  const TuneReplay h = replay_of(stopped, 90);
+  const TuneResult resumed = run_tune(f, 2, 60, 5, {}, &h, also);
+  EXPECT_EQ(resumed.replayed, 90);
+  EXPECT_EQ(resumed.history, both.history);
+  EXPECT_EQ(resumed.local.alpha, both.local.alpha);
+  EXPECT_EQ(resumed.local_score.objective, both.local_score.objective);
+  // Without a global phase there is nothing beside which to run it.
+  EXPECT_THROW((void)run_tune(f, 2, 60, 5, {}, nullptr,
+                              [](TuneOptions& o) {
+                                o.also_local = true;
+                                o.global_algorithm = "none";
+                              }),
+               InputError);
 }
 
 TEST(Tuner, DecisionSpaceRoundTripsTheStartAndRespectsTheBounds) {

@@ -265,8 +265,8 @@ ItemResult run_item(const Campaign& c, const CampaignItem& it, const ModelFile& 
     so.replays.clear();
     s = run_tuning_session(model, set, start, std::move(so), pool);
   }
-  const SetScore& h = s.start_kept ? s.start_holdout : s.best_holdout;
-  const std::string chosen = s.start_kept || s.result.evaluations == 0 ? "start" : "optimum";
+  const SetScore& h = s.chosen_holdout();
+  const std::string chosen = s.chosen_name();
   Row& r = res.row;
   r[kStatus] = "ok";
   r[kChosen] = chosen;

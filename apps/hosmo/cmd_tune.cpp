@@ -152,15 +152,6 @@ std::string kind_path(const std::string& out, DecisionKind k) {
 
 }  // namespace
 
-namespace {
-
-/// The objective of the config a session returns, on the hold-out runs.
-const SetScore& chosen_holdout(const TuningSessionSummary& s) {
-  return s.start_kept ? s.start_holdout : s.best_holdout;
-}
-
-}  // namespace
-
 std::vector<FileDigest> read_calibration_logs(const std::vector<std::string>& files,
                                               const RobotDescription& robot,
                                               TuningSessionOptions& so) {
@@ -212,15 +203,21 @@ ObserverProvenance tuned_provenance(const TuningSessionSummary& session, const T
   p.tuning.algorithm = r.algorithm;
   p.tuning.evaluations = r.evaluations;
   p.tuning.threshold_margin =
-      session.start_kept
+      session.start_kept()
           ? Eigen::VectorXd(Eigen::VectorXd::Constant(r.start.robot.joints, in.margin))
-          : Eigen::VectorXd(r.best_margin);
-  p.tuning.chosen = session.start_kept || r.evaluations == 0 ? "start" : "optimum";
+          : Eigen::VectorXd(session.choice == SessionChoice::local ? r.local_margin
+                                                                   : r.best_margin);
+  p.tuning.chosen = session.chosen_name();
   if (r.stopped) p.tuning.stopped = stopped_text(in.stop_signal, r.evaluations, in.max_evals);
   p.tuning.start_tuning = metrics(r.start_score);
   p.tuning.best_tuning = metrics(r.best_score);
   p.tuning.start_holdout = metrics(start_holdout);
   p.tuning.best_holdout = metrics(best_holdout);
+  if (r.has_local) {
+    p.tuning.has_local = true;
+    p.tuning.local_tuning = metrics(r.local_score);
+    p.tuning.local_holdout = metrics(session.local_holdout);
+  }
   return p;
 }
 
@@ -233,7 +230,7 @@ void add_tune(CLI::App& app, Action& action) {
     long seed = 1;
     double margin = 1.2, global_share = 0.6, checkpoint = 30;
     std::string global = "GN_CRS2_LM", local = "LN_SBPLX", history, scores, write_logs, resume;
-    bool json = false, quiet = false;
+    bool json = false, quiet = false, also_local = false;
   };
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -276,6 +273,11 @@ void add_tune(CLI::App& app, Action& action) {
   sub->add_option("--global-share", o->global_share, "share of --max-evals for the global phase")
       ->capture_default_str()
       ->check(number_in(0.0, 1.0));
+  sub->add_flag("--also-local", o->also_local,
+                "after the search, also run the local algorithm alone from the start (the "
+                "search of --global none: --max-evals - 1 more evaluations), and write whichever "
+                "of the start, the optimum and this local optimum scores best on the hold-out "
+                "runs (docs/tuning.md, \"Choice of algorithms\")");
   CLI::Option* history =
       sub->add_option("--history", o->history,
                       "CSV of the objective of every evaluation (with --decision all, also one "
@@ -352,6 +354,11 @@ void add_tune(CLI::App& app, Action& action) {
       // after the global phase.
       check_algorithm(o->global, "--global");
       check_algorithm(o->local, "--local");
+      if (o->also_local && (o->global == "none" || o->local == "none" || o->max_evals == 0))
+        throw InputError(
+            "--also-local runs the local algorithm alone beside the global-then-local search, "
+            "so it needs both and a search: drop it, or give --global, --local and "
+            "--max-evals > 0 (with --global none the search is already the local one alone)");
       const ModelFile model = load_model(o->rule.model);
       const TuningSet set = load_tuning_set(o->scenarios);
       for (const std::string& f : {set.tuning.scenario_file, set.tuning.calibration_file,
@@ -459,9 +466,11 @@ void add_tune(CLI::App& app, Action& action) {
       to.global_algorithm = o->global;
       to.local_algorithm = o->local;
       to.global_share = o->global_share;
+      to.also_local = o->also_local;
       double last_print = 0;
       long last_tenth = 0;
-      const int total_evals = o->max_evals * static_cast<int>(kinds.size());
+      const int per_kind = o->also_local ? 2 * o->max_evals - 1 : o->max_evals;
+      const int total_evals = per_kind * static_cast<int>(kinds.size());
       if (talk && total_evals > 0)
         to.progress = [&](int evals, double best) {
           const double t = elapsed();
@@ -546,7 +555,7 @@ void add_tune(CLI::App& app, Action& action) {
       }
       std::size_t pick = 0;
       for (std::size_t i = 1; i < sessions.size(); ++i)
-        if (chosen_holdout(sessions[i]).objective < chosen_holdout(sessions[pick]).objective)
+        if (sessions[i].chosen_holdout().objective < sessions[pick].chosen_holdout().objective)
           pick = i;
       TunedInputs in;
       in.model = o->rule.model;
@@ -584,6 +593,10 @@ void add_tune(CLI::App& app, Action& action) {
         add_score_rows(csv, "tuning", "optimum", s.result.best_score);
         add_score_rows(csv, "holdout", "start", s.start_holdout);
         add_score_rows(csv, "holdout", "optimum", s.best_holdout);
+        if (s.result.has_local) {
+          add_score_rows(csv, "tuning", "local", s.result.local_score);
+          add_score_rows(csv, "holdout", "local", s.local_holdout);
+        }
         return csv;
       };
       // Every output is formatted before the first is written.
@@ -627,17 +640,21 @@ void add_tune(CLI::App& app, Action& action) {
         j.end_object().begin_object("holdout");
         json_score(j, "start", start_holdout);
         json_score(j, "optimum", best_holdout);
+        if (r.has_local) json_score(j, "local", session.local_holdout);
         j.end_object();
+        if (r.has_local) {
+          j.begin_object("tuning_local");
+          json_score(j, "local", r.local_score);
+          j.end_object();
+        }
         if (kinds.size() > 1) {
           j.begin_array("decisions");
           for (std::size_t i = 0; i < sessions.size(); ++i) {
-            const SetScore& h = chosen_holdout(sessions[i]);
+            const SetScore& h = sessions[i].chosen_holdout();
             j.begin_object()
                 .string("decision", decision_kind_name(kinds[i]))
                 .string("out", kind_path(o->rule.out, kinds[i]))
-                .string("chosen", sessions[i].start_kept || sessions[i].result.evaluations == 0
-                                      ? "start"
-                                      : "optimum")
+                .string("chosen", sessions[i].chosen_name())
                 .number("holdout_objective", h.objective)
                 .number("holdout_mean_delay_s", h.mean_delay)
                 .number("holdout_mean_nrmse", h.mean_nrmse)
@@ -682,15 +699,34 @@ void add_tune(CLI::App& app, Action& action) {
                        "tune: decision kinds on the hold-out runs (the config each wrote):\n");
           for (std::size_t i = 0; i < sessions.size(); ++i)
             std::fprintf(stderr, "  %-9s %s -> %s%s\n", decision_kind_name(kinds[i]),
-                         summary(chosen_holdout(sessions[i])).c_str(),
+                         summary(sessions[i].chosen_holdout()).c_str(),
                          kind_path(o->rule.out, kinds[i]).c_str(),
                          i == pick ? "  (best: also written to --out)" : "");
         }
-        if (session.start_kept)
+        if (r.has_local)
+          std::fprintf(stderr,
+                       "tune: --also-local: the local search from the start alone, %d "
+                       "evaluations; tuning: %s; hold-out: %s\n",
+                       r.local_evaluations, summary(r.local_score).c_str(),
+                       summary(session.local_holdout).c_str());
+        if (session.start_kept() && !r.has_local)
           std::fprintf(stderr,
                        "tune: the start is kept: the optimum scored worse than it on the hold-out "
                        "runs (J %.4g against %.4g), so %s holds the rule-based start\n",
                        best_holdout.objective, start_holdout.objective, o->rule.out.c_str());
+        if (session.start_kept() && r.has_local)
+          std::fprintf(stderr,
+                       "tune: the start is kept: both optima scored worse than it on the hold-out "
+                       "runs (J %.4g and %.4g against %.4g), so %s holds the rule-based start\n",
+                       best_holdout.objective, session.local_holdout.objective,
+                       start_holdout.objective, o->rule.out.c_str());
+        if (session.choice == SessionChoice::local)
+          std::fprintf(stderr,
+                       "tune: the local search's optimum is kept: it scored below the optimum and "
+                       "the start on the hold-out runs (J %.4g against %.4g and %.4g), so %s holds "
+                       "it\n",
+                       session.local_holdout.objective, best_holdout.objective,
+                       start_holdout.objective, o->rule.out.c_str());
       }
       wait_for_root();
       return stop_sig != 0 ? 128 + stop_sig : 0;

@@ -146,6 +146,10 @@ void save_observer(const std::string& path, const ObserverConfig& c, const Obser
     metrics("optimum_tuning", t.best_tuning);
     metrics("start_holdout", t.start_holdout);
     metrics("optimum_holdout", t.best_holdout);
+    if (t.has_local) {
+      metrics("local_tuning", t.local_tuning);
+      metrics("local_holdout", t.local_holdout);
+    }
     e << YAML::EndMap;
   }
   e << YAML::EndMap << YAML::EndMap;

@@ -8,6 +8,18 @@
 
 namespace hosmo {
 
+const char* session_choice_name(SessionChoice c) {
+  switch (c) {
+    case SessionChoice::start:
+      return "start";
+    case SessionChoice::local:
+      return "local";
+    case SessionChoice::optimum:
+      break;
+  }
+  return "optimum";
+}
+
 TuningSessionSummary run_tuning_session(const ModelFile& model, const TuningSet& set,
                                         const ObserverConfig& start, TuningSessionOptions options,
                                         ThreadPool& pool) {
@@ -73,7 +85,11 @@ std::vector<TuningSessionSummary> run_tuning_sessions(const ModelFile& model, co
     // No evaluation (--max-evals 0, or a stop before the search): the best
     // is the start, and its score is the start's, bit for bit.
     s.best_holdout = s.result.evaluations == 0 ? s.start_holdout : holdout.score(s.result.best);
-    s.start_kept = s.best_holdout.objective > s.start_holdout.objective;
+    if (s.best_holdout.objective > s.start_holdout.objective) s.choice = SessionChoice::start;
+    if (s.result.has_local) {
+      s.local_holdout = holdout.score(s.result.local);
+      if (s.local_holdout.objective < s.chosen_holdout().objective) s.choice = SessionChoice::local;
+    }
     out.push_back(std::move(s));
   }
   return out;

@@ -233,6 +233,11 @@ struct Search {
   /// A replayed row that is not the point asked for (TuneOptions::replay):
   /// the search is ended and tune() throws this.
   std::string replay_error;
+  /// During the local search from the start (TuneOptions::also_local) its
+  /// own best, apart from the main search's.
+  bool in_local = false;
+  std::vector<double> local_x{};
+  double local_best = std::numeric_limits<double>::infinity();
 
   [[nodiscard]] int replay_rows() const {
     return options->replay ? static_cast<int>(options->replay->objective.size()) : 0;
@@ -244,15 +249,16 @@ struct Search {
     const auto& held = r.x[static_cast<std::size_t>(k)];
     for (std::size_t c = 0; c < x.size(); ++c)
       if (held[c] != x[c]) {
-        replay_error = InputError::at(r.source, r.first_line + k + 1, r.variables[c],
-                                      "evaluation " + std::to_string(k + 1) +
-                                          " of this tune is at " + format_number(x[c]) +
-                                          ", the history's at " + format_number(held[c]) +
-                                          ": the history is of another tune (give --resume the "
-                                          "--history of a tune with the same inputs and "
-                                          "options: --seed, --max-evals, --global-share, "
-                                          "--global, --local, the observer and decision)")
-                           .what();
+        replay_error =
+            InputError::at(r.source, r.first_line + k + 1, r.variables[c],
+                           "evaluation " + std::to_string(k + 1) + " of this tune is at " +
+                               format_number(x[c]) + ", the history's at " +
+                               format_number(held[c]) +
+                               ": the history is of another tune (give --resume the "
+                               "--history of a tune with the same inputs and "
+                               "options: --seed, --max-evals, --global-share, "
+                               "--global, --local, --also-local, the observer and decision)")
+                .what();
         return false;
       }
     return true;
@@ -275,11 +281,16 @@ struct Search {
     ++result->evaluations;
     result->history.push_back(J);
     result->history_x.push_back(x);
-    if (J < best) {
+    if (in_local) {
+      if (J < local_best) {
+        local_best = J;
+        local_x = x;
+      }
+    } else if (J < best) {
       best = J;
       best_x = x;
     }
-    if (options->progress) options->progress(result->evaluations, best);
+    if (options->progress) options->progress(result->evaluations, std::min(best, local_best));
     if (options->checkpoint) options->checkpoint(*result);
     return true;
   }
@@ -384,6 +395,10 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
   // what calibration found; every other variable is as `start` had it.
   // (Not built for --max-evals 0, which has no search: a start whose
   // bounds are empty is still written.)
+  if (o.also_local && (o.global_algorithm == "none" || o.local_algorithm == "none"))
+    throw InputError(
+        "--also-local runs the local algorithm alone beside the global-then-local search, so it "
+        "needs both (with --global none the search is already the local one alone)");
   if (o.max_evals <= 0) return r;
   const DecisionSpace space(r.start, start_margin, noise_acc, bounds);
   r.coordinates = space.coordinate_names();
@@ -410,14 +425,34 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
   const int l = run_phase(s, o.local_algorithm, s.best_x, o.max_evals - r.evaluations);
   r.algorithm = o.global_algorithm + " (" + std::to_string(g) + ") + " + o.local_algorithm + " (" +
                 std::to_string(l) + ")";
-  if (s.best < r.start_score.objective) {
+  // A point's config with robust thresholds, its score and its margin over
+  // the fault-free peak (as `export` defines the margin).
+  auto settle = [&](const std::vector<double>& x, ObserverConfig& c, SetScore& score,
+                    Eigen::VectorXd& margin) {
     Eigen::VectorXd extra;
-    r.best = space.apply(s.best_x, extra);
-    r.best_score = tuning.score_robust(r.best, extra, bounds.margin_lo);
-    // Report the margin over the fault-free peak, as `export` defines it.
-    ObserverConfig probe = r.best;
-    (void)tuning.score_calibrated(probe, Eigen::VectorXd::Ones(r.best.robot.joints));
-    r.best_margin = r.best.threshold.cwiseQuotient(probe.threshold);
+    c = space.apply(x, extra);
+    score = tuning.score_robust(c, extra, bounds.margin_lo);
+    ObserverConfig probe = c;
+    (void)tuning.score_calibrated(probe, Eigen::VectorXd::Ones(c.robot.joints));
+    margin = c.threshold.cwiseQuotient(probe.threshold);
+  };
+  if (s.best < r.start_score.objective) settle(s.best_x, r.best, r.best_score, r.best_margin);
+  if (o.also_local) {
+    // The search of global_algorithm "none": its best starts as the main
+    // search's did, with the start's robust evaluation (history row 1),
+    // and its phase asks for the evaluations that search's phase asked for.
+    r.has_local = true;
+    r.local = r.start;
+    r.local_margin = start_margin;
+    r.local_score = r.start_score;
+    s.in_local = true;
+    s.local_x = space.start();
+    s.local_best = std::min(r.start_score.objective, r.history.front());
+    r.local_evaluations = run_phase(s, o.local_algorithm, space.start(), o.max_evals - 1);
+    r.algorithm +=
+        "; " + o.local_algorithm + " from the start (" + std::to_string(r.local_evaluations) + ")";
+    if (s.local_best < r.start_score.objective)
+      settle(s.local_x, r.local, r.local_score, r.local_margin);
   }
   return r;
 }

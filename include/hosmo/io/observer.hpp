@@ -31,8 +31,13 @@ struct TuningProvenance {
   int evaluations = 0;
   Eigen::VectorXd threshold_margin;  ///< T_i = margin_i × peak fault-free |Δτ̂_i|
   TuningMetrics start_tuning, best_tuning, start_holdout, best_holdout;
+  /// tune --also-local: the local search's optimum from the start alone
+  /// (written as local_tuning and local_holdout).
+  bool has_local = false;
+  TuningMetrics local_tuning, local_holdout;
   /// The config written: "optimum", or "start" when the optimum scored
-  /// worse than the start on the hold-out runs (or no evaluation ran).
+  /// worse than the start on the hold-out runs (or no evaluation ran), or
+  /// "local" when --also-local's optimum scored below both there.
   std::string chosen = "optimum";
   /// Empty for a search that ran its budget; else how it was stopped early
   /// ("by signal 2 (Interrupt) after 137 of 800 evaluations").

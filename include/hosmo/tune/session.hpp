@@ -47,15 +47,37 @@ struct TuningSessionOptions {
   std::function<void(std::size_t, const TuneResult&)> checkpoint;
 };
 
+/// Which config a session returns (TuningSessionSummary::choice).
+enum class SessionChoice { optimum, start, local };
+
+/// "optimum", "start" or "local" (the provenance's and --json's `chosen`).
+const char* session_choice_name(SessionChoice c);
+
 struct TuningSessionSummary {
   TuneResult result;                     ///< start and optimum, scored on the tuning runs
   SetScore start_holdout, best_holdout;  ///< the same configs on the hold-out runs
-  /// The optimum scored worse than the start on the hold-out runs, so the
-  /// start is the session's result: tuning never returns a config worse
-  /// than its start where it is checked on runs it was not tuned on.
-  bool start_kept = false;
+  SetScore local_holdout;                ///< result.local's, when result.has_local
+  /// The config with the lowest objective on the hold-out runs: the
+  /// optimum, or the start when the optimum scored worse (tuning never
+  /// returns a config worse than its start where it is checked on runs it
+  /// was not tuned on), or the local search's optimum (tune --also-local)
+  /// when it scored below both.  Ties go to the optimum, then the start.
+  SessionChoice choice = SessionChoice::optimum;
+  [[nodiscard]] bool start_kept() const { return choice == SessionChoice::start; }
   [[nodiscard]] const ObserverConfig& chosen() const {
-    return start_kept ? result.start : result.best;
+    return choice == SessionChoice::start   ? result.start
+           : choice == SessionChoice::local ? result.local
+                                            : result.best;
+  }
+  [[nodiscard]] const SetScore& chosen_holdout() const {
+    return choice == SessionChoice::start   ? start_holdout
+           : choice == SessionChoice::local ? local_holdout
+                                            : best_holdout;
+  }
+  /// The choice as the provenance names it: "start" also when no
+  /// evaluation ran (the optimum is then the start).
+  [[nodiscard]] const char* chosen_name() const {
+    return result.evaluations == 0 ? "start" : session_choice_name(choice);
   }
   std::size_t tuning_runs = 0, holdout_runs = 0;  ///< tuning_runs includes calibration logs
   /// Simulated runs (both groups) whose motion leaves the robot's joint

@@ -58,6 +58,12 @@ struct TuneOptions {
   double global_share = 0.6;                    ///< of max_evals for the global phase
   std::string global_algorithm = "GN_CRS2_LM";  ///< NLopt name, or "none"
   std::string local_algorithm = "LN_SBPLX";     ///< NLopt name, or "none"
+  /// After the global and local phases, also run the local algorithm alone
+  /// from the start (max_evals - 1 more evaluations, the search of
+  /// global_algorithm "none"), kept apart as TuneResult::local: the
+  /// caller chooses between the two optima on runs neither was tuned on
+  /// (tune --also-local).  Needs both algorithms (InputError otherwise).
+  bool also_local = false;
   std::uint64_t seed = 1;
   /// Called after every evaluation with (evaluations, best objective so far).
   std::function<void(int, double)> progress;
@@ -92,6 +98,16 @@ struct TuneResult {
   /// TuneOptions::stop ended the search before its budget: `evaluations`
   /// of max_evals were made, and `best` is the best of them.
   bool stopped = false;
+  /// TuneOptions::also_local: the best of the local search from the start
+  /// alone (its evaluations follow the main search's in history), with its
+  /// margin and score on the tuning set; the start where it found nothing
+  /// better.  It is what a tune with global_algorithm "none" returns as
+  /// `best`, bit for bit.
+  bool has_local = false;
+  ObserverConfig local;
+  Eigen::VectorXd local_margin;
+  SetScore local_score;
+  int local_evaluations = 0;  ///< of `evaluations`
 };
 
 /// A result's history as `tune --history` holds it (history_csv,
