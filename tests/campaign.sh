@@ -281,6 +281,21 @@ grep -q '^    stages: 2$' two/items/000-*/observer.yaml || fail "filter_stages 2
 # A seed is read in decimal, as every integer of hosmo's files: 010 is 10.
 ls -d two/items/000-*-s10 > /dev/null || fail "seeds: [010] was not read as 10: $(ls two/items)"
 echo "campaign.sh: tune.filter_stages reaches the items; seed 010 is 10"
+# tune.also_local reaches the items: the local search from the start runs
+# beside the default one (the algorithm says so) and the provenance has its
+# hold-out score.
+cat > data/campaign_local.yaml << EOF
+format: hosmo-campaign/1
+models: [model.yaml]
+observers: [super_twisting]
+tuning_sets: [tuning_small.yaml]
+tune: {max_evals: 12, also_local: true}
+EOF
+"$hosmo" campaign -q data/campaign_local.yaml --out local
+grep -q 'LN_SBPLX from the start (11)' local/items/000-*/observer.yaml ||
+  fail "also_local did not run the local search in the item"
+grep -q '^    local_holdout:' local/items/000-*/observer.yaml || fail "no local_holdout in the item's provenance"
+echo "campaign.sh: tune.also_local reaches the items"
 
 # --- 3b. runs over a spatial robot's joint limits -------------------------
 # Panda runs with a 10 % fault on joint 7 spin it past its speed limit
@@ -363,6 +378,8 @@ printf '%s\nobservers: [super_twisting]\ntune: {global: GN_NOPE}\n' "$head_ok" >
 bad badalgo "badalgo.yaml: field 'tune.global': unknown NLopt algorithm 'GN_NOPE'"
 printf '%s\nobservers: [super_twisting]\ntune: {filter_stages: 3}\n' "$head_ok" > data/badstages.yaml
 bad badstages "filter_stages"
+printf '%s\nobservers: [super_twisting]\ntune: {also_local: true, global: none}\n' "$head_ok" > data/badlocal.yaml
+bad badlocal "field 'tune.also_local': runs the local algorithm alone"
 printf 'format: hosmo-campaign/1\nmodels: [missing.yaml]\ntuning_sets: [tuning_small.yaml]\nobservers: [momentum]\n' > data/nomodel.yaml
 bad nomodel "missing.yaml"
 # --model replaces the file's models, which then need not exist (scripts/run.sh

@@ -137,6 +137,7 @@ std::string item_key(const Campaign& c, const CampaignItem& it, const TuningSet&
        num(o.fault_fraction) + "\n";
   // Written only when not the default, so the keys of earlier campaigns hold.
   if (o.filter_stages != 1) k += "filter_stages " + std::to_string(o.filter_stages) + "\n";
+  if (o.also_local) k += "also_local 1\n";
   return sha256_text(k);
 }
 
@@ -214,6 +215,7 @@ ItemResult run_item(const Campaign& c, const CampaignItem& it, const ModelFile& 
   so.tune.global_algorithm = c.tune.global_algorithm;
   so.tune.local_algorithm = c.tune.local_algorithm;
   so.tune.global_share = c.tune.global_share;
+  so.tune.also_local = c.tune.also_local;
   // The item's history (items/ITEM/history.csv): rewritten by the leader
   // every `checkpoint` seconds of the search, and given back to the search
   // of a rerun (a campaign killed during this item) when it is this item's:

@@ -18,7 +18,8 @@ struct CampaignTuneOptions {
   double global_share = 0.6;
   std::string discretization = "implicit";
   double fault_fraction = 0.25;
-  int filter_stages = 1;  ///< eq. (16) stages in cascade (tune --filter-stages)
+  int filter_stages = 1;    ///< eq. (16) stages in cascade (tune --filter-stages)
+  bool also_local = false;  ///< tune --also-local
 };
 
 /// One tuning of the grid.
