@@ -82,13 +82,14 @@ mkdir -p "$out/diagnosis/decision"
 scripts/decision-comparison.sh "$out/diagnosis/decision" | tee "$out/diagnosis/decision/decisions.md"
 echo "== the Panda: tune the Super-Twisting observer (fixed thresholds) and the momentum observer"
 echo "   (motion-dependent thresholds) on simulated runs around its identified model"
-echo "   (configs/tuning/panda_default.yaml, about 2.5 and 1 min), observe its bundled fault run (never"
+echo "   (configs/tuning/panda_default.yaml; --also-local: the default search and the local one from"
+echo "   the start, the hold-out choosing; about 4.5 and 1.5 min), observe its bundled fault run (never"
 echo "   used), evaluate (docs/spatial.md: these two meet the Panda's targets; Sub-Optimal does not)"
 for kind in super_twisting momentum; do
   decision=threshold
   [ "$kind" = momentum ] && decision=motion
   "$hosmo" tune --model "$out/identification/panda_model.yaml" --observer "$kind" --seed 1 \
-    --decision "$decision" \
+    --decision "$decision" --also-local \
     --scenarios configs/tuning/panda_default.yaml --calibrate datasets/panda/excitation.csv \
     --out "$out/diagnosis/panda_observer_$kind.yaml" \
     --history "$out/diagnosis/panda_tune_${kind}_history.csv" --json > "$out/diagnosis/panda_tune_$kind.json"

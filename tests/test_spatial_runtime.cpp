@@ -405,7 +405,8 @@ TEST(SpatialReplay, ATuningRunHasTheLostSamplesOfTheLogSimulateWrites) {
 // configs/observers/panda_<kind>.yaml are what scripts/make-panda-observers.sh
 // makes: the Panda identified from datasets/panda/excitation.csv, each
 // observer tuned on configs/tuning/panda_default.yaml (simulated runs around
-// that model; the bundled fault run is never used).  Here they meet
+// that model; the bundled fault run is never used) with --also-local, the
+// hold-out choosing between the two searches' optima.  Here they meet
 // datasets/panda/faults.csv, in libfranka's layout: three abrupt faults of
 // 10 % of their joint's torque limit.  The Super-Twisting observer (fixed
 // thresholds) and the momentum observer (the motion-dependent threshold,

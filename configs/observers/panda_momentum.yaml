@@ -104,8 +104,8 @@ provenance:
       - file: configs/scenarios/panda_tune_holdout.yaml
         sha256: 94665b72df1289c36a3397310f32870297b0c3f70d03d0a7e840f20129a3cc07
     seed: 1
-    algorithm: GN_CRS2_LM (488) + LN_SBPLX (311)
-    evaluations: 800
+    algorithm: GN_CRS2_LM (488) + LN_SBPLX (311); LN_SBPLX from the start (799)
+    evaluations: 1599
     threshold_margin: [1.1, 1.1, 1.1, 1.1, 1.1, 1.1, 1.1]
     chosen: optimum
     start_tuning:
@@ -152,3 +152,25 @@ provenance:
       mean_delay_s: 0.05812792999719466
       max_delay_s: 1.0191120342372866
       mean_nrmse: 0.049630120930512625
+    local_tuning:
+      objective: 37.72511825426089
+      runs: 112
+      events: 147
+      false_alarms: 0
+      missed: 0
+      not_isolated: 0
+      diverged: 0
+      mean_delay_s: 0.014350418755601588
+      max_delay_s: 0.39621906388513395
+      mean_nrmse: 0.03639588738295115
+    local_holdout:
+      objective: 4678.429784614175
+      runs: 74
+      events: 98
+      false_alarms: 0
+      missed: 0
+      not_isolated: 0
+      diverged: 0
+      mean_delay_s: 0.025511813122686404
+      max_delay_s: 0.7618941627949258
+      mean_nrmse: 0.03421906248021025
