@@ -637,16 +637,12 @@ void add_tune(CLI::App& app, Action& action) {
         j.begin_object("tuning");
         json_score(j, "start", r.start_score);
         json_score(j, "optimum", r.best_score);
+        if (r.has_local) json_score(j, "local", r.local_score);
         j.end_object().begin_object("holdout");
         json_score(j, "start", start_holdout);
         json_score(j, "optimum", best_holdout);
         if (r.has_local) json_score(j, "local", session.local_holdout);
         j.end_object();
-        if (r.has_local) {
-          j.begin_object("tuning_local");
-          json_score(j, "local", r.local_score);
-          j.end_object();
-        }
         if (kinds.size() > 1) {
           j.begin_array("decisions");
           for (std::size_t i = 0; i < sessions.size(); ++i) {
