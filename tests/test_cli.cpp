@@ -1220,6 +1220,19 @@ TEST(Cli, TuneAlsoLocalWritesTheBestOnTheHoldOutOfBothSearches) {
                              "optimum and the start on the hold-out runs (J "),
             std::string::npos)
       << said.output;
+  // With the nine-parameter model both optima overfit this small set (as in
+  // the next test): the start is kept, and said so.
+  const std::string nine = (dir / "nine.yaml").string();
+  ASSERT_NO_FATAL_FAILURE(identify_nine_parameter_model(nine));
+  const RunResult kept =
+      run("tune --max-evals 40 --also-local --model " + nine + " --scenarios " +
+          config("tests/data/tuning_small.yaml") + " --out " + (dir / "kept.yaml").string());
+  ASSERT_EQ(kept.code, 0) << kept.output;
+  EXPECT_NE(kept.output.find("tune: the start is kept: neither optimum scored below it on the "
+                             "hold-out runs (J "),
+            std::string::npos)
+      << kept.output;
+  EXPECT_NE(slurp(dir / "kept.yaml").find("chosen: start"), std::string::npos);
   // Without a global phase or a search it has nothing to do: refused before
   // any simulation, nothing written.
   for (const std::string bad :

@@ -712,7 +712,7 @@ void add_tune(CLI::App& app, Action& action) {
                        best_holdout.objective, start_holdout.objective, o->rule.out.c_str());
         if (session.start_kept() && r.has_local)
           std::fprintf(stderr,
-                       "tune: the start is kept: both optima scored worse than it on the hold-out "
+                       "tune: the start is kept: neither optimum scored below it on the hold-out "
                        "runs (J %.4g and %.4g against %.4g), so %s holds the rule-based start\n",
                        best_holdout.objective, session.local_holdout.objective,
                        start_holdout.objective, o->rule.out.c_str());
