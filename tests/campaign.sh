@@ -76,7 +76,13 @@ if [ $mpi = 1 ]; then
   mpirun_ -np 2 "$hosmo" $t --threads 1 --out t_np2.yaml --scores t_np2.csv
   cmp t_local.yaml t_np2.yaml || fail "tune: 2 ranks wrote another config"
   cmp t_local.csv t_np2.csv || fail "tune: 2 ranks wrote other scores"
-  echo "campaign.sh: 1 process, 1 rank and 2 ranks agree byte for byte (campaign and tune)"
+  # And with --also-local (its second search and the choice among three).
+  "$hosmo" $t --also-local --threads 2 --out tl_local.yaml --scores tl_local.csv
+  mpirun_ -np 2 "$hosmo" $t --also-local --threads 1 --out tl_np2.yaml --scores tl_np2.csv
+  cmp tl_local.yaml tl_np2.yaml || fail "tune --also-local: 2 ranks wrote another config"
+  cmp tl_local.csv tl_np2.csv || fail "tune --also-local: 2 ranks wrote other scores"
+  grep -q ',local,' tl_np2.csv || fail "tune --also-local: no local scores"
+  echo "campaign.sh: 1 process, 1 rank and 2 ranks agree byte for byte (campaign and tune, also --also-local)"
   # SIGUSR1 to mpirun (which forwards it) stops a 2-rank tune at one
   # evaluation on both ranks; rank 0 writes the best so far, both exit 138.
   big="tune --model data/model.yaml --scenarios data/tuning_small.yaml --max-evals 1000000"
