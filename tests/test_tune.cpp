@@ -769,6 +769,13 @@ TEST(Tuner, AlsoLocalAddsTheSearchOfGlobalNoneAndLeavesTheMainOne) {
   EXPECT_EQ(resumed.history, both.history);
   EXPECT_EQ(resumed.local.alpha, both.local.alpha);
   EXPECT_EQ(resumed.local_score.objective, both.local_score.objective);
+  // A finished plain tune's history, given back with the option: its 60
+  // evaluations are the default search's, and the local search follows.
+  const TuneReplay plain = replay_of(main, 60);
+  const TuneResult extended = run_tune(f, 2, 60, 5, {}, &plain, also);
+  EXPECT_EQ(extended.replayed, 60);
+  EXPECT_EQ(extended.history, both.history);
+  EXPECT_EQ(extended.local.alpha, both.local.alpha);
   // Without a global phase there is nothing beside which to run it.
   EXPECT_THROW((void)run_tune(f, 2, 60, 5, {}, nullptr,
                               [](TuneOptions& o) {
