@@ -763,19 +763,16 @@ TEST(Tuner, AlsoLocalAddsTheSearchOfGlobalNoneAndLeavesTheMainOne) {
   } else {
     EXPECT_EQ(stopped.local.threshold, stopped.start.threshold);
   }
-  const TuneReplay h = replay_of(stopped, 90);
-  const TuneResult resumed = run_tune(f, 2, 60, 5, {}, &h, also);
-  EXPECT_EQ(resumed.replayed, 90);
-  EXPECT_EQ(resumed.history, both.history);
-  EXPECT_EQ(resumed.local.alpha, both.local.alpha);
-  EXPECT_EQ(resumed.local_score.objective, both.local_score.objective);
-  // A finished plain tune's history, given back with the option: its 60
-  // evaluations are the default search's, and the local search follows.
-  const TuneReplay plain = replay_of(main, 60);
-  const TuneResult extended = run_tune(f, 2, 60, 5, {}, &plain, also);
-  EXPECT_EQ(extended.replayed, 60);
-  EXPECT_EQ(extended.history, both.history);
-  EXPECT_EQ(extended.local.alpha, both.local.alpha);
+  // So is a resume from a finished plain tune's history: its 60 evaluations
+  // are the default search's, and the local search follows.
+  for (const auto& [given, rows] : {std::pair{&stopped, 90}, {&main, 60}}) {
+    const TuneReplay h = replay_of(*given, rows);
+    const TuneResult resumed = run_tune(f, 2, 60, 5, {}, &h, also);
+    EXPECT_EQ(resumed.replayed, rows);
+    EXPECT_EQ(resumed.history, both.history) << rows;
+    EXPECT_EQ(resumed.local.alpha, both.local.alpha) << rows;
+    EXPECT_EQ(resumed.local_score.objective, both.local_score.objective) << rows;
+  }
   // Without a global phase there is nothing beside which to run it.
   EXPECT_THROW((void)run_tune(f, 2, 60, 5, {}, nullptr,
                               [](TuneOptions& o) {

@@ -528,6 +528,8 @@ void add_campaign(CLI::App& app, Action& action) {
       Campaign c = load_campaign(o->campaign, o->models);
       check_algorithm(c.tune.global_algorithm, o->campaign + ": field 'tune.global'");
       check_algorithm(c.tune.local_algorithm, o->campaign + ": field 'tune.local'");
+      check_also_local(c.tune.also_local, c.tune.global_algorithm, c.tune.local_algorithm,
+                       c.tune.max_evals, o->campaign + ": field 'tune.also_local':");
       // Every input is loaded and checked before anything is written.
       OutputPlan plan;
       plan.input(o->campaign);

@@ -354,11 +354,7 @@ void add_tune(CLI::App& app, Action& action) {
       // after the global phase.
       check_algorithm(o->global, "--global");
       check_algorithm(o->local, "--local");
-      if (o->also_local && (o->global == "none" || o->local == "none" || o->max_evals == 0))
-        throw InputError(
-            "--also-local runs the local algorithm alone beside the global-then-local search, "
-            "so it needs both and a search: drop it, or give --global, --local and "
-            "--max-evals > 0 (with --global none the search is already the local one alone)");
+      check_also_local(o->also_local, o->global, o->local, o->max_evals, "--also-local");
       const ModelFile model = load_model(o->rule.model);
       const TuningSet set = load_tuning_set(o->scenarios);
       for (const std::string& f : {set.tuning.scenario_file, set.tuning.calibration_file,

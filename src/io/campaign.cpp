@@ -137,12 +137,7 @@ Campaign load_campaign(const std::string& path, const std::vector<std::string>& 
     if (!valid_filter_stages(o.filter_stages))
       throw t.error("filter_stages",
                     std::string(kFilterStagesRule) + ", got " + std::to_string(o.filter_stages));
-    o.also_local = t.boolean("also_local", o.also_local);
-    if (o.also_local &&
-        (o.global_algorithm == "none" || o.local_algorithm == "none" || o.max_evals == 0))
-      throw t.error("also_local",
-                    "runs the local algorithm alone beside the global-then-local search, so it "
-                    "needs a global and a local algorithm and max_evals > 0");
+    o.also_local = t.boolean("also_local", o.also_local);  // checked as tune.global is
     t.finish();
   }
   top.finish();

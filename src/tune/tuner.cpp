@@ -395,10 +395,8 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
   // what calibration found; every other variable is as `start` had it.
   // (Not built for --max-evals 0, which has no search: a start whose
   // bounds are empty is still written.)
-  if (o.also_local && (o.global_algorithm == "none" || o.local_algorithm == "none"))
-    throw InputError(
-        "--also-local runs the local algorithm alone beside the global-then-local search, so it "
-        "needs both (with --global none the search is already the local one alone)");
+  check_also_local(o.also_local, o.global_algorithm, o.local_algorithm, o.max_evals,
+                   "--also-local");
   if (o.max_evals <= 0) return r;
   const DecisionSpace space(r.start, start_margin, noise_acc, bounds);
   r.coordinates = space.coordinate_names();
@@ -455,6 +453,15 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
       settle(s.local_x, r.local, r.local_score, r.local_margin);
   }
   return r;
+}
+
+void check_also_local(bool also_local, const std::string& global, const std::string& local,
+                      int max_evals, const std::string& where) {
+  if (also_local && (global == "none" || local == "none" || max_evals <= 0))
+    throw InputError(where +
+                     " runs the local algorithm alone beside the global-then-local search, so it "
+                     "needs a global and a local algorithm and more than 0 evaluations (with "
+                     "--global none the search is already the local one alone)");
 }
 
 void check_algorithm(const std::string& name, const std::string& where) {

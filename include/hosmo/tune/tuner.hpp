@@ -137,4 +137,11 @@ Eigen::VectorXd noise_acceleration(const ModelFile& model);
 /// field), which says which of the two algorithms is wrong.
 void check_algorithm(const std::string& name, const std::string& where);
 
+/// Throws InputError when `also_local` (TuneOptions::also_local) has no
+/// search beside which to run: a global and a local algorithm and
+/// max_evals > 0.  The message starts with `where` (an option, or a file
+/// and its field).
+void check_also_local(bool also_local, const std::string& global, const std::string& local,
+                      int max_evals, const std::string& where);
+
 }  // namespace hosmo
