@@ -43,7 +43,11 @@ int run(const hosmo::ObserverConfig& config, const hosmo::JointLog& robot, bool 
   const auto period = std::chrono::duration<double>(config.sample_time);
   auto next = std::chrono::steady_clock::now();
   Eigen::Matrix<bool, N, 1> was = Eigen::Matrix<bool, N, 1>::Constant(false);
-  double worst_us = 0;
+  // The slowest step, and the slowest cycle after lost packets: that cycle
+  // also steps the periods without a sample (bridge), and it has the same
+  // period to do it in.
+  double worst_us = 0, worst_gap_us = 0;
+  int worst_gap_periods = 0;
   long onsets = 0, steps = 0;
   Vec q_last = robot.q.col(0), tau_last = robot.tau.col(0);
   for (long k = 0; k < robot.samples(); ++k) {
@@ -60,6 +64,7 @@ int run(const hosmo::ObserverConfig& config, const hosmo::JointLog& robot, bool 
     // on the Panda's fault run: docs/spatial.md §7.)
     const int periods =
         robot.steps.empty() || k == 0 ? 1 : robot.steps[static_cast<std::size_t>(k)];
+    const auto c0 = std::chrono::steady_clock::now();
     diagnoser.bridge(q_last, tau_last, q, tau, periods);
     steps += periods - 1;
     const auto t0 = std::chrono::steady_clock::now();
@@ -67,6 +72,9 @@ int run(const hosmo::ObserverConfig& config, const hosmo::JointLog& robot, bool 
     const auto t1 = std::chrono::steady_clock::now();
     ++steps;
     worst_us = std::max(worst_us, std::chrono::duration<double, std::micro>(t1 - t0).count());
+    if (const double cycle_us = std::chrono::duration<double, std::micro>(t1 - c0).count();
+        periods > 1 && cycle_us > worst_gap_us)
+      worst_gap_us = cycle_us, worst_gap_periods = periods;
     if (st == hosmo::ObserverStatus::diverged) diagnoser.reset(q);  // as `hosmo observe` does
     q_last = q, tau_last = tau;
     const auto& alarm = diagnoser.alarms();
@@ -83,10 +91,14 @@ int run(const hosmo::ObserverConfig& config, const hosmo::JointLog& robot, bool 
       std::this_thread::sleep_until(next);
     }
   }
+  char gap[96] = "";
+  if (worst_gap_periods > 1)
+    std::snprintf(gap, sizeof gap, ", slowest cycle after lost packets %.1f µs (%d periods)",
+                  worst_gap_us, worst_gap_periods);
   std::printf(
       "control_loop: %d joints, %ld cycles (%ld samples), %ld alarm onsets after the %g s "
-      "start-up transient, slowest step %.1f µs\n",
-      N, steps, robot.samples(), onsets, warmup_s, worst_us);
+      "start-up transient, slowest step %.1f µs%s\n",
+      N, steps, robot.samples(), onsets, warmup_s, worst_us, gap);
   return 0;
 }
 
