@@ -763,6 +763,28 @@ TEST(Tuner, AlsoLocalAddsTheSearchOfGlobalNoneAndLeavesTheMainOne) {
   } else {
     EXPECT_EQ(stopped.local.threshold, stopped.start.threshold);
   }
+  // A stop right after the main search: the local search never ran, and its
+  // candidate is the start or the start's robust evaluation (history row 1),
+  // the one point it shares with the main search.
+  asked = 0;
+  const TuneResult before_local = run_tune(
+      f, 2, 60, 5, [&] { return ++asked > 60; }, nullptr, also);
+  ASSERT_EQ(before_local.evaluations, 60);
+  EXPECT_EQ(before_local.local_evaluations, 0);
+  EXPECT_FALSE(before_local.best_is_start);
+  const bool row1_better = before_local.history.front() < before_local.start_score.objective;
+  EXPECT_EQ(before_local.local_is_start, !row1_better);
+  if (!row1_better) {
+    EXPECT_EQ(before_local.local.threshold, before_local.start.threshold);
+    EXPECT_EQ(before_local.local_score.objective, before_local.start_score.objective);
+  }
+  // The flags say whether a config is the start, for a hold-out to reuse its score.
+  EXPECT_FALSE(both.best_is_start);
+  EXPECT_FALSE(both.local_is_start);
+  EXPECT_NE(both.local.threshold, both.start.threshold);
+  const TuneResult none_run = run_tune(f, 2, 0, 5);
+  EXPECT_TRUE(none_run.best_is_start);
+  EXPECT_EQ(none_run.best.threshold, none_run.start.threshold);
   // So is a resume from a finished plain tune's history: its 60 evaluations
   // are the default search's, and the local search follows.
   for (const auto& [given, rows] : {std::pair{&stopped, 90}, {&main, 60}}) {

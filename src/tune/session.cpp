@@ -82,12 +82,13 @@ std::vector<TuningSessionSummary> run_tuning_sessions(const ModelFile& model, co
     s.result =
         tune(starts[i], options.start_margin, noise_acceleration(model), set.bounds, tuning, to);
     s.start_holdout = holdout.score(s.result.start);
-    // No evaluation (--max-evals 0, or a stop before the search): the best
-    // is the start, and its score is the start's, bit for bit.
-    s.best_holdout = s.result.evaluations == 0 ? s.start_holdout : holdout.score(s.result.best);
+    // An optimum that is the start (--max-evals 0, a stop before the
+    // search, or a search that found nothing below it) scores as the start,
+    // bit for bit: it is not simulated again.
+    s.best_holdout = s.result.best_is_start ? s.start_holdout : holdout.score(s.result.best);
     if (s.best_holdout.objective > s.start_holdout.objective) s.choice = SessionChoice::start;
     if (s.result.has_local) {
-      s.local_holdout = holdout.score(s.result.local);
+      s.local_holdout = s.result.local_is_start ? s.start_holdout : holdout.score(s.result.local);
       if (s.local_holdout.objective < s.chosen_holdout().objective) s.choice = SessionChoice::local;
     }
     out.push_back(std::move(s));

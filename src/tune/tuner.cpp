@@ -434,7 +434,10 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
     (void)tuning.score_calibrated(probe, Eigen::VectorXd::Ones(c.robot.joints));
     margin = c.threshold.cwiseQuotient(probe.threshold);
   };
-  if (s.best < r.start_score.objective) settle(s.best_x, r.best, r.best_score, r.best_margin);
+  if (s.best < r.start_score.objective) {
+    settle(s.best_x, r.best, r.best_score, r.best_margin);
+    r.best_is_start = false;
+  }
   if (o.also_local) {
     // The search of global_algorithm "none": its best starts as the main
     // search's did, with the start's robust evaluation (history row 1),
@@ -449,8 +452,10 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
     r.local_evaluations = run_phase(s, o.local_algorithm, space.start(), o.max_evals - 1);
     r.algorithm +=
         "; " + o.local_algorithm + " from the start (" + std::to_string(r.local_evaluations) + ")";
-    if (s.local_best < r.start_score.objective)
+    if (s.local_best < r.start_score.objective) {
       settle(s.local_x, r.local, r.local_score, r.local_margin);
+      r.local_is_start = false;
+    }
   }
   return r;
 }

@@ -108,6 +108,11 @@ struct TuneResult {
   Eigen::VectorXd local_margin;
   SetScore local_score;
   int local_evaluations = 0;  ///< of `evaluations`
+  /// `best` (`local`) is `start` itself, bit for bit: no evaluation scored
+  /// below the start (or there was none, as after a stop before that
+  /// search), so a hold-out needs to score only the start.
+  bool best_is_start = true;
+  bool local_is_start = true;
 };
 
 /// A result's history as `tune --history` holds it (history_csv,
