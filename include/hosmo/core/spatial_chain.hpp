@@ -38,6 +38,18 @@
 #include "hosmo/core/dual.hpp"
 #include "hosmo/core/planar_arm.hpp"  // RegressorExtras
 
+// The recursions' hot functions inline every call in them.  GCC 12 left
+// Eigen's fixed-size 3-vector sums and 3 × 3 products in them as
+// out-of-line calls (a third of the 7-joint momentum step); inlined, the
+// arithmetic and its order are the same, so are the results, to the bit
+// (the verb digests, the Panda's identify, observe and tune outputs were
+// compared), and the step is up to a third faster (docs/benchmarks.md).
+#if defined(__GNUC__)
+#define HOSMO_FLATTEN [[gnu::flatten]]
+#else
+#define HOSMO_FLATTEN
+#endif
+
 namespace hosmo {
 
 enum class JointType { revolute, prismatic };
@@ -307,8 +319,8 @@ class SpatialChain {
   /// d/dt [B(q) v]|_{v = q̇} = Ḃ q̇ exactly, in O(N) (the same as the dual
   /// composite-rigid-body pass's Ḃ q̇; test
   /// SpatialMomentumTerms.MatchBAndBdotOfTheCompositeRigidBodyPass).
-  void momentum_terms(const Vec& q, const Vec& dq, Vec& n, Vec& p,
-                      Vec& Bdot_dq) const noexcept requires std::is_same_v<Scalar, double> {
+  HOSMO_FLATTEN void momentum_terms(const Vec& q, const Vec& dq, Vec& n, Vec& p, Vec& Bdot_dq)
+      const noexcept requires std::is_same_v<Scalar, double> {
     Frames f;
     frames(q, f);
     n = newton_euler(f, dq, Vec::Zero(), true) + friction(dq);
@@ -380,7 +392,8 @@ class SpatialChain {
   }
 
   /// Φ with Φ θ = inverse_dynamics for θ = parameters().to_theta(extras()).
-  void regressor(const Vec& q, const Vec& dq, const Vec& ddq, Regressor& Phi) const noexcept {
+  HOSMO_FLATTEN void regressor(const Vec& q, const Vec& dq, const Vec& ddq,
+                               Regressor& Phi) const noexcept {
     using std::tanh;
     Frames f;
     frames(q, f);
@@ -529,7 +542,7 @@ class SpatialChain {
   // The deployed step takes each joint's cos and sin in place (through
   // joint_trig's arrays, an A/B run of the momentum step was 4 % slower);
   // the tuner's kept terms give them.  Both give the same frames.
-  void frames(const Vec& q, Frames& f) const noexcept {
+  HOSMO_FLATTEN void frames(const Vec& q, Frames& f) const noexcept {
     using std::cos;
     using std::sin;
     for (int i = 0; i < N; ++i) {
@@ -545,8 +558,8 @@ class SpatialChain {
     for (int i = 0; i < N; ++i) joint_frame(i, q(i), c(i), sn(i), f);
   }
 
-  void kinematics(const Frames& f, const Vec& dq, const Vec& ddq, bool with_gravity,
-                  Kinematics& k) const noexcept {
+  HOSMO_FLATTEN void kinematics(const Frames& f, const Vec& dq, const Vec& ddq, bool with_gravity,
+                                Kinematics& k) const noexcept {
     Vec3 w = Vec3::Zero(), dw = Vec3::Zero();
     Vec3 a = with_gravity ? Vec3((-geo_.gravity).template cast<Scalar>()) : Vec3::Zero();
     const Vec3 z(Scalar(0), Scalar(0), Scalar(1));
@@ -569,8 +582,8 @@ class SpatialChain {
   }
 
   /// Rigid-body joint torques (no friction, no armature).
-  Vec newton_euler(const Frames& f, const Vec& dq, const Vec& ddq,
-                   bool with_gravity) const noexcept {
+  HOSMO_FLATTEN Vec newton_euler(const Frames& f, const Vec& dq, const Vec& ddq,
+                                 bool with_gravity) const noexcept {
     Kinematics k;
     kinematics(f, dq, ddq, with_gravity, k);
     Vec tau;
@@ -598,7 +611,7 @@ class SpatialChain {
 
   /// CRBA: composite (m, h, I) of links i..N in frame i; column i of B from
   /// the wrench that a unit q̈_i needs, carried to every joint j ≤ i.
-  void composite_inertia(const Frames& f, Mat& B) const noexcept {
+  HOSMO_FLATTEN void composite_inertia(const Frames& f, Mat& B) const noexcept {
     std::array<LinkParameters<Scalar>, N> c = p_.links;
     for (int i = N - 1; i >= 1; --i) {
       // Link i's composite, expressed in frame i−1 about its origin.
@@ -682,3 +695,5 @@ extern template class SpatialChain<double, 6>;
 extern template class SpatialChain<double, 7>;
 
 }  // namespace hosmo
+
+#undef HOSMO_FLATTEN
