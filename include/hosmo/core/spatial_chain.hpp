@@ -392,8 +392,7 @@ class SpatialChain {
   }
 
   /// Φ with Φ θ = inverse_dynamics for θ = parameters().to_theta(extras()).
-  HOSMO_FLATTEN void regressor(const Vec& q, const Vec& dq, const Vec& ddq,
-                               Regressor& Phi) const noexcept {
+  void regressor(const Vec& q, const Vec& dq, const Vec& ddq, Regressor& Phi) const noexcept {
     using std::tanh;
     Frames f;
     frames(q, f);
