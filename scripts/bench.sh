@@ -8,8 +8,21 @@ cmake --preset release -DHOSMO_BUILD_TESTS=ON -DHOSMO_BUILD_BENCHMARKS=ON >/dev/
 cmake --build --preset release -j "$(nproc)" --target hosmo_bench hosmo >/dev/null
 bench=build/release/bench/hosmo_bench
 raw=$(mktemp)
+spatial_raw=$(mktemp)
+# The planar (COMAU) benchmarks, then the 7-joint spatial ones (the Panda,
+# with the KDL anchor), each in a table of its own.
 "$bench" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
-         --benchmark_min_time=0.2 2>/dev/null | grep -E '^BM_.*_(mean|median) ' > "$raw"
+         --benchmark_min_time=0.2 --benchmark_filter='-Spatial|Kdl|IdentifyPanda' 2>/dev/null |
+  grep -E '^BM_.*_(mean|median) ' > "$raw"
+"$bench" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
+         --benchmark_min_time=0.2 --benchmark_filter='Spatial|Kdl|IdentifyPanda' 2>/dev/null |
+  grep -E '^BM_.*_(mean|median) ' > "$spatial_raw"
+# The sections after the marker are written by hand (A/B runs, history):
+# kept as they are.
+marker='<!-- scripts/bench.sh writes the sections above this line and keeps the ones below -->'
+kept=$(mktemp)
+awk -v m="$marker" 'found || $0 == m { found = 1; print }' docs/benchmarks.md > "$kept" 2>/dev/null || true
+[ -s "$kept" ] || printf '%s\n' "$marker" > "$kept"
 # Simulating the 40 s excitation scenario end to end, written to CSV.
 tmp=$(mktemp -d)
 start=$(date +%s%N)
@@ -69,7 +82,10 @@ rm -rf "$tmp"
   echo
   echo "| benchmark | time | CPU | iterations / rate |"
   echo "|---|---|---|---|"
-  awk '{ rest=""; for (i=6; i<=NF; i++) rest = rest " " $i; printf "| %s | %s %s | %s %s | %s%s |\n", $1, $2, $3, $4, $5, $6 == "" ? "" : "", rest }' "$raw"
+  table() {
+    awk '{ rest=""; for (i=6; i<=NF; i++) rest = rest " " $i; printf "| %s | %s %s | %s %s | %s%s |\n", $1, $2, $3, $4, $5, $6 == "" ? "" : "", rest }' "$1"
+  }
+  table "$raw"
   echo
   echo "- \`BM_InertiaAndBiasShared\`: B(q) and n(q, q̇) together, as the observer needs"
   echo "  them (target under 100 ns)."
@@ -91,13 +107,33 @@ rm -rf "$tmp"
   echo "- \`BM_ReplayEstimates/K\`: replaying a 5 s, 5001-sample tuning run through the runtime"
   echo "  for Δτ̂ (K = 0 super-twisting, 1 sub-optimal, 2 momentum); \`items_per_second\` is"
   echo "  samples per second on one core (target at least 10⁷). Each sample is one full"
-  echo "  runtime step: the tuner replays exactly what is deployed, with no per-log caching."
+  echo "  runtime step: the tuner replays exactly what is deployed. (Spatial arms keep"
+  echo "  their state-independent step terms between replays; the planar arms replay"
+  echo "  every term.)"
   echo "- \`BM_TuneEvaluation/T\`: one objective evaluation of the default tuning set (68 runs,"
   echo "  replay, alarms, scoring) with T threads, wall time."
   echo "- End to end, a default \`hosmo tune\` (super-twisting, 800 evaluations, the bundled"
   echo "  excitation as calibration log): ${tune1_ms} ms with 1 thread, ${tune2_ms} ms with 2 threads"
   echo "  (speed-up ${tune_speedup}; target under 3 minutes on 2 cores and at least 1.8); the two"
   echo "  runs wrote ${tune_same}."
-} > docs/benchmarks.md
-rm -f "$raw"
+  echo
+  echo "## 7-joint spatial arm (the Franka Panda of configs/robots/franka_panda.yaml)"
+  echo
+  echo "| benchmark | time | CPU | iterations / rate |"
+  echo "|---|---|---|---|"
+  table "$spatial_raw"
+  echo
+  echo "- \`BM_SpatialStep/KIND/7\`: the deployed 7-joint runtime step (model terms, observer,"
+  echo "  eq. 20 estimate, eq. 19 alarms); \`BM_SpatialStepKdl/KIND/7\`: the same step with B"
+  echo "  and n from Orocos KDL's \`ChainDynParam\` (target: hosmo's ≥ 10× faster, ≤ 1 µs"
+  echo "  mean, ≤ 5 µs p99.9 in \`BM_SpatialStepWorst\`, whose p99.9 the VM's"
+  echo "  interruptions can decide: \`BM_MachineInterruptions\` above)."
+  echo "- \`BM_SpatialReplay/KIND/K\`: the tuner's replay of the Panda fault run, every term"
+  echo "  computed (K = 0) or the kept step terms (K = 1, every evaluation after a tune's"
+  echo "  first); \`items_per_second\` per core (target ≥ 2·10⁶)."
+  echo
+  cat "$kept"
+} > docs/benchmarks.md.tmp
+mv docs/benchmarks.md.tmp docs/benchmarks.md
+rm -f "$raw" "$spatial_raw" "$kept"
 echo "bench: wrote docs/benchmarks.md"
