@@ -1180,8 +1180,9 @@ TEST(Cli, TuneAlsoLocalWritesTheBestOnTheHoldOutOfBothSearches) {
   const std::string set =
       " --model " + model + " --scenarios " + config("tests/data/tuning_small.yaml");
   const std::string common = "tune --quiet" + set + " --max-evals 40";
-  const RunResult both = run(common + " --also-local --json --out " + (dir / "both.yaml").string() +
-                             " --scores " + (dir / "s.csv").string());
+  const RunResult both =
+      run(common + " --also-local --json --out " + (dir / "both.yaml").string() + " --scores " +
+          (dir / "s.csv").string() + " --history " + (dir / "both_h.csv").string());
   ASSERT_EQ(both.code, 0) << both.output;
   const RunResult plain = run(common + " --json --out " + (dir / "plain.yaml").string());
   ASSERT_EQ(plain.code, 0) << plain.output;
@@ -1213,6 +1214,19 @@ TEST(Cli, TuneAlsoLocalWritesTheBestOnTheHoldOutOfBothSearches) {
   EXPECT_NE(file.find("; LN_SBPLX from the start (39)"), std::string::npos);
   EXPECT_EQ(slurp(dir / "plain.yaml").find("local_holdout:"), std::string::npos);
   EXPECT_NE(slurp(dir / "s.csv").find("\nholdout,local,"), std::string::npos);
+  // A plain tune resumed from that history gives back the 40 rows of the
+  // default search, writes the plain tune's config, and says that the local
+  // search's 39 rows are not used.
+  const RunResult resumed =
+      run("tune --max-evals 40" + set + " --resume " + (dir / "both_h.csv").string() + " --out " +
+          (dir / "resumed.yaml").string());
+  ASSERT_EQ(resumed.code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find(": 40 of its 79 evaluations given back, not simulated again; the "
+                                "other 39 are past this tune's 40 evaluations and not used (was "
+                                "it run with a larger --max-evals or with --also-local?)\n"),
+            std::string::npos)
+      << resumed.output;
+  EXPECT_EQ(observer_section(dir / "resumed.yaml"), observer_section(dir / "plain.yaml"));
   // Said on stderr, with the three hold-out scores.
   const RunResult said =
       run("tune --max-evals 40 --also-local" + set + " --out " + (dir / "said.yaml").string());

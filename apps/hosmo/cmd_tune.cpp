@@ -668,11 +668,22 @@ void add_tune(CLI::App& app, Action& action) {
                   ? "its history is not in a file, so a rerun runs the whole search: give "
                     "--history FILE to be able to --resume"
                   : ("resume it with the same options and --resume " + o->history).c_str());
-        for (std::size_t i = 0; i < resume_files.size() && i < sessions.size(); ++i)
+        for (std::size_t i = 0; i < resume_files.size() && i < sessions.size(); ++i) {
+          const TuneResult& ri = sessions[i].result;
+          // A history longer than this tune: its rows past the budget are
+          // not used (a tune run with a larger --max-evals or --also-local).
+          const std::string unused =
+              !ri.stopped && static_cast<std::size_t>(ri.replayed) < resume_rows[i]
+                  ? "; the other " + std::to_string(resume_rows[i] - ri.replayed) +
+                        " are past this tune's " + std::to_string(ri.evaluations) +
+                        " evaluations and not used (was it run with a larger --max-evals" +
+                        (o->also_local ? "" : " or with --also-local") + "?)"
+                  : std::string();
           std::fprintf(stderr,
                        "tune: resumed from %s: %d of its %zu evaluations given back, not "
-                       "simulated again\n",
-                       resume_files[i].c_str(), sessions[i].result.replayed, resume_rows[i]);
+                       "simulated again%s\n",
+                       resume_files[i].c_str(), ri.replayed, resume_rows[i], unused.c_str());
+        }
         std::fprintf(stderr,
                      "tune: %s, %d evaluations in %.1f s; tuning: %s -> %s; hold-out: %s -> %s "
                      "-> %s\n",
