@@ -11,12 +11,14 @@ raw=$(mktemp)
 spatial_raw=$(mktemp)
 # The planar (COMAU) benchmarks, then the 7-joint spatial ones (the Panda,
 # with the KDL anchor), each in a table of its own.
-"$bench" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
-         --benchmark_min_time=0.2 --benchmark_filter='-Spatial|Kdl|IdentifyPanda' 2>/dev/null |
-  grep -E '^BM_.*_(mean|median) ' > "$raw"
-"$bench" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
-         --benchmark_min_time=0.2 --benchmark_filter='Spatial|Kdl|IdentifyPanda' 2>/dev/null |
-  grep -E '^BM_.*_(mean|median) ' > "$spatial_raw"
+aggregates() {  # aggregates FILTER: the mean and median lines of those benchmarks
+  "$bench" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
+           --benchmark_min_time=0.2 --benchmark_filter="$1" 2>/dev/null |
+    grep -E '^BM_.*_(mean|median) '
+}
+spatial='Spatial|Kdl|IdentifyPanda'
+aggregates "-$spatial" > "$raw"
+aggregates "$spatial" > "$spatial_raw"
 # The sections after the marker are written by hand (A/B runs, history):
 # kept as they are.
 marker='<!-- scripts/bench.sh writes the sections above this line and keeps the ones below -->'

@@ -64,17 +64,20 @@ int run(const hosmo::ObserverConfig& config, const hosmo::JointLog& robot, bool 
     // on the Panda's fault run: docs/spatial.md §7.)
     const int periods =
         robot.steps.empty() || k == 0 ? 1 : robot.steps[static_cast<std::size_t>(k)];
-    const auto c0 = std::chrono::steady_clock::now();
+    using clock = std::chrono::steady_clock;
+    const clock::time_point c0 = periods > 1 ? clock::now() : clock::time_point();
     diagnoser.bridge(q_last, tau_last, q, tau, periods);
     steps += periods - 1;
-    const auto t0 = std::chrono::steady_clock::now();
+    const clock::time_point t0 = clock::now();
     const hosmo::ObserverStatus st = diagnoser.step(q, tau);
-    const auto t1 = std::chrono::steady_clock::now();
+    const clock::time_point t1 = clock::now();
     ++steps;
-    worst_us = std::max(worst_us, std::chrono::duration<double, std::micro>(t1 - t0).count());
-    if (const double cycle_us = std::chrono::duration<double, std::micro>(t1 - c0).count();
-        periods > 1 && cycle_us > worst_gap_us)
-      worst_gap_us = cycle_us, worst_gap_periods = periods;
+    const auto us = [](clock::duration d) {
+      return std::chrono::duration<double, std::micro>(d).count();
+    };
+    worst_us = std::max(worst_us, us(t1 - t0));
+    if (periods > 1 && us(t1 - c0) > worst_gap_us)
+      worst_gap_us = us(t1 - c0), worst_gap_periods = periods;
     if (st == hosmo::ObserverStatus::diverged) diagnoser.reset(q);  // as `hosmo observe` does
     q_last = q, tau_last = tau;
     const auto& alarm = diagnoser.alarms();
