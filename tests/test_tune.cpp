@@ -758,11 +758,10 @@ TEST(Tuner, AlsoLocalAddsTheSearchOfGlobalNoneAndLeavesTheMainOne) {
       std::min({*std::min_element(stopped.history.begin() + 60, stopped.history.end()),
                 stopped.history.front(), stopped.start_score.objective});
   EXPECT_EQ(stopped.best_score.objective, both.best_score.objective);
-  if (local_best < stopped.start_score.objective) {
-    EXPECT_EQ(stopped.local_score.objective, local_best);
-  } else {
-    EXPECT_EQ(stopped.local.threshold, stopped.start.threshold);
-  }
+  ASSERT_LT(local_best, stopped.start_score.objective)
+      << "the fixture's local search no longer improves on the start within 30 evaluations";
+  EXPECT_EQ(stopped.local_score.objective, local_best);
+  EXPECT_FALSE(stopped.local_is_start);
   // A stop right after the main search: the local search never ran, and its
   // candidate is the start or the start's robust evaluation (history row 1),
   // the one point it shares with the main search.
@@ -772,12 +771,13 @@ TEST(Tuner, AlsoLocalAddsTheSearchOfGlobalNoneAndLeavesTheMainOne) {
   ASSERT_EQ(before_local.evaluations, 60);
   EXPECT_EQ(before_local.local_evaluations, 0);
   EXPECT_FALSE(before_local.best_is_start);
-  const bool row1_better = before_local.history.front() < before_local.start_score.objective;
-  EXPECT_EQ(before_local.local_is_start, !row1_better);
-  if (!row1_better) {
-    EXPECT_EQ(before_local.local.threshold, before_local.start.threshold);
-    EXPECT_EQ(before_local.local_score.objective, before_local.start_score.objective);
-  }
+  // On this fixture row 1 is below the start, so the candidate is row 1's
+  // config (its robust thresholds), not the start: the flag must say so.
+  ASSERT_LT(before_local.history.front(), before_local.start_score.objective)
+      << "the fixture's robust start evaluation is no longer below the start";
+  EXPECT_FALSE(before_local.local_is_start);
+  EXPECT_EQ(before_local.local_score.objective, before_local.history.front());
+  EXPECT_NE(before_local.local.threshold, before_local.start.threshold);
   // The flags say whether a config is the start, for a hold-out to reuse its score.
   EXPECT_FALSE(both.best_is_start);
   EXPECT_FALSE(both.local_is_start);
