@@ -423,21 +423,21 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
   const int l = run_phase(s, o.local_algorithm, s.best_x, o.max_evals - r.evaluations);
   r.algorithm = o.global_algorithm + " (" + std::to_string(g) + ") + " + o.local_algorithm + " (" +
                 std::to_string(l) + ")";
-  // A point's config with robust thresholds, its score and its margin over
-  // the fault-free peak (as `export` defines the margin).
-  auto settle = [&](const std::vector<double>& x, ObserverConfig& c, SetScore& score,
-                    Eigen::VectorXd& margin) {
+  // When a search's best beats the start: that point's config with robust
+  // thresholds, its score, its margin over the fault-free peak (as `export`
+  // defines the margin), and the flag that it is not the start.
+  auto settle = [&](double best, const std::vector<double>& x, ObserverConfig& c, SetScore& score,
+                    Eigen::VectorXd& margin, bool& is_start) {
+    if (!(best < r.start_score.objective)) return;
     Eigen::VectorXd extra;
     c = space.apply(x, extra);
     score = tuning.score_robust(c, extra, bounds.margin_lo);
     ObserverConfig probe = c;
     (void)tuning.score_calibrated(probe, Eigen::VectorXd::Ones(c.robot.joints));
     margin = c.threshold.cwiseQuotient(probe.threshold);
+    is_start = false;
   };
-  if (s.best < r.start_score.objective) {
-    settle(s.best_x, r.best, r.best_score, r.best_margin);
-    r.best_is_start = false;
-  }
+  settle(s.best, s.best_x, r.best, r.best_score, r.best_margin, r.best_is_start);
   if (o.also_local) {
     // The search of global_algorithm "none": its best starts as the main
     // search's did, with the start's robust evaluation (history row 1),
@@ -452,10 +452,7 @@ TuneResult tune(const ObserverConfig& start, const Eigen::VectorXd& start_margin
     r.local_evaluations = run_phase(s, o.local_algorithm, space.start(), o.max_evals - 1);
     r.algorithm +=
         "; " + o.local_algorithm + " from the start (" + std::to_string(r.local_evaluations) + ")";
-    if (s.local_best < r.start_score.objective) {
-      settle(s.local_x, r.local, r.local_score, r.local_margin);
-      r.local_is_start = false;
-    }
+    settle(s.local_best, s.local_x, r.local, r.local_score, r.local_margin, r.local_is_start);
   }
   return r;
 }
