@@ -616,6 +616,83 @@ TEST(NumberPolicy, FormatRefusesNonFiniteValues) {
   }
 }
 
+TEST(NumberPolicy, CsvRowFieldsReadAsParseNumberReadsThem) {
+  // The row parser reads a plain number without parse_number's blank and
+  // sign handling: every field must still read as parse_number reads it.
+  const std::vector<std::string> names = {"a", "b"};
+  const std::vector<long> slot = {0, 1};
+  for (const std::string f :
+       {"1.5",   "-0",     "0",   "+2",   " 3",     "4 ",     "\t5",
+        "+ 6",   "-.5e-3", ".5",  "5.",   "1e-999", "4e-320", "1.7976931348623157e308",
+        "1e999", "-1e999", "nan", "-inf", "0x10",   "1e3x",   "",
+        "1.5e",  "1_0",    "--1", "+-1",  "1,5"}) {
+    double want = 0;
+    const NumberError e = parse_number(f, want);
+    double out[2] = {-7, -7};
+    const std::string row = f + ",8";
+    if (f == "1,5") {  // a comma is a field's end: three fields for two names
+      expect_input_error([&] { (void)parse_csv_row(row, names, slot, out, "s", 2); },
+                         {"s:2", "more fields"});
+      continue;
+    }
+    if (e == NumberError::none) {
+      EXPECT_EQ(parse_csv_row(row, names, slot, out, "s", 2), -1) << f;
+      EXPECT_EQ(std::memcmp(&out[0], &want, sizeof want), 0) << "'" << f << "': " << out[0];
+      EXPECT_EQ(out[1], 8.0) << f;
+    } else {
+      expect_input_error([&] { (void)parse_csv_row(row, names, slot, out, "s", 2); },
+                         {"s:2", "field 'a'", number_rule(e, f)});
+      if (e == NumberError::not_finite) {
+        EXPECT_EQ(parse_csv_row(row, names, slot, out, "s", 2, true), 0) << f;
+      }
+    }
+  }
+}
+
+TEST(NumberPolicy, WriteCsvIsFormatCsvWrittenInPiecesAndRefusesNonFiniteFirst) {
+  TempDir d;
+  for (const std::size_t rows :
+       {std::size_t{0}, std::size_t{1}, std::size_t{4096}, std::size_t{4097}, std::size_t{10001}}) {
+    CsvTable t;
+    t.comments = {"format: hosmo-log/1", "rows: " + std::to_string(rows)};
+    t.time_decimals = 3;
+    std::vector<double> time(rows), x(rows), y(rows);
+    for (std::size_t r = 0; r < rows; ++r) {
+      time[r] = 0.001 * static_cast<double>(r);
+      x[r] = std::sin(0.37 * static_cast<double>(r)) * 1e3 / (1.0 + static_cast<double>(r));
+      y[r] = static_cast<double>(r % 2);
+    }
+    t.add("t", time);
+    t.add("x", x);
+    t.add("alarm", y);
+    const std::string p = d.file("w" + std::to_string(rows) + ".csv");
+    write_csv(p, t);
+    std::ifstream in(p, std::ios::binary);
+    const std::string got((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(got, format_csv(t)) << rows << " rows";
+  }
+  // A NaN late in the table: nothing is written and the old file stays.
+  CsvTable t;
+  std::vector<double> x(9000, 1.0);
+  x[8999] = std::nan("");
+  t.add("t", std::vector<double>(9000, 0.0));
+  t.add("x", x);
+  const std::string p = d.write("old.csv", "old");
+  try {
+    write_csv(p, t);
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("column 'x', data row 9000"), std::string::npos)
+        << e.what();
+  }
+  std::ifstream in(p);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()),
+            "old");
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(d.path())) files += e.is_regular_file();
+  EXPECT_EQ(files, 6);  // the five tables and the old file: no temporary left behind
+}
+
 // --- the output-path policy ------------------------------------------------------
 TEST(OutputPolicy, TempFileRemovedOnSignal) {
   const fs::path dir = fresh_dir("sig");

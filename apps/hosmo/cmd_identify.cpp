@@ -516,7 +516,7 @@ void add_predict(CLI::App& app, Action& action) {
         t.add("tau_pred" + std::to_string(i + 1),
               std::vector<double>(c.data(), c.data() + c.size()));
       }
-      write_output(o->out, format_csv(t));
+      write_csv(o->out, t);
       for (const auto& w : pr.warnings) std::fprintf(stderr, "predict: warning: %s\n", w.c_str());
       const Validation& v = pr.validation;
       if (o->json) {

@@ -361,13 +361,16 @@ void add_observe(CLI::App& app, Action& action) {
       if (o->log != "-") check_input_file(o->log);
       const ObserverConfig c = load_observer(o->config);
       if (o->log != "-") {
-        JointLog log = read_log(o->log, c.robot, 2, /*motion_only=*/true);
-        check_sample_times(log, c.robot, c.sample_time);
-        const Diagnosis d = replay(c, log);
-        write_output(o->out,
-                     format_csv(diagnosis_table(
-                         d, {"format: hosmo-diagnosis/1", "config: " + o->config, "log: " + o->log},
-                         c.sample_time)));
+        const Diagnosis d = [&] {
+          // The log is freed before the table is made, which reuses its memory.
+          JointLog log = read_log(o->log, c.robot, 2, /*motion_only=*/true);
+          check_sample_times(log, c.robot, c.sample_time);
+          return replay(c, log);
+        }();
+        write_csv(o->out,
+                  diagnosis_table(
+                      d, {"format: hosmo-diagnosis/1", "config: " + o->config, "log: " + o->log},
+                      c.sample_time));
         if (!o->quiet)
           print_observe_summary(static_cast<long>(d.t.size()), alarm_onsets(d, o->warmup),
                                 d.t.size() > 0 ? d.t(0) : 0.0, o->warmup, o->out);

@@ -74,9 +74,7 @@ void add_simulate(CLI::App& app, Action& action) {
               ": the closed loop diverged at t = " + std::to_string(r.t(k)) +
               " s (the plant's state is not finite or beyond 1e4 rad); nothing was written. "
               "Check the controller gains, the faults and the noise against the robot");
-      const std::string text =
-          format_csv(simulation_table(r, sc.log, simulation_comments(sc), sc.seed));
-      write_output(opt->out, text);
+      write_csv(opt->out, simulation_table(r, sc.log, simulation_comments(sc), sc.seed));
       const double secs =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (!opt->quiet)

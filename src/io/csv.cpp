@@ -192,6 +192,18 @@ long parse_csv_row(std::string_view line, const std::vector<std::string>& names,
       const std::string_view field =
           line.substr(p, comma == std::string_view::npos ? std::string_view::npos : comma - p);
       double v = 0.0;
+      // The common field, a finite number with nothing around it, is
+      // parse_number's result without its blank and sign handling.
+      const char* first = field.data();
+      const char* end = first + field.size();
+      if (first != end && *first != ' ' && *first != '\t' && *first != '+') {
+        const auto [ptr, ec] = std::from_chars(first, end, v);
+        if (ec == std::errc() && ptr == end && std::isfinite(v)) {
+          out[slot[c]] = v;
+          p = comma + 1;
+          continue;
+        }
+      }
       const NumberError e = parse_number(field, v);
       if (e == NumberError::not_finite && allow_nonfinite) {
         if (nonfinite < 0) nonfinite = static_cast<long>(c);
@@ -251,9 +263,12 @@ CsvTable parse_csv(std::string_view text, const std::string& source,
       t.values.assign(t.columns.size(), {});
       row.assign(t.columns.size(), 0.0);
       {
-        const auto lines = static_cast<std::size_t>(std::count(
-                               text.begin() + static_cast<long>(pos), text.end(), '\n')) +
-                           1;
+        std::size_t lines = 1;  // memchr: a byte loop here widens every byte to a 64-bit count
+        for (const char* c = text.data() + pos;
+             const void* nl =
+                 std::memchr(c, '\n', static_cast<std::size_t>(text.data() + text.size() - c));
+             ++lines)
+          c = static_cast<const char*>(nl) + 1;
         for (auto& col : t.values) col.reserve(lines);
       }
       have_header = true;
@@ -317,32 +332,44 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>* keep)
   return parse_csv(text, path, keep);
 }
 
-std::string format_csv(const CsvTable& table) {
-  std::string out;
-  out.reserve(table.rows() * table.columns.size() * 12 + 256);
+namespace {
+
+/// Throws, before a byte is written, for the first non-finite value in row
+/// order (the row and column a reader of the file would meet first).
+void check_finite(const CsvTable& table) {
+  const std::size_t n = table.rows();
+  for (std::size_t r = 0; r < n; ++r)
+    for (std::size_t c = 0; c < table.columns.size(); ++c) {
+      const double v = table.values[c][r];
+      if (std::isfinite(v)) continue;
+      std::string at = "column '" + table.columns[c] + "', data row " + std::to_string(r + 1);
+      if (table.columns[0] == "t") {
+        at += " (t = ";
+        append_number(at, table.values[0][r]);
+        at += ")";
+      }
+      throw std::runtime_error("refusing to write a non-finite value (" +
+                               std::string(std::isnan(v) ? "NaN" : "infinity") + ") in " + at +
+                               ": the computation diverged on this input");
+    }
+}
+
+void append_header(std::string& out, const CsvTable& table) {
   for (const auto& c : table.comments) out += "# " + c + "\n";
   for (std::size_t c = 0; c < table.columns.size(); ++c) {
     if (c) out += ',';
     out += table.columns[c];
   }
   out += '\n';
-  const std::size_t n = table.rows();
+}
+
+/// Rows [r0, r1) of a table that check_finite passed.
+void append_rows(std::string& out, const CsvTable& table, std::size_t r0, std::size_t r1) {
   const bool stamped = !table.columns.empty() && table.columns[0] == "t";
-  for (std::size_t r = 0; r < n; ++r) {
+  for (std::size_t r = r0; r < r1; ++r) {
     for (std::size_t c = 0; c < table.columns.size(); ++c) {
       if (c) out += ',';
       const double v = table.values[c][r];
-      if (!std::isfinite(v)) {
-        std::string at = "column '" + table.columns[c] + "', data row " + std::to_string(r + 1);
-        if (!table.values.empty() && table.columns[0] == "t") {
-          at += " (t = ";
-          append_number(at, table.values[0][r]);
-          at += ")";
-        }
-        throw std::runtime_error("refusing to write a non-finite value (" +
-                                 std::string(std::isnan(v) ? "NaN" : "infinity") + ") in " + at +
-                                 ": the computation diverged on this input");
-      }
       if (c == 0 && stamped)
         append_stamp(out, v, table.time_decimals);
       else
@@ -350,7 +377,39 @@ std::string format_csv(const CsvTable& table) {
     }
     out += '\n';
   }
+}
+
+}  // namespace
+
+std::string format_csv(const CsvTable& table) {
+  check_finite(table);
+  std::string out;
+  out.reserve(table.rows() * table.columns.size() * 12 + 256);
+  append_header(out, table);
+  append_rows(out, table, 0, table.rows());
   return out;
+}
+
+void write_csv(const std::string& path, const CsvTable& table) {
+  check_finite(table);
+  // A few thousand rows at a time through one buffer: a 300 s log's text is
+  // tens of megabytes, which formatted whole would be as many megabytes of
+  // fresh memory to fault in, and a copy.
+  constexpr std::size_t kRows = 4096;
+  std::string buf;
+  buf.reserve(kRows * (table.columns.size() * 25 + 1) + 256);
+  append_header(buf, table);
+  OutputFile f(path);
+  const std::size_t n = table.rows();
+  std::size_t r0 = 0;
+  do {
+    const std::size_t r1 = std::min(n, r0 + kRows);
+    append_rows(buf, table, r0, r1);
+    f.write(buf);
+    buf.clear();
+    r0 = r1;
+  } while (r0 < n);
+  f.commit();
 }
 
 void write_file_atomic(const std::string& path, std::string_view content,

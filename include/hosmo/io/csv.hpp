@@ -95,6 +95,12 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>* keep 
 /// (the command line exits 1).
 std::string format_csv(const CsvTable& table);
 
+/// Writes format_csv(table) to `path` under the output policy
+/// (hosmo/io/output.hpp: regular files atomically, devices, FIFOs and "-" in
+/// place), formatting a few thousand rows at a time.  A non-finite value
+/// throws as format_csv does, before anything is written.
+void write_csv(const std::string& path, const CsvTable& table);
+
 /// Writes `content` to `path` under the output policy (hosmo/io/output.hpp):
 /// regular files atomically, devices and FIFOs in place, "-" to standard
 /// output.  Throws InputError if `path` is one of `inputs` (an input is never
