@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
+#include <poll.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -808,6 +809,84 @@ TEST(Cli, AnInterruptedStreamKeepsItsRows) {
   r = run("evaluate --diag " + all + " --truth " + log);
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, ALiveStreamWritesEachRowBeforeItsNextLineComes) {
+  // A controller writes one sample a period and waits: each row must come
+  // out before the next line goes in (the stream reads what has arrived in
+  // blocks and writes its rows before it waits).
+  const fs::path dir = hosmo::test::scratch_dir("cli_live");
+  const std::string m = (dir / "m.yaml").string(), obs = (dir / "obs.yaml").string();
+  ASSERT_EQ(run("identify -q --robot " + config("configs/robots/comau_smart3.yaml") + " --out " +
+                m + " " + config("datasets/comau/excitation.csv"))
+                .code,
+            0);
+  ASSERT_EQ(run("export -q --model " + m + " --out " + obs).code, 0);
+  std::vector<std::string> lines;  // the log's header and its first 5 samples
+  {
+    std::ifstream in(config("datasets/comau/paper_exp.csv"));
+    std::string line;
+    while (lines.size() < 6 && std::getline(in, line))
+      if (!line.empty() && line[0] != '#') lines.push_back(line + '\n');
+  }
+  int to_child[2], from_child[2];
+  ASSERT_EQ(::pipe(to_child), 0);
+  ASSERT_EQ(::pipe(from_child), 0);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::dup2(to_child[0], STDIN_FILENO);
+    ::dup2(from_child[1], STDOUT_FILENO);
+    for (int fd : {to_child[0], to_child[1], from_child[0], from_child[1]}) ::close(fd);
+    ::execl(HOSMO_BINARY, HOSMO_BINARY, "observe", "-q", "--config", obs.c_str(), "--out", "-", "-",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::close(to_child[0]);
+  ::close(from_child[1]);
+  std::string got;
+  // Reads the child's output until it holds `rows` lines after the header
+  // (at most 20 s: a stream that waits for more input never gets there).
+  const auto rows_after_header = [&](int rows) {
+    for (int k = 0; k < 2000; ++k) {
+      const std::size_t h = got.find("t,alarm1");
+      if (h != std::string::npos &&
+          std::count(got.begin() + static_cast<long>(h), got.end(), '\n') >= rows + 1)
+        return true;
+      pollfd p{from_child[0], POLLIN, 0};
+      if (::poll(&p, 1, 10) == 1) {
+        char buf[4096];
+        const ssize_t n = ::read(from_child[0], buf, sizeof buf);
+        if (n <= 0) return false;
+        got.append(buf, static_cast<std::size_t>(n));
+      }
+    }
+    return false;
+  };
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    ASSERT_EQ(::write(to_child[1], lines[i].data(), lines[i].size()),
+              static_cast<ssize_t>(lines[i].size()));
+    if (i > 0) {
+      ASSERT_TRUE(rows_after_header(static_cast<int>(i))) << "row " << i << ":\n" << got;
+    }
+  }
+  ::close(to_child[1]);
+  append_until_eof(from_child[0], got);
+  ::close(from_child[0]);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  // The rows are the file run's first five.
+  std::string log_head;
+  for (const auto& l : lines) log_head += l;
+  std::ofstream(dir / "head.csv") << log_head;
+  const RunResult file_run =
+      run("observe -q --config " + obs + " --out - " + (dir / "head.csv").string());
+  ASSERT_EQ(file_run.code, 0) << file_run.output;
+  EXPECT_EQ(got.substr(got.find("t,alarm1")),
+            file_run.output.substr(file_run.output.find("t,alarm1")));
   fs::remove_all(dir);
 }
 

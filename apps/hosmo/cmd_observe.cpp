@@ -1,6 +1,9 @@
 /// @file
 /// `hosmo export`, `hosmo observe` and `hosmo evaluate`: the runtime stage.
+#include <unistd.h>
 #include <Eigen/LU>
+
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -394,22 +397,62 @@ namespace {
 /// binary file) must not fill the memory.
 constexpr std::streamsize kMaxStreamLine = 1 << 20;
 
-/// Reads line `line_no` of `in` into `line` (without its '\n'); false at
-/// the end.  A line past kMaxStreamLine or with a NUL byte is an error.
-bool next_line(std::istream& in, std::vector<char>& buf, std::string& line, long line_no) {
-  buf.resize(static_cast<std::size_t>(kMaxStreamLine) + 1);
-  in.getline(buf.data(), kMaxStreamLine + 1);
-  const std::streamsize got = in.gcount();
-  if (in.fail() && !in.eof() && got == kMaxStreamLine)
+/// Standard input in blocks of what has arrived (read(2)), split into
+/// lines.  The stream writes its rows when no whole line is left in the
+/// block, before the read that may wait: a live stream's row is written as
+/// soon as its line is processed, and a log piped in whole is written a
+/// block at a time instead of a system call per row.
+class StdinLines {
+ public:
+  /// Line `line_no` (without its '\n') into `line`; false at the end of the
+  /// input or when a stop signal interrupted the wait for it.  A line past
+  /// kMaxStreamLine or with a NUL byte is an error.
+  bool next(std::string& line, long line_no) {
+    for (;;) {
+      const char* first = buf_.data() + begin_;
+      const auto* nl = static_cast<const char*>(std::memchr(first, '\n', end_ - begin_));
+      if (nl || (eof_ && begin_ < end_)) {
+        const char* last = nl ? nl : buf_.data() + end_;
+        if (last - first >= kMaxStreamLine) break;
+        line.assign(first, last);
+        begin_ = nl ? static_cast<std::size_t>(nl + 1 - buf_.data()) : end_;
+        if (line.find('\0') != std::string::npos)
+          throw InputError::at("<stdin>", line_no, "", "binary data (a NUL byte): not a CSV log");
+        return true;
+      }
+      if (eof_) return false;
+      if (end_ - begin_ >= static_cast<std::size_t>(kMaxStreamLine)) break;
+      std::memmove(buf_.data(), first, end_ - begin_);
+      end_ -= begin_;
+      begin_ = 0;
+      if (buf_.size() - end_ < kBlock) buf_.resize(buf_.size() + kBlock);
+      const ssize_t got = ::read(STDIN_FILENO, buf_.data() + end_, buf_.size() - end_);
+      if (got > 0) {
+        end_ += static_cast<std::size_t>(got);
+      } else if (got == 0) {
+        eof_ = true;
+      } else if (errno != EINTR) {
+        throw InputError::at("<stdin>", line_no, "",
+                             std::string("cannot read standard input: ") + std::strerror(errno));
+      } else if (stop_signal() != 0) {
+        return false;
+      }
+    }
     throw InputError::at("<stdin>", line_no, "",
                          "line longer than 1 MiB: not a CSV log (binary data, or no line ends?)");
-  if (got == 0 && (in.eof() || in.fail())) return false;
-  const bool ended = !in.eof();  // the '\n' was read, and counted in got
-  line.assign(buf.data(), static_cast<std::size_t>(got - (ended ? 1 : 0)));
-  if (line.find('\0') != std::string::npos)
-    throw InputError::at("<stdin>", line_no, "", "binary data (a NUL byte): not a CSV log");
-  return true;
-}
+  }
+  /// True when a whole line is already here: next() will not wait.
+  [[nodiscard]] bool line_waiting() const noexcept {
+    return std::memchr(buf_.data() + begin_, '\n', end_ - begin_) != nullptr ||
+           (eof_ && begin_ < end_);
+  }
+
+ private:
+  static constexpr std::size_t kBlock = 1 << 16;
+  std::vector<char> buf_ = std::vector<char>(kBlock);
+  std::size_t begin_ = 0, end_ = 0;
+  bool eof_ = false;
+};
 
 }  // namespace
 
@@ -425,10 +468,9 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
   LogStream stream(c.robot, c.sample_time, "<stdin>");
   const int decimals = grid_decimals(c.sample_time);
   std::string line;
-  std::vector<char> line_buf;
+  StdinLines lines;
   long line_no = 0;
-  while (!stream.has_header() && next_line(std::cin, line_buf, line, line_no + 1) &&
-         stop_signal() == 0)
+  while (!stream.has_header() && lines.next(line, line_no + 1) && stop_signal() == 0)
     stream.feed(line, ++line_no);
   if (stop_signal() != 0) return 128 + stop_signal();  // nothing written yet
   if (!stream.has_header())
@@ -451,48 +493,69 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
     std::string buf;
     // The summary's onsets, counted as the file form's alarm_onsets().
     AlarmOnsetCounter onsets(summary_warmup);
-    while (next_line(std::cin, line_buf, line, line_no + 1)) {
-      if (stop_signal() != 0) break;  // the line the signal cut into is not read
-      const LogStream::Line kind = stream.feed(line, ++line_no);
-      if (kind == LogStream::Line::non_finite) {
-        std::fprintf(
-            stderr, "observe: <stdin>:%ld: non-finite sample in field '%s' %s\n", line_no,
-            stream.bad_field().c_str(),
-            stop_on_bad ? "(stopping)" : "(skipped: its period is bridged from the next sample)");
-        if (stop_on_bad) return 2;
-        continue;
-      }
-      if (kind != LogStream::Line::sample) continue;
-      const Vec q = stream.q(), tau = stream.tau();
-      if (!started) {
-        dg.reset(q);
-        started = true;
-      }
-      // Lost samples (a jittered-stamp robot): the missing periods, q and τ
-      // interpolated from the previous sample, as in file mode.
-      dg.bridge(q_prev, tau_prev, q, tau, stream.steps());
-      q_prev = q;
-      tau_prev = tau;
-      if (dg.step(q, tau) == ObserverStatus::diverged) {
-        std::fprintf(stderr, "observe: <stdin>:%ld: observer diverged, reset\n", line_no);
-        dg.reset(q);
-      }
-      onsets.add(stream.t(), dg.alarms());
+    // Every row processed is written before the stream waits for input, and
+    // before it ends, on an error too (a consumer of '-' or a FIFO gets each
+    // row that was processed, as with a write per row).
+    const auto flush = [&] {
+      if (!buf.empty()) out.write(buf);
       buf.clear();
-      append_stamp(buf, stream.t(), decimals);
-      for (int i = 0; i < N; ++i) buf += dg.alarms()(i) ? ",1" : ",0";
-      for (int i = 0; i < N; ++i) {
-        const double e = dg.fault_estimate()(i);
-        if (!std::isfinite(e))
-          throw std::runtime_error("<stdin>:" + std::to_string(line_no) +
-                                   ": the fault estimate is not finite; refusing to write it "
-                                   "(non-finite)");
-        buf += ',';
-        append_number(buf, e);
+    };
+    try {
+      while (lines.next(line, line_no + 1)) {
+        if (stop_signal() != 0) break;  // the line the signal cut into is not read
+        const LogStream::Line kind = stream.feed(line, ++line_no);
+        if (kind == LogStream::Line::non_finite) {
+          std::fprintf(
+              stderr, "observe: <stdin>:%ld: non-finite sample in field '%s' %s\n", line_no,
+              stream.bad_field().c_str(),
+              stop_on_bad ? "(stopping)" : "(skipped: its period is bridged from the next sample)");
+          if (stop_on_bad) {
+            flush();
+            return 2;
+          }
+          continue;
+        }
+        if (kind != LogStream::Line::sample) continue;
+        const Vec q = stream.q(), tau = stream.tau();
+        if (!started) {
+          dg.reset(q);
+          started = true;
+        }
+        // Lost samples (a jittered-stamp robot): the missing periods, q and τ
+        // interpolated from the previous sample, as in file mode.
+        dg.bridge(q_prev, tau_prev, q, tau, stream.steps());
+        q_prev = q;
+        tau_prev = tau;
+        if (dg.step(q, tau) == ObserverStatus::diverged) {
+          std::fprintf(stderr, "observe: <stdin>:%ld: observer diverged, reset\n", line_no);
+          dg.reset(q);
+        }
+        onsets.add(stream.t(), dg.alarms());
+        const std::size_t row = buf.size();
+        append_stamp(buf, stream.t(), decimals);
+        for (int i = 0; i < N; ++i) buf += dg.alarms()(i) ? ",1" : ",0";
+        for (int i = 0; i < N; ++i) {
+          const double e = dg.fault_estimate()(i);
+          if (!std::isfinite(e)) {
+            buf.resize(row);
+            throw std::runtime_error("<stdin>:" + std::to_string(line_no) +
+                                     ": the fault estimate is not finite; refusing to write it "
+                                     "(non-finite)");
+          }
+          buf += ',';
+          append_number(buf, e);
+        }
+        buf += '\n';
+        if (!lines.line_waiting() || buf.size() >= (1u << 16)) flush();
       }
-      buf += '\n';
-      out.write(buf);
+    } catch (...) {
+      try {
+        flush();
+      } catch (...) {  // the first error is the one to report
+      }
+      throw;
     }
+    flush();
     out.commit();
     if (const int sig = stop_signal(); sig != 0) {
       std::fprintf(stderr,
