@@ -864,6 +864,10 @@ TEST(Cli, ALiveStreamWritesEachRowBeforeItsNextLineComes) {
     }
     return false;
   };
+  // Samples 3 and 4 come with an empty line after them (which the stream
+  // skips): it may not hold their rows back.
+  lines[3] += "\n";
+  lines[4] += "\r\n";
   for (std::size_t i = 0; i < lines.size(); ++i) {
     ASSERT_EQ(::write(to_child[1], lines[i].data(), lines[i].size()),
               static_cast<ssize_t>(lines[i].size()));
@@ -880,7 +884,8 @@ TEST(Cli, ALiveStreamWritesEachRowBeforeItsNextLineComes) {
   EXPECT_EQ(WEXITSTATUS(status), 0);
   // The rows are the file run's first five.
   std::string log_head;
-  for (const auto& l : lines) log_head += l;
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    log_head += lines[i].substr(0, lines[i].find('\n') + 1);
   std::ofstream(dir / "head.csv") << log_head;
   const RunResult file_run =
       run("observe -q --config " + obs + " --out - " + (dir / "head.csv").string());

@@ -501,7 +501,9 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
       buf.clear();
     };
     try {
-      while (lines.next(line, line_no + 1)) {
+      for (;;) {
+        if (!lines.line_waiting()) flush();  // the next line may have to be waited for
+        if (!lines.next(line, line_no + 1)) break;
         if (stop_signal() != 0) break;  // the line the signal cut into is not read
         const LogStream::Line kind = stream.feed(line, ++line_no);
         if (kind == LogStream::Line::non_finite) {
@@ -546,7 +548,7 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
           append_number(buf, e);
         }
         buf += '\n';
-        if (!lines.line_waiting() || buf.size() >= (1u << 16)) flush();
+        if (buf.size() >= (1u << 16)) flush();
       }
     } catch (...) {
       try {
