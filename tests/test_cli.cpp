@@ -895,6 +895,36 @@ TEST(Cli, ALiveStreamWritesEachRowBeforeItsNextLineComes) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, AStreamLineOfOneMebibyteIsReadAndALongerOneIsRefused) {
+  const fs::path dir = hosmo::test::scratch_dir("cli_long_line");
+  const std::string m = (dir / "m.yaml").string(), obs = (dir / "obs.yaml").string();
+  ASSERT_EQ(run("identify -q --robot " + config("configs/robots/comau_smart3.yaml") + " --out " +
+                m + " " + config("datasets/comau/excitation.csv"))
+                .code,
+            0);
+  ASSERT_EQ(run("export -q --model " + m + " --out " + obs).code, 0);
+  // A sample whose first field is padded with blanks (which a field may
+  // have) to a line of exactly 2^20 characters, then one character more.
+  const std::string header = "t,q1,q2,q3,tau1,tau2,tau3\n";
+  const std::string rest = ",0.1,0.2,0.3,1,2,3";
+  for (const std::size_t length : {std::size_t{1} << 20, (std::size_t{1} << 20) + 1}) {
+    std::string line = "0" + std::string(length - 1 - rest.size(), ' ') + rest;
+    ASSERT_EQ(line.size(), length);
+    const fs::path log = dir / ("l" + std::to_string(length) + ".csv");
+    std::ofstream(log) << header << line << "\n0.001,0.1,0.2,0.3,1,2,3\n";
+    const RunResult r = run("observe -q --config " + obs + " --out - - < " + log.string());
+    if (length == std::size_t{1} << 20) {
+      EXPECT_EQ(r.code, 0) << r.output.substr(0, 300);
+      EXPECT_NE(r.output.find("\n0.001,"), std::string::npos) << r.output.substr(0, 300);
+    } else {
+      EXPECT_EQ(r.code, 2);
+      EXPECT_NE(r.output.find("<stdin>:2: line longer than 1 MiB"), std::string::npos)
+          << r.output.substr(0, 300);
+    }
+  }
+  fs::remove_all(dir);
+}
+
 /// The `observer:` section of a config (gains, filters, thresholds).
 std::string observer_section(const fs::path& p) {
   const std::string s = slurp(p);

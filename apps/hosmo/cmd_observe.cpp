@@ -392,7 +392,7 @@ void add_observe(CLI::App& app, Action& action) {
 
 namespace {
 
-/// The longest stream line read (1 MiB): a row of a log is a few hundred
+/// The longest stream line read (1 MiB, its '\n' not counted): a row of a log is a few hundred
 /// bytes, and a stream without line ends (a device such as /dev/zero, or a
 /// binary file) must not fill the memory.
 constexpr std::streamsize kMaxStreamLine = 1 << 20;
@@ -413,7 +413,7 @@ class StdinLines {
       const auto* nl = static_cast<const char*>(std::memchr(first, '\n', end_ - begin_));
       if (nl || (eof_ && begin_ < end_)) {
         const char* last = nl ? nl : buf_.data() + end_;
-        if (last - first >= kMaxStreamLine) break;
+        if (last - first > kMaxStreamLine) break;
         line.assign(first, last);
         begin_ = nl ? static_cast<std::size_t>(nl + 1 - buf_.data()) : end_;
         if (line.find('\0') != std::string::npos)
@@ -421,7 +421,7 @@ class StdinLines {
         return true;
       }
       if (eof_) return false;
-      if (end_ - begin_ >= static_cast<std::size_t>(kMaxStreamLine)) break;
+      if (end_ - begin_ > static_cast<std::size_t>(kMaxStreamLine)) break;  // no '\n' in it
       std::memmove(buf_.data(), first, end_ - begin_);
       end_ -= begin_;
       begin_ = 0;
