@@ -630,6 +630,17 @@ void append_until_eof(int fd, std::string& s) {
     s.append(buf.data(), static_cast<std::size_t>(n));
 }
 
+/// The COMAU model identified from the bundled excitation into `dir`, and
+/// `export`'s rule-based observer from it into `obs`.
+void export_comau_observer(const fs::path& dir, const std::string& obs) {
+  const std::string m = (dir / "m.yaml").string();
+  ASSERT_EQ(run("identify -q --robot " + config("configs/robots/comau_smart3.yaml") + " --out " +
+                m + " " + config("datasets/comau/excitation.csv"))
+                .code,
+            0);
+  ASSERT_EQ(run("export -q --model " + m + " --out " + obs).code, 0);
+}
+
 /// No temporary file left in `dir`.
 void expect_no_temporaries(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir))
@@ -729,13 +740,9 @@ TEST(Cli, IdentifyAndPredictReadALogFromStandardInput) {
 // rows it sent are written, then signals.
 TEST(Cli, AnInterruptedStreamKeepsItsRows) {
   const fs::path dir = hosmo::test::scratch_dir("cli_sigint");
-  const std::string m = (dir / "m.yaml").string(), obs = (dir / "obs.yaml").string(),
-                    out = (dir / "diag.csv").string(), log = config("datasets/comau/paper_exp.csv");
-  ASSERT_EQ(run("identify -q --robot " + config("configs/robots/comau_smart3.yaml") + " --out " +
-                m + " " + config("datasets/comau/excitation.csv"))
-                .code,
-            0);
-  ASSERT_EQ(run("export -q --model " + m + " --out " + obs).code, 0);
+  const std::string obs = (dir / "obs.yaml").string(), out = (dir / "diag.csv").string(),
+                    log = config("datasets/comau/paper_exp.csv");
+  ASSERT_NO_FATAL_FAILURE(export_comau_observer(dir, obs));
   std::string head;  // the log's comments, header and 500 samples
   {
     std::ifstream in(log);
@@ -817,12 +824,8 @@ TEST(Cli, ALiveStreamWritesEachRowBeforeItsNextLineComes) {
   // out before the next line goes in (the stream reads what has arrived in
   // blocks and writes its rows before it waits).
   const fs::path dir = hosmo::test::scratch_dir("cli_live");
-  const std::string m = (dir / "m.yaml").string(), obs = (dir / "obs.yaml").string();
-  ASSERT_EQ(run("identify -q --robot " + config("configs/robots/comau_smart3.yaml") + " --out " +
-                m + " " + config("datasets/comau/excitation.csv"))
-                .code,
-            0);
-  ASSERT_EQ(run("export -q --model " + m + " --out " + obs).code, 0);
+  const std::string obs = (dir / "obs.yaml").string();
+  ASSERT_NO_FATAL_FAILURE(export_comau_observer(dir, obs));
   std::vector<std::string> lines;  // the log's header and its first 5 samples
   {
     std::ifstream in(config("datasets/comau/paper_exp.csv"));
@@ -897,12 +900,8 @@ TEST(Cli, ALiveStreamWritesEachRowBeforeItsNextLineComes) {
 
 TEST(Cli, AStreamLineOfOneMebibyteIsReadAndALongerOneIsRefused) {
   const fs::path dir = hosmo::test::scratch_dir("cli_long_line");
-  const std::string m = (dir / "m.yaml").string(), obs = (dir / "obs.yaml").string();
-  ASSERT_EQ(run("identify -q --robot " + config("configs/robots/comau_smart3.yaml") + " --out " +
-                m + " " + config("datasets/comau/excitation.csv"))
-                .code,
-            0);
-  ASSERT_EQ(run("export -q --model " + m + " --out " + obs).code, 0);
+  const std::string obs = (dir / "obs.yaml").string();
+  ASSERT_NO_FATAL_FAILURE(export_comau_observer(dir, obs));
   // A sample whose first field is padded with blanks (which a field may
   // have) to a line of exactly 2^20 characters, then one character more.
   const std::string header = "t,q1,q2,q3,tau1,tau2,tau3\n";

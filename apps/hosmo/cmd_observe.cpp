@@ -398,16 +398,17 @@ namespace {
 constexpr std::streamsize kMaxStreamLine = 1 << 20;
 
 /// Standard input in blocks of what has arrived (read(2)), split into
-/// lines.  The stream writes its rows when no whole line is left in the
-/// block, before the read that may wait: a live stream's row is written as
-/// soon as its line is processed, and a log piped in whole is written a
-/// block at a time instead of a system call per row.
+/// lines.  `before_wait` runs before each read, which may wait: the stream
+/// writes its pending rows there, so a live stream's row is written as soon
+/// as its line is processed, and a log piped in whole is written a block at
+/// a time instead of a system call per row.
 class StdinLines {
  public:
   /// Line `line_no` (without its '\n') into `line`; false at the end of the
   /// input or when a stop signal interrupted the wait for it.  A line past
   /// kMaxStreamLine or with a NUL byte is an error.
-  bool next(std::string& line, long line_no) {
+  template <class BeforeWait>
+  bool next(std::string& line, long line_no, BeforeWait&& before_wait) {
     for (;;) {
       const char* first = buf_.data() + begin_;
       const auto* nl = static_cast<const char*>(std::memchr(first, '\n', end_ - begin_));
@@ -426,6 +427,7 @@ class StdinLines {
       end_ -= begin_;
       begin_ = 0;
       if (buf_.size() - end_ < kBlock) buf_.resize(buf_.size() + kBlock);
+      before_wait();
       const ssize_t got = ::read(STDIN_FILENO, buf_.data() + end_, buf_.size() - end_);
       if (got > 0) {
         end_ += static_cast<std::size_t>(got);
@@ -440,11 +442,6 @@ class StdinLines {
     }
     throw InputError::at("<stdin>", line_no, "",
                          "line longer than 1 MiB: not a CSV log (binary data, or no line ends?)");
-  }
-  /// True when a whole line is already here: next() will not wait.
-  [[nodiscard]] bool line_waiting() const noexcept {
-    return std::memchr(buf_.data() + begin_, '\n', end_ - begin_) != nullptr ||
-           (eof_ && begin_ < end_);
   }
 
  private:
@@ -470,7 +467,7 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
   std::string line;
   StdinLines lines;
   long line_no = 0;
-  while (!stream.has_header() && lines.next(line, line_no + 1) && stop_signal() == 0)
+  while (!stream.has_header() && lines.next(line, line_no + 1, [] {}) && stop_signal() == 0)
     stream.feed(line, ++line_no);
   if (stop_signal() != 0) return 128 + stop_signal();  // nothing written yet
   if (!stream.has_header())
@@ -501,9 +498,7 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
       buf.clear();
     };
     try {
-      for (;;) {
-        if (!lines.line_waiting()) flush();  // the next line may have to be waited for
-        if (!lines.next(line, line_no + 1)) break;
+      while (lines.next(line, line_no + 1, flush)) {
         if (stop_signal() != 0) break;  // the line the signal cut into is not read
         const LogStream::Line kind = stream.feed(line, ++line_no);
         if (kind == LogStream::Line::non_finite) {
