@@ -577,6 +577,21 @@ TEST(Cli, ExportObserveEvaluateAndStream) {
                           "bridged from the next sample)"),
             std::string::npos)
       << r.output;
+  // On one pipe (stdout and stderr together, as on a terminal), the notice
+  // comes after the row of the sample before it and before the next one's;
+  // it once came first, with the rows of its block written after it.
+  r = run("observe -q --on-nonfinite skip --config " + obs + " --out - - < " + nan_log);
+  ASSERT_EQ(r.code, 0) << r.output.substr(0, 400);
+  {
+    const std::size_t before = r.output.find("\n0.498,"), notice = r.output.find(":506: non-f"),
+                      after = r.output.find("\n0.5,");
+    ASSERT_NE(before, std::string::npos);
+    ASSERT_NE(notice, std::string::npos);
+    ASSERT_NE(after, std::string::npos);
+    EXPECT_LT(before, notice);
+    EXPECT_LT(notice, after);
+    EXPECT_EQ(r.output.rfind('\n', notice), r.output.find('\n', before + 1)) << "not the next line";
+  }
   const std::string skipped = slurp(skip_diag), whole = slurp(diag);
   EXPECT_EQ(std::count(skipped.begin(), skipped.end(), '\n') + 1,
             std::count(whole.begin(), whole.end(), '\n'));

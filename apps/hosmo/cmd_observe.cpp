@@ -33,24 +33,55 @@ namespace hosmo::cli {
 
 namespace {
 
-CsvTable diagnosis_table(const Diagnosis& d, const std::vector<std::string>& comments,
-                         double sample_time) {
-  CsvTable t;
-  t.comments = comments;
-  t.time_decimals = grid_decimals(sample_time);
+/// The diagnosis file's comment lines and header row (docs/formats.md), the
+/// same for a log file and a stream.
+std::string diagnosis_head(int n, const std::string& config, const std::string& log) {
+  std::string h = "# format: hosmo-diagnosis/1\n# config: " + config + "\n# log: " + log + "\nt";
+  for (int i = 1; i <= n; ++i) h += ",alarm" + std::to_string(i);
+  for (int i = 1; i <= n; ++i) h += ",fault_est" + std::to_string(i);
+  h += '\n';
+  return h;
+}
+
+/// One diagnosis row, the same bytes in file and stream mode: the stamp, n
+/// alarms as 0 or 1, n fault estimates (finite: the caller checked them).
+template <class Alarm>
+void append_diagnosis_row(std::string& out, double t, int decimals, int n, const Alarm* alarm,
+                          const double* estimate) {
+  append_stamp(out, t, decimals);
+  for (int i = 0; i < n; ++i) out += alarm[i] ? ",1" : ",0";
+  for (int i = 0; i < n; ++i) {
+    out += ',';
+    append_number(out, estimate[i]);
+  }
+  out += '\n';
+}
+
+/// Writes a log file's diagnosis from its matrices (no copy into a table).
+/// A non-finite value is refused before the first byte, as write_csv does,
+/// so the file keeps its old content.
+void write_diagnosis(const std::string& path, const Diagnosis& d, const std::string& config,
+                     const std::string& log, double sample_time) {
+  const int n = static_cast<int>(d.fault_estimate.rows());
   const long m = d.t.size();
-  t.add("t", std::vector<double>(d.t.data(), d.t.data() + m));
-  for (long i = 0; i < d.alarm.rows(); ++i) {
-    std::vector<double> c(static_cast<std::size_t>(m));
-    for (long k = 0; k < m; ++k) c[static_cast<std::size_t>(k)] = d.alarm(i, k);
-    t.add("alarm" + std::to_string(i + 1), c);
-  }
-  for (long i = 0; i < d.fault_estimate.rows(); ++i) {
-    std::vector<double> c(static_cast<std::size_t>(m));
-    for (long k = 0; k < m; ++k) c[static_cast<std::size_t>(k)] = d.fault_estimate(i, k);
-    t.add("fault_est" + std::to_string(i + 1), c);
-  }
-  return t;
+  for (long k = 0; k < m; ++k)
+    for (int i = 0; i < n; ++i) {
+      const double v = d.fault_estimate(i, k);
+      if (std::isfinite(v)) continue;
+      std::string at = "column 'fault_est" + std::to_string(i + 1) + "', data row " +
+                       std::to_string(k + 1) + " (t = ";
+      append_number(at, d.t(k));
+      throw std::runtime_error("refusing to write a non-finite value (" +
+                               std::string(std::isnan(v) ? "NaN" : "infinity") + ") in " + at +
+                               "): the computation diverged on this input");
+    }
+  const int decimals = grid_decimals(sample_time);
+  write_csv_rows(path, diagnosis_head(n, config, log), static_cast<std::size_t>(m),
+                 [&](std::string& out, std::size_t r) {
+                   const long k = static_cast<long>(r);
+                   append_diagnosis_row(out, d.t(k), decimals, n, d.alarm.col(k).data(),
+                                        d.fault_estimate.col(k).data());
+                 });
 }
 
 }  // namespace
@@ -370,10 +401,7 @@ void add_observe(CLI::App& app, Action& action) {
           check_sample_times(log, c.robot, c.sample_time);
           return replay(c, log);
         }();
-        write_csv(o->out,
-                  diagnosis_table(
-                      d, {"format: hosmo-diagnosis/1", "config: " + o->config, "log: " + o->log},
-                      c.sample_time));
+        write_diagnosis(o->out, d, o->config, o->log, c.sample_time);
         if (!o->quiet)
           print_observe_summary(static_cast<long>(d.t.size()), alarm_onsets(d, o->warmup),
                                 d.t.size() > 0 ? d.t(0) : 0.0, o->warmup, o->out);
@@ -472,14 +500,8 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
   if (stop_signal() != 0) return 128 + stop_signal();  // nothing written yet
   if (!stream.has_header())
     throw InputError::at("<stdin>", 0, "", "no header row: the stream is empty");
-  {
-    // The file form's tag, so that a saved stream reads back as a diagnosis.
-    std::string h = "# format: hosmo-diagnosis/1\n# config: " + config_path + "\n# log: -\nt";
-    for (int i = 1; i <= n; ++i) h += ",alarm" + std::to_string(i);
-    for (int i = 1; i <= n; ++i) h += ",fault_est" + std::to_string(i);
-    h += '\n';
-    out.write(h);
-  }
+  // The file form's tag, so that a saved stream reads back as a diagnosis.
+  out.write(diagnosis_head(n, config_path, "-"));
   return with_model(c.robot, [&](const auto& arm) -> int {
     using Arm = std::decay_t<decltype(arm)>;
     constexpr int N = Arm::kJoints;
@@ -490,9 +512,11 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
     std::string buf;
     // The summary's onsets, counted as the file form's alarm_onsets().
     AlarmOnsetCounter onsets(summary_warmup);
-    // Every row processed is written before the stream waits for input, and
-    // before it ends, on an error too (a consumer of '-' or a FIFO gets each
-    // row that was processed, as with a write per row).
+    // Every row processed is written before the stream waits for input,
+    // before a notice on stderr (so that, on one terminal or in one file,
+    // a notice follows the rows of the samples before it), and before it
+    // ends, on an error too (a consumer of '-' or a FIFO gets each row that
+    // was processed, as with a write per row).
     const auto flush = [&] {
       if (!buf.empty()) out.write(buf);
       buf.clear();
@@ -502,14 +526,12 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
         if (stop_signal() != 0) break;  // the line the signal cut into is not read
         const LogStream::Line kind = stream.feed(line, ++line_no);
         if (kind == LogStream::Line::non_finite) {
+          flush();  // a notice comes after the rows of the samples before it
           std::fprintf(
               stderr, "observe: <stdin>:%ld: non-finite sample in field '%s' %s\n", line_no,
               stream.bad_field().c_str(),
               stop_on_bad ? "(stopping)" : "(skipped: its period is bridged from the next sample)");
-          if (stop_on_bad) {
-            flush();
-            return 2;
-          }
+          if (stop_on_bad) return 2;
           continue;
         }
         if (kind != LogStream::Line::sample) continue;
@@ -524,25 +546,17 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
         q_prev = q;
         tau_prev = tau;
         if (dg.step(q, tau) == ObserverStatus::diverged) {
+          flush();
           std::fprintf(stderr, "observe: <stdin>:%ld: observer diverged, reset\n", line_no);
           dg.reset(q);
         }
         onsets.add(stream.t(), dg.alarms());
-        const std::size_t row = buf.size();
-        append_stamp(buf, stream.t(), decimals);
-        for (int i = 0; i < N; ++i) buf += dg.alarms()(i) ? ",1" : ",0";
-        for (int i = 0; i < N; ++i) {
-          const double e = dg.fault_estimate()(i);
-          if (!std::isfinite(e)) {
-            buf.resize(row);
-            throw std::runtime_error("<stdin>:" + std::to_string(line_no) +
-                                     ": the fault estimate is not finite; refusing to write it "
-                                     "(non-finite)");
-          }
-          buf += ',';
-          append_number(buf, e);
-        }
-        buf += '\n';
+        if (!all_finite(dg.fault_estimate()))
+          throw std::runtime_error("<stdin>:" + std::to_string(line_no) +
+                                   ": the fault estimate is not finite; refusing to write it "
+                                   "(non-finite)");
+        append_diagnosis_row(buf, stream.t(), decimals, N, dg.alarms().data(),
+                             dg.fault_estimate().data());
         if (buf.size() >= (1u << 16)) flush();
       }
     } catch (...) {

@@ -392,23 +392,30 @@ std::string format_csv(const CsvTable& table) {
 
 void write_csv(const std::string& path, const CsvTable& table) {
   check_finite(table);
+  std::string head;
+  append_header(head, table);
+  write_csv_rows(path, head, table.rows(),
+                 [&](std::string& out, std::size_t r) { append_rows(out, table, r, r + 1); });
+}
+
+void write_csv_rows(const std::string& path, std::string_view head, std::size_t rows,
+                    const std::function<void(std::string&, std::size_t)>& append_row) {
   // A few thousand rows at a time through one buffer: a 300 s log's text is
   // tens of megabytes, which formatted whole would be as many megabytes of
   // fresh memory to fault in, and a copy.
-  constexpr std::size_t kRows = 4096;
+  constexpr std::size_t kRows = 4096, kFlush = 1 << 18;
   std::string buf;
-  buf.reserve(kRows * (table.columns.size() * 25 + 1) + 256);
-  append_header(buf, table);
+  buf.reserve(kFlush + (1 << 16));
+  buf += head;
   OutputFile f(path);
-  const std::size_t n = table.rows();
-  std::size_t r0 = 0;
-  do {
-    const std::size_t r1 = std::min(n, r0 + kRows);
-    append_rows(buf, table, r0, r1);
-    f.write(buf);
-    buf.clear();
-    r0 = r1;
-  } while (r0 < n);
+  for (std::size_t r = 0; r < rows; ++r) {
+    append_row(buf, r);
+    if ((r + 1) % kRows == 0 || buf.size() >= kFlush) {
+      f.write(buf);
+      buf.clear();
+    }
+  }
+  f.write(buf);
   f.commit();
 }
 

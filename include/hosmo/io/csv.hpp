@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -100,6 +101,15 @@ std::string format_csv(const CsvTable& table);
 /// place), formatting a few thousand rows at a time.  A non-finite value
 /// throws as format_csv does, before anything is written.
 void write_csv(const std::string& path, const CsvTable& table);
+
+/// Writes `head` (comment lines and the header row, each ending in '\n')
+/// and then rows 0 .. rows − 1, each appended by `append_row(buffer, r)`, to
+/// `path` under the output policy, a few thousand rows at a time, and
+/// commits.  write_csv's writer for data that is not a CsvTable (observe's
+/// diagnosis, written from its matrices without a copy); the caller checks
+/// its values first.
+void write_csv_rows(const std::string& path, std::string_view head, std::size_t rows,
+                    const std::function<void(std::string&, std::size_t)>& append_row);
 
 /// Writes `content` to `path` under the output policy (hosmo/io/output.hpp):
 /// regular files atomically, devices and FIFOs in place, "-" to standard
