@@ -778,6 +778,30 @@ TEST(Tuner, AlsoLocalAddsTheSearchOfGlobalNoneAndLeavesTheMainOne) {
   EXPECT_FALSE(before_local.local_is_start);
   EXPECT_EQ(before_local.local_score.objective, before_local.history.front());
   EXPECT_NE(before_local.local.threshold, before_local.start.threshold);
+  // The candidate is the start itself when neither the local search (here
+  // stopped before it ran) nor row 1 is below the start: row 1 given back
+  // above it (a replayed row's objective is what the search sees there).
+  // It is the start bit for bit, so that a hold-out reuses the start's score.
+  {
+    TuneReplay h = replay_of(main, 60);
+    h.objective[0] = 2 * main.start_score.objective;
+    asked = 0;
+    const TuneResult r = run_tune(
+        f, 2, 60, 5, [&] { return ++asked > 60; }, &h, also);
+    ASSERT_EQ(r.evaluations, 60);
+    EXPECT_EQ(r.replayed, 60);
+    EXPECT_EQ(r.local_evaluations, 0);
+    EXPECT_TRUE(r.has_local);
+    EXPECT_TRUE(r.local_is_start);
+    EXPECT_EQ(r.local.threshold, r.start.threshold);
+    EXPECT_EQ(r.local.alpha, r.start.alpha);
+    EXPECT_EQ(r.local.lambda, r.start.lambda);
+    EXPECT_EQ(r.local_score.objective, r.start_score.objective);
+    EXPECT_EQ(r.local_margin, Eigen::VectorXd(Eigen::Vector3d::Constant(1.2)));
+    // The main search's best is untouched: row 1 was not its best.
+    EXPECT_FALSE(r.best_is_start);
+    EXPECT_EQ(r.best_score.objective, main.best_score.objective);
+  }
   // The flags say whether a config is the start, for a hold-out to reuse its score.
   EXPECT_FALSE(both.best_is_start);
   EXPECT_FALSE(both.local_is_start);
