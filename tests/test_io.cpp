@@ -618,35 +618,53 @@ TEST(NumberPolicy, FormatRefusesNonFiniteValues) {
 
 TEST(NumberPolicy, CsvRowFieldsReadAsParseNumberReadsThem) {
   // The row parser reads a plain number without parse_number's blank and
-  // sign handling: every field must still read as parse_number reads it.
-  const std::vector<std::string> names = {"a", "b"};
-  const std::vector<long> slot = {0, 1};
+  // sign handling, and without looking for the field's comma first: every
+  // field must still read as parse_number reads it, first, in the middle
+  // (beside a column that is not read) and last in its row.
+  const std::vector<std::string> names = {"a", "b", "c"};
+  const std::vector<long> slot = {0, -1, 1};
   for (const std::string f :
        {"1.5",   "-0",     "0",   "+2",   " 3",     "4 ",     "\t5",
         "+ 6",   "-.5e-3", ".5",  "5.",   "1e-999", "4e-320", "1.7976931348623157e308",
         "1e999", "-1e999", "nan", "-inf", "0x10",   "1e3x",   "",
-        "1.5e",  "1_0",    "--1", "+-1",  "1,5"}) {
+        "1.5e",  "1_0",    "--1", "+-1",  "1,5",    "1.5\r",  "1e+",
+        "7e1,"}) {
     double want = 0;
     const NumberError e = parse_number(f, want);
-    double out[2] = {-7, -7};
-    const std::string row = f + ",8";
-    if (f == "1,5") {  // a comma is a field's end: three fields for two names
-      expect_input_error([&] { (void)parse_csv_row(row, names, slot, out, "s", 2); },
-                         {"s:2", "more fields"});
-      continue;
-    }
-    if (e == NumberError::none) {
-      EXPECT_EQ(parse_csv_row(row, names, slot, out, "s", 2), -1) << f;
-      EXPECT_EQ(std::memcmp(&out[0], &want, sizeof want), 0) << "'" << f << "': " << out[0];
-      EXPECT_EQ(out[1], 8.0) << f;
-    } else {
-      expect_input_error([&] { (void)parse_csv_row(row, names, slot, out, "s", 2); },
-                         {"s:2", "field 'a'", number_rule(e, f)});
-      if (e == NumberError::not_finite) {
-        EXPECT_EQ(parse_csv_row(row, names, slot, out, "s", 2, true), 0) << f;
+    for (const int at : {0, 2}) {  // field a (first), field c (last)
+      const std::string row = at == 0 ? f + ",x,8" : "8,x," + f;
+      const std::string name = at == 0 ? "a" : "c";
+      const std::string where = "'" + f + "' as field " + name;
+      double out[2] = {-7, -7};
+      const double& got = out[at == 0 ? 0 : 1];
+      const double& other = out[at == 0 ? 1 : 0];
+      if (f.find(',') != std::string::npos) {  // a comma is a field's end: one field too many
+        expect_input_error([&] { (void)parse_csv_row(row, names, slot, out, "s", 2); },
+                           {"s:2", "more fields"});
+        continue;
+      }
+      if (f == "1.5\r" && at == 2) {  // a CRLF line's '\r' is not part of its last field
+        EXPECT_EQ(parse_csv_row(row, names, slot, out, "s", 2), -1);
+        EXPECT_EQ(got, 1.5);
+        continue;
+      }
+      if (e == NumberError::none) {
+        EXPECT_EQ(parse_csv_row(row, names, slot, out, "s", 2), -1) << where;
+        EXPECT_EQ(std::memcmp(&got, &want, sizeof want), 0) << where << ": " << got;
+        EXPECT_EQ(other, 8.0) << where;
+      } else {
+        expect_input_error([&] { (void)parse_csv_row(row, names, slot, out, "s", 2); },
+                           {"s:2", "field '" + name + "'", number_rule(e, f)});
+        if (e == NumberError::not_finite) {
+          EXPECT_EQ(parse_csv_row(row, names, slot, out, "s", 2, true), at) << where;
+        }
       }
     }
   }
+  // A row cut short after a field that is read: the count of its fields.
+  double out[2] = {-7, -7};
+  expect_input_error([&] { (void)parse_csv_row("1.5", names, slot, out, "s", 3); },
+                     {"s:3", "field 'a'", "row has 1 fields, header has 3"});
 }
 
 TEST(NumberPolicy, WriteCsvIsFormatCsvWrittenInPiecesAndRefusesNonFiniteFirst) {

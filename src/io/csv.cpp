@@ -179,8 +179,25 @@ long parse_csv_row(std::string_view line, const std::vector<std::string>& names,
   long nonfinite = -1;
   std::size_t p = 0;
   for (std::size_t c = 0; c < ncol; ++c) {
-    const std::size_t comma = line.find(',', p);
     const bool last = (c + 1 == ncol);
+    if (slot[c] >= 0 && p < line.size()) {
+      // The common field, a finite number with nothing around it, is
+      // parse_number's result without its blank and sign handling; from_chars
+      // stops at the field's end, so the comma is not searched for first.
+      const char* first = line.data() + p;
+      const char* end = line.data() + line.size();
+      if (*first != ' ' && *first != '\t' && *first != '+') {
+        double v = 0.0;
+        const auto [ptr, ec] = std::from_chars(first, end, v);
+        if (ec == std::errc() && std::isfinite(v) &&
+            (last ? ptr == end : ptr != end && *ptr == ',')) {
+          out[slot[c]] = v;
+          p = static_cast<std::size_t>(ptr - line.data()) + 1;
+          continue;
+        }
+      }
+    }
+    const std::size_t comma = line.find(',', p);
     if (!last && comma == std::string_view::npos)
       throw InputError::at(
           source, line_no, names[c],
@@ -192,18 +209,6 @@ long parse_csv_row(std::string_view line, const std::vector<std::string>& names,
       const std::string_view field =
           line.substr(p, comma == std::string_view::npos ? std::string_view::npos : comma - p);
       double v = 0.0;
-      // The common field, a finite number with nothing around it, is
-      // parse_number's result without its blank and sign handling.
-      const char* first = field.data();
-      const char* end = first + field.size();
-      if (first != end && *first != ' ' && *first != '\t' && *first != '+') {
-        const auto [ptr, ec] = std::from_chars(first, end, v);
-        if (ec == std::errc() && ptr == end && std::isfinite(v)) {
-          out[slot[c]] = v;
-          p = comma + 1;
-          continue;
-        }
-      }
       const NumberError e = parse_number(field, v);
       if (e == NumberError::not_finite && allow_nonfinite) {
         if (nonfinite < 0) nonfinite = static_cast<long>(c);
