@@ -411,9 +411,11 @@ TEST(SpatialReplay, ATuningRunHasTheLostSamplesOfTheLogSimulateWrites) {
 // 10 % of their joint's torque limit.  The Super-Twisting observer (fixed
 // thresholds) and the momentum observer (the motion-dependent threshold,
 // tune --decision motion) are bundled: they meet these targets.  Tuned the
-// same way, the Sub-Optimal observer finds joint 6's fault after 30 ms,
-// with two false alarms (docs/spatial.md, with what was tried against it).
-// Tracker #12 stays open for it.
+// same way, the Sub-Optimal observer's best configs so far (--also-local,
+// fixed or motion-dependent thresholds) find joint 2's and joint 6's faults
+// after 22.9–24.4 ms, without false alarms; the default search's finds
+// joint 6's after 29.7 ms, with two (docs/spatial.md, with what was tried
+// against it).  Tracker #12 stays open for it.
 class PandaFaultRun : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(PandaFaultRun, EveryAbruptFaultIsFoundOnItsJointWithin20msWithoutFalseAlarms) {
