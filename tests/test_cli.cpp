@@ -2047,6 +2047,17 @@ TEST(Cli, BadInputTableEveryVerb) {
        "<stdin>:42: binary data (a NUL byte)"},
       {"identify --robot " + comau + " --out OUT " + file("l_still.csv", header + still),
        "rank deficient"},
+      // no header: an empty log, and one of comments alone (it was "the file is empty")
+      {"observe --config " + observer + " --out OUT " + file("l_empty.csv", ""),
+       "l_empty.csv: no header row: the file is empty"},
+      {"observe --config " + observer + " --out OUT " + file("l_comments.csv", "# a\n\n# b\n"),
+       "l_comments.csv: no header row: the file has 3 line(s), all of them comments ('#') or "
+       "empty"},
+      {"observe --config " + observer + " --out OUT - < " + (dir / "l_comments.csv").string(),
+       "<stdin>: no header row: the stream ended after 3 line(s), all of them comments ('#') or "
+       "empty"},
+      {"observe --config " + observer + " --out OUT - < /dev/null",
+       "<stdin>: no header row: the stream is empty"},
 
       // --- messages
       {"observe --out OUT --config " + (dir / "o_gain.yaml").string() + " " + good_log,

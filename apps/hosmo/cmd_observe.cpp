@@ -499,7 +499,11 @@ int stream_observe(const ObserverConfig& c, const std::string& out_path, bool st
     stream.feed(line, ++line_no);
   if (stop_signal() != 0) return 128 + stop_signal();  // nothing written yet
   if (!stream.has_header())
-    throw InputError::at("<stdin>", 0, "", "no header row: the stream is empty");
+    throw InputError::at("<stdin>", 0, "",
+                         line_no == 0
+                             ? std::string("no header row: the stream is empty")
+                             : "no header row: the stream ended after " + std::to_string(line_no) +
+                                   " line(s), all of them comments ('#') or empty");
   // The file form's tag, so that a saved stream reads back as a diagnosis.
   out.write(diagnosis_head(n, config_path, "-"));
   return with_model(c.robot, [&](const auto& arm) -> int {

@@ -293,10 +293,14 @@ CsvTable parse_csv(std::string_view text, const std::string& source,
     (void)parse_csv_row(line, t.header, slot, row.data(), source, line_no);
     for (std::size_t c = 0; c < row.size(); ++c) t.values[c].push_back(row[c]);
   }
-  if (!have_header)
+  if (!have_header) {
+    const std::string what = source == "<stdin>" ? "standard input" : "the file";
     throw InputError::at(source, 0, "",
-                         source == "<stdin>" ? "no header row: standard input is empty"
-                                             : "no header row: the file is empty");
+                         line_no == 0
+                             ? "no header row: " + what + " is empty"
+                             : "no header row: " + what + " has " + std::to_string(line_no) +
+                                   " line(s), all of them comments ('#') or empty");
+  }
   return t;
 }
 
