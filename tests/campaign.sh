@@ -226,7 +226,9 @@ victim=$(find k_run/items -mindepth 1 -maxdepth 1 -type d | sort | tail -1)
 retuned_after_edit "$victim" 10 nan "holdout_objective: 'nan' is not a finite"
 # An evaluation count that is not a count (1e30 passed as a number).
 retuned_after_edit "$victim" 9 1e30 "evaluations: '1e30' is not a count"
-echo "campaign.sh: a finished item with a cut row.tsv, a NaN or a count of 1e30 in it is tuned again, same tables"
+# Nor is a count of runs over the limits (field 20).
+retuned_after_edit "$victim" 20 2.5 "runs_over_limits: '2.5' is not a count of runs"
+echo "campaign.sh: a finished item with a cut row.tsv, a NaN or a count of 1e30 or 2.5 in it is tuned again, same tables"
 # Killed during an item: the item's last checkpoint (items/ITEM/history.csv)
 # is given back to the rerun's search, which ends as the uninterrupted item.
 sed 's/seeds: \[1, 2\]/seeds: [1]/; s/observers: \[super_twisting, momentum\]/observers: [super_twisting]/' \
@@ -345,7 +347,32 @@ EOF
 "$hosmo" campaign data/campaign_limits.yaml --out limits_c 2> limits_c.err
 grep -q "(warning: $over of its simulated runs leave the robot's joint ranges or speeds)" limits_c.err ||
   fail "the campaign item does not say its $over runs over the limits: $(cat limits_c.err)"
-echo "campaign.sh: $over Panda runs over the joint limits, counted alike by tune (1 and 2 ranks), --json and campaign"
+# ...and so do its tables (once said on stderr alone) and its item.json.
+col=$(head -2 limits_c/campaign.csv | tail -1 | tr ',' '\n' | grep -n '^runs_over_limits$' | cut -d: -f1)
+[ -n "$col" ] || fail "campaign.csv has no runs_over_limits column: $(head -2 limits_c/campaign.csv)"
+[ "$(tail -1 limits_c/campaign.csv | cut -d, -f"$col")" = "$over" ] ||
+  fail "campaign.csv's runs_over_limits is not $over: $(tail -1 limits_c/campaign.csv)"
+grep -q "\"runs_over_limits\": $over," limits_c/campaign.json || fail "campaign.json lacks the count $over"
+grep -q "\"runs_over_limits\": $over}" limits_c/items/000-*/item.json || fail "item.json lacks the count $over"
+grep -q "| $over |$" limits_c/campaign.md || fail "campaign.md's last column is not $over: $(cat limits_c/campaign.md)"
+# The planar COMAU campaign's runs have no joint limits to leave: 0 each.
+[ "$(tail -n +3 c_local/campaign.csv | cut -d, -f"$col" | sort -u)" = 0 ] ||
+  fail "the COMAU items' runs_over_limits are not all 0: $(cat c_local/campaign.csv)"
+# A finished item of the layout before that column (one field fewer in its
+# row.tsv) is kept, not tuned again; its count is unknown: empty.
+item=$(ls -d limits_c/items/000-*)
+awk -v c="$col" 'BEGIN { FS = OFS = "\t" } { for (i = c; i < NF; ++i) $i = $(i + 1); NF = NF - 1; print }' \
+  "$item/row.tsv" > row.old
+[ "$(awk -F'\t' '{ print NF }' row.old)" = "$(( $(awk -F'\t' '{ print NF }' "$item/row.tsv") - 1 ))" ] ||
+  fail "the old-layout row was not made"
+mv row.old "$item/row.tsv"
+"$hosmo" campaign data/campaign_limits.yaml --out limits_c 2> limits_old.err
+grep -q "items: 0 computed now, 1 already" limits_old.err ||
+  fail "an item of the older row layout was tuned again: $(cat limits_old.err)"
+[ "$(tail -1 limits_c/campaign.csv | cut -d, -f"$col")" = "" ] ||
+  fail "the older row's runs_over_limits is not empty: $(tail -1 limits_c/campaign.csv)"
+grep -q '"runs_over_limits": null' limits_c/campaign.json || fail "campaign.json: the unknown count is not null"
+echo "campaign.sh: $over Panda runs over the joint limits, counted alike by tune (1 and 2 ranks), --json, campaign's progress line, its tables and item.json; an item of the older row layout is kept"
 
 # --- 4. malformed campaign files -----------------------------------------
 bad() {  # bad NAME EXPECTED_MESSAGE_PART (the file is data/NAME.yaml)

@@ -58,6 +58,7 @@ enum Column : std::size_t {
   kMaxDelay,
   kMeanNrmse,
   kStartObjective,
+  kOverLimits,  // the item's simulated runs that leave the robot's joint ranges or speeds
   kError,
   kColumnCount
 };
@@ -67,7 +68,8 @@ const std::array<const char*, kColumnCount> kColumns = {
     "item",          "model",        "observer",   "decision",        "tuning_set",
     "seed",          "status",       "chosen",     "evaluations",     "holdout_objective",
     "violations",    "false_alarms", "missed",     "not_isolated",    "diverged",
-    "mean_delay_ms", "max_delay_ms", "mean_nrmse", "start_objective", "error"};
+    "mean_delay_ms", "max_delay_ms", "mean_nrmse", "start_objective", "runs_over_limits",
+    "error"};
 
 /// One item's row: the values of kColumns as text ("" for none).
 using Row = std::vector<std::string>;
@@ -185,6 +187,7 @@ std::string item_json(const CampaignItem& it, const std::string& key, const Row&
     j.end_object();
     j.raw("start_holdout_objective", row[kStartObjective].empty() ? "null" : row[kStartObjective]);
     j.integer("evaluations", std::stol(row[kEvaluations]));
+    j.raw("runs_over_limits", row[kOverLimits].empty() ? "null" : row[kOverLimits]);
   }
   j.end_object();
   return j.text() + "\n";
@@ -283,6 +286,7 @@ ItemResult run_item(const Campaign& c, const CampaignItem& it, const ModelFile& 
   r[kMaxDelay] = num(1000.0 * h.max_delay);
   r[kMeanNrmse] = num(h.mean_nrmse);
   r[kStartObjective] = num(s.start_holdout.objective);
+  r[kOverLimits] = std::to_string(s.runs_over_limits);
   if (comm.rank() == 0) {
     TunedInputs in;
     in.model = it.model;
@@ -317,13 +321,19 @@ std::string damage(const std::string& dir, const std::string& id, Row& r) {
   line.pop_back();
   if (line.find('\n') != std::string::npos) return "its row.tsv has more than one line";
   const auto fields = static_cast<std::size_t>(std::count(line.begin(), line.end(), '\t')) + 1;
-  if (fields != kColumnCount)
+  if (fields != kColumnCount && fields != kColumnCount - 1)
     return "its row.tsv has " + std::to_string(fields) + " fields, not " +
            std::to_string(kColumnCount);
   r = parse_row(line);
+  // A row of the layout before runs_over_limits (one field fewer): kept,
+  // with the count unknown (empty), instead of tuning the item again.
+  if (fields == kColumnCount - 1) {
+    r.pop_back();
+    r.insert(r.begin() + kOverLimits, std::string());
+  }
   if (r[kItem] != id) return "its row.tsv is of item '" + r[kItem] + "'";
   // The numbers go into the tables and campaign.json as they stand.
-  for (std::size_t c = kEvaluations; c <= kStartObjective; ++c) {
+  for (std::size_t c = kEvaluations; c <= kOverLimits; ++c) {
     double v = 0;
     if (const NumberError e = parse_number(r[c], v);
         e != NumberError::none && e != NumberError::empty)
@@ -333,11 +343,14 @@ std::string damage(const std::string& dir, const std::string& id, Row& r) {
     return "its row.tsv has status '" + r[kStatus] + "', not ok or failed";
   // A count (empty for a failed item): 1e30 or 2.5 went into the tables as
   // they stood.
-  if ((r[kStatus] == "ok" && r[kEvaluations].empty()) ||
-      !std::all_of(r[kEvaluations].begin(), r[kEvaluations].end(),
-                   [](char ch) { return ch >= '0' && ch <= '9'; }) ||
-      r[kEvaluations].size() > 18)
+  const auto is_count = [](const std::string& f) {
+    return f.size() <= 18 &&
+           std::all_of(f.begin(), f.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+  };
+  if ((r[kStatus] == "ok" && r[kEvaluations].empty()) || !is_count(r[kEvaluations]))
     return "its row.tsv's evaluations: '" + r[kEvaluations] + "' is not a count of evaluations";
+  if (!is_count(r[kOverLimits]))
+    return "its row.tsv's runs_over_limits: '" + r[kOverLimits] + "' is not a count of runs";
   if (r[kStatus] == "ok" && !is_file(dir + "/observer.yaml"))
     return "its observer.yaml is missing or not a file";
   return "";
@@ -388,13 +401,16 @@ void tally(const std::string& items_dir, const std::vector<CampaignItem>& items,
 }
 
 std::string markdown(const Campaign& c, const std::vector<Row>& rows) {
-  std::string md = "# Campaign " + c.name +
-                   "\n\nEach item's chosen config on its tuning set's hold-out runs (`hosmo "
-                   "campaign`, docs/campaigns.md). Delays in ms.\n\n";
+  std::string md =
+      "# Campaign " + c.name +
+      "\n\nEach item's chosen config on its tuning set's hold-out runs (`hosmo "
+      "campaign`, docs/campaigns.md). Delays in ms. Over limits: the item's simulated runs "
+      "that leave the robot's joint ranges or speeds (`hosmo tune --json` on its "
+      "inputs lists them).\n\n";
   md +=
       "| item | observer | decision | set | seed | status | chosen | hold-out J | violations | "
-      "false alarms | missed | mean delay | max delay | NRMSE |\n";
-  md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "false alarms | missed | mean delay | max delay | NRMSE | over limits |\n";
+  md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto fixed = [](const std::string& v, const char* fmt, double scale = 1.0) {
     if (v.empty()) return std::string("—");
     char b[64];
@@ -410,7 +426,8 @@ std::string markdown(const Campaign& c, const std::vector<Row>& rows) {
           (r[kViolations].empty() ? "—" : r[kViolations]) + " | " +
           (r[kFalseAlarms].empty() ? "—" : r[kFalseAlarms]) + " | " +
           (r[kMissed].empty() ? "—" : r[kMissed]) + " | " + fixed(r[kMeanDelay], "%.1f") + " | " +
-          fixed(r[kMaxDelay], "%.1f") + " | " + fixed(r[kMeanNrmse], "%.1f %%", 100.0) + " |\n";
+          fixed(r[kMaxDelay], "%.1f") + " | " + fixed(r[kMeanNrmse], "%.1f %%", 100.0) + " | " +
+          (r[kOverLimits].empty() ? "—" : r[kOverLimits]) + " |\n";
   }
   int best = -1;
   for (std::size_t i = 0; i < rows.size(); ++i)
