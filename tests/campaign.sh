@@ -226,8 +226,8 @@ victim=$(find k_run/items -mindepth 1 -maxdepth 1 -type d | sort | tail -1)
 retuned_after_edit "$victim" 10 nan "holdout_objective: 'nan' is not a finite"
 # An evaluation count that is not a count (1e30 passed as a number).
 retuned_after_edit "$victim" 9 1e30 "evaluations: '1e30' is not a count"
-# Nor is a count of runs over the limits (field 20).
-retuned_after_edit "$victim" 20 2.5 "runs_over_limits: '2.5' is not a count of runs"
+# Nor is a count of runs over the limits (field 21, the last).
+retuned_after_edit "$victim" 21 2.5 "runs_over_limits: '2.5' is not a count of runs"
 echo "campaign.sh: a finished item with a cut row.tsv, a NaN or a count of 1e30 or 2.5 in it is tuned again, same tables"
 # Killed during an item: the item's last checkpoint (items/ITEM/history.csv)
 # is given back to the rerun's search, which ends as the uninterrupted item.
@@ -352,7 +352,8 @@ col=$(head -2 limits_c/campaign.csv | tail -1 | tr ',' '\n' | grep -n '^runs_ove
 [ -n "$col" ] || fail "campaign.csv has no runs_over_limits column: $(head -2 limits_c/campaign.csv)"
 [ "$(tail -1 limits_c/campaign.csv | cut -d, -f"$col")" = "$over" ] ||
   fail "campaign.csv's runs_over_limits is not $over: $(tail -1 limits_c/campaign.csv)"
-grep -q "\"runs_over_limits\": $over," limits_c/campaign.json || fail "campaign.json lacks the count $over"
+grep -q "\"error\": \"\", \"runs_over_limits\": $over}" limits_c/campaign.json ||
+  fail "campaign.json lacks the count $over (its last key)"
 grep -q "\"runs_over_limits\": $over}" limits_c/items/000-*/item.json || fail "item.json lacks the count $over"
 grep -q "| $over |$" limits_c/campaign.md || fail "campaign.md's last column is not $over: $(cat limits_c/campaign.md)"
 # The planar COMAU campaign's runs have no joint limits to leave: 0 each.

@@ -58,18 +58,34 @@ enum Column : std::size_t {
   kMaxDelay,
   kMeanNrmse,
   kStartObjective,
-  kOverLimits,  // the item's simulated runs that leave the robot's joint ranges or speeds
   kError,
+  kOverLimits,  // the item's simulated runs that leave the robot's joint ranges or speeds: last,
+                // so that the columns of the tables before it keep their places
   kColumnCount
 };
 
 /// The columns' names (campaign.csv's header and the JSON keys).
-const std::array<const char*, kColumnCount> kColumns = {
-    "item",          "model",        "observer",   "decision",        "tuning_set",
-    "seed",          "status",       "chosen",     "evaluations",     "holdout_objective",
-    "violations",    "false_alarms", "missed",     "not_isolated",    "diverged",
-    "mean_delay_ms", "max_delay_ms", "mean_nrmse", "start_objective", "runs_over_limits",
-    "error"};
+const std::array<const char*, kColumnCount> kColumns = {"item",
+                                                        "model",
+                                                        "observer",
+                                                        "decision",
+                                                        "tuning_set",
+                                                        "seed",
+                                                        "status",
+                                                        "chosen",
+                                                        "evaluations",
+                                                        "holdout_objective",
+                                                        "violations",
+                                                        "false_alarms",
+                                                        "missed",
+                                                        "not_isolated",
+                                                        "diverged",
+                                                        "mean_delay_ms",
+                                                        "max_delay_ms",
+                                                        "mean_nrmse",
+                                                        "start_objective",
+                                                        "error",
+                                                        "runs_over_limits"};
 
 /// One item's row: the values of kColumns as text ("" for none).
 using Row = std::vector<std::string>;
@@ -324,16 +340,13 @@ std::string damage(const std::string& dir, const std::string& id, Row& r) {
   if (fields != kColumnCount && fields != kColumnCount - 1)
     return "its row.tsv has " + std::to_string(fields) + " fields, not " +
            std::to_string(kColumnCount);
+  // A row of the layout before runs_over_limits (one field fewer) is kept,
+  // with the count unknown (parse_row leaves it empty), instead of tuning
+  // the item again.
   r = parse_row(line);
-  // A row of the layout before runs_over_limits (one field fewer): kept,
-  // with the count unknown (empty), instead of tuning the item again.
-  if (fields == kColumnCount - 1) {
-    r.pop_back();
-    r.insert(r.begin() + kOverLimits, std::string());
-  }
   if (r[kItem] != id) return "its row.tsv is of item '" + r[kItem] + "'";
   // The numbers go into the tables and campaign.json as they stand.
-  for (std::size_t c = kEvaluations; c <= kOverLimits; ++c) {
+  for (std::size_t c = kEvaluations; c <= kStartObjective; ++c) {
     double v = 0;
     if (const NumberError e = parse_number(r[c], v);
         e != NumberError::none && e != NumberError::empty)
