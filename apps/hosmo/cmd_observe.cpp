@@ -65,16 +65,10 @@ void write_diagnosis(const std::string& path, const Diagnosis& d, const std::str
   const int n = static_cast<int>(d.fault_estimate.rows());
   const long m = d.t.size();
   for (long k = 0; k < m; ++k)
-    for (int i = 0; i < n; ++i) {
-      const double v = d.fault_estimate(i, k);
-      if (std::isfinite(v)) continue;
-      std::string at = "column 'fault_est" + std::to_string(i + 1) + "', data row " +
-                       std::to_string(k + 1) + " (t = ";
-      append_number(at, d.t(k));
-      throw std::runtime_error("refusing to write a non-finite value (" +
-                               std::string(std::isnan(v) ? "NaN" : "infinity") + ") in " + at +
-                               "): the computation diverged on this input");
-    }
+    for (int i = 0; i < n; ++i)
+      if (const double v = d.fault_estimate(i, k); !std::isfinite(v))
+        throw non_finite_write_error("fault_est" + std::to_string(i + 1),
+                                     static_cast<std::size_t>(k + 1), v, &d.t(k));
   const int decimals = grid_decimals(sample_time);
   write_csv_rows(path, diagnosis_head(n, config, log), static_cast<std::size_t>(m),
                  [&](std::string& out, std::size_t r) {

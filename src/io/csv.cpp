@@ -347,19 +347,13 @@ namespace {
 /// order (the row and column a reader of the file would meet first).
 void check_finite(const CsvTable& table) {
   const std::size_t n = table.rows();
+  const bool stamped = !table.columns.empty() && table.columns[0] == "t";
   for (std::size_t r = 0; r < n; ++r)
     for (std::size_t c = 0; c < table.columns.size(); ++c) {
       const double v = table.values[c][r];
-      if (std::isfinite(v)) continue;
-      std::string at = "column '" + table.columns[c] + "', data row " + std::to_string(r + 1);
-      if (table.columns[0] == "t") {
-        at += " (t = ";
-        append_number(at, table.values[0][r]);
-        at += ")";
-      }
-      throw std::runtime_error("refusing to write a non-finite value (" +
-                               std::string(std::isnan(v) ? "NaN" : "infinity") + ") in " + at +
-                               ": the computation diverged on this input");
+      if (!std::isfinite(v))
+        throw non_finite_write_error(table.columns[c], r + 1, v,
+                                     stamped ? &table.values[0][r] : nullptr);
     }
 }
 
@@ -390,6 +384,19 @@ void append_rows(std::string& out, const CsvTable& table, std::size_t r0, std::s
 
 }  // namespace
 
+std::runtime_error non_finite_write_error(const std::string& column, std::size_t row, double v,
+                                          const double* t) {
+  std::string at = "column '" + column + "', data row " + std::to_string(row);
+  if (t) {
+    at += " (t = ";
+    append_number(at, *t);
+    at += ")";
+  }
+  return std::runtime_error("refusing to write a non-finite value (" +
+                            std::string(std::isnan(v) ? "NaN" : "infinity") + ") in " + at +
+                            ": the computation diverged on this input");
+}
+
 std::string format_csv(const CsvTable& table) {
   check_finite(table);
   std::string out;
@@ -409,17 +416,17 @@ void write_csv(const std::string& path, const CsvTable& table) {
 
 void write_csv_rows(const std::string& path, std::string_view head, std::size_t rows,
                     const std::function<void(std::string&, std::size_t)>& append_row) {
-  // A few thousand rows at a time through one buffer: a 300 s log's text is
-  // tens of megabytes, which formatted whole would be as many megabytes of
-  // fresh memory to fault in, and a copy.
-  constexpr std::size_t kRows = 4096, kFlush = 1 << 18;
+  // A quarter of a megabyte at a time through one buffer: a 300 s log's
+  // text is tens of megabytes, which formatted whole would be as many
+  // megabytes of fresh memory to fault in, and a copy.
+  constexpr std::size_t kFlush = 1 << 18;
   std::string buf;
   buf.reserve(kFlush + (1 << 16));
   buf += head;
   OutputFile f(path);
   for (std::size_t r = 0; r < rows; ++r) {
     append_row(buf, r);
-    if ((r + 1) % kRows == 0 || buf.size() >= kFlush) {
+    if (buf.size() >= kFlush) {
       f.write(buf);
       buf.clear();
     }

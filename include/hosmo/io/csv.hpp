@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -98,13 +99,19 @@ std::string format_csv(const CsvTable& table);
 
 /// Writes format_csv(table) to `path` under the output policy
 /// (hosmo/io/output.hpp: regular files atomically, devices, FIFOs and "-" in
-/// place), formatting a few thousand rows at a time.  A non-finite value
+/// place), formatting a quarter of a megabyte at a time.  A non-finite value
 /// throws as format_csv does, before anything is written.
 void write_csv(const std::string& path, const CsvTable& table);
 
+/// The error that refuses to write the non-finite value `v` of `column`,
+/// data row `row` (from 1), at stamp `*t` when the data has one: the one
+/// wording of write_csv and of observe's diagnosis writer.
+[[nodiscard]] std::runtime_error non_finite_write_error(const std::string& column, std::size_t row,
+                                                        double v, const double* t = nullptr);
+
 /// Writes `head` (comment lines and the header row, each ending in '\n')
 /// and then rows 0 .. rows − 1, each appended by `append_row(buffer, r)`, to
-/// `path` under the output policy, a few thousand rows at a time, and
+/// `path` under the output policy, a quarter of a megabyte at a time, and
 /// commits.  write_csv's writer for data that is not a CsvTable (observe's
 /// diagnosis, written from its matrices without a copy); the caller checks
 /// its values first.
