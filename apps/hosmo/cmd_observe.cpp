@@ -481,7 +481,8 @@ class HeldRows {
       mem_ += bytes;
     } else {
       if (fd_ < 0) open_spill();
-      write_all(bytes.data(), bytes.size());
+      if (const int e = write_fully(fd_, bytes.data(), bytes.size()); e != 0)
+        fail(std::strerror(e));
       spilled_ += bytes.size();
     }
     bytes.clear();
@@ -514,15 +515,6 @@ class HeldRows {
       if (fd_ >= 0) ::unlink(name.c_str());
     }
     if (fd_ < 0) fail(std::strerror(errno));
-  }
-  void write_all(const char* p, std::size_t n) {
-    while (n > 0) {
-      const ssize_t put = ::write(fd_, p, n);
-      if (put < 0 && errno == EINTR) continue;
-      if (put <= 0) fail(put < 0 ? std::strerror(errno) : "no byte written");
-      p += put;
-      n -= static_cast<std::size_t>(put);
-    }
   }
   [[noreturn]] void fail(const char* why) const {
     throw std::runtime_error(

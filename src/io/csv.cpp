@@ -30,27 +30,30 @@ int CsvTable::find(std::string_view name) const {
   return -1;
 }
 
+void throw_missing_column(const std::string& source, const std::vector<std::string>& header,
+                          std::string_view name, std::string_view kind) {
+  throw InputError::at(
+      source, 0, std::string(name),
+      "required column is missing (header has: " +
+          [&] {
+            std::string s;
+            for (const auto& n : header) s += (s.empty() ? "" : ",") + n;
+            if (s.size() > 300) {  // cut at a character's start, not inside a UTF-8 one
+              std::size_t cut = 300;
+              while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;
+              s = s.substr(0, cut) + "... (" + std::to_string(s.size()) + " bytes)";
+            }
+            return s;
+          }() +
+          (kind.empty() ? std::string("; a log of another layout is mapped by the robot "
+                                      "file's log_columns)")
+                        : "; is it " + std::string(kind) + "?)"));
+}
+
 int CsvTable::require(std::string_view name, std::string_view kind) const {
   const int c = find(name);
-  if (c < 0)
-    throw InputError::at(
-        source, 0, std::string(name),
-        "required column is missing (header has: " +
-            [&] {
-              // The whole header, not only the columns kept (parse_csv's keep).
-              std::string s;
-              for (const auto& n : header.empty() ? columns : header)
-                s += (s.empty() ? "" : ",") + n;
-              if (s.size() > 300) {  // cut at a character's start, not inside a UTF-8 one
-                std::size_t cut = 300;
-                while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;
-                s = s.substr(0, cut) + "... (" + std::to_string(s.size()) + " bytes)";
-              }
-              return s;
-            }() +
-            (kind.empty() ? std::string("; a log of another layout is mapped by the robot "
-                                        "file's log_columns)")
-                          : "; is it " + std::string(kind) + "?)"));
+  // The whole header, not only the columns kept (parse_csv's keep).
+  if (c < 0) throw_missing_column(source, header.empty() ? columns : header, name, kind);
   return c;
 }
 

@@ -311,12 +311,7 @@ LogStream::Line LogStream::feed(std::string_view line, long line_no) {
     auto col = [&](const std::string& name) {
       for (std::size_t i = 0; i < names.size(); ++i)
         if (names[i] == name) return i;
-      if (file) {  // read_log's words: the column and the header there is
-        CsvTable table;
-        table.source = source_;
-        table.header = names;
-        (void)table.require(name);
-      }
+      if (file) throw_missing_column(source_, names, name);  // read_log's words
       throw InputError::at(source_, line_no, name,
                            "required column is missing from the stream header");
     };

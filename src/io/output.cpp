@@ -339,19 +339,22 @@ OutputFile::~OutputFile() {
   }
 }
 
-void OutputFile::write(std::string_view bytes) {
-  const char* p = bytes.data();
-  std::size_t left = bytes.size();
-  if (fd_ == STDOUT_FILENO) std::cout.flush();
-  while (left > 0) {
-    const ssize_t w = ::write(fd_, p, left);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      throw std::runtime_error(path_ + ": write failed: " + std::strerror(errno));
-    }
+int write_fully(int fd, const char* p, std::size_t n) noexcept {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w < 0) return errno;
+    if (w == 0) return EIO;
     p += w;
-    left -= static_cast<std::size_t>(w);
+    n -= static_cast<std::size_t>(w);
   }
+  return 0;
+}
+
+void OutputFile::write(std::string_view bytes) {
+  if (fd_ == STDOUT_FILENO) std::cout.flush();
+  if (const int e = write_fully(fd_, bytes.data(), bytes.size()); e != 0)
+    throw std::runtime_error(path_ + ": write failed: " + std::strerror(e));
 }
 
 void OutputFile::commit() {

@@ -38,6 +38,13 @@ struct CsvTable {
   void add(std::string name, std::vector<double> column);
 };
 
+/// The InputError of a required column missing from `header` (the file
+/// `source`'s), with the header in the message: CsvTable::require's, and
+/// the log stream's under the file rules.  `kind` as for require.
+[[noreturn]] void throw_missing_column(const std::string& source,
+                                       const std::vector<std::string>& header,
+                                       std::string_view name, std::string_view kind = {});
+
 /// The numeric-field policy of every reader (CSV in file and stream mode,
 /// and the YAML loaders): a number is finite and within ±1.8e308; NaN, an
 /// infinity, an overflow such as 1e999 and text are errors, never clamped or

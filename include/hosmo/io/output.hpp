@@ -66,6 +66,11 @@ class OutputFile {
   bool in_place_ = false, committed_ = false;
 };
 
+/// Writes all `n` bytes at `p` to `fd`, again after EINTR and after a
+/// partial write.  Returns 0, or the errno of the write that failed (EIO
+/// for a write that wrote nothing).
+[[nodiscard]] int write_fully(int fd, const char* p, std::size_t n) noexcept;
+
 /// Writes `content` to `path` under the output policy (OutputFile + commit).
 void write_output(const std::string& path, std::string_view content);
 
