@@ -82,6 +82,20 @@ if [ $mpi = 1 ]; then
   cmp tl_local.yaml tl_np2.yaml || fail "tune --also-local: 2 ranks wrote another config"
   cmp tl_local.csv tl_np2.csv || fail "tune --also-local: 2 ranks wrote other scores"
   grep -q ',local,' tl_np2.csv || fail "tune --also-local: no local scores"
+  # Ranks that compute other numbers are refused, before anything is
+  # written: here rank 1's glibc is made to take its libm code without FMA
+  # (on a CPU with FMA the two differ in last bits).
+  if grep -qw fma /proc/cpuinfo; then
+    rc=0
+    mpirun_ -np 1 "$hosmo" $t --threads 1 --out t_mixed.yaml : \
+      -np 1 -x GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA,-AVX,-FMA4 "$hosmo" $t --threads 1 \
+      --out t_mixed.yaml > /dev/null 2> t_mixed.err || rc=$?
+    [ "$rc" = 1 ] || fail "tune on ranks with other libm code: exit $rc, not 1: $(cat t_mixed.err)"
+    grep -q "hosmo: failure: the MPI ranks would not compute the same numbers: rank 1 (host" \
+      t_mixed.err || fail "tune on ranks with other libm code: $(cat t_mixed.err)"
+    [ -e t_mixed.yaml ] && fail "tune on ranks with other libm code wrote its config"
+    echo "campaign.sh: ranks whose libm differs (FMA or not) are refused, nothing written"
+  fi
   echo "campaign.sh: 1 process, 1 rank and 2 ranks agree byte for byte (campaign and tune, also --also-local)"
   # SIGUSR1 to mpirun (which forwards it) stops a 2-rank tune at one
   # evaluation on both ranks; rank 0 writes the best so far, both exit 138.

@@ -1201,6 +1201,43 @@ TEST(Distributed, LimitExcursionsAreSharedAsOneProcessHasThem) {
   }
 }
 
+TEST(Distributed, RanksThatComputeOtherNumbersAreRefusedOnEveryRank) {
+  // The fingerprint is this process's: the same on every call.
+  const std::string mine = numerics_fingerprint();
+  EXPECT_EQ(mine, numerics_fingerprint());
+  EXPECT_NE(mine.find("libm "), std::string::npos) << mine;
+  for (const bool differ : {false, true}) {
+    ThreadRanks world(3);
+    std::vector<std::string> what(3);
+    std::vector<std::thread> threads;
+    for (int r = 0; r < 3; ++r)
+      threads.emplace_back([&, r] {
+        ThreadCommunicator comm(world, r);
+        try {
+          check_same_numerics(comm, differ && r == 2 ? "libm 0000" : mine,
+                              "host n" + std::to_string(r));
+        } catch (const std::runtime_error& e) {
+          what[static_cast<std::size_t>(r)] = e.what();
+        }
+      });
+    for (auto& t : threads) t.join();
+    if (!differ) {
+      for (const std::string& w : what) EXPECT_EQ(w, "");
+      continue;
+    }
+    const std::string expected =
+        "the MPI ranks would not compute the same numbers: rank 2 (host "
+        "n2: libm 0000) differs from rank 0 (host n0: " +
+        mine + ")";
+    for (const std::string& w : what) {
+      EXPECT_EQ(w.substr(0, expected.size()), expected) << w;
+      EXPECT_NE(w.find("Run every rank on one CPU type"), std::string::npos) << w;
+    }
+  }
+  // One process: nothing to compare.
+  EXPECT_NO_THROW(check_same_numerics(local_communicator(), "anything", "here"));
+}
+
 TEST(Distributed, AnErrorOnOneRankIsThrownOnEveryRank) {
   ThreadRanks world(2);
   std::vector<std::string> what(2);

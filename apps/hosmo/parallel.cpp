@@ -2,7 +2,10 @@
 /// world(): Open MPI (or any MPI) behind the Communicator interface.
 #include "parallel.hpp"
 
+#include <unistd.h>
+
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -128,6 +131,11 @@ Communicator& world() {
     // Worker threads compute only; MPI is called from the main thread.
     ok(MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");
     w = std::make_unique<MpiCommunicator>(MPI_COMM_WORLD, false);
+    // Every rank must compute what one process computes (docs/campaigns.md).
+    char host[256] = {};
+    if (::gethostname(host, sizeof host - 1) != 0) std::strcpy(host, "?");
+    check_same_numerics(*w, std::string("hosmo ") + HOSMO_VERSION + ", " + numerics_fingerprint(),
+                        std::string("host ") + host);
     return *w;
   }
 #endif

@@ -2,8 +2,14 @@
 /// Communicator helpers: the error check and the split of runs over ranks.
 #include "hosmo/tune/communicator.hpp"
 
+#include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <numeric>
+#include <stdexcept>
 
 #include "hosmo/core/error.hpp"
 
@@ -20,6 +26,49 @@ void Communicator::check(const std::string& error) {
   if (flag(0) == 0.0) return;
   for (const std::string& e : all_gather(error))
     if (!e.empty()) throw InputError(e);
+}
+
+std::string numerics_fingerprint() {
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a over the results' bytes
+  auto mix = [&h](double v) {
+    std::uint64_t b = 0;
+    std::memcpy(&b, &v, sizeof b);
+    for (int k = 0; k < 8; ++k) {
+      h ^= (b >> (8 * k)) & 0xffu;
+      h *= 1099511628211ull;
+    }
+  };
+  for (int i = 0; i < 16384; ++i) {
+    const double x = -8.0 + (i + 0.5) / 1024.0;  // exact, in (−8, 8)
+    mix(std::sin(x));
+    mix(std::cos(x));
+    mix(std::tan(x));
+    mix(std::exp(x));
+    mix(std::log(std::abs(x)));
+    mix(std::tanh(x));
+    mix(std::atan2(x, 1.5));
+    mix(std::pow(std::abs(x), 1.5));
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return "Eigen vectors of " + std::to_string(EIGEN_MAX_ALIGN_BYTES) + " bytes, libm " + hex;
+}
+
+void check_same_numerics(Communicator& comm, const std::string& numerics,
+                         const std::string& where) {
+  if (comm.size() == 1) return;
+  const std::vector<std::string> numbers = comm.all_gather(numerics);
+  const std::vector<std::string> places = comm.all_gather(where);
+  for (std::size_t r = 1; r < numbers.size(); ++r) {
+    if (numbers[r] == numbers[0]) continue;
+    throw std::runtime_error(
+        "the MPI ranks would not compute the same numbers: rank " + std::to_string(r) + " (" +
+        places[r] + ": " + numbers[r] + ") differs from rank 0 (" + places[0] + ": " + numbers[0] +
+        "). Their CPUs differ (glibc picks its libm code by the CPU, with or without FMA) or "
+        "their hosmo builds do, and a tune spread over them would depend on which rank "
+        "replays which run. Run every rank on one CPU type with one hosmo build (Slurm: "
+        "--constraint), or run without mpirun");
+  }
 }
 
 Communicator& local_communicator() {

@@ -43,6 +43,21 @@ class Communicator {
   void check(const std::string& error);
 };
 
+/// What a process's floating-point results depend on besides hosmo's code,
+/// as one line: the width of Eigen's vectors (the order of its sums) and a
+/// hash of the libm functions hosmo calls (sin, cos, tan, exp, log, tanh,
+/// atan2, pow) over 16384 arguments.  glibc picks those functions' code by
+/// the CPU: with FMA and without, about one sin/cos result in 700 differs in
+/// its last bit, and the hash tells the two apart.
+std::string numerics_fingerprint();
+
+/// Collective: throws std::runtime_error on every rank, with the same
+/// message, when any rank's `numerics` (its build and numerics_fingerprint())
+/// differs from rank 0's; the message names each rank by its `where` (its
+/// host).  A tune spread over such ranks would depend on which rank replays
+/// which run: it would not be one process's bytes.
+void check_same_numerics(Communicator& comm, const std::string& numerics, const std::string& where);
+
 /// One process: every collective is the identity.
 class LocalCommunicator final : public Communicator {
  public:
