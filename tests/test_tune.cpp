@@ -1059,6 +1059,19 @@ class ThreadCommunicator final : public Communicator {
   int rank_;
 };
 
+/// Runs `body(comm, r)` for every rank r of `world`, each on its own thread
+/// with its ThreadCommunicator, and waits for all of them.
+template <class Body>
+void on_thread_ranks(ThreadRanks& world, Body body) {
+  std::vector<std::thread> threads;
+  for (int r = 0; r < world.size(); ++r)
+    threads.emplace_back([&world, &body, r] {
+      ThreadCommunicator comm(world, r);
+      body(comm, r);
+    });
+  for (auto& t : threads) t.join();
+}
+
 TEST(Distributed, OwnedRunsCoverEveryRunOnceAndBalanceTheCost) {
   const std::vector<long> cost = {100, 100, 50, 50, 50, 50, 10, 300};
   for (int ranks : {1, 2, 3, 8, 11}) {
@@ -1133,18 +1146,14 @@ TEST(Distributed, ScoresOverRanksAreTheOneProcessScoresBitForBit) {
     ThreadRanks world(ranks);
     std::vector<std::vector<SetScore>> got(static_cast<std::size_t>(ranks));
     std::vector<std::size_t> owned(static_cast<std::size_t>(ranks));
-    std::vector<std::thread> threads;
-    for (int r = 0; r < ranks; ++r)
-      threads.emplace_back([&, r] {
-        // Each rank simulates nothing here: it is given every log, and
-        // replays only its own runs (the Evaluator's split).
-        ThreadCommunicator comm(world, r);
-        ThreadPool p(1);
-        Evaluator ev(f.tuning, f.set.objective, f.set.scoring, p, comm);
-        owned[static_cast<std::size_t>(r)] = ev.owned().size();
-        got[static_cast<std::size_t>(r)] = scores(ev);
-      });
-    for (auto& t : threads) t.join();
+    on_thread_ranks(world, [&](Communicator& comm, int r) {
+      // Each rank simulates nothing here: it is given every log, and
+      // replays only its own runs (the Evaluator's split).
+      ThreadPool p(1);
+      Evaluator ev(f.tuning, f.set.objective, f.set.scoring, p, comm);
+      owned[static_cast<std::size_t>(r)] = ev.owned().size();
+      got[static_cast<std::size_t>(r)] = scores(ev);
+    });
     std::size_t total = 0;
     for (int r = 0; r < ranks; ++r) {
       total += owned[static_cast<std::size_t>(r)];
@@ -1181,19 +1190,15 @@ TEST(Distributed, LimitExcursionsAreSharedAsOneProcessHasThem) {
   for (int ranks : {2, 3}) {
     ThreadRanks world(ranks);
     std::vector<std::vector<TuningRun>> got(static_cast<std::size_t>(ranks));
-    std::vector<std::thread> threads;
-    for (int r = 0; r < ranks; ++r)
-      threads.emplace_back([&, r] {
-        std::vector<TuningRun>& runs = got[static_cast<std::size_t>(r)];
-        runs = full;
-        const std::vector<long> mine = owned_runs(cost, r, ranks);
-        for (long i = 0; i < 5; ++i)
-          if (std::find(mine.begin(), mine.end(), i) == mine.end())
-            runs[static_cast<std::size_t>(i)].limit_excursions.clear();
-        ThreadCommunicator comm(world, r);
-        share_limit_excursions(runs, mine, comm);
-      });
-    for (auto& t : threads) t.join();
+    on_thread_ranks(world, [&](Communicator& comm, int r) {
+      std::vector<TuningRun>& runs = got[static_cast<std::size_t>(r)];
+      runs = full;
+      const std::vector<long> mine = owned_runs(cost, r, ranks);
+      for (long i = 0; i < 5; ++i)
+        if (std::find(mine.begin(), mine.end(), i) == mine.end())
+          runs[static_cast<std::size_t>(i)].limit_excursions.clear();
+      share_limit_excursions(runs, mine, comm);
+    });
     for (int r = 0; r < ranks; ++r)
       for (std::size_t i = 0; i < full.size(); ++i)
         EXPECT_EQ(got[static_cast<std::size_t>(r)][i].limit_excursions, full[i].limit_excursions)
@@ -1209,18 +1214,14 @@ TEST(Distributed, RanksThatComputeOtherNumbersAreRefusedOnEveryRank) {
   for (const bool differ : {false, true}) {
     ThreadRanks world(3);
     std::vector<std::string> what(3);
-    std::vector<std::thread> threads;
-    for (int r = 0; r < 3; ++r)
-      threads.emplace_back([&, r] {
-        ThreadCommunicator comm(world, r);
-        try {
-          check_same_numerics(comm, differ && r == 2 ? "libm 0000" : mine,
-                              "host n" + std::to_string(r));
-        } catch (const std::runtime_error& e) {
-          what[static_cast<std::size_t>(r)] = e.what();
-        }
-      });
-    for (auto& t : threads) t.join();
+    on_thread_ranks(world, [&](Communicator& comm, int r) {
+      try {
+        check_same_numerics(comm, differ && r == 2 ? "libm 0000" : mine,
+                            "host n" + std::to_string(r));
+      } catch (const std::runtime_error& e) {
+        what[static_cast<std::size_t>(r)] = e.what();
+      }
+    });
     if (!differ) {
       for (const std::string& w : what) EXPECT_EQ(w, "");
       continue;
@@ -1241,17 +1242,13 @@ TEST(Distributed, RanksThatComputeOtherNumbersAreRefusedOnEveryRank) {
 TEST(Distributed, AnErrorOnOneRankIsThrownOnEveryRank) {
   ThreadRanks world(2);
   std::vector<std::string> what(2);
-  std::vector<std::thread> threads;
-  for (int r = 0; r < 2; ++r)
-    threads.emplace_back([&, r] {
-      ThreadCommunicator comm(world, r);
-      try {
-        comm.check(r == 1 ? "rank 1's plant diverged" : "");
-      } catch (const InputError& e) {
-        what[static_cast<std::size_t>(r)] = e.what();
-      }
-    });
-  for (auto& t : threads) t.join();
+  on_thread_ranks(world, [&](Communicator& comm, int r) {
+    try {
+      comm.check(r == 1 ? "rank 1's plant diverged" : "");
+    } catch (const InputError& e) {
+      what[static_cast<std::size_t>(r)] = e.what();
+    }
+  });
   EXPECT_EQ(what[0], "rank 1's plant diverged");
   EXPECT_EQ(what[1], "rank 1's plant diverged");
 }
