@@ -277,6 +277,54 @@ TEST_F(BadSpatialFile, EveryUrdfValueIsChecked) {
   EXPECT_EQ(error_of(kUrdfHead), "");
 }
 
+// tinyxml 2.6 (urdfdom's parser) steps over a character by its lead byte
+// alone, so a lead byte near the end sent it past the buffer (fuzz_urdf
+// found a heap overflow with a Panda URDF cut inside a run of 0xC2 bytes).
+// hosmo reads a URDF as UTF-8 and refuses, with its line and byte, what is
+// not; well-formed UTF-8 text in a comment or a name still loads.
+TEST_F(BadSpatialFile, AUrdfThatIsNotUtf8IsRefusedWithItsLineAndByte) {
+  std::stringstream ss;
+  ss << std::ifstream(config("configs/robots/urdf/franka_panda.urdf")).rdbuf();
+  const std::string good = ss.str();
+  const std::size_t joint2 = good.find("<joint name=\"panda_joint2\"");
+  ASSERT_NE(joint2, std::string::npos);
+  const long line2 = 1 + static_cast<long>(std::count(good.begin(), good.begin() + joint2, '\n'));
+  const std::string where = (dir_ / "panda.urdf").string() + ":" + std::to_string(line2) + ": ";
+  struct Case {
+    std::string bad, expect;
+  };
+  const std::string head = good.substr(0, joint2);
+  const std::vector<Case> cases = {
+      // The fuzzer's input: the text ends in a lead byte.
+      {head + "<joint name=\"\xC2\xA0\"\xC2",
+       where + "not a valid URDF: the file ends inside a UTF-8 character (byte " +
+           std::to_string(joint2 + 16) + ", 0xC2)"},
+      {head + "<joint \xE2\x82",
+       "the file ends inside a UTF-8 character (byte " + std::to_string(joint2 + 7) + ", 0xE2)"},
+      {head + "<!-- M\xFCller -->" + good.substr(joint2),  // Latin-1, not UTF-8
+       where + "not a valid URDF: byte " + std::to_string(joint2 + 6) +
+           " (0xFC) is not part of a UTF-8 character"},
+      {head + "<!-- \xC0\x80 -->" + good.substr(joint2),  // an overlong NUL
+       "byte " + std::to_string(joint2 + 5) + " (0xC0) is not part of a UTF-8 character"},
+      {head + "<!-- \xED\xA0\x80 -->" + good.substr(joint2),  // a surrogate
+       "(0xED) is not part of a UTF-8 character"},
+      {head + "<!-- \xF4\x90\x80\x80 -->" + good.substr(joint2),  // above U+10FFFF
+       "(0xF4) is not part of a UTF-8 character"},
+      {head + std::string(1, '\0') + good.substr(joint2),
+       where + "not a valid URDF: byte " + std::to_string(joint2) + " is a NUL byte"},
+  };
+  for (const Case& c : cases) {
+    std::ofstream(dir_ / "panda.urdf", std::ios::binary) << c.bad;
+    const std::string e = error_of(kUrdfHead);
+    EXPECT_NE(e.find(c.expect), std::string::npos) << e;
+    EXPECT_NE(e.find("save the file as UTF-8"), std::string::npos) << e;
+  }
+  // Two-, three- and four-byte characters (ü, €, 𝜃) are text like any other.
+  std::ofstream(dir_ / "panda.urdf", std::ios::binary)
+      << head + "<!-- M\xC3\xBCller, 5 \xE2\x82\xAC, \xF0\x9D\x9C\x83 -->" + good.substr(joint2);
+  EXPECT_EQ(error_of(kUrdfHead), "");
+}
+
 /// A 20 s Panda excitation as the ML tests log it: five harmonics per joint
 /// of amplitude ±0.25 (coefficients from `gen`), computed torque, no
 /// Coulomb friction or offset, torque noise of variance 0.01 N²m².

@@ -9,10 +9,12 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <memory>
 #include <sstream>
+#include <string_view>
 
 #include "hosmo/core/dispatch.hpp"
 #include "hosmo/core/error.hpp"
@@ -188,6 +190,48 @@ Pose pose_of(const urdf::Pose& u) {
           Vector3d(u.position.x, u.position.y, u.position.z)};
 }
 
+/// The first byte of `text` that is not part of a well-formed UTF-8
+/// character (RFC 3629: no overlong forms, no surrogates, nothing above
+/// U+10FFFF), or a NUL byte; text.size() if there is none.  tinyxml 2.6,
+/// which urdfdom parses with, steps over a character by its lead byte
+/// alone: a lead byte among the last bytes of the text sends it past the
+/// end of the buffer (fuzz_urdf found a heap overflow so).  In well-formed
+/// UTF-8 every lead byte is followed by all of its character.
+std::size_t first_bad_utf8(std::string_view text, bool* cut) {
+  const auto* u = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  std::size_t i = 0;
+  *cut = false;
+  while (i < n) {
+    const unsigned c = u[i];
+    if (c == 0) return i;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    int more = 0;
+    unsigned lo = 0x80, hi = 0xBF;  // the range of the second byte
+    if (c >= 0xC2 && c <= 0xDF)
+      more = 1;
+    else if (c >= 0xE0 && c <= 0xEF)
+      more = 2, lo = c == 0xE0 ? 0xA0 : 0x80, hi = c == 0xED ? 0x9F : 0xBF;
+    else if (c >= 0xF0 && c <= 0xF4)
+      more = 3, lo = c == 0xF0 ? 0x90 : 0x80, hi = c == 0xF4 ? 0x8F : 0xBF;
+    else
+      return i;
+    for (int k = 1; k <= more; ++k) {
+      if (i + k >= n) {
+        *cut = true;
+        return i;
+      }
+      const unsigned b = u[i + k];
+      if (b < (k == 1 ? lo : 0x80u) || b > (k == 1 ? hi : 0xBFu)) return i;
+    }
+    i += more + 1;
+  }
+  return n;
+}
+
 /// The chain from base_link to tip_link of a URDF: fixed joints are folded
 /// into the transforms, and the inertia of links behind a fixed joint into
 /// the moving body they ride on.
@@ -204,9 +248,28 @@ void read_urdf(YamlMap& k, const std::string& robot_file, SpatialDescription& s,
   std::ifstream in(file);
   std::stringstream ss;
   ss << in.rdbuf();
+  std::string text = ss.str();
+  bool cut = false;
+  if (const std::size_t at = first_bad_utf8(text, &cut); at < text.size()) {
+    const long line = 1 + static_cast<long>(std::count(text.begin(), text.begin() + at, '\n'));
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned char>(text[at]));
+    throw InputError::at(
+        file, line, "",
+        "not a valid URDF: " +
+            std::string(text[at] == '\0' ? "byte " + std::to_string(at) + " is a NUL byte"
+                        : cut            ? "the file ends inside a UTF-8 character (byte " +
+                                    std::to_string(at) + ", " + hex + ")"
+                              : "byte " + std::to_string(at) + " (" + hex +
+                                    ") is not part of a UTF-8 character") +
+            "; hosmo reads URDF files as UTF-8 text: save the file as UTF-8");
+  }
+  // Belt and braces: tinyxml reads up to the first NUL, and a step of up
+  // to 4 bytes past it stays inside these NULs.
+  text.append(8, '\0');
   CollectingHandler handler;
   console_bridge::useOutputHandler(&handler);
-  urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(ss.str());
+  urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
   console_bridge::restorePreviousOutputHandler();
   // A link holds its children by shared_ptr: parent links that loop (a
   // joint whose parent is its own descendant, which urdfdom accepts) would
