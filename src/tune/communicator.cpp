@@ -48,6 +48,15 @@ std::string numerics_fingerprint() {
     mix(std::tanh(x));
     mix(std::atan2(x, 1.5));
     mix(std::pow(std::abs(x), 1.5));
+    // Those that glibc also has CPU-specific code for, which hosmo, Ceres
+    // or NLopt may call (asin and acos share theirs), and log10.
+    mix(std::atan(x));
+    mix(std::asin(x / 8.0));
+    mix(std::acos(x / 8.0));
+    mix(std::log2(std::abs(x)));
+    mix(std::log10(std::abs(x)));
+    mix(std::expm1(x / 8.0));
+    mix(std::log1p(x / 8.0 + 0.5));
   }
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
@@ -57,8 +66,15 @@ std::string numerics_fingerprint() {
 void check_same_numerics(Communicator& comm, const std::string& numerics,
                          const std::string& where) {
   if (comm.size() == 1) return;
-  const std::vector<std::string> numbers = comm.all_gather(numerics);
-  const std::vector<std::string> places = comm.all_gather(where);
+  // One collective: each rank's line and host, split at the first 0x1F
+  // (a fingerprint line has none).
+  const std::vector<std::string> lines = comm.all_gather(numerics + '\x1f' + where);
+  std::vector<std::string> numbers, places;
+  for (const std::string& l : lines) {
+    const std::size_t cut = l.find('\x1f');
+    numbers.push_back(l.substr(0, cut));
+    places.push_back(cut == std::string::npos ? std::string() : l.substr(cut + 1));
+  }
   for (std::size_t r = 1; r < numbers.size(); ++r) {
     if (numbers[r] == numbers[0]) continue;
     throw std::runtime_error(

@@ -46,7 +46,9 @@ class Communicator {
 /// What a process's floating-point results depend on besides hosmo's code,
 /// as one line: the width of Eigen's vectors (the order of its sums) and a
 /// hash of the libm functions hosmo calls (sin, cos, tan, exp, log, tanh,
-/// atan2, pow) over 16384 arguments.  glibc picks those functions' code by
+/// atan2, pow, log10) and those others that glibc has CPU-specific code
+/// for (atan, asin, acos, log2, expm1, log1p: Ceres and NLopt may call
+/// them) over 16384 arguments.  glibc picks those functions' code by
 /// the CPU: with FMA and without, about one sin/cos result in 700 differs in
 /// its last bit, and the hash tells the two apart.
 std::string numerics_fingerprint();
