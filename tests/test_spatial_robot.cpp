@@ -297,21 +297,25 @@ TEST_F(BadSpatialFile, AUrdfThatIsNotUtf8IsRefusedWithItsLineAndByte) {
   const std::vector<Case> cases = {
       // The fuzzer's input: the text ends in a lead byte.
       {head + "<joint name=\"\xC2\xA0\"\xC2",
-       where + "not a valid URDF: the file ends inside a UTF-8 character (byte " +
-           std::to_string(joint2 + 16) + ", 0xC2)"},
+       where +
+           "not a valid URDF: the file ends inside a UTF-8 character (its first byte, 0xC2, "
+           "at offset " +
+           std::to_string(joint2 + 16) + ")"},
       {head + "<joint \xE2\x82",
-       "the file ends inside a UTF-8 character (byte " + std::to_string(joint2 + 7) + ", 0xE2)"},
+       "the file ends inside a UTF-8 character (its first byte, 0xE2, at offset " +
+           std::to_string(joint2 + 7) + ")"},
       {head + "<!-- M\xFCller -->" + good.substr(joint2),  // Latin-1, not UTF-8
-       where + "not a valid URDF: byte " + std::to_string(joint2 + 6) +
+       where + "not a valid URDF: the byte at offset " + std::to_string(joint2 + 6) +
            " (0xFC) is not part of a UTF-8 character"},
       {head + "<!-- \xC0\x80 -->" + good.substr(joint2),  // an overlong NUL
-       "byte " + std::to_string(joint2 + 5) + " (0xC0) is not part of a UTF-8 character"},
+       "the byte at offset " + std::to_string(joint2 + 5) +
+           " (0xC0) is not part of a UTF-8 character"},
       {head + "<!-- \xED\xA0\x80 -->" + good.substr(joint2),  // a surrogate
        "(0xED) is not part of a UTF-8 character"},
       {head + "<!-- \xF4\x90\x80\x80 -->" + good.substr(joint2),  // above U+10FFFF
        "(0xF4) is not part of a UTF-8 character"},
       {head + std::string(1, '\0') + good.substr(joint2),
-       where + "not a valid URDF: byte " + std::to_string(joint2) + " is a NUL byte"},
+       where + "not a valid URDF: the byte at offset " + std::to_string(joint2) + " is NUL"},
   };
   for (const Case& c : cases) {
     std::ofstream(dir_ / "panda.urdf", std::ios::binary) << c.bad;

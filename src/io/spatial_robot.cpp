@@ -257,10 +257,10 @@ void read_urdf(YamlMap& k, const std::string& robot_file, SpatialDescription& s,
     throw InputError::at(
         file, line, "",
         "not a valid URDF: " +
-            std::string(text[at] == '\0' ? "byte " + std::to_string(at) + " is a NUL byte"
-                        : cut            ? "the file ends inside a UTF-8 character (byte " +
-                                    std::to_string(at) + ", " + hex + ")"
-                              : "byte " + std::to_string(at) + " (" + hex +
+            std::string(text[at] == '\0' ? "the byte at offset " + std::to_string(at) + " is NUL"
+                        : cut ? "the file ends inside a UTF-8 character (its first byte, " +
+                                    std::string(hex) + ", at offset " + std::to_string(at) + ")"
+                              : "the byte at offset " + std::to_string(at) + " (" + hex +
                                     ") is not part of a UTF-8 character") +
             "; hosmo reads URDF files as UTF-8 text: save the file as UTF-8");
   }
