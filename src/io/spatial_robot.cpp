@@ -190,21 +190,32 @@ Pose pose_of(const urdf::Pose& u) {
           Vector3d(u.position.x, u.position.y, u.position.z)};
 }
 
-/// The first byte of `text` that is not part of a well-formed UTF-8
-/// character (RFC 3629: no overlong forms, no surrogates, nothing above
-/// U+10FFFF), or a NUL byte; text.size() if there is none.  tinyxml 2.6,
+/// Why `text` is not well-formed UTF-8 (RFC 3629: no overlong forms, no
+/// surrogates, nothing above U+10FFFF) or holds a NUL byte, with the
+/// offending byte's offset in `at`; "" if it is well formed.  tinyxml 2.6,
 /// which urdfdom parses with, steps over a character by its lead byte
 /// alone: a lead byte among the last bytes of the text sends it past the
 /// end of the buffer (fuzz_urdf found a heap overflow so).  In well-formed
 /// UTF-8 every lead byte is followed by all of its character.
-std::size_t first_bad_utf8(std::string_view text, bool* cut) {
+std::string utf8_fault(std::string_view text, std::size_t& at) {
   const auto* u = reinterpret_cast<const unsigned char*>(text.data());
   const std::size_t n = text.size();
-  std::size_t i = 0;
-  *cut = false;
-  while (i < n) {
+  const auto byte = [&](std::size_t i) {
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02X", u[i]);
+    return std::string(hex);
+  };
+  const auto stray = [&](std::size_t i) {
+    at = i;
+    return "the byte at offset " + std::to_string(i) + " (" + byte(i) +
+           ") is not part of a UTF-8 character";
+  };
+  for (std::size_t i = 0; i < n;) {
     const unsigned c = u[i];
-    if (c == 0) return i;
+    if (c == 0) {
+      at = i;
+      return "the byte at offset " + std::to_string(i) + " is NUL";
+    }
     if (c < 0x80) {
       ++i;
       continue;
@@ -218,18 +229,19 @@ std::size_t first_bad_utf8(std::string_view text, bool* cut) {
     else if (c >= 0xF0 && c <= 0xF4)
       more = 3, lo = c == 0xF0 ? 0x90 : 0x80, hi = c == 0xF4 ? 0x8F : 0xBF;
     else
-      return i;
+      return stray(i);
     for (int k = 1; k <= more; ++k) {
       if (i + k >= n) {
-        *cut = true;
-        return i;
+        at = i;
+        return "the file ends inside a UTF-8 character (its first byte, " + byte(i) +
+               ", at offset " + std::to_string(i) + ")";
       }
       const unsigned b = u[i + k];
-      if (b < (k == 1 ? lo : 0x80u) || b > (k == 1 ? hi : 0xBFu)) return i;
+      if (b < (k == 1 ? lo : 0x80u) || b > (k == 1 ? hi : 0xBFu)) return stray(i);
     }
     i += more + 1;
   }
-  return n;
+  return "";
 }
 
 /// The chain from base_link to tip_link of a URDF: fixed joints are folded
@@ -249,21 +261,12 @@ void read_urdf(YamlMap& k, const std::string& robot_file, SpatialDescription& s,
   std::stringstream ss;
   ss << in.rdbuf();
   std::string text = ss.str();
-  bool cut = false;
-  if (const std::size_t at = first_bad_utf8(text, &cut); at < text.size()) {
-    const long line = 1 + static_cast<long>(std::count(text.begin(), text.begin() + at, '\n'));
-    char hex[8];
-    std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned char>(text[at]));
+  std::size_t at = 0;
+  if (const std::string why = utf8_fault(text, at); !why.empty())
     throw InputError::at(
-        file, line, "",
-        "not a valid URDF: " +
-            std::string(text[at] == '\0' ? "the byte at offset " + std::to_string(at) + " is NUL"
-                        : cut ? "the file ends inside a UTF-8 character (its first byte, " +
-                                    std::string(hex) + ", at offset " + std::to_string(at) + ")"
-                              : "the byte at offset " + std::to_string(at) + " (" + hex +
-                                    ") is not part of a UTF-8 character") +
+        file, 1 + static_cast<long>(std::count(text.begin(), text.begin() + at, '\n')), "",
+        "not a valid URDF: " + why +
             "; hosmo reads URDF files as UTF-8 text: save the file as UTF-8");
-  }
   // Belt and braces: tinyxml reads up to the first NUL, and a step of up
   // to 4 bytes past it stays inside these NULs.
   text.append(8, '\0');

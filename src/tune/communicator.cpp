@@ -66,14 +66,14 @@ std::string numerics_fingerprint() {
 void check_same_numerics(Communicator& comm, const std::string& numerics,
                          const std::string& where) {
   if (comm.size() == 1) return;
-  // One collective: each rank's line and host, split at the first 0x1F
-  // (a fingerprint line has none).
+  // One collective: each rank's line and host, split at the 0x1F between
+  // them (a fingerprint line has none).
   const std::vector<std::string> lines = comm.all_gather(numerics + '\x1f' + where);
   std::vector<std::string> numbers, places;
   for (const std::string& l : lines) {
     const std::size_t cut = l.find('\x1f');
     numbers.push_back(l.substr(0, cut));
-    places.push_back(cut == std::string::npos ? std::string() : l.substr(cut + 1));
+    places.push_back(l.substr(cut + 1));
   }
   for (std::size_t r = 1; r < numbers.size(); ++r) {
     if (numbers[r] == numbers[0]) continue;
