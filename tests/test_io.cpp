@@ -885,6 +885,29 @@ TEST(InputPolicy, FifosDevicesAndFoldersAreNamedBeforeOpen) {
   fs::remove_all(dir);
 }
 
+TEST(InputPolicy, AWholeTextFileIsReadInFullOrRefusedWithTheSystemsReason) {
+  const fs::path dir = fresh_dir("whole");
+  std::string bytes;
+  for (int i = 0; i < 200000; ++i) bytes.push_back(static_cast<char>((i * 7919) % 256));
+  {
+    std::ofstream out(dir / "big.bin", std::ios::binary);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  }
+  EXPECT_EQ(hosmo::read_input_file((dir / "big.bin").string()), bytes);  // past one 64 KiB read
+  std::ofstream(dir / "empty.txt").close();
+  EXPECT_EQ(hosmo::read_input_file((dir / "empty.txt").string()), "");
+  ASSERT_EQ(::mkfifo((dir / "f").c_str(), 0644), 0);
+  expect_input_error([&] { (void)hosmo::read_input_file((dir / "f").string()); }, {"is a FIFO"});
+  expect_input_error([&] { (void)hosmo::read_input_file(dir.string()); }, {"is a folder"});
+  expect_input_error([&] { (void)hosmo::read_input_file((dir / "none").string()); },
+                     {"none", "no such file"});
+  expect_input_error([&] { (void)hosmo::read_input_file("-"); }, {"standard input"});
+  // A regular file whose read fails: /proc/self/mem at offset 0 (unmapped).
+  expect_input_error([&] { (void)hosmo::read_input_file("/proc/self/mem"); },
+                     {"/proc/self/mem", "cannot read the file: Input/output error"});
+  fs::remove_all(dir);
+}
+
 TEST(Numbers, StampsOnAGridAtItsResolutionAndMeasuredStampsInFull) {
   EXPECT_EQ(grid_decimals(0.001), 3);
   EXPECT_EQ(grid_decimals(0.002), 3);

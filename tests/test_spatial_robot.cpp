@@ -282,6 +282,16 @@ TEST_F(BadSpatialFile, EveryUrdfValueIsChecked) {
 // found a heap overflow with a Panda URDF cut inside a run of 0xC2 bytes).
 // hosmo reads a URDF as UTF-8 and refuses, with its line and byte, what is
 // not; well-formed UTF-8 text in a comment or a name still loads.
+TEST_F(BadSpatialFile, AUrdfThatCannotBeReadIsNamedWithTheSystemsReason) {
+  // A regular file whose read fails (/proc/self/mem at offset 0): before,
+  // its empty text went to urdfdom, which called it "not a valid URDF".
+  const std::string e = error_of(
+      "format: hosmo-robot/1\njoints: 7\nkinematics:\n  urdf: /proc/self/mem\n  tip_link: x\n");
+  EXPECT_NE(e.find("/proc/self/mem: cannot read the file: Input/output error"), std::string::npos)
+      << e;
+  EXPECT_EQ(e.find("not a valid URDF"), std::string::npos) << e;
+}
+
 TEST_F(BadSpatialFile, AUrdfThatIsNotUtf8IsRefusedWithItsLineAndByte) {
   std::stringstream ss;
   ss << std::ifstream(config("configs/robots/urdf/franka_panda.urdf")).rdbuf();

@@ -11,9 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
-#include <fstream>
 #include <iostream>
-#include <sstream>
 #include <string>
 #include <system_error>
 #include <utility>
@@ -183,10 +181,11 @@ CLI::Validator finite_from_zero(bool strict, const char* label) {
 }  // namespace
 
 std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  try {
+    return read_input_file(path);
+  } catch (const InputError&) {
+    return "";
+  }
 }
 
 CLI::Validator finite_number() {

@@ -207,6 +207,38 @@ void check_input_file(const std::string& path, bool allow_stdin) {
                                   : ""));
 }
 
+std::string read_input_file(const std::string& path) {
+  check_input_file(path, /*allow_stdin=*/false);
+  // O_NONBLOCK: a FIFO put in the file's place since the check does not
+  // block the open; fstat then refuses it.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0)
+    throw InputError::at(path, 0, "",
+                         "cannot open the file for reading: " + std::string(std::strerror(errno)));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw InputError::at(path, 0, "", "not a regular file (it changed while hosmo opened it)");
+  }
+  std::string text;
+  text.reserve(static_cast<std::size_t>(st.st_size));
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t got = ::read(fd, buf, sizeof buf);
+    if (got > 0) {
+      text.append(buf, static_cast<std::size_t>(got));
+    } else if (got == 0) {
+      break;
+    } else if (errno != EINTR) {
+      const int err = errno;
+      ::close(fd);
+      throw InputError::at(path, 0, "", "cannot read the file: " + std::string(std::strerror(err)));
+    }
+  }
+  ::close(fd);
+  return text;
+}
+
 // --- the plan ------------------------------------------------------------------
 void OutputPlan::input(const std::string& path) {
   if (path.empty() || path == "-") return;

@@ -10,10 +10,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <limits>
 #include <memory>
-#include <sstream>
 #include <string_view>
 
 #include "hosmo/core/dispatch.hpp"
@@ -257,10 +255,7 @@ void read_urdf(YamlMap& k, const std::string& robot_file, SpatialDescription& s,
   } catch (const InputError& e) {
     throw k.error("urdf", std::string(e.what()));
   }
-  std::ifstream in(file);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
+  std::string text = read_input_file(file);
   std::size_t at = 0;
   if (const std::string why = utf8_fault(text, at); !why.empty())
     throw InputError::at(

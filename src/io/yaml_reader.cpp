@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <sstream>
 
@@ -319,12 +318,7 @@ long second_document_line(const std::string& text) {
 }  // namespace
 
 YamlMap load_yaml_file(const std::string& path) {
-  check_input_file(path, /*allow_stdin=*/false);
-  std::ifstream in(path);
-  if (!in) throw InputError::at(path, 0, "", "cannot open the file for reading");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
+  std::string text = read_input_file(path);
   if (text.find('\0') != std::string::npos)
     throw InputError::at(path, 0, "", "binary data: this is not a YAML text file");
   if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&

@@ -79,6 +79,12 @@ void write_output(const std::string& path, std::string_view content);
 /// allowed when `allow_stdin`).  Throws InputError naming the path.
 void check_input_file(const std::string& path, bool allow_stdin = true);
 
+/// The whole text of the regular file `path` (check_input_file without
+/// standard input, then one open that cannot block on a FIFO swapped in
+/// since).  Throws InputError naming the path when it cannot be opened or a
+/// read fails, with the system's reason.
+std::string read_input_file(const std::string& path);
+
 /// Registers a temporary folder to remove (recursively) on SIGINT/SIGTERM/SIGHUP;
 /// returns a slot for unregister_temp().  Files go through OutputFile.
 int register_temp(const std::string& path, bool is_dir);
