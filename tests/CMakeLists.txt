@@ -96,6 +96,8 @@ endif()
 if(NOT HOSMO_SANITIZE AND TARGET hosmo)
   add_test(NAME Regression.EveryVerbOutputMatchesItsDigest
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verb_digests.sh $<TARGET_FILE:hosmo> ${PROJECT_SOURCE_DIR})
+  # Skipped (77) on numerics other than tests/data/numerics.txt's.
+  set_tests_properties(Regression.EveryVerbOutputMatchesItsDigest PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
 # Scheduling.  A clean build has no ctest timing history, so ctest -j runs

@@ -84,17 +84,22 @@ if [ $mpi = 1 ]; then
   grep -q ',local,' tl_np2.csv || fail "tune --also-local: no local scores"
   # Ranks that compute other numbers are refused, before anything is
   # written: here rank 1's glibc is made to take its libm code without FMA
-  # (on a CPU with FMA the two differ in last bits).
-  if grep -qw fma /proc/cpuinfo; then
+  # (on a CPU with FMA the two differ in last bits; on one without, or a
+  # build whose numerics that does not change, the case does not apply).
+  nofma=glibc.cpu.hwcaps=-AVX2,-FMA,-AVX,-FMA4
+  if [ "$("$hosmo" --version | grep '^numerics:')" != \
+    "$(GLIBC_TUNABLES=$nofma "$hosmo" --version | grep '^numerics:')" ]; then
     rc=0
     mpirun_ -np 1 "$hosmo" $t --threads 1 --out t_mixed.yaml : \
-      -np 1 -x GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA,-AVX,-FMA4 "$hosmo" $t --threads 1 \
+      -np 1 -x GLIBC_TUNABLES=$nofma "$hosmo" $t --threads 1 \
       --out t_mixed.yaml > /dev/null 2> t_mixed.err || rc=$?
     [ "$rc" = 1 ] || fail "tune on ranks with other libm code: exit $rc, not 1: $(cat t_mixed.err)"
     grep -q "hosmo: failure: the MPI ranks would not compute the same numbers: rank 1 (host" \
       t_mixed.err || fail "tune on ranks with other libm code: $(cat t_mixed.err)"
     [ -e t_mixed.yaml ] && fail "tune on ranks with other libm code wrote its config"
     echo "campaign.sh: ranks whose libm differs (FMA or not) are refused, nothing written"
+  else
+    echo "campaign.sh: the mixed-libm case does not apply (GLIBC_TUNABLES=$nofma does not change this build's numerics)"
   fi
   echo "campaign.sh: 1 process, 1 rank and 2 ranks agree byte for byte (campaign and tune, also --also-local)"
   # SIGUSR1 to mpirun (which forwards it) stops a 2-rank tune at one

@@ -21,6 +21,7 @@
 #include "hosmo/io/diagnosis_file.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/observer.hpp"
+#include "numerics.hpp"
 #include "scratch.hpp"
 
 namespace {
@@ -74,6 +75,15 @@ void write_scenario_copy(const fs::path& to, const std::string& name,
   std::ofstream(to) << s;
 }
 
+/// The "numerics:" line of `hosmo --version` (tests/numerics.hpp).
+std::string binary_numerics() {
+  const std::string v = run("--version").output;
+  const std::size_t at = v.find("\nnumerics: ");
+  if (at == std::string::npos) return "";
+  const std::size_t from = at + 11;
+  return v.substr(from, v.find('\n', from) - from);
+}
+
 TEST(Cli, HelpAndVersion) {
   const RunResult h = run("--help");
   EXPECT_EQ(h.code, 0);
@@ -81,6 +91,9 @@ TEST(Cli, HelpAndVersion) {
   const RunResult v = run("--version");
   EXPECT_EQ(v.code, 0);
   EXPECT_NE(v.output.find("hosmo 0."), std::string::npos);
+  // The numerics that decide the last bits: the library's fingerprint.
+  EXPECT_NE(v.output.find("\nnumerics: Eigen vectors of "), std::string::npos) << v.output;
+  EXPECT_NE(binary_numerics().find(", libm "), std::string::npos) << v.output;
   const RunResult s = run("simulate --help");
   EXPECT_EQ(s.code, 0);
   EXPECT_NE(s.output.find("Example:"), std::string::npos);
@@ -1461,6 +1474,9 @@ TEST(Cli, TuneAlsoLocalWritesTheBestOnTheHoldOutOfBothSearches) {
   EXPECT_EQ(optimum, holdout(plain, "optimum"));
   EXPECT_EQ(local_j, holdout(local, "optimum"));
   ASSERT_FALSE(std::isnan(start) || std::isnan(optimum) || std::isnan(local_j)) << both.output;
+  // Which search wins depends on the last bits (an AVX2 build's are others).
+  if (const std::string why = hosmo::test::other_numerics(binary_numerics()); !why.empty())
+    GTEST_SKIP() << why;
   // On this set the local search generalises best: it is what is written.
   ASSERT_LT(local_j, std::min(start, optimum)) << both.output;
   EXPECT_NE(both.output.find("\"chosen\": \"local\""), std::string::npos) << both.output;

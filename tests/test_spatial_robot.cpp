@@ -27,8 +27,10 @@
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/sim/simulator.hpp"
+#include "hosmo/tune/communicator.hpp"
 #include "hosmo/tune/run_set.hpp"
 #include "hosmo/tune/thread_pool.hpp"
+#include "numerics.hpp"
 
 namespace {
 
@@ -560,13 +562,6 @@ TEST(SpatialSimulation, RegeneratesTheBundledPandaRunWithLibfrankaStamps) {
   const hosmo::SimulationResult r = hosmo::simulate(sc);
   const hosmo::CsvTable table =
       hosmo::simulation_table(r, sc.log, hosmo::simulation_comments(sc), sc.seed);
-  const std::string text = hosmo::format_csv(table);
-  std::ifstream in(config("datasets/panda/faults.csv"), std::ios::binary);
-  ASSERT_TRUE(in) << "datasets/panda/faults.csv is missing";
-  std::stringstream ss;
-  ss << in.rdbuf();
-  ASSERT_EQ(text.size(), ss.str().size());
-  EXPECT_TRUE(text == ss.str()) << "regenerated log differs from the bundled one";
   const std::vector<double>& t = table.values[static_cast<std::size_t>(table.require("t"))];
   ASSERT_GT(t.size(), 10000u);
   EXPECT_LT(t.size(), 11500u);  // about 10 % of 12001 samples lost
@@ -582,6 +577,17 @@ TEST(SpatialSimulation, RegeneratesTheBundledPandaRunWithLibfrankaStamps) {
   const std::vector<double>& q3 = table.values[static_cast<std::size_t>(table.require("q3"))];
   const long k = std::lround(t[5000] / sc.robot.sample_time);
   EXPECT_EQ(q3[5000], r.q(2, k));
+  // The bundled file's bytes, on the numerics it was made with.
+  if (const std::string why = hosmo::test::other_numerics(hosmo::numerics_fingerprint());
+      !why.empty())
+    GTEST_SKIP() << why;
+  const std::string text = hosmo::format_csv(table);
+  std::ifstream in(config("datasets/panda/faults.csv"), std::ios::binary);
+  ASSERT_TRUE(in) << "datasets/panda/faults.csv is missing";
+  std::stringstream ss;
+  ss << in.rdbuf();
+  ASSERT_EQ(text.size(), ss.str().size());
+  EXPECT_TRUE(text == ss.str()) << "regenerated log differs from the bundled one";
 }
 
 // The bundled iiwa fault run (configs/scenarios/iiwa_faults.yaml) keeps the

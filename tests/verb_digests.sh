@@ -6,7 +6,10 @@
 # datasets/ and tests/data/, with relative paths.  Timings go to stderr and
 # are not hashed.  The digests are of x86-64 machines with FMA: glibc's libm
 # picks its sin/cos/exp by the CPU (GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA
-# changes 10 of the outputs in the last bits).  Nothing else here depends on
+# changes 10 of the outputs in the last bits).  They are checked only where
+# `hosmo --version` names the numerics in tests/data/numerics.txt, which
+# --update writes with them; elsewhere the test is skipped (exit 77), saying
+# why.  Nothing else here depends on
 # the machine since the ML covariance left SuiteSparse (2026-12-19) and
 # Eigen's product blocking stopped following the CPU's cache sizes
 # (hosmo/core/eigen_blocking.hpp, 2026-12-20: a 48 KiB-L1 machine gave 9
@@ -17,6 +20,14 @@ set -euo pipefail
 hosmo=$(readlink -f "$1")
 src=$(readlink -f "$2")
 mode=${3:-check}
+numerics=$("$hosmo" --version | sed -n 's/^numerics: //p')
+[ -n "$numerics" ] || { echo "verb_digests: hosmo --version names no numerics" >&2; exit 1; }
+if [ "$mode" != --update ] && [ "$numerics" != "$(head -n 1 "$src/tests/data/numerics.txt")" ]; then
+  echo "verb_digests: skipped: this build's numerics ($numerics) are not those the digests" \
+    "were made with ($(head -n 1 "$src/tests/data/numerics.txt"), tests/data/numerics.txt)," \
+    "so their last bits differ"
+  exit 77
+fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 cd "$tmp"
@@ -58,7 +69,8 @@ done
 got=$(cd out && find . -type f ! -name '*.csv.tmp*' | LC_ALL=C sort | xargs sha256sum)
 if [ "$mode" = --update ]; then
   printf '%s\n' "$got" > "$src/tests/data/verb_digests.txt"
-  echo "verb_digests: wrote $src/tests/data/verb_digests.txt"
+  printf '%s\n' "$numerics" > "$src/tests/data/numerics.txt"
+  echo "verb_digests: wrote $src/tests/data/verb_digests.txt and numerics.txt ($numerics)"
   exit 0
 fi
 if ! diff <(printf '%s\n' "$got") "$src/tests/data/verb_digests.txt" > "$tmp/diff"; then

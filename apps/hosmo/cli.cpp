@@ -318,8 +318,12 @@ int run_main(int argc, char** argv) {
       "observers.\nStages: identify (model.yaml) -> tune/export (observer.yaml) -> observe.\n"
       "Run 'hosmo VERB --help' for a verb's options and an example.",
       "hosmo"};
-  app.set_version_flag("--version",
-                       std::string("hosmo ") + HOSMO_VERSION + ", " + mpi_build_info());
+  // The numerics line: what decides the last bits of every output on this
+  // machine (tests/data/numerics.txt holds the bundled files' own).
+  app.set_version_flag("--version", [] {
+    return std::string("hosmo ") + HOSMO_VERSION + ", " + mpi_build_info() +
+           "\nnumerics: " + numerics_fingerprint();
+  });
   app.require_subcommand(1);
   Action action;
   add_simulate(app, action);

@@ -58,9 +58,16 @@ std::string numerics_fingerprint() {
     mix(std::expm1(x / 8.0));
     mix(std::log1p(x / 8.0 + 0.5));
   }
+  // Whether this build fuses a·b + c into one rounding (-mfma, -march=
+  // x86-64-v3 and up contract it): (1 + 2⁻³⁰)(1 − 2⁻³⁰) − 1 is 0 rounded
+  // twice and −2⁻⁶⁰ fused.  Loaded through volatile, so not folded.
+  volatile double a = 1.0 + 0x1p-30, b = 1.0 - 0x1p-30, c = -1.0;
+  const double ab = a, bb = b, cb = c;
+  const bool fused = ab * bb + cb != 0.0;
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return "Eigen vectors of " + std::to_string(EIGEN_MAX_ALIGN_BYTES) + " bytes, libm " + hex;
+  return "Eigen vectors of " + std::to_string(EIGEN_MAX_ALIGN_BYTES) + " bytes, a*b+c " +
+         (fused ? "fused" : "unfused") + ", libm " + hex;
 }
 
 void check_same_numerics(Communicator& comm, const std::string& numerics,
