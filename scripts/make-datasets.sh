@@ -8,6 +8,12 @@ cd "$(dirname "$0")/.."
 hosmo=${1:-build/release/hosmo}
 scenarios=(excitation_exact excitation paper_sim paper_exp slow_faults)
 panda=(excitation heldout faults)  # configs/scenarios/panda_*.yaml
+here=$("$hosmo" --version | sed -n 's/^numerics: //p')
+if [ "$here" != "$(head -n 1 tests/data/numerics.txt)" ]; then
+  echo "make-datasets: warning: this build's numerics ($here) are not tests/data/numerics.txt's:" \
+    "the files made here differ in last bits from the bundled ones; rewrite the digests and" \
+    "that file with them (tests/verb_digests.sh $hosmo . --update)" >&2
+fi
 mkdir -p datasets/comau datasets/panda
 for s in "${scenarios[@]}"; do
   "$hosmo" simulate "configs/scenarios/$s.yaml" --out "datasets/comau/$s.csv" --quiet

@@ -27,7 +27,8 @@ inline std::string other_numerics(const std::string& here) {
   const std::string bundled = bundled_numerics();
   if (bundled.empty() || here == bundled) return "";
   return "this build's numerics (" + here + ") are not those the bundled files were made with (" +
-         bundled + ", tests/data/numerics.txt): their last bits differ, so a bit-for-bit "
+         bundled +
+         ", tests/data/numerics.txt): their last bits differ, so a bit-for-bit "
          "comparison does not apply";
 }
 

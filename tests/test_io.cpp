@@ -19,6 +19,7 @@
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/json.hpp"
 #include "hosmo/io/log.hpp"
+#include "hosmo/io/model.hpp"
 #include "hosmo/io/observer.hpp"
 #include "hosmo/io/output.hpp"
 #include "hosmo/io/robot.hpp"
@@ -905,6 +906,11 @@ TEST(InputPolicy, AWholeTextFileIsReadInFullOrRefusedWithTheSystemsReason) {
   // A regular file whose read fails: /proc/self/mem at offset 0 (unmapped).
   expect_input_error([&] { (void)hosmo::read_input_file("/proc/self/mem"); },
                      {"/proc/self/mem", "cannot read the file: Input/output error"});
+  // The digest that outputs record of their inputs: of the whole file or none.
+  expect_input_error([&] { (void)hosmo::sha256_file("/proc/self/mem"); },
+                     {"/proc/self/mem", "cannot read the file"});
+  EXPECT_EQ(hosmo::sha256_file((dir / "empty.txt").string()),
+            "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
   fs::remove_all(dir);
 }
 

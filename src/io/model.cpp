@@ -48,6 +48,10 @@ std::string sha256_file(const std::string& path) {
     in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
     EVP_DigestUpdate(ctx, buf.data(), static_cast<std::size_t>(in.gcount()));
   }
+  if (in.bad()) {  // a read that failed, not the end: no digest of part of the file
+    EVP_MD_CTX_free(ctx);
+    throw InputError::at(path, 0, "", "cannot read the file (a read failed)");
+  }
   return hex_digest(ctx);
 }
 
