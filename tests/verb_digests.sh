@@ -22,11 +22,14 @@ src=$(readlink -f "$2")
 mode=${3:-check}
 numerics=$("$hosmo" --version | sed -n 's/^numerics: //p')
 [ -n "$numerics" ] || { echo "verb_digests: hosmo --version names no numerics" >&2; exit 1; }
-if [ "$mode" != --update ] && [ "$numerics" != "$(head -n 1 "$src/tests/data/numerics.txt")" ]; then
-  echo "verb_digests: skipped: this build's numerics ($numerics) are not those the digests" \
-    "were made with ($(head -n 1 "$src/tests/data/numerics.txt"), tests/data/numerics.txt)," \
-    "so their last bits differ"
-  exit 77
+if [ "$mode" != --update ]; then
+  want=$(head -n 1 "$src/tests/data/numerics.txt" 2> /dev/null || true)
+  [ -n "$want" ] || { echo "verb_digests: tests/data/numerics.txt is missing or empty" >&2; exit 1; }
+  if [ "$numerics" != "$want" ]; then
+    echo "verb_digests: skipped: this build's numerics ($numerics) are not those the digests" \
+      "were made with ($want, tests/data/numerics.txt), so their last bits differ"
+    exit 77
+  fi
 fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
