@@ -3,6 +3,7 @@
 /// message of every kind of bad input.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -906,6 +907,18 @@ TEST(InputPolicy, AWholeTextFileIsReadInFullOrRefusedWithTheSystemsReason) {
   // A regular file whose read fails: /proc/self/mem at offset 0 (unmapped).
   expect_input_error([&] { (void)hosmo::read_input_file("/proc/self/mem"); },
                      {"/proc/self/mem", "cannot read the file: Input/output error"});
+  // A file past the limit is refused from its size, before any read (a
+  // sparse 300 MiB file: nothing is allocated).
+  {
+    const int fd = ::open((dir / "huge.yaml").c_str(), O_WRONLY | O_CREAT, 0644);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::ftruncate(fd, off_t{300} << 20), 0);
+    ::close(fd);
+  }
+  expect_input_error([&] { (void)hosmo::read_input_file((dir / "huge.yaml").string()); },
+                     {"huge.yaml", "larger than 256 MiB"});
+  expect_input_error([&] { (void)hosmo::load_robot((dir / "huge.yaml").string()); },
+                     {"huge.yaml", "larger than 256 MiB"});
   // The digest that outputs record of their inputs: of the whole file or none.
   expect_input_error([&] { (void)hosmo::sha256_file("/proc/self/mem"); },
                      {"/proc/self/mem", "cannot read the file"});

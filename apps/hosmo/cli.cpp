@@ -9,6 +9,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -182,7 +183,7 @@ CLI::Validator finite_from_zero(bool strict, const char* label) {
 
 std::string read_text(const std::string& path) {
   try {
-    return read_input_file(path);
+    return read_input_file(path, SIZE_MAX);  // hosmo's own files (a history may be long)
   } catch (const InputError&) {
     return "";
   }

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cerrno>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -207,7 +208,7 @@ void check_input_file(const std::string& path, bool allow_stdin) {
                                   : ""));
 }
 
-std::string read_input_file(const std::string& path) {
+std::string read_input_file(const std::string& path, std::size_t max_bytes) {
   check_input_file(path, /*allow_stdin=*/false);
   // O_NONBLOCK: a FIFO put in the file's place since the check does not
   // block the open; fstat then refuses it.
@@ -220,6 +221,13 @@ std::string read_input_file(const std::string& path) {
     ::close(fd);
     throw InputError::at(path, 0, "", "not a regular file (it changed while hosmo opened it)");
   }
+  auto too_big = [&] {
+    ::close(fd);
+    return InputError::at(path, 0, "",
+                          "larger than " + std::to_string(max_bytes >> 20) +
+                              " MiB: not a hosmo text file (a config or a URDF takes kilobytes)");
+  };
+  if (static_cast<std::uintmax_t>(st.st_size) > max_bytes) throw too_big();
   std::string text;
   text.reserve(static_cast<std::size_t>(st.st_size));
   char buf[1 << 16];
@@ -227,6 +235,7 @@ std::string read_input_file(const std::string& path) {
     const ssize_t got = ::read(fd, buf, sizeof buf);
     if (got > 0) {
       text.append(buf, static_cast<std::size_t>(got));
+      if (text.size() > max_bytes) throw too_big();  // it grew while read
     } else if (got == 0) {
       break;
     } else if (errno != EINTR) {

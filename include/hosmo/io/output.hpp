@@ -15,6 +15,7 @@
 ///   (standard output) are written in place, never replaced.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -79,11 +80,15 @@ void write_output(const std::string& path, std::string_view content);
 /// allowed when `allow_stdin`).  Throws InputError naming the path.
 void check_input_file(const std::string& path, bool allow_stdin = true);
 
+/// read_input_file's default limit: 256 MiB, far above a config or a URDF.
+inline constexpr std::size_t kMaxInputFileBytes = std::size_t{256} << 20;
+
 /// The whole text of the regular file `path` (check_input_file without
 /// standard input, then one open that cannot block on a FIFO swapped in
 /// since).  Throws InputError naming the path when it cannot be opened or a
-/// read fails, with the system's reason.
-std::string read_input_file(const std::string& path);
+/// read fails, with the system's reason, and when it holds more than
+/// `max_bytes` (from its size, before reading it).
+std::string read_input_file(const std::string& path, std::size_t max_bytes = kMaxInputFileBytes);
 
 /// Registers a temporary folder to remove (recursively) on SIGINT/SIGTERM/SIGHUP;
 /// returns a slot for unregister_temp().  Files go through OutputFile.
