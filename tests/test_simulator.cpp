@@ -6,12 +6,12 @@
 
 #include <Eigen/Dense>
 #include <fstream>
-#include <sstream>
 
 #include "eigen_matchers.hpp"
 #include "hosmo/core/error.hpp"
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/log.hpp"
+#include "hosmo/io/output.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/sim/simulator.hpp"
 
@@ -310,12 +310,9 @@ TEST(Simulator, RegeneratesTheBundledDatasetByteForByte) {
   const Scenario sc = load_scenario(config("configs/scenarios/paper_exp.yaml"));
   const std::string text =
       format_csv(simulation_table(simulate(sc), sc.log, simulation_comments(sc)));
-  std::ifstream in(config("datasets/comau/paper_exp.csv"), std::ios::binary);
-  ASSERT_TRUE(in) << "datasets/comau/paper_exp.csv is missing";
-  std::stringstream ss;
-  ss << in.rdbuf();
-  ASSERT_EQ(text.size(), ss.str().size());
-  EXPECT_TRUE(text == ss.str()) << "regenerated log differs from the bundled one";
+  const std::string bundled = read_input_file(config("datasets/comau/paper_exp.csv"));
+  ASSERT_EQ(text.size(), bundled.size());
+  EXPECT_TRUE(text == bundled) << "regenerated log differs from the bundled one";
 }
 
 TEST(Simulator, QuinticAndCsvReferences) {

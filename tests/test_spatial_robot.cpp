@@ -11,7 +11,6 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
-#include <sstream>
 #include <string>
 
 #include "hosmo/core/error.hpp"
@@ -24,6 +23,7 @@
 #include "hosmo/io/csv.hpp"
 #include "hosmo/io/log.hpp"
 #include "hosmo/io/model.hpp"
+#include "hosmo/io/output.hpp"
 #include "hosmo/io/robot.hpp"
 #include "hosmo/io/scenario.hpp"
 #include "hosmo/sim/simulator.hpp"
@@ -239,9 +239,7 @@ TEST_F(BadSpatialFile, EveryRuleNamesItsField) {
 // cannot read it logs an error and leaves the mass at zero: each bad value
 // of the bundled Panda URDF, put in one at a time, is an error naming it.
 TEST_F(BadSpatialFile, EveryUrdfValueIsChecked) {
-  std::stringstream ss;
-  ss << std::ifstream(config("configs/robots/urdf/franka_panda.urdf")).rdbuf();
-  const std::string good = ss.str();
+  const std::string good = hosmo::read_input_file(config("configs/robots/urdf/franka_panda.urdf"));
   struct Case {
     std::string from, to, expect;
   };
@@ -279,11 +277,6 @@ TEST_F(BadSpatialFile, EveryUrdfValueIsChecked) {
   EXPECT_EQ(error_of(kUrdfHead), "");
 }
 
-// tinyxml 2.6 (urdfdom's parser) steps over a character by its lead byte
-// alone, so a lead byte near the end sent it past the buffer (fuzz_urdf
-// found a heap overflow with a Panda URDF cut inside a run of 0xC2 bytes).
-// hosmo reads a URDF as UTF-8 and refuses, with its line and byte, what is
-// not; well-formed UTF-8 text in a comment or a name still loads.
 TEST_F(BadSpatialFile, AUrdfThatCannotBeReadIsNamedWithTheSystemsReason) {
   // A regular file whose read fails (/proc/self/mem at offset 0): before,
   // its empty text went to urdfdom, which called it "not a valid URDF".
@@ -294,10 +287,13 @@ TEST_F(BadSpatialFile, AUrdfThatCannotBeReadIsNamedWithTheSystemsReason) {
   EXPECT_EQ(e.find("not a valid URDF"), std::string::npos) << e;
 }
 
+// tinyxml 2.6 (urdfdom's parser) steps over a character by its lead byte
+// alone, so a lead byte near the end sent it past the buffer (fuzz_urdf
+// found a heap overflow with a Panda URDF cut inside a run of 0xC2 bytes).
+// hosmo reads a URDF as UTF-8 and refuses, with its line and byte, what is
+// not; well-formed UTF-8 text in a comment or a name still loads.
 TEST_F(BadSpatialFile, AUrdfThatIsNotUtf8IsRefusedWithItsLineAndByte) {
-  std::stringstream ss;
-  ss << std::ifstream(config("configs/robots/urdf/franka_panda.urdf")).rdbuf();
-  const std::string good = ss.str();
+  const std::string good = hosmo::read_input_file(config("configs/robots/urdf/franka_panda.urdf"));
   const std::size_t joint2 = good.find("<joint name=\"panda_joint2\"");
   ASSERT_NE(joint2, std::string::npos);
   const long line2 = 1 + static_cast<long>(std::count(good.begin(), good.begin() + joint2, '\n'));
@@ -582,12 +578,9 @@ TEST(SpatialSimulation, RegeneratesTheBundledPandaRunWithLibfrankaStamps) {
       !why.empty())
     GTEST_SKIP() << why;
   const std::string text = hosmo::format_csv(table);
-  std::ifstream in(config("datasets/panda/faults.csv"), std::ios::binary);
-  ASSERT_TRUE(in) << "datasets/panda/faults.csv is missing";
-  std::stringstream ss;
-  ss << in.rdbuf();
-  ASSERT_EQ(text.size(), ss.str().size());
-  EXPECT_TRUE(text == ss.str()) << "regenerated log differs from the bundled one";
+  const std::string bundled = hosmo::read_input_file(config("datasets/panda/faults.csv"));
+  ASSERT_EQ(text.size(), bundled.size());
+  EXPECT_TRUE(text == bundled) << "regenerated log differs from the bundled one";
 }
 
 // The bundled iiwa fault run (configs/scenarios/iiwa_faults.yaml) keeps the
